@@ -1,0 +1,5 @@
+add_subdirectory(engine)
+if(TERRALUX_BUILD_TOOLS)
+  add_subdirectory(geo)
+  add_subdirectory(tools)
+endif()

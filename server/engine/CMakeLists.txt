@@ -1,0 +1,16 @@
+# The lighting engine: pure computation, no I/O, gRPC or GDAL.
+add_library(terralux_engine
+  executor.cpp
+  heightfield.cpp
+  horizon.cpp
+  horizon_scan.cpp
+  horizon_sweep.cpp
+  lighting_geometry.cpp
+  sun.cpp
+  sky.cpp
+  interreflection.cpp
+  lightmap.cpp
+  terrain_generator.cpp
+)
+target_include_directories(terralux_engine PUBLIC ${PROJECT_SOURCE_DIR}/server)
+target_link_libraries(terralux_engine PUBLIC Threads::Threads PRIVATE terralux_warnings)

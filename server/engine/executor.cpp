@@ -1,0 +1,74 @@
+#include "engine/executor.h"
+
+#include <algorithm>
+
+namespace terralux {
+
+ThreadPool::ThreadPool(int threads)
+    : threads_(threads > 0 ? threads
+                           : std::max(1, static_cast<int>(std::thread::hardware_concurrency()))) {
+  for (int i = 1; i < threads_; ++i) workers_.emplace_back([this] { workerLoop(); });
+}
+
+ThreadPool::~ThreadPool() {
+  {
+    std::lock_guard lock(mutex_);
+    stop_ = true;
+  }
+  wake_.notify_all();
+  for (auto& t : workers_) t.join();
+}
+
+void ThreadPool::runChunks() {
+  std::unique_lock lock(mutex_);
+  while (next_ < n_) {
+    const std::size_t begin = next_;
+    const std::size_t end = std::min(n_, begin + chunk_);
+    next_ = end;
+    const auto* body = body_;
+    lock.unlock();
+    (*body)(begin, end);
+    lock.lock();
+  }
+}
+
+void ThreadPool::workerLoop() {
+  unsigned seen = 0;
+  std::unique_lock lock(mutex_);
+  for (;;) {
+    wake_.wait(lock, [&] { return stop_ || generation_ != seen; });
+    if (stop_) return;
+    seen = generation_;
+    ++active_;
+    lock.unlock();
+    runChunks();
+    lock.lock();
+    if (--active_ == 0) done_.notify_all();
+  }
+}
+
+void ThreadPool::parallelFor(std::size_t n,
+                             const std::function<void(std::size_t, std::size_t)>& body) {
+  if (n == 0) return;
+  if (threads_ == 1 || n == 1) {
+    body(0, n);
+    return;
+  }
+  {
+    std::lock_guard lock(mutex_);
+    body_ = &body;
+    n_ = n;
+    next_ = 0;
+    // Several chunks per thread so that uneven chunks balance out.
+    chunk_ = std::max<std::size_t>(1, n / (static_cast<std::size_t>(threads_) * 8));
+    ++generation_;
+  }
+  wake_.notify_all();
+  runChunks();
+  std::unique_lock lock(mutex_);
+  done_.wait(lock, [&] { return active_ == 0 && next_ >= n_; });
+  body_ = nullptr;
+  n_ = 0;
+}
+
+}  // namespace terralux

@@ -1,0 +1,195 @@
+#include "engine/horizon.h"
+
+#include <cmath>
+
+#include "engine/horizon_methods.h"
+
+namespace terralux {
+
+void HorizonOptions::validate() const {
+  if (directions < 4)
+    throw InvalidInput("horizon: at least 4 directions are needed, got " +
+                       std::to_string(directions));
+  if (!(max_distance > 0))
+    throw InvalidInput("horizon: max distance must be > 0 metres, got " +
+                       std::to_string(max_distance));
+  if (!(refraction >= 0 && refraction < 1))
+    throw InvalidInput("horizon: refraction coefficient must be in [0, 1), got " +
+                       std::to_string(refraction));
+  if (!(std::isfinite(earth_radius) && earth_radius > 0))
+    throw InvalidInput("horizon: earth radius must be finite and > 0");
+  if (!(reference_step > 0 && reference_step <= 1))
+    throw InvalidInput("horizon: reference step must be in (0, 1] cells");
+  if (!(scan_cells >= 1)) throw InvalidInput("horizon: scan distance must be >= 1 cell");
+}
+
+HorizonField::HorizonField(int directions, int width, int height)
+    : directions_(directions), width_(width), height_(height), azimuths_(directions),
+      angles_(static_cast<std::size_t>(directions) * width * height, 0.0f) {
+  for (int k = 0; k < directions; ++k) azimuths_[k] = 2 * kPi * k / directions;
+}
+
+float HorizonField::interpolated(double azimuth, std::size_t texel) const {
+  const double step = 2 * kPi / directions_;
+  double u = std::fmod(azimuth, 2 * kPi);
+  if (u < 0) u += 2 * kPi;
+  u /= step;
+  int k0 = static_cast<int>(u);
+  const double f = u - k0;
+  k0 %= directions_;
+  const int k1 = (k0 + 1) % directions_;
+  const float h0 = angles_[k0 * texels() + texel], h1 = angles_[k1 * texels() + texel];
+  return static_cast<float>(h0 + f * (h1 - h0));
+}
+
+double referenceHorizon(const Heightfield& f, int col, int row, double azimuth,
+                        const HorizonOptions& o) {
+  // Direction in grid units per metre: columns run east, rows run south.
+  const double vx = std::sin(azimuth) / f.dx(), vy = -std::cos(azimuth) / f.dy();
+  const double limit = std::min(o.max_distance,
+                                detail::distanceToEdge(col, row, vx, vy, f.width(), f.height()));
+  const double z0 = f.at(col, row), drop = o.dropCoefficient();
+  // Samples: every crossing of a column or row line (where the bilinear surface has its
+  // kinks) and sub-cell steps in between. The march starts at the first crossing of the major
+  // axis: inside the texel's own cell the bilinear surface only repeats the texel's own slope,
+  // which lighting takes from the normal (the tangent-plane clamp).
+  const double inf = std::numeric_limits<double>::infinity();
+  const double colStep = vx != 0 ? 1.0 / std::fabs(vx) : inf;  // metres between crossings
+  const double rowStep = vy != 0 ? 1.0 / std::fabs(vy) : inf;
+  const double subStep = o.reference_step * std::min(f.dx(), f.dy());
+  const double start = std::min(colStep, rowStep);
+  double nextCol = colStep, nextRow = rowStep, nextSub = start;
+  double best = -inf;
+  for (;;) {
+    const double d = std::min({nextCol, nextRow, nextSub});
+    if (d > limit * (1 + 1e-12)) break;
+    if (d == nextCol) nextCol += colStep;
+    if (d == nextRow) nextRow += rowStep;
+    if (d == nextSub) nextSub += subStep;
+    if (d < start) continue;
+    const double x = std::clamp(col + vx * d, 0.0, f.width() - 1.0);
+    const double y = std::clamp(row + vy * d, 0.0, f.height() - 1.0);
+    best = std::max(best, (detail::bilinear(f, x, y) - z0 - drop * d * d) / d);
+  }
+  return std::atan(best);  // atan(-inf) = -pi/2: nothing in range
+}
+
+namespace {
+
+void markVoids(const Heightfield& field, HorizonField& out) {
+  if (!field.hasVoids()) return;
+  const auto mask = field.voidMask();
+  for (int k = 0; k < out.directions(); ++k) {
+    auto p = out.plane(k);
+    for (std::size_t i = 0; i < p.size(); ++i)
+      if (mask[i]) p[i] = std::numeric_limits<float>::quiet_NaN();
+  }
+}
+
+class ReferenceMethod final : public HorizonMethod {
+ public:
+  std::string_view name() const override { return "reference"; }
+  std::string_view description() const override {
+    return "ray march in sub-cell steps over bilinear heights; slow, the ground truth";
+  }
+  HorizonField compute(const Heightfield& f, const HorizonOptions& o,
+                       Executor& ex) const override {
+    o.validate();
+    HorizonField out(o.directions, f.width(), f.height());
+    ex.parallelFor(static_cast<std::size_t>(f.height()), [&](std::size_t r0, std::size_t r1) {
+      for (std::size_t r = r0; r < r1; ++r)
+        for (int c = 0; c < f.width(); ++c)
+          for (int k = 0; k < o.directions; ++k)
+            out.plane(k)[f.index(c, static_cast<int>(r))] = static_cast<float>(
+                referenceHorizon(f, c, static_cast<int>(r), out.azimuth(k), o));
+    });
+    markVoids(f, out);
+    return out;
+  }
+};
+
+class SweepMethod final : public HorizonMethod {
+ public:
+  std::string_view name() const override { return "sweep"; }
+  std::string_view description() const override {
+    return "convex-hull sweep along parallel lines; full distance, O(texels) per direction";
+  }
+  HorizonField compute(const Heightfield& f, const HorizonOptions& o,
+                       Executor& ex) const override {
+    o.validate();
+    HorizonField out(o.directions, f.width(), f.height());
+    for (int k = 0; k < o.directions; ++k)
+      detail::sweepDirection(f, out.azimuth(k), o.dropCoefficient(), out.plane(k), ex);
+    markVoids(f, out);
+    return out;
+  }
+};
+
+double scanDistance(const Heightfield& f, const HorizonOptions& o) {
+  return std::isfinite(o.max_distance) ? o.max_distance
+                                       : o.scan_cells * std::max(f.dx(), f.dy());
+}
+
+class ScanMethod final : public HorizonMethod {
+ public:
+  std::string_view name() const override { return "scan"; }
+  std::string_view description() const override {
+    return "march one cell at a time to a short distance (max distance, default 32 cells)";
+  }
+  HorizonField compute(const Heightfield& f, const HorizonOptions& o,
+                       Executor& ex) const override {
+    o.validate();
+    HorizonField out(o.directions, f.width(), f.height());
+    for (int k = 0; k < o.directions; ++k)
+      detail::scanDirection(f, out.azimuth(k), scanDistance(f, o), o.dropCoefficient(),
+                            out.plane(k), ex);
+    markVoids(f, out);
+    return out;
+  }
+};
+
+// The seed's configuration (Hoffman and Mitchell): 8 directions; the two nearest the sun's
+// path are swept over the full distance, the other six scanned short.
+class SeedMethod final : public HorizonMethod {
+ public:
+  std::string_view name() const override { return "seed"; }
+  std::string_view description() const override {
+    return "8 directions: the two along the sun's path full distance, six short";
+  }
+  HorizonField compute(const Heightfield& f, const HorizonOptions& o,
+                       Executor& ex) const override {
+    o.validate();
+    constexpr int kDirections = 8;
+    HorizonField out(kDirections, f.width(), f.height());
+    for (int k = 0; k < kDirections; ++k) {
+      bool far = false;
+      for (double az : o.seed_far_azimuths) {
+        const int nearest = static_cast<int>(std::lround(az / 45.0)) % kDirections;
+        far |= (nearest + kDirections) % kDirections == k;
+      }
+      if (far)
+        detail::sweepDirection(f, out.azimuth(k), o.dropCoefficient(), out.plane(k), ex);
+      else
+        detail::scanDirection(f, out.azimuth(k), scanDistance(f, o), o.dropCoefficient(),
+                              out.plane(k), ex);
+    }
+    markVoids(f, out);
+    return out;
+  }
+};
+
+}  // namespace
+
+std::vector<std::string> horizonMethodNames() { return {"reference", "sweep", "scan", "seed"}; }
+
+std::unique_ptr<HorizonMethod> makeHorizonMethod(std::string_view name) {
+  if (name == "reference") return std::make_unique<ReferenceMethod>();
+  if (name == "sweep") return std::make_unique<SweepMethod>();
+  if (name == "scan") return std::make_unique<ScanMethod>();
+  if (name == "seed") return std::make_unique<SeedMethod>();
+  std::string known;
+  for (const auto& n : horizonMethodNames()) known += (known.empty() ? "" : ", ") + n;
+  throw InvalidInput("unknown horizon method '" + std::string(name) + "' (known: " + known + ")");
+}
+
+}  // namespace terralux

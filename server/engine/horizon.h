@@ -1,0 +1,97 @@
+// Horizon angles: for each sample and each of D azimuths, the largest elevation angle at which
+// terrain is seen. Several methods (exact and fast) sit behind one interface so that their
+// speed and error can be compared side by side.
+#pragma once
+
+#include <array>
+#include <limits>
+#include <memory>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "engine/executor.h"
+#include "engine/heightfield.h"
+
+namespace terralux {
+
+struct HorizonOptions {
+  // Number of equally spaced azimuths k * 360 / D, clockwise from north; D >= 4.
+  int directions = 16;
+  // Search limit along each ray (metres, > 0); infinity = up to the edge of the field.
+  // `sweep` always searches the full distance.
+  double max_distance = std::numeric_limits<double>::infinity();
+  // Earth curvature: a point at distance d drops by d^2 / (2 R_eff), R_eff = R / (1 - k).
+  bool curvature = false;
+  double refraction = 0.13;          // k, dimensionless, in [0, 1)
+  double earth_radius = 6371008.8;   // R (metres), mean radius of the WGS 84 ellipsoid
+  // reference: ray-march step as a fraction of the smaller cell size, in (0, 1].
+  double reference_step = 0.25;
+  // scan (and the short directions of seed): search distance in cells when max_distance is
+  // infinite.
+  double scan_cells = 32;
+  // seed: azimuths (degrees) of the sun's path, scanned over the full distance.
+  std::array<double, 2> seed_far_azimuths = {90.0, 270.0};
+
+  double effectiveRadius() const { return earth_radius / (1.0 - refraction); }
+  // 1 / (2 R_eff), or 0 without curvature: the drop of a point at distance d is d^2 times this.
+  double dropCoefficient() const { return curvature ? 0.5 / effectiveRadius() : 0.0; }
+  // Throws InvalidInput naming the first bad value.
+  void validate() const;
+};
+
+// Horizon angles (radians, in [-pi/2, pi/2]) for D azimuths over a width x height grid,
+// stored as one plane per direction. -pi/2 means no terrain within range in that direction
+// (a ray that leaves the grid at once). Voids hold NaN.
+class HorizonField {
+ public:
+  HorizonField() = default;
+  HorizonField(int directions, int width, int height);
+
+  int directions() const { return directions_; }
+  int width() const { return width_; }
+  int height() const { return height_; }
+  std::size_t texels() const { return static_cast<std::size_t>(width_) * height_; }
+  // Azimuth of direction k (radians, clockwise from north). Directions may be any set of
+  // azimuths; the default methods use k * 2 pi / D.
+  double azimuth(int k) const { return azimuths_[k]; }
+  void setAzimuth(int k, double azimuth) { azimuths_[k] = azimuth; }
+
+  std::span<float> plane(int k) { return {angles_.data() + k * texels(), texels()}; }
+  std::span<const float> plane(int k) const { return {angles_.data() + k * texels(), texels()}; }
+  float at(int k, int col, int row) const {
+    return angles_[k * texels() + static_cast<std::size_t>(row) * width_ + col];
+  }
+  // The horizon at any azimuth, interpolated linearly between the two neighbouring directions
+  // (requires equally spaced azimuths k * 2 pi / D).
+  float interpolated(double azimuth, std::size_t texel) const;
+
+ private:
+  int directions_ = 0, width_ = 0, height_ = 0;
+  std::vector<double> azimuths_;
+  std::vector<float> angles_;
+};
+
+class HorizonMethod {
+ public:
+  virtual ~HorizonMethod() = default;
+  virtual std::string_view name() const = 0;
+  // One line on what the method does and costs, for --help and the docs.
+  virtual std::string_view description() const = 0;
+  // Horizons of every sample of `field` (voids filled for occlusion, NaN in the output).
+  virtual HorizonField compute(const Heightfield& field, const HorizonOptions& options,
+                               Executor& executor) const = 0;
+};
+
+// The methods by name: reference, sweep, scan, seed. Throws InvalidInput for an unknown name,
+// listing the known ones.
+std::unique_ptr<HorizonMethod> makeHorizonMethod(std::string_view name);
+std::vector<std::string> horizonMethodNames();
+
+// The ground truth: the horizon (radians) of sample (col, row) along `azimuth` (radians),
+// marching the ray in steps of options.reference_step cells over bilinear heights.
+double referenceHorizon(const Heightfield& field, int col, int row, double azimuth,
+                        const HorizonOptions& options);
+
+}  // namespace terralux

@@ -1,0 +1,41 @@
+// Internal: the per-direction kernels that the horizon methods are assembled from.
+#pragma once
+
+#include "engine/horizon.h"
+
+namespace terralux::detail {
+
+// Horizon angles (radians) of every sample along one azimuth, written to out[texel].
+// Rays end at `max_distance` metres or the edge of the field.
+void scanDirection(const Heightfield& field, double azimuth, double max_distance, double drop,
+                   std::span<float> out, Executor& executor);
+// Full distance, O(texels): convex-hull sweep along parallel lines.
+void sweepDirection(const Heightfield& field, double azimuth, double drop, std::span<float> out,
+                    Executor& executor);
+
+// Bilinear height at continuous grid coordinates (x along columns, y along rows), which must
+// lie in [0, width-1] x [0, height-1].
+inline double bilinear(const Heightfield& f, double x, double y) {
+  const int w = f.width(), h = f.height();
+  int c = static_cast<int>(x), r = static_cast<int>(y);
+  c = std::min(c, w - 2 < 0 ? 0 : w - 2);
+  r = std::min(r, h - 2 < 0 ? 0 : h - 2);
+  const double fx = w > 1 ? x - c : 0.0, fy = h > 1 ? y - r : 0.0;
+  const int c1 = std::min(c + 1, w - 1), r1 = std::min(r + 1, h - 1);
+  const double top = f.at(c, r) + fx * (f.at(c1, r) - f.at(c, r));
+  const double bottom = f.at(c, r1) + fx * (f.at(c1, r1) - f.at(c, r1));
+  return top + fy * (bottom - top);
+}
+
+// Distance (in units of the direction vector) from (x, y) to the edge of [0, w-1] x [0, h-1]
+// along (vx, vy).
+inline double distanceToEdge(double x, double y, double vx, double vy, int w, int h) {
+  double t = std::numeric_limits<double>::infinity();
+  if (vx > 0) t = std::min(t, (w - 1 - x) / vx);
+  if (vx < 0) t = std::min(t, x / -vx);
+  if (vy > 0) t = std::min(t, (h - 1 - y) / vy);
+  if (vy < 0) t = std::min(t, y / -vy);
+  return t;
+}
+
+}  // namespace terralux::detail

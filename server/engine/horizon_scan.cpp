@@ -1,0 +1,50 @@
+// scan: march each ray one cell at a time, sampling every crossing of a column or row line
+// (where the bilinear surface is exact and has its kinks), up to a short distance.
+#include <cmath>
+
+#include "engine/horizon_methods.h"
+
+namespace terralux::detail {
+
+void scanDirection(const Heightfield& f, double azimuth, double max_distance, double drop,
+                   std::span<float> out, Executor& executor) {
+  const double vx = std::sin(azimuth) / f.dx(), vy = -std::cos(azimuth) / f.dy();
+  const double major = std::max(std::fabs(vx), std::fabs(vy));
+  const double sx = vx / major, sy = vy / major;  // grid units per step, one of them +-1
+  const double metres = 1.0 / major;              // metres per step
+  const bool xMajor = std::fabs(vx) >= std::fabs(vy);
+  const double minor = xMajor ? sy : sx;          // minor grid units per step
+  const int w = f.width();
+  executor.parallelFor(static_cast<std::size_t>(f.height()), [&](std::size_t r0, std::size_t r1) {
+    for (std::size_t rr = r0; rr < r1; ++rr) {
+      const int row = static_cast<int>(rr);
+      for (int col = 0; col < w; ++col) {
+        const double edge = distanceToEdge(col, row, sx, sy, w, f.height());
+        const long steps = static_cast<long>(
+            std::floor(std::min(edge, max_distance / metres) + 1e-9));
+        const double z0 = f.at(col, row);
+        double best = -std::numeric_limits<double>::infinity();
+        for (long j = 1; j <= steps; ++j) {
+          const double x = std::clamp(col + sx * j, 0.0, w - 1.0);
+          const double y = std::clamp(row + sy * j, 0.0, f.height() - 1.0);
+          const double d = metres * j;
+          best = std::max(best, (bilinear(f, x, y) - z0 - drop * d * d) / d);
+          // The crossing of a minor grid line within this step, where the surface has a kink.
+          const double minorPrev = xMajor ? row + sy * (j - 1) : col + sx * (j - 1);
+          const double minorHere = xMajor ? row + sy * j : col + sx * j;
+          const double crossing = minor > 0 ? std::floor(minorHere) : std::ceil(minorHere);
+          const double u = minor != 0 ? (crossing - minorPrev) / (minorHere - minorPrev) : 0;
+          if (u > 1e-6 && u < 1 - 1e-6) {  // a crossing strictly inside the step
+            const double dc = metres * (j - 1 + u);
+            const double xc = std::clamp(col + sx * (j - 1 + u), 0.0, w - 1.0);
+            const double yc = std::clamp(row + sy * (j - 1 + u), 0.0, f.height() - 1.0);
+            best = std::max(best, (bilinear(f, xc, yc) - z0 - drop * dc * dc) / dc);
+          }
+        }
+        out[f.index(col, row)] = static_cast<float>(std::atan(best));
+      }
+    }
+  });
+}
+
+}  // namespace terralux::detail

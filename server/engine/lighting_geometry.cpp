@@ -1,0 +1,42 @@
+#include "engine/lighting_geometry.h"
+
+#include <cmath>
+
+#include "engine/sky.h"
+#include "engine/sun.h"
+
+namespace terralux {
+
+LightingGeometry::LightingGeometry(const Heightfield& field, HorizonField h, Executor& executor)
+    : width(field.width()), height(field.height()), directions(h.directions()),
+      horizons(std::move(h)) {
+  if (horizons.width() != width || horizons.height() != height)
+    throw InvalidInput("lighting: horizons and heightfield differ in size");
+  normals = computeNormals(field);
+  const std::size_t n = texels();
+  effective.resize(n * directions);
+  svf.resize(n);
+  voids.assign(field.voidMask().begin(), field.voidMask().end());
+  normalIndex.resize(n);
+  const NormalTable table;
+  executor.parallelFor(n, [&](std::size_t i0, std::size_t i1) {
+    for (std::size_t i = i0; i < i1; ++i) {
+      const Vec3& nrm = normals[i];
+      normalIndex[i] = table.index(nrm);
+      for (int k = 0; k < directions; ++k) {
+        const double az = horizons.azimuth(k);
+        const double a = nrm.x * std::sin(az) + nrm.y * std::cos(az);
+        const double tangent = std::atan(-a / nrm.z);  // the texel's own tangent plane
+        const double raw = horizons.plane(k)[i];
+        // Voids get the tangent plane so that the arithmetic stays finite; they are masked.
+        const double hk = std::isfinite(raw) ? raw : tangent;
+        effective[k * n + i] = static_cast<float>(std::max({hk, tangent, 0.0}));
+      }
+      svf[i] = voids[i] ? std::numeric_limits<float>::quiet_NaN()
+                        : skyViewFactor(nrm, std::span<const float>(effective).subspan(i), n,
+                                        directions);
+    }
+  });
+}
+
+}  // namespace terralux

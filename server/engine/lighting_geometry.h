@@ -1,0 +1,29 @@
+// What lighting needs from the terrain, computed once per tile and kept (cached) while the
+// time of day, the sky and the switches change: normals, raw and effective horizons, the sky
+// view factor and the normal-table index of each texel.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "engine/executor.h"
+#include "engine/heightfield.h"
+#include "engine/horizon.h"
+
+namespace terralux {
+
+struct LightingGeometry {
+  // Computes everything from a heightfield and its horizons (same size).
+  LightingGeometry(const Heightfield& field, HorizonField horizons, Executor& executor);
+
+  int width = 0, height = 0, directions = 0;
+  std::size_t texels() const { return static_cast<std::size_t>(width) * height; }
+  HorizonField horizons;            // raw horizon angles (radians), for sun shadows
+  std::vector<float> effective;     // [k * texels + i]: max(h_k, t_k, 0), radians
+  std::vector<Vec3> normals;        // unit normals
+  std::vector<float> svf;           // sky view factor in [0, 1]; NaN on voids
+  std::vector<std::uint8_t> voids;  // 1 = nodata
+  std::vector<std::uint8_t> normalIndex;  // entry of the seed's 256-entry normal table
+};
+
+}  // namespace terralux

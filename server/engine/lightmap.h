@@ -1,0 +1,67 @@
+// Relighting: sun (with soft shadows), sky and interreflection from cached lighting geometry,
+// giving a linear RGB lightmap; and its 8-bit sRGB encoding for display.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <string_view>
+#include <vector>
+
+#include "engine/color.h"
+#include "engine/executor.h"
+#include "engine/lighting_geometry.h"
+#include "engine/sky.h"
+#include "engine/sun.h"
+
+namespace terralux {
+
+enum class InterreflectionMode {
+  kNone,
+  // E_ir = rho * E_avg * (1 - V): the terrain seen below the horizon is Lambertian and lit
+  // like the mean of a window around the texel (summed-area table, O(1) per texel).
+  kNeighbourhood,
+  // E_total = E_direct / (1 - rho (1 - V)): the same assumption solved for the texel itself.
+  kLocal,
+};
+InterreflectionMode interreflectionFromName(std::string_view name);  // none|neighbourhood|local
+std::string_view interreflectionName(InterreflectionMode mode);
+
+struct LightingParams {
+  // The sun (radians): azimuth clockwise from true north, elevation above the horizontal.
+  double sun_azimuth = radians(180);
+  double sun_elevation = radians(45);
+  double sun_radius = kSunAngularRadius;  // angular radius of the disc (radians), > 0
+  bool sun = true;                         // direct sun on/off
+  bool sky = true;                         // sky light on/off
+  SkyParams sky_params;                    // model, turbidity, radiances (its sun is ours)
+  InterreflectionMode interreflection = InterreflectionMode::kNeighbourhood;
+  int interreflection_radius = 16;         // window half-width (texels) for kNeighbourhood
+  Rgb albedo = {0.2f, 0.2f, 0.2f};         // Lambertian reflectance per channel, in [0, 1)
+  bool normal_table = false;               // the seed's 256-entry normal table for n . s
+  // Throws InvalidInput naming the first bad value.
+  void validate() const;
+};
+
+// Linear RGB irradiance (W/m^2 per channel) on the terrain; NaN on voids.
+struct Lightmap {
+  int width = 0, height = 0;
+  std::vector<Rgb> irradiance;
+  Rgb albedo;
+  // Outgoing radiance of the Lambertian surface, albedo / pi * E (W/m^2/sr per channel).
+  std::vector<Rgb> radiance() const;
+};
+
+Lightmap relight(const LightingGeometry& geometry, const LightingParams& params,
+                 Executor& executor);
+
+// The sun's visible fraction V in [0, 1] per texel from the raw horizon at the sun's azimuth
+// (interpolated between the two neighbouring directions); NaN on voids.
+std::vector<float> sunVisibility(const LightingGeometry& geometry, double sunAzimuth,
+                                 double sunElevation, double sunRadius, Executor& executor);
+
+// sRGB transfer function of a linear value in [0, 1].
+float linearToSrgb(float linear);
+// 8-bit sRGB, 3 bytes per texel: srgb(clamp(exposure * value, 0, 1)); non-finite -> 0.
+std::vector<std::uint8_t> encodeSrgb8(std::span<const Rgb> values, double exposure);
+
+}  // namespace terralux

@@ -1,0 +1,183 @@
+#include "engine/sky.h"
+
+#include <cmath>
+
+#include "engine/heightfield.h"
+
+namespace terralux {
+
+SkyModelKind skyModelFromName(std::string_view name) {
+  if (name == "uniform") return SkyModelKind::kUniform;
+  if (name == "overcast") return SkyModelKind::kOvercast;
+  if (name == "clear") return SkyModelKind::kClear;
+  throw InvalidInput("unknown sky model '" + std::string(name) +
+                     "' (known: uniform, overcast, clear)");
+}
+
+std::string_view skyModelName(SkyModelKind kind) {
+  switch (kind) {
+    case SkyModelKind::kUniform: return "uniform";
+    case SkyModelKind::kOvercast: return "overcast";
+    case SkyModelKind::kClear: return "clear";
+  }
+  return "?";
+}
+
+void SkyParams::validate() const {
+  for (int c = 0; c < 3; ++c)
+    if (!(std::isfinite(uniform_radiance[c]) && uniform_radiance[c] >= 0))
+      throw InvalidInput("sky: uniform radiance must be finite and >= 0");
+  if (!(std::isfinite(overcast_zenith_radiance) && overcast_zenith_radiance >= 0))
+    throw InvalidInput("sky: overcast zenith radiance must be finite and >= 0");
+  if (!(turbidity >= 1.7 && turbidity <= 10))
+    throw InvalidInput("sky: turbidity must be in [1.7, 10], got " + std::to_string(turbidity));
+  if (!std::isfinite(sun_azimuth) || !(sun_elevation >= -kHalfPi && sun_elevation <= kHalfPi))
+    throw InvalidInput("sky: sun elevation must be in [-90, 90] degrees");
+}
+
+namespace {
+// Luminous efficacy of daylight (lm/W) to turn Preetham's luminance into radiance.
+constexpr double kDaylightEfficacy = 120.0;
+
+double perez(const double c[5], double theta, double gamma) {
+  const double cosTheta = std::max(std::cos(theta), 1e-3);
+  const double cosGamma = std::cos(gamma);
+  return (1 + c[0] * std::exp(c[1] / cosTheta)) *
+         (1 + c[2] * std::exp(c[3] * gamma) + c[4] * cosGamma * cosGamma);
+}
+}  // namespace
+
+Sky::Sky(const SkyParams& p) : params_(p) {
+  p.validate();
+  if (p.model != SkyModelKind::kClear) return;
+  const double t = p.turbidity;
+  // Preetham, Shirley and Smits 1999, appendix A.2. The shape uses the sun at or above the
+  // horizon; below it the sky fades out over civil twilight (6 degrees).
+  thetaSun_ = std::min(kHalfPi - p.sun_elevation, kHalfPi);
+  twilight_ = std::clamp((p.sun_elevation + radians(6.0)) / radians(6.0), 0.0, 1.0);
+  const double ts = thetaSun_, ts2 = ts * ts, ts3 = ts2 * ts, t2 = t * t;
+  const double chi = (4.0 / 9.0 - t / 120.0) * (kPi - 2 * ts);
+  zenith_[0] = std::max(0.0, (4.0453 * t - 4.9710) * std::tan(chi) - 0.2155 * t + 2.4192);
+  zenith_[1] = t2 * (0.00166 * ts3 - 0.00375 * ts2 + 0.00209 * ts) +
+               t * (-0.02903 * ts3 + 0.06377 * ts2 - 0.03202 * ts + 0.00394) +
+               (0.11693 * ts3 - 0.21196 * ts2 + 0.06052 * ts + 0.25886);
+  zenith_[2] = t2 * (0.00275 * ts3 - 0.00610 * ts2 + 0.00317 * ts) +
+               t * (-0.04214 * ts3 + 0.08970 * ts2 - 0.04153 * ts + 0.00516) +
+               (0.15346 * ts3 - 0.26756 * ts2 + 0.06670 * ts + 0.26688);
+  const double c[3][5] = {
+      {0.1787 * t - 1.4630, -0.3554 * t + 0.4275, -0.0227 * t + 5.3251, 0.1206 * t - 2.5771,
+       -0.0670 * t + 0.3703},
+      {-0.0193 * t - 0.2592, -0.0665 * t + 0.0008, -0.0004 * t + 0.2125, -0.0641 * t - 0.8989,
+       -0.0033 * t + 0.0452},
+      {-0.0167 * t - 0.2608, -0.0950 * t + 0.0092, -0.0079 * t + 0.2102, -0.0441 * t - 1.6537,
+       -0.0109 * t + 0.0529}};
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 5; ++j) coeff_[i][j] = c[i][j];
+    perezAtZenith_[i] = perez(coeff_[i], 0.0, ts);
+  }
+}
+
+Rgb Sky::radiance(double azimuth, double elevation) const {
+  switch (params_.model) {
+    case SkyModelKind::kUniform: return params_.uniform_radiance;
+    case SkyModelKind::kOvercast: {
+      const float l = static_cast<float>(params_.overcast_zenith_radiance *
+                                         (1 + 2 * std::sin(elevation)) / 3);
+      return {l, l, l};
+    }
+    case SkyModelKind::kClear: break;
+  }
+  const double theta = kHalfPi - std::max(elevation, 0.0);
+  const Vec3 view = directionFromAngles(azimuth, std::max(elevation, 0.0));
+  const Vec3 sun = directionFromAngles(params_.sun_azimuth, kHalfPi - thetaSun_);
+  const double gamma = std::acos(std::clamp(static_cast<double>(dot(view, sun)), -1.0, 1.0));
+  double v[3];
+  for (int i = 0; i < 3; ++i) v[i] = zenith_[i] * perez(coeff_[i], theta, gamma) / perezAtZenith_[i];
+  const double Y = std::max(0.0, v[0]) * 1000.0 * twilight_;  // kcd/m^2 -> cd/m^2
+  const double x = v[1], y = std::max(v[2], 1e-6);
+  const double X = x * Y / y, Z = (1 - x - y) * Y / y;
+  // CIE XYZ -> linear sRGB (D65), then luminance -> radiance.
+  const double k = 1.0 / kDaylightEfficacy;
+  Rgb out;
+  out.r = static_cast<float>(std::max(0.0, (3.2406 * X - 1.5372 * Y - 0.4986 * Z) * k));
+  out.g = static_cast<float>(std::max(0.0, (-0.9689 * X + 1.8758 * Y + 0.0415 * Z) * k));
+  out.b = static_cast<float>(std::max(0.0, (0.0557 * X - 0.2040 * Y + 1.0570 * Z) * k));
+  return out;
+}
+
+SkySectorTable::SkySectorTable(const Sky& sky, int directions)
+    : directions_(directions), table_(static_cast<std::size_t>(directions) * kEntries * 6),
+      sinAz_(directions), cosAz_(directions) {
+  if (directions < 4) throw InvalidInput("sky: at least 4 directions are needed");
+  const double width = 2 * kPi / directions;
+  // Midpoint rule: kAz azimuths across the sector, kSub elevations per table interval.
+  const bool varies = sky.params().model == SkyModelKind::kClear;
+  const int kAz = varies ? 4 : 1, kSub = 4;
+  const double de = kHalfPi / (kEntries - 1) / kSub;
+  for (int k = 0; k < directions; ++k) {
+    const double centre = width * k;
+    sinAz_[k] = static_cast<float>(std::sin(centre));
+    cosAz_[k] = static_cast<float>(std::cos(centre));
+    double F[3] = {0, 0, 0}, G[3] = {0, 0, 0};
+    // Integrate from the zenith down, recording the running sums at each table entry.
+    for (int j = kEntries - 1; j >= 0; --j) {
+      float* row = &table_[(k * kEntries + j) * 6];
+      for (int c = 0; c < 3; ++c) {
+        row[c] = static_cast<float>(F[c]);
+        row[3 + c] = static_cast<float>(G[c]);
+      }
+      if (j == 0) break;
+      for (int s = 0; s < kSub; ++s) {
+        const double e = (j - 1) * kHalfPi / (kEntries - 1) + (s + 0.5) * de;
+        const double ce = std::cos(e), se = std::sin(e);
+        for (int a = 0; a < kAz; ++a) {
+          const double az = centre - width / 2 + (a + 0.5) * width / kAz;
+          const Rgb l = sky.radiance(az, e);
+          const double w = de * width / kAz;
+          for (int c = 0; c < 3; ++c) {
+            F[c] += l[c] * ce * ce * w;
+            G[c] += l[c] * se * ce * w;
+          }
+        }
+      }
+    }
+  }
+}
+
+Rgb SkySectorTable::irradiance(const Vec3& n, std::span<const float> effective,
+                               std::size_t stride) const {
+  float e[3] = {0, 0, 0};
+  for (int k = 0; k < directions_; ++k) {
+    const float h = effective[k * stride];
+    const float u = std::clamp(h * static_cast<float>(entriesPerRadian()), 0.0f,
+                               static_cast<float>(kEntries - 1));
+    const int j = std::min(static_cast<int>(u), kEntries - 2);
+    const float t = u - static_cast<float>(j);
+    const float* lo = entry(k, j);
+    const float* hi = lo + 6;
+    const float a = n.x * sinAz_[k] + n.y * cosAz_[k];
+    for (int c = 0; c < 3; ++c) {
+      const float f = lo[c] + t * (hi[c] - lo[c]);
+      const float g = lo[3 + c] + t * (hi[3 + c] - lo[3 + c]);
+      e[c] += a * f + n.z * g;
+    }
+  }
+  return {std::max(e[0], 0.0f), std::max(e[1], 0.0f), std::max(e[2], 0.0f)};
+}
+
+float skyViewFactor(const Vec3& n, std::span<const float> effective, std::size_t stride,
+                    int directions) {
+  const double width = 2 * kPi / directions;
+  double sum = 0;
+  for (int k = 0; k < directions; ++k) {
+    const double h = effective[k * stride];
+    const double az = width * k;
+    const double a = n.x * std::sin(az) + n.y * std::cos(az);
+    const double ch = std::cos(h), sh = std::sin(h);
+    sum += a * (kHalfPi - h - sh * ch) + n.z * ch * ch;
+  }
+  // Rounding aside, each sector's integrand n.w is >= 0 above the tangent-plane clamp.
+  return static_cast<float>(std::clamp(sum * width / 2 / kPi, 0.0, 1.0));
+}
+
+}  // namespace terralux

@@ -1,0 +1,86 @@
+// Sky light: sky radiance models and the Stewart-Langer horizon integral through per-sector
+// tables, plus the sky view factor.
+#pragma once
+
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "engine/color.h"
+#include "engine/errors.h"
+#include "engine/math.h"
+
+namespace terralux {
+
+enum class SkyModelKind { kUniform, kOvercast, kClear };
+
+// Throws InvalidInput for an unknown name (known: uniform, overcast, clear).
+SkyModelKind skyModelFromName(std::string_view name);
+std::string_view skyModelName(SkyModelKind kind);
+
+struct SkyParams {
+  SkyModelKind model = SkyModelKind::kClear;
+  // uniform: radiance (W/m^2/sr per channel) of every direction of the sky.
+  Rgb uniform_radiance = {30, 30, 30};
+  // overcast: zenith radiance (W/m^2/sr, grey); CIE standard overcast L = Lz (1 + 2 sin e) / 3.
+  double overcast_zenith_radiance = 40;
+  // clear: Preetham et al. 1999, turbidity in [1.7, 10] (2 very clear, 3 clear, 6 hazy).
+  double turbidity = 3;
+  // The sun (radians): azimuth clockwise from north, elevation above the horizontal.
+  double sun_azimuth = kPi;
+  double sun_elevation = radians(45);
+  // Throws InvalidInput naming the first bad value.
+  void validate() const;
+};
+
+// Sky radiance L(azimuth, elevation), W/m^2/sr per channel, for elevations in [0, pi/2].
+class Sky {
+ public:
+  explicit Sky(const SkyParams& params);
+  Rgb radiance(double azimuth, double elevation) const;
+  const SkyParams& params() const { return params_; }
+
+ private:
+  SkyParams params_;
+  // Preetham state: zenith values and distribution coefficients for Y, x, y.
+  double zenith_[3] = {};
+  double coeff_[3][5] = {};
+  double thetaSun_ = 0;
+  double twilight_ = 1;  // fades the clear sky as the sun sets
+  double perezAtZenith_[3] = {};
+};
+
+// Per-sector integrals of the sky for D sectors of width 2 pi / D centred on the horizon
+// directions, tabulated against the effective horizon h in [0, pi/2]:
+//   F_k(h) = integral over the sector and e in [h, pi/2] of L cos^2(e),
+//   G_k(h) = same of L sin(e) cos(e),
+// so that a surface of normal n under effective horizons h_k receives
+//   E = sum_k a_k F_k(h_k) + n_z G_k(h_k),  a_k = n_x sin(phi_k) + n_y cos(phi_k).
+// Built once per sky state (a few milliseconds); a texel then costs D look-ups.
+class SkySectorTable {
+ public:
+  static constexpr int kEntries = 257;
+  SkySectorTable(const Sky& sky, int directions);
+
+  int directions() const { return directions_; }
+  // Irradiance for a normal and its D effective horizons (radians, in [0, pi/2]).
+  Rgb irradiance(const Vec3& n, std::span<const float> effective, std::size_t stride) const;
+  // Table row j of sector k: F (r, g, b) then G (r, g, b).
+  const float* entry(int k, int j) const { return &table_[(k * kEntries + j) * 6]; }
+  static constexpr double entriesPerRadian() { return (kEntries - 1) / kHalfPi; }
+
+ private:
+  int directions_;
+  std::vector<float> table_;
+  std::vector<float> sinAz_, cosAz_;
+};
+
+// Sky view factor, in [0, 1]: the cosine-weighted fraction of the hemisphere above the normal
+// that sees the sky, from D effective horizons (radians), in closed form per sector:
+// (1/pi) sum_k dphi [a_k (pi/2 - h - sin h cos h) + n_z cos^2 h] / 2. 1 on open flat ground,
+// (1 + cos b) / 2 on an infinite plane of slope b.
+float skyViewFactor(const Vec3& n, std::span<const float> effective, std::size_t stride,
+                    int directions);
+
+}  // namespace terralux

@@ -1,0 +1,25 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Real DEMs live beside the repository; tests that need them say "skipped" when absent.
+set(TERRALUX_DEM_DIR "${PROJECT_SOURCE_DIR}/../shared/data/dem" CACHE PATH
+    "Folder of the real DEMs used by tests and benchmarks")
+
+add_executable(engine_tests
+  engine/math_test.cpp
+  engine/heightfield_test.cpp
+  engine/executor_test.cpp
+  engine/horizon_test.cpp
+  engine/horizon_accuracy_test.cpp
+  engine/sun_test.cpp
+  engine/sky_test.cpp
+  engine/lightmap_test.cpp
+  engine/terrain_generator_test.cpp
+)
+target_link_libraries(engine_tests PRIVATE terralux_engine terralux_warnings GTest::gtest_main)
+target_include_directories(engine_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+gtest_discover_tests(engine_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS engine)
+
+if(TERRALUX_BUILD_TOOLS)
+  add_subdirectory(tools)
+endif()

@@ -1,0 +1,92 @@
+// Fast methods against the ground truth on a fractal terrain.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "engine/horizon.h"
+#include "engine/terrain_generator.h"
+#include "scenes.h"
+
+namespace terralux::test {
+namespace {
+
+struct ErrorStats {
+  double mean = 0, p99 = 0, max = 0;
+};
+
+// Errors (degrees) of a method's horizons against referenceHorizon at every 8th texel.
+ErrorStats compareToReference(const Heightfield& f, const HorizonField& h,
+                              const HorizonOptions& o) {
+  std::vector<double> err;
+  for (int r = 4; r < f.height() - 4; r += 8)
+    for (int c = 4; c < f.width() - 4; c += 8)
+      for (int k = 0; k < h.directions(); ++k) {
+        const double ref = referenceHorizon(f, c, r, h.azimuth(k), o);
+        err.push_back(degrees(std::fabs(h.at(k, c, r) - ref)));
+      }
+  std::sort(err.begin(), err.end());
+  ErrorStats s;
+  for (double e : err) s.mean += e;
+  s.mean /= err.size();
+  s.p99 = err[static_cast<std::size_t>(0.99 * (err.size() - 1))];
+  s.max = err.back();
+  return s;
+}
+
+// sweep against reference on a 512 x 512 fractal, 16 directions, full distance.
+// Required: mean absolute error < 0.05 degrees, 99th percentile < 0.5 degrees.
+TEST(HorizonAccuracy, SweepMatchesReferenceOnFractalTerrain) {
+  TerrainSpec spec;
+  spec.width = spec.height = 512;
+  spec.seed = 7;
+  const Heightfield f = generateTerrain(spec);
+  ThreadPool pool;
+  HorizonOptions o;
+  const HorizonField h = makeHorizonMethod("sweep")->compute(f, o, pool);
+  const ErrorStats s = compareToReference(f, h, o);
+  RecordProperty("mean_deg", std::to_string(s.mean));
+  RecordProperty("p99_deg", std::to_string(s.p99));
+  std::printf("sweep vs reference: mean %.4f p99 %.4f max %.4f degrees\n", s.mean, s.p99, s.max);
+  EXPECT_LT(s.mean, 0.05);
+  EXPECT_LT(s.p99, 0.5);
+}
+
+// With curvature on the sweep's transform must agree with the reference's exact drop.
+TEST(HorizonAccuracy, SweepMatchesReferenceWithCurvature) {
+  TerrainSpec spec;
+  spec.width = spec.height = 256;
+  spec.cell_size = 200;  // 51 km across: the drop reaches 200 m
+  spec.feature_size = 30000;
+  spec.seed = 3;
+  const Heightfield f = generateTerrain(spec);
+  ThreadPool pool;
+  HorizonOptions o;
+  o.curvature = true;
+  const HorizonField h = makeHorizonMethod("sweep")->compute(f, o, pool);
+  const ErrorStats s = compareToReference(f, h, o);
+  std::printf("sweep vs reference, curved: mean %.4f p99 %.4f degrees\n", s.mean, s.p99);
+  EXPECT_LT(s.mean, 0.05);
+  EXPECT_LT(s.p99, 0.5);
+}
+
+// scan with the same short distance as the reference agrees with it; the seed's short
+// directions are scans. scan samples the grid crossings only, the reference also the cell
+// interiors (where the bilinear surface bulges), hence a looser bound than sweep's.
+TEST(HorizonAccuracy, ScanMatchesReferenceAtTheSameDistance) {
+  TerrainSpec spec;
+  spec.width = spec.height = 256;
+  spec.seed = 7;
+  const Heightfield f = generateTerrain(spec);
+  InlineExecutor ex;
+  HorizonOptions o;
+  o.max_distance = 20 * spec.cell_size;
+  const HorizonField h = makeHorizonMethod("scan")->compute(f, o, ex);
+  const ErrorStats s = compareToReference(f, h, o);
+  std::printf("scan vs reference (600 m): mean %.4f p99 %.4f degrees\n", s.mean, s.p99);
+  EXPECT_LT(s.mean, 0.1);
+  EXPECT_LT(s.p99, 1.0);
+}
+
+}  // namespace
+}  // namespace terralux::test

@@ -1,0 +1,168 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "engine/lightmap.h"
+#include "engine/terrain_generator.h"
+#include "scenes.h"
+
+namespace terralux::test {
+namespace {
+
+LightingGeometry geometryOf(const Heightfield& f, int directions = 16) {
+  InlineExecutor ex;
+  HorizonOptions o;
+  o.directions = directions;
+  return LightingGeometry(f, makeHorizonMethod("sweep")->compute(f, o, ex), ex);
+}
+
+Heightfield smallTerrain() {
+  TerrainSpec s;
+  s.width = s.height = 96;
+  s.seed = 5;
+  return generateTerrain(s);
+}
+
+// A uniform-sky lightmap (sun off, no interreflection) is L pi SVF at every texel.
+TEST(Lightmap, UniformSkyEqualsLPiSvf) {
+  const Heightfield f = smallTerrain();
+  const LightingGeometry g = geometryOf(f);
+  LightingParams p;
+  p.sun = false;
+  p.interreflection = InterreflectionMode::kNone;
+  p.sky_params.model = SkyModelKind::kUniform;
+  p.sky_params.uniform_radiance = {25, 25, 25};
+  InlineExecutor ex;
+  const Lightmap lm = relight(g, p, ex);
+  for (std::size_t i = 0; i < g.texels(); ++i)
+    ASSERT_NEAR(lm.irradiance[i].g, 25 * kPi * g.svf[i], 2e-3 * 25 * kPi) << i;
+}
+
+// Sun only on flat open ground: E = DNI sin(e), the textbook cosine law.
+TEST(Lightmap, SunOnFlatGroundFollowsTheCosineLaw) {
+  const LightingGeometry g = geometryOf(Heightfield(32, 32, 10, 10));
+  LightingParams p;
+  p.sky = false;
+  p.interreflection = InterreflectionMode::kNone;
+  p.sun_elevation = radians(35);
+  InlineExecutor ex;
+  const Lightmap lm = relight(g, p, ex);
+  const Rgb dni = directNormalIrradiance(p.sun_elevation, p.sky_params.turbidity);
+  EXPECT_NEAR(lm.irradiance[g.texels() / 2 + 16].r, dni.r * std::sin(p.sun_elevation), 1e-2);
+}
+
+// Local interreflection is the closed form E / (1 - rho (1 - V)); the neighbourhood form adds
+// rho E_avg (1 - V); both add nothing where the texel sees the whole sky.
+TEST(Lightmap, InterreflectionForms) {
+  const Heightfield f = smallTerrain();
+  const LightingGeometry g = geometryOf(f);
+  InlineExecutor ex;
+  LightingParams p;
+  p.albedo = {0.3f, 0.3f, 0.3f};
+  p.interreflection = InterreflectionMode::kNone;
+  const Lightmap direct = relight(g, p, ex);
+  p.interreflection = InterreflectionMode::kLocal;
+  const Lightmap local = relight(g, p, ex);
+  p.interreflection = InterreflectionMode::kNeighbourhood;
+  const Lightmap hood = relight(g, p, ex);
+  for (std::size_t i = 0; i < g.texels(); ++i) {
+    const float seen = 1 - g.svf[i];
+    EXPECT_NEAR(local.irradiance[i].g, direct.irradiance[i].g / (1 - 0.3f * seen),
+                1e-3f * (1 + direct.irradiance[i].g));
+    EXPECT_GE(hood.irradiance[i].g, direct.irradiance[i].g);
+  }
+  const LightingGeometry flat = geometryOf(Heightfield(16, 16, 10, 10));
+  const Lightmap a = relight(flat, p, ex);
+  p.interreflection = InterreflectionMode::kNone;
+  const Lightmap b = relight(flat, p, ex);
+  EXPECT_FLOAT_EQ(a.irradiance[8 * 16 + 8].g, b.irradiance[8 * 16 + 8].g);
+}
+
+// The normal table changes the sun term by at most the cosine error of its worst entry.
+TEST(Lightmap, NormalTableStaysWithinItsBound) {
+  const Heightfield f = smallTerrain();
+  const LightingGeometry g = geometryOf(f);
+  InlineExecutor ex;
+  LightingParams p;
+  p.sky = false;
+  p.interreflection = InterreflectionMode::kNone;
+  p.sun_elevation = radians(40);
+  const Lightmap exact = relight(g, p, ex);
+  p.normal_table = true;
+  const Lightmap table = relight(g, p, ex);
+  const Rgb dni = directNormalIrradiance(p.sun_elevation, 3);
+  // |cos a - cos b| <= |a - b| for the angle between normal and sun; worst entry < 12 deg.
+  for (std::size_t i = 0; i < g.texels(); ++i)
+    EXPECT_LE(std::fabs(exact.irradiance[i].g - table.irradiance[i].g), dni.g * radians(12));
+}
+
+// Outside the sun's reach nothing turns NaN or negative: sun below the horizon gives a
+// sky-only picture at twilight and darkness at night.
+TEST(Lightmap, SunBelowTheHorizonIsDarkNotNan) {
+  const LightingGeometry g = geometryOf(smallTerrain());
+  InlineExecutor ex;
+  LightingParams p;
+  p.sun_elevation = radians(-30);
+  const Lightmap night = relight(g, p, ex);
+  for (const Rgb& e : night.irradiance) {
+    ASSERT_TRUE(std::isfinite(e.g));
+    EXPECT_EQ(e.g, 0.0f);
+  }
+  p.sun_elevation = radians(-2);
+  const Lightmap dusk = relight(g, p, ex);
+  for (const Rgb& e : dusk.irradiance) {
+    ASSERT_TRUE(std::isfinite(e.g));
+    EXPECT_GE(e.g, 0.0f);
+  }
+}
+
+TEST(Lightmap, VoidsStayNodataAndNeighboursFinite) {
+  std::vector<float> h(48 * 48);
+  for (int r = 0; r < 48; ++r)
+    for (int c = 0; c < 48; ++c) h[r * 48 + c] = static_cast<float>(50 * std::sin(c * 0.2) + r);
+  for (int r = 20; r < 24; ++r)
+    for (int c = 20; c < 26; ++c) h[r * 48 + c] = NAN;
+  const Heightfield f(48, 48, 10, 10, h);
+  const LightingGeometry g = geometryOf(f);
+  InlineExecutor ex;
+  const Lightmap lm = relight(g, LightingParams{}, ex);
+  for (std::size_t i = 0; i < g.texels(); ++i) {
+    if (f.voidMask()[i]) {
+      EXPECT_TRUE(std::isnan(lm.irradiance[i].g));
+      EXPECT_TRUE(std::isnan(g.svf[i]));
+    } else {
+      ASSERT_TRUE(std::isfinite(lm.irradiance[i].g)) << i;
+      EXPECT_GE(g.svf[i], 0.0f);
+      EXPECT_LE(g.svf[i], 1.0f);
+    }
+  }
+}
+
+TEST(Lightmap, RejectsBadParameters) {
+  const LightingGeometry g = geometryOf(Heightfield(8, 8, 1, 1));
+  InlineExecutor ex;
+  LightingParams p;
+  p.albedo = {1.5f, 0, 0};
+  EXPECT_THROW(relight(g, p, ex), InvalidInput);
+  p = {};
+  p.sun_elevation = radians(95);
+  EXPECT_THROW(relight(g, p, ex), InvalidInput);
+  p = {};
+  p.sun_radius = 0;
+  EXPECT_THROW(relight(g, p, ex), InvalidInput);
+  EXPECT_THROW(interreflectionFromName("bounce"), InvalidInput);
+}
+
+// sRGB reference values from IEC 61966-2-1: linear 0.5 -> 0.7354 (188 of 255), 0.0031308
+// -> 0.04045; non-finite (voids) -> 0.
+TEST(Srgb, TransferFunctionAndEncoding) {
+  EXPECT_NEAR(linearToSrgb(0.5f), 0.7354f, 1e-4f);
+  EXPECT_NEAR(linearToSrgb(0.0031308f), 0.04045f, 1e-4f);
+  const std::vector<Rgb> v = {{0, 0.5f, 1}, {NAN, 4, -1}};
+  const auto bytes = encodeSrgb8(v, 1.0);
+  EXPECT_EQ(bytes, (std::vector<std::uint8_t>{0, 188, 255, 0, 255, 0}));
+  EXPECT_EQ(encodeSrgb8(v, 0.5)[2], 188);
+}
+
+}  // namespace
+}  // namespace terralux::test
