@@ -76,8 +76,8 @@ Heightfield generateTerrain(const TerrainSpec& s) {
     for (int c = 0; c < s.width; ++c) {
       const double x = c * s.cell_size / s.feature_size, y = r * s.cell_size / s.feature_size;
       // Domain warp bends the ridges so that they do not follow the noise lattice.
-      const double wx = x + 0.35 * fbm(x + 5.2, y + 1.3, 4, s.seed + 11u);
-      const double wy = y + 0.35 * fbm(x - 3.7, y + 8.1, 4, s.seed + 23u);
+      const double wx = x + 0.12 * fbm(x + 5.2, y + 1.3, 4, s.seed + 11u);
+      const double wy = y + 0.12 * fbm(x - 3.7, y + 8.1, 4, s.seed + 23u);
       const double mountains = ridged(wx, wy, octaves, s.seed);
       const double base = 0.5 + 0.5 * fbm(x * 0.35, y * 0.35, 3, s.seed + 31u);
       const double v = std::pow(mountains, 1.6) * (0.55 + 0.45 * base);  // broad valleys

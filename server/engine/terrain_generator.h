@@ -12,8 +12,8 @@ struct TerrainSpec {
   int width = 512, height = 512;  // samples
   double cell_size = 30;          // metres, both axes
   std::uint32_t seed = 1;
-  double relief = 1500;           // metres between the lowest and highest point
-  double feature_size = 8000;     // metres: wavelength of the largest ridges
+  double relief = 2200;           // metres between the lowest and highest point
+  double feature_size = 10000;    // metres: wavelength of the largest ridges
 };
 
 // Ridged multifractal noise (Musgrave) over a domain-warped plane, valleys flattened by a

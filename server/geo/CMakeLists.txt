@@ -1,0 +1,14 @@
+# The real world: GDAL rasters, OpenEXR images, GeographicLib metrics.
+find_package(GDAL CONFIG REQUIRED)
+find_package(OpenEXR CONFIG REQUIRED)
+list(APPEND CMAKE_MODULE_PATH /usr/share/cmake/geographiclib)
+find_package(GeographicLib REQUIRED)
+
+add_library(terralux_geo
+  raster_io.cpp
+  exr_io.cpp
+)
+target_include_directories(terralux_geo PUBLIC ${PROJECT_SOURCE_DIR}/server
+  PRIVATE ${GeographicLib_INCLUDE_DIRS})
+target_link_libraries(terralux_geo PUBLIC terralux_engine
+  PRIVATE GDAL::GDAL OpenEXR::OpenEXR ${GeographicLib_LIBRARIES} terralux_warnings)

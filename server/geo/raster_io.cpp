@@ -1,0 +1,159 @@
+#include "geo/raster_io.h"
+
+#include <GeographicLib/Geodesic.hpp>
+#include <cpl_conv.h>
+#include <cpl_error.h>
+#include <gdal_priv.h>
+#include <ogr_spatialref.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <mutex>
+
+namespace terralux::geo {
+
+namespace {
+
+void registerGdal() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    GDALAllRegister();
+    CPLSetErrorHandler(CPLQuietErrorHandler);  // errors reach the user through exceptions
+  });
+}
+
+std::string lastGdalError() {
+  const char* msg = CPLGetLastErrorMsg();
+  return msg && *msg ? msg : "unknown GDAL error";
+}
+
+struct DatasetCloser {
+  void operator()(GDALDataset* d) const { GDALClose(d); }
+};
+using DatasetPtr = std::unique_ptr<GDALDataset, DatasetCloser>;
+
+// Writes through a temporary file in the same folder and renames it into place.
+template <class Write>
+void writeAtomically(const std::string& path, Write&& write) {
+  const std::string tmp = path + ".tmp";
+  try {
+    write(tmp);
+  } catch (...) {
+    std::remove(tmp.c_str());
+    throw;
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    std::remove(tmp.c_str());
+    throw RasterError(path + ": cannot move into place: " + ec.message());
+  }
+}
+
+}  // namespace
+
+Terrain readTerrain(const std::string& path) {
+  registerGdal();
+  DatasetPtr ds(static_cast<GDALDataset*>(GDALOpen(path.c_str(), GA_ReadOnly)));
+  if (!ds) throw RasterError(path + ": cannot open as a raster: " + lastGdalError());
+  if (ds->GetRasterCount() < 1) throw RasterError(path + ": has no raster band");
+  const int w = ds->GetRasterXSize(), h = ds->GetRasterYSize();
+  Terrain t;
+  t.description = path;
+  double gt[6];
+  if (ds->GetGeoTransform(gt) == CE_None) {
+    std::copy(gt, gt + 6, t.georef.geotransform.begin());
+  }
+  const auto& g = t.georef.geotransform;
+  if (g[2] != 0 || g[4] != 0)
+    throw RasterError(path + ": rotated or sheared geotransforms are not supported");
+  if (const OGRSpatialReference* srs = ds->GetSpatialRef()) {
+    char* wkt = nullptr;
+    if (srs->exportToWkt(&wkt) == OGRERR_NONE && wkt) t.georef.wkt = wkt;
+    CPLFree(wkt);
+    t.georef.geographic = srs->IsGeographic();
+  }
+
+  GDALRasterBand* band = ds->GetRasterBand(1);
+  std::vector<float> heights(static_cast<std::size_t>(w) * h);
+  if (band->RasterIO(GF_Read, 0, 0, w, h, heights.data(), w, h, GDT_Float32, 0, 0) != CE_None)
+    throw RasterError(path + ": cannot read band 1: " + lastGdalError());
+  int hasNodata = 0;
+  const double nodata = band->GetNoDataValue(&hasNodata);
+  if (hasNodata) {
+    const float nd = static_cast<float>(nodata);
+    for (float& v : heights)
+      if (v == nd || (std::isnan(nodata) && std::isnan(v))) v = NAN;
+  }
+  // Heights in metres; a scale/offset on the band is honoured.
+  int hasScale = 0, hasOffset = 0;
+  const double scale = band->GetScale(&hasScale), offset = band->GetOffset(&hasOffset);
+  if ((hasScale && scale != 1) || (hasOffset && offset != 0))
+    for (float& v : heights) v = static_cast<float>(v * scale + offset);
+
+  double dx = std::fabs(g[1]), dy = std::fabs(g[5]);
+  if (t.georef.geographic) {
+    // Metric cell size at the central latitude from the WGS 84 geodesic.
+    const double lat = g[3] + g[5] * h / 2.0, lon = g[0] + g[1] * w / 2.0;
+    const auto& geod = GeographicLib::Geodesic::WGS84();
+    geod.Inverse(lat, lon, lat, lon + dx, dx);
+    geod.Inverse(lat - dy / 2, lon, lat + dy / 2, lon, dy);
+  }
+  t.field = Heightfield(w, h, dx, dy, std::move(heights));
+  return t;
+}
+
+void writeGeoTiff(const std::string& path, int width, int height,
+                  const std::vector<std::span<const float>>& bands,
+                  const std::vector<std::string>& descriptions, const Georeference& georef) {
+  registerGdal();
+  writeAtomically(path, [&](const std::string& tmp) {
+    GDALDriver* driver = GetGDALDriverManager()->GetDriverByName("GTiff");
+    if (!driver) throw RasterError("GDAL has no GTiff driver");
+    const char* options[] = {"COMPRESS=DEFLATE", "PREDICTOR=3", "TILED=YES", "BIGTIFF=IF_SAFER",
+                             nullptr};
+    DatasetPtr ds(driver->Create(tmp.c_str(), width, height, static_cast<int>(bands.size()),
+                                 GDT_Float32, const_cast<char**>(options)));
+    if (!ds) throw RasterError(path + ": cannot create: " + lastGdalError());
+    double gt[6];
+    std::copy(georef.geotransform.begin(), georef.geotransform.end(), gt);
+    ds->SetGeoTransform(gt);
+    if (georef.hasCrs()) ds->SetProjection(georef.wkt.c_str());
+    std::vector<float> row(static_cast<std::size_t>(width) * height);
+    for (std::size_t b = 0; b < bands.size(); ++b) {
+      GDALRasterBand* band = ds->GetRasterBand(static_cast<int>(b) + 1);
+      if (b < descriptions.size()) band->SetDescription(descriptions[b].c_str());
+      band->SetNoDataValue(kNodata);
+      for (std::size_t i = 0; i < row.size(); ++i)
+        row[i] = std::isfinite(bands[b][i]) ? bands[b][i] : static_cast<float>(kNodata);
+      if (band->RasterIO(GF_Write, 0, 0, width, height, row.data(), width, height, GDT_Float32,
+                         0, 0) != CE_None)
+        throw RasterError(path + ": cannot write band " + std::to_string(b + 1) + ": " +
+                          lastGdalError());
+    }
+    ds->FlushCache();
+    if (CPLGetLastErrorType() >= CE_Failure) throw RasterError(path + ": " + lastGdalError());
+  });
+}
+
+void writePng(const std::string& path, int width, int height, int channels,
+              std::span<const std::uint8_t> pixels) {
+  registerGdal();
+  writeAtomically(path, [&](const std::string& tmp) {
+    GDALDriver* mem = GetGDALDriverManager()->GetDriverByName("MEM");
+    GDALDriver* png = GetGDALDriverManager()->GetDriverByName("PNG");
+    if (!mem || !png) throw RasterError("GDAL lacks the MEM or PNG driver");
+    DatasetPtr src(mem->Create("", width, height, channels, GDT_Byte, nullptr));
+    if (src->RasterIO(GF_Write, 0, 0, width, height, const_cast<std::uint8_t*>(pixels.data()),
+                      width, height, GDT_Byte, channels, nullptr, channels, channels * width,
+                      1) != CE_None)
+      throw RasterError(path + ": " + lastGdalError());
+    DatasetPtr out(png->CreateCopy(tmp.c_str(), src.get(), FALSE, nullptr, nullptr, nullptr));
+    if (!out) throw RasterError(path + ": cannot write PNG: " + lastGdalError());
+  });
+  std::remove((path + ".aux.xml").c_str());  // PNG side-car GDAL may leave; not needed
+}
+
+}  // namespace terralux::geo

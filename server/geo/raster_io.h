@@ -1,0 +1,55 @@
+// Reading terrains from and writing results to any raster format GDAL knows, keeping the
+// input's georeferencing. Whole-raster reads; windowed reads come with the tile service.
+#pragma once
+
+#include <array>
+#include <span>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "engine/heightfield.h"
+
+namespace terralux::geo {
+
+// A file that cannot be read or written; the message names the file and the problem.
+class RasterError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// Where a raster lies: GDAL's geotransform and the CRS as WKT (empty for a local grid).
+struct Georeference {
+  std::array<double, 6> geotransform = {0, 1, 0, 0, 0, -1};
+  std::string wkt;
+  bool geographic = false;  // CRS in degrees (cell sizes converted to metres on reading)
+  bool hasCrs() const { return !wkt.empty(); }
+};
+
+struct Terrain {
+  Heightfield field;
+  Georeference georef;
+  std::string description;  // where it came from, for logs
+};
+
+// Band 1 of any GDAL raster as heights in metres. Declared nodata and NaN become voids.
+// Projected or local rasters take their cell size from the geotransform (metres); geographic
+// ones (degrees) get the WGS 84 geodesic length of a cell at the raster's central latitude.
+// Rotated geotransforms are refused.
+Terrain readTerrain(const std::string& path);
+
+// One Float32 GeoTIFF band per entry of `bands` (each width * height values; NaN -> nodata),
+// with band descriptions, the georeference, DEFLATE compression. Written to a temporary
+// name and renamed, so a reader never sees half a file.
+void writeGeoTiff(const std::string& path, int width, int height,
+                  const std::vector<std::span<const float>>& bands,
+                  const std::vector<std::string>& descriptions, const Georeference& georef);
+
+// An 8-bit PNG with 1 (grey) or 3 (RGB) interleaved channels.
+void writePng(const std::string& path, int width, int height, int channels,
+              std::span<const std::uint8_t> pixels);
+
+// The value written for NaN in float outputs, declared as the band's nodata.
+inline constexpr double kNodata = -9999.0;
+
+}  // namespace terralux::geo

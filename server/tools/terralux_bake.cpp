@@ -1,0 +1,305 @@
+// terralux-bake: offline horizons, sky view factor, sun shadows and lightmaps for one raster,
+// in one process, like gdaldem. See docs/terralux-bake.md.
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "engine/horizon.h"
+#include "engine/lighting_geometry.h"
+#include "engine/lightmap.h"
+#include "engine/terrain_generator.h"
+#include "geo/exr_io.h"
+#include "geo/raster_io.h"
+#include "tools/options.h"
+
+namespace terralux::tools {
+namespace {
+
+const std::vector<OptionSpec>& optionSpecs() {
+  static const std::vector<OptionSpec> specs = {
+      {"dem", "PATH", "input raster (any GDAL format), or demo[:SIZE[:SEED]] for the embedded "
+                      "procedural terrain (default size 512, 30 m cells)"},
+      {"out", "PATH", "output: .tif (GeoTIFF), .png (8-bit preview), .exr (lightmap only)"},
+      {"preview", "PATH", "also write an 8-bit PNG preview here"},
+      {"method", "NAME", "horizon method: reference, sweep (default), scan, seed"},
+      {"directions", "D", "horizon directions, >= 4 (default 16; seed always uses 8)"},
+      {"max-distance", "METRES", "search distance (default: the whole raster; not for sweep)"},
+      {"no-curvature", "", "ignore earth curvature (default: on for rasters with a CRS)"},
+      {"curvature", "", "account for earth curvature even without a CRS"},
+      {"refraction", "K", "refraction coefficient for curvature, in [0, 1) (default 0.13)"},
+      {"threads", "N", "worker threads (default: all cores)"},
+      {"sun", "AZ,EL", "sun azimuth and elevation in degrees (shadow, lightmap; "
+                       "default for lightmap 135,35)"},
+      {"sun-radius", "DEG", "angular radius of the sun's disc (default 0.2666)"},
+      {"sky", "MODEL", "uniform, overcast or clear (default clear)"},
+      {"turbidity", "T", "clear-sky turbidity in [1.7, 10] (default 3)"},
+      {"sky-radiance", "L", "uniform sky radiance W/m^2/sr, or overcast zenith radiance "
+                            "(defaults 30 and 40)"},
+      {"no-sun", "", "lightmap without direct sun"},
+      {"no-sky", "", "lightmap without sky light"},
+      {"interreflection", "FORM", "none, neighbourhood (default) or local"},
+      {"albedo", "R[,G,B]", "surface albedo in [0, 1) (default 0.2)"},
+      {"normal-table", "", "the seed's 256-entry normal table for the sun term"},
+      {"quantity", "Q", "lightmap quantity: irradiance (W/m^2, default) or radiance (W/m^2/sr)"},
+      {"exposure", "X", "multiplier before 8-bit sRGB encoding (default 1/1500 for irradiance)"},
+      {"exr-pixel", "TYPE", "half (default) or float"},
+      {"help", "", "show this help"},
+  };
+  return specs;
+}
+
+constexpr const char* kUsage =
+    "usage: terralux-bake horizon|svf|shadow|lightmap --dem PATH --out PATH [options]\n";
+
+void progress(const std::string& msg) { std::fprintf(stderr, "terralux-bake: %s\n", msg.c_str()); }
+
+double secondsSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+std::string extensionOf(const std::string& path) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return ext;
+}
+
+geo::Terrain loadTerrain(const std::string& dem) {
+  if (dem == "demo" || dem.rfind("demo:", 0) == 0) {
+    TerrainSpec spec;
+    if (dem.size() > 5) {
+      const std::string rest = dem.substr(5);
+      const auto colon = rest.find(':');
+      try {
+        spec.width = spec.height = std::stoi(rest.substr(0, colon));
+        if (colon != std::string::npos)
+          spec.seed = static_cast<std::uint32_t>(std::stoul(rest.substr(colon + 1)));
+      } catch (const std::exception&) {
+        throw UsageError("--dem: '" + dem + "' is not demo[:SIZE[:SEED]]");
+      }
+      if (spec.width < 2 || spec.width > 16384)
+        throw UsageError("--dem: demo size must be in [2, 16384]");
+    }
+    geo::Terrain t;
+    t.field = generateTerrain(spec);
+    t.georef.geotransform = {0, spec.cell_size, 0, 0, 0, -spec.cell_size};
+    t.description = "demo terrain " + std::to_string(spec.width) + " x " +
+                    std::to_string(spec.height) + ", seed " + std::to_string(spec.seed);
+    return t;
+  }
+  if (!std::filesystem::exists(dem)) throw geo::RasterError(dem + ": no such file");
+  return geo::readTerrain(dem);
+}
+
+HorizonOptions horizonOptions(const Options& o, const geo::Terrain& t) {
+  HorizonOptions h;
+  h.directions = o.integer("directions", 16);
+  h.max_distance = o.number("max-distance", h.max_distance);
+  h.curvature = t.georef.hasCrs();
+  if (o.has("curvature")) h.curvature = true;
+  if (o.has("no-curvature")) h.curvature = false;
+  if (o.has("curvature") && o.has("no-curvature"))
+    throw UsageError("--curvature and --no-curvature contradict each other");
+  h.refraction = o.number("refraction", h.refraction);
+  h.validate();
+  const std::string method = o.text("method", "sweep");
+  if (method == "sweep" && o.has("max-distance"))
+    progress("warning: sweep always searches the full distance; --max-distance is unused");
+  if (method == "seed" && o.has("directions"))
+    progress("warning: seed always uses its 8 directions; --directions is unused");
+  return h;
+}
+
+LightingParams lightingParams(const Options& o, bool sunRequired) {
+  LightingParams p;
+  if (sunRequired && !o.has("sun")) throw UsageError("--sun AZ,EL is required");
+  const auto sun = o.has("sun") ? o.numbers("sun", 2, false) : std::vector<double>{135, 35};
+  p.sun_azimuth = radians(sun[0]);
+  p.sun_elevation = radians(sun[1]);
+  p.sun_radius = radians(o.number("sun-radius", degrees(kSunAngularRadius)));
+  p.sun = !o.has("no-sun");
+  p.sky = !o.has("no-sky");
+  p.sky_params.model = skyModelFromName(o.text("sky", "clear"));
+  p.sky_params.turbidity = o.number("turbidity", p.sky_params.turbidity);
+  if (o.has("sky-radiance")) {
+    const float l = static_cast<float>(o.number("sky-radiance", 0));
+    p.sky_params.uniform_radiance = {l, l, l};
+    p.sky_params.overcast_zenith_radiance = l;
+  }
+  p.interreflection = interreflectionFromName(o.text("interreflection", "neighbourhood"));
+  if (o.has("albedo")) {
+    const auto a = o.numbers("albedo", 3, true);
+    p.albedo = {static_cast<float>(a[0]), static_cast<float>(a[1]), static_cast<float>(a[2])};
+  }
+  p.normal_table = o.has("normal-table");
+  p.validate();
+  return p;
+}
+
+std::vector<std::uint8_t> grey8(std::span<const float> v, double lo, double hi) {
+  std::vector<std::uint8_t> out(v.size());
+  for (std::size_t i = 0; i < v.size(); ++i)
+    out[i] = std::isfinite(v[i]) ? static_cast<std::uint8_t>(std::lround(
+                                       255 * std::clamp((v[i] - lo) / (hi - lo), 0.0, 1.0)))
+                                 : 0;
+  return out;
+}
+
+// Writes a single-band result as GeoTIFF or PNG, and the optional preview.
+void writeScalar(const Options& o, const geo::Terrain& t, std::span<const float> values,
+                 const std::string& description, double lo, double hi) {
+  const std::string out = o.required("out");
+  const int w = t.field.width(), h = t.field.height();
+  const std::string ext = extensionOf(out);
+  if (ext == ".tif" || ext == ".tiff")
+    geo::writeGeoTiff(out, w, h, {values}, {description}, t.georef);
+  else if (ext == ".png")
+    geo::writePng(out, w, h, 1, grey8(values, lo, hi));
+  else
+    throw UsageError("--out: " + out + ": write .tif or .png");
+  if (o.has("preview")) geo::writePng(o.text("preview", ""), w, h, 1, grey8(values, lo, hi));
+}
+
+int run(const std::string& command, const Options& o) {
+  if (command != "horizon" && command != "svf" && command != "shadow" && command != "lightmap")
+    throw UsageError("unknown command '" + command + "' (known: horizon, svf, shadow, lightmap)");
+  const std::string out = o.required("out");
+  const std::string dem = o.required("dem");
+  const auto method = makeHorizonMethod(o.text("method", "sweep"));
+  const int threads = o.integer("threads", 0);
+  if (threads < 0) throw UsageError("--threads must be >= 0");
+  const bool lightmap = command == "lightmap";
+  const LightingParams light =
+      command == "shadow" || lightmap ? lightingParams(o, command == "shadow") : LightingParams{};
+  if (lightmap) {
+    const std::string ext = extensionOf(out);
+    if (ext != ".exr" && ext != ".tif" && ext != ".tiff" && ext != ".png")
+      throw UsageError("--out: " + out + ": write .exr, .tif or .png");
+  }
+  const std::string quantity = o.text("quantity", "irradiance");
+  if (quantity != "irradiance" && quantity != "radiance")
+    throw UsageError("--quantity must be irradiance or radiance");
+  const std::string exrPixel = o.text("exr-pixel", "half");
+  if (exrPixel != "half" && exrPixel != "float") throw UsageError("--exr-pixel: half or float");
+
+  auto t0 = std::chrono::steady_clock::now();
+  const geo::Terrain terrain = loadTerrain(dem);
+  const Heightfield& f = terrain.field;
+  const HorizonOptions ho = horizonOptions(o, terrain);
+  progress("read " + terrain.description + ": " + std::to_string(f.width()) + " x " +
+           std::to_string(f.height()) + ", cell " + std::to_string(f.dx()) + " x " +
+           std::to_string(f.dy()) + " m" + (f.hasVoids() ? ", with voids" : "") +
+           (ho.curvature ? ", curvature on" : ", curvature off"));
+
+  ThreadPool pool(threads);
+  t0 = std::chrono::steady_clock::now();
+  progress("horizons: " + std::string(method->name()) + ", " + std::to_string(ho.directions) +
+           " directions, " + std::to_string(pool.concurrency()) + " threads ...");
+  HorizonField horizons = method->compute(f, ho, pool);
+  progress("horizons done in " + std::to_string(secondsSince(t0)) + " s");
+  const int w = f.width(), h = f.height();
+
+  if (command == "horizon") {
+    const std::string ext = extensionOf(out);
+    if (ext != ".tif" && ext != ".tiff")
+      throw UsageError("--out: horizon writes one band per direction: use .tif");
+    std::vector<std::vector<float>> deg(horizons.directions());
+    std::vector<std::span<const float>> bands;
+    std::vector<std::string> names;
+    for (int k = 0; k < horizons.directions(); ++k) {
+      const auto p = horizons.plane(k);
+      deg[k].resize(p.size());
+      for (std::size_t i = 0; i < p.size(); ++i) deg[k][i] = static_cast<float>(degrees(p[i]));
+      bands.emplace_back(deg[k]);
+      char name[64];
+      std::snprintf(name, sizeof name, "azimuth=%g", degrees(horizons.azimuth(k)));
+      names.emplace_back(name);
+    }
+    geo::writeGeoTiff(out, w, h, bands, names, terrain.georef);
+    if (o.has("preview")) {
+      std::vector<float> highest(horizons.texels(), -90.0f);
+      for (const auto& d : deg)
+        for (std::size_t i = 0; i < d.size(); ++i) highest[i] = std::max(highest[i], d[i]);
+      geo::writePng(o.text("preview", ""), w, h, 1, grey8(highest, 0, 45));
+    }
+    progress("wrote " + out);
+    return 0;
+  }
+
+  const LightingGeometry geometry(f, std::move(horizons), pool);
+  if (command == "svf") {
+    writeScalar(o, terrain, geometry.svf, "sky_view_factor", 0, 1);
+  } else if (command == "shadow") {
+    const auto v = sunVisibility(geometry, light.sun_azimuth, light.sun_elevation,
+                                 light.sun_radius, pool);
+    writeScalar(o, terrain, v, "sun_visible_fraction", 0, 1);
+  } else {
+    t0 = std::chrono::steady_clock::now();
+    const Lightmap lm = relight(geometry, light, pool);
+    progress("relit in " + std::to_string(secondsSince(t0)) + " s (sun " +
+             std::to_string(degrees(light.sun_azimuth)) + ", " +
+             std::to_string(degrees(light.sun_elevation)) + " deg, sky " +
+             std::string(skyModelName(light.sky_params.model)) + ")");
+    const std::vector<Rgb> values = quantity == "radiance" ? lm.radiance() : lm.irradiance;
+    const double meanAlbedo = (light.albedo.r + light.albedo.g + light.albedo.b) / 3.0;
+    const double exposure = o.number(
+        "exposure", quantity == "radiance" ? kPi / (1500.0 * std::max(meanAlbedo, 1e-3)) : 1.0 / 1500);
+    const std::string ext = extensionOf(out);
+    if (ext == ".exr") {
+      geo::writeExr(out, w, h, values,
+                    exrPixel == "float" ? geo::ExrPixel::kFloat : geo::ExrPixel::kHalf);
+    } else if (ext == ".png") {
+      geo::writePng(out, w, h, 3, encodeSrgb8(values, exposure));
+    } else {
+      std::vector<float> channel[3];
+      for (int c = 0; c < 3; ++c) {
+        channel[c].resize(values.size());
+        for (std::size_t i = 0; i < values.size(); ++i) channel[c][i] = values[i][c];
+      }
+      geo::writeGeoTiff(out, w, h, {channel[0], channel[1], channel[2]},
+                        {quantity + "_red", quantity + "_green", quantity + "_blue"},
+                        terrain.georef);
+    }
+    if (o.has("preview"))
+      geo::writePng(o.text("preview", ""), w, h, 3, encodeSrgb8(values, exposure));
+  }
+  progress("wrote " + out);
+  return 0;
+}
+
+}  // namespace
+}  // namespace terralux::tools
+
+int main(int argc, char** argv) {
+  using namespace terralux;
+  using namespace terralux::tools;
+  if (argc < 2 || std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h") {
+    std::fputs(kUsage, argc < 2 ? stderr : stdout);
+    std::fputs(Options::help(optionSpecs()).c_str(), argc < 2 ? stderr : stdout);
+    return argc < 2 ? 2 : 0;
+  }
+  const std::string command = argv[1];
+  try {
+    const Options options(optionSpecs(), argc, argv, 2);
+    if (options.has("help")) {
+      std::fputs(kUsage, stdout);
+      std::fputs(Options::help(optionSpecs()).c_str(), stdout);
+      return 0;
+    }
+    return run(command, options);
+  } catch (const UsageError& e) {
+    std::fprintf(stderr, "terralux-bake: error: %s\n", e.what());
+    return 2;
+  } catch (const InvalidInput& e) {
+    std::fprintf(stderr, "terralux-bake: error: %s\n", e.what());
+    return 2;
+  } catch (const geo::RasterError& e) {
+    std::fprintf(stderr, "terralux-bake: error: %s\n", e.what());
+    return 1;
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr, "terralux-bake: error: out of memory\n");
+    return 1;
+  }
+}

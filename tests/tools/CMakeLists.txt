@@ -1,0 +1,11 @@
+find_package(GDAL CONFIG REQUIRED)
+find_package(OpenEXR CONFIG REQUIRED)
+
+add_executable(bake_tests bake_test.cpp)
+target_link_libraries(bake_tests PRIVATE terralux_geo GDAL::GDAL OpenEXR::OpenEXR
+  terralux_warnings GTest::gtest_main)
+target_compile_definitions(bake_tests PRIVATE
+  TERRALUX_BAKE="$<TARGET_FILE:terralux-bake>"
+  TERRALUX_DEM_DIR="${TERRALUX_DEM_DIR}")
+add_dependencies(bake_tests terralux-bake)
+gtest_discover_tests(bake_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS tools)
