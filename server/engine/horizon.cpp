@@ -25,8 +25,20 @@ void HorizonOptions::validate() const {
 
 HorizonField::HorizonField(int directions, int width, int height)
     : directions_(directions), width_(width), height_(height), azimuths_(directions),
-      angles_(static_cast<std::size_t>(directions) * width * height, 0.0f) {
+      angles_(std::make_unique_for_overwrite<float[]>(static_cast<std::size_t>(directions) *
+                                                      width * height)) {
   for (int k = 0; k < directions; ++k) azimuths_[k] = 2 * kPi * k / directions;
+}
+
+HorizonField::HorizonField(const HorizonField& o)
+    : HorizonField(o.directions_, o.width_, o.height_) {
+  azimuths_ = o.azimuths_;
+  std::copy(o.angles_.get(), o.angles_.get() + directions_ * texels(), angles_.get());
+}
+
+HorizonField& HorizonField::operator=(const HorizonField& o) {
+  if (this != &o) *this = HorizonField(o);
+  return *this;
 }
 
 float HorizonField::interpolated(double azimuth, std::size_t texel) const {
@@ -45,7 +57,8 @@ float HorizonField::interpolated(double azimuth, std::size_t texel) const {
 double referenceHorizon(const Heightfield& f, int col, int row, double azimuth,
                         const HorizonOptions& o) {
   // Direction in grid units per metre: columns run east, rows run south.
-  const double vx = std::sin(azimuth) / f.dx(), vy = -std::cos(azimuth) / f.dy();
+  double vx, vy;
+  detail::gridDirection(f, azimuth, vx, vy);
   const double limit = std::min(o.max_distance,
                                 detail::distanceToEdge(col, row, vx, vy, f.width(), f.height()));
   const double z0 = f.at(col, row), drop = o.dropCoefficient();
@@ -118,8 +131,13 @@ class SweepMethod final : public HorizonMethod {
                        Executor& ex) const override {
     o.validate();
     HorizonField out(o.directions, f.width(), f.height());
-    for (int k = 0; k < o.directions; ++k)
-      detail::sweepDirection(f, out.azimuth(k), o.dropCoefficient(), out.plane(k), ex);
+    std::vector<double> azimuths(o.directions);
+    std::vector<std::span<float>> planes(o.directions);
+    for (int k = 0; k < o.directions; ++k) {
+      azimuths[k] = out.azimuth(k);
+      planes[k] = out.plane(k);
+    }
+    detail::sweepDirections(f, azimuths, o.dropCoefficient(), planes, ex);
     markVoids(f, out);
     return out;
   }

@@ -47,7 +47,12 @@ struct HorizonOptions {
 class HorizonField {
  public:
   HorizonField() = default;
+  // Values are left unset: the caller writes every plane.
   HorizonField(int directions, int width, int height);
+  HorizonField(HorizonField&&) = default;
+  HorizonField& operator=(HorizonField&&) = default;
+  HorizonField(const HorizonField& other);
+  HorizonField& operator=(const HorizonField& other);
 
   int directions() const { return directions_; }
   int width() const { return width_; }
@@ -58,8 +63,8 @@ class HorizonField {
   double azimuth(int k) const { return azimuths_[k]; }
   void setAzimuth(int k, double azimuth) { azimuths_[k] = azimuth; }
 
-  std::span<float> plane(int k) { return {angles_.data() + k * texels(), texels()}; }
-  std::span<const float> plane(int k) const { return {angles_.data() + k * texels(), texels()}; }
+  std::span<float> plane(int k) { return {angles_.get() + k * texels(), texels()}; }
+  std::span<const float> plane(int k) const { return {angles_.get() + k * texels(), texels()}; }
   float at(int k, int col, int row) const {
     return angles_[k * texels() + static_cast<std::size_t>(row) * width_ + col];
   }
@@ -70,7 +75,8 @@ class HorizonField {
  private:
   int directions_ = 0, width_ = 0, height_ = 0;
   std::vector<double> azimuths_;
-  std::vector<float> angles_;
+  // Not zeroed on allocation: every method writes every value (gigabytes for big tiles).
+  std::unique_ptr<float[]> angles_;
 };
 
 class HorizonMethod {

@@ -12,6 +12,20 @@ void scanDirection(const Heightfield& field, double azimuth, double max_distance
 // Full distance, O(texels): convex-hull sweep along parallel lines.
 void sweepDirection(const Heightfield& field, double azimuth, double drop, std::span<float> out,
                     Executor& executor);
+// Several directions at once, sharing scratch memory (outputs[i] for azimuths[i]).
+void sweepDirections(const Heightfield& field, std::span<const double> azimuths, double drop,
+                     std::span<const std::span<float>> outputs, Executor& executor);
+
+// The direction of `azimuth` in grid units per metre (x along columns = east, y along rows =
+// south). Components within rounding of 0 (sin(pi) = 1e-16) are snapped to 0, so that rays
+// along an edge of the grid stay on it.
+inline void gridDirection(const Heightfield& f, double azimuth, double& vx, double& vy) {
+  double sx = std::sin(azimuth), cy = std::cos(azimuth);
+  if (std::fabs(sx) < 1e-12) sx = 0;
+  if (std::fabs(cy) < 1e-12) cy = 0;
+  vx = sx / f.dx();
+  vy = -cy / f.dy();
+}
 
 // Bilinear height at continuous grid coordinates (x along columns, y along rows), which must
 // lie in [0, width-1] x [0, height-1].

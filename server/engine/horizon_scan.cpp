@@ -8,7 +8,8 @@ namespace terralux::detail {
 
 void scanDirection(const Heightfield& f, double azimuth, double max_distance, double drop,
                    std::span<float> out, Executor& executor) {
-  const double vx = std::sin(azimuth) / f.dx(), vy = -std::cos(azimuth) / f.dy();
+  double vx, vy;
+  gridDirection(f, azimuth, vx, vy);
   const double major = std::max(std::fabs(vx), std::fabs(vy));
   const double sx = vx / major, sy = vy / major;  // grid units per step, one of them +-1
   const double metres = 1.0 / major;              // metres per step

@@ -13,6 +13,7 @@
 // hull point is unchanged for the texel at s0 and the true slope is the transformed one plus
 // 2 drop s0 (= s0 / R_eff).
 #include <cmath>
+#include <memory>
 #include <vector>
 
 #include "engine/horizon_methods.h"
@@ -56,145 +57,308 @@ class Hull {
   int top_ = -1;
 };
 
+
+// The near field of a texel, as a stencil: for an integer row b the ray b + m j meets the
+// same row offsets with the same weights at every column, so each sample is a fixed blend of
+// two grid values at fixed offsets from the texel.
+struct NearStencil {
+  struct Tap {
+    int da, db;        // offset of the first value (major, minor)
+    int dbSecond;      // minor offset of the second value (same column, or next column)
+    bool alongMajor;   // second value at (da + 1, db) instead of (da, db + 1)
+    float w;           // weight of the second value
+    float invDistance; // 1 / distance (metres)
+    float drop;        // drop * distance: the curvature term of the slope
+  };
+  std::vector<Tap> taps;
+  int reach = 0;             // largest major offset
+  int minDb = 0, maxDb = 0;  // minor offsets touched
+};
+
+NearStencil nearStencil(double m, double step, double drop) {
+  NearStencil st;
+  for (int j = 1; j <= kNearSteps; ++j) {
+    const double y0 = m * (j - 1), y1 = m * j;
+    // The minor crossing strictly inside step j (a kink of the bilinear surface).
+    const double crossing = m > 0 ? std::floor(y1) : std::ceil(y1);
+    const double u = m != 0 ? (crossing - y0) / m : 0;
+    if (u > 1e-6 && u < 1 - 1e-6) {
+      const double d = (j - 1 + u) * step;
+      st.taps.push_back({j - 1, static_cast<int>(crossing), static_cast<int>(crossing), true,
+                         static_cast<float>(u), static_cast<float>(1 / d),
+                         static_cast<float>(drop * d)});
+    }
+    double r = std::floor(y1);
+    if (y1 - r > 1 - 1e-6) r += 1;  // within rounding of the next row: that row alone
+    const double frac = y1 - r < 1e-6 ? 0.0 : y1 - r;
+    const double d = j * step;
+    st.taps.push_back({j, static_cast<int>(r), static_cast<int>(r) + (frac > 0 ? 1 : 0), false,
+                       static_cast<float>(frac), static_cast<float>(1 / d),
+                       static_cast<float>(drop * d)});
+  }
+  for (const auto& t : st.taps) {
+    st.reach = std::max(st.reach, t.da + (t.alongMajor ? 1 : 0));
+    st.minDb = std::min(st.minDb, t.db);
+    st.maxDb = std::max({st.maxDb, t.db, t.dbSecond});
+  }
+  return st;
+}
+
+// One row b of the (a, b) grid: best = max(near-field slope, far-field blend), as angles.
+__attribute__((target_clones("avx2", "default")))
+void finishRow(const float* grid, const float* fromBelow, const float* fromAbove, int na,
+               int nb, int b, double m,
+               double step, double drop, const NearStencil& st, std::vector<float>& best,
+               std::span<float> out) {
+  const std::size_t sna = static_cast<std::size_t>(na);
+  const float* row = grid + static_cast<std::size_t>(b) * sna;
+  const float* below = fromBelow + static_cast<std::size_t>(b) * sna;
+  const float* above = fromAbove + static_cast<std::size_t>(b) * sna;
+  // Far field: the two lines blended by the texel's distance to the line below.
+  for (int a = 0; a < na; ++a) {
+    const float fb = static_cast<float>(b - m * a);
+    const float delta = fb - std::floor(fb);
+    const float lo = below[a], hi = above[a];
+    const float both = lo + delta * (hi - lo);
+    float far = lo == kNone ? hi : hi == kNone ? lo : both;
+    far = far == kNone ? kNone : far + static_cast<float>(2.0 * drop * step) * a;
+    best[a] = far;
+  }
+  // Near field, fast where the whole stencil lies inside the grid.
+  const bool rowsInside = b + st.minDb >= 0 && b + st.maxDb <= nb - 1;
+  const int aFast = rowsInside ? std::max(0, na - st.reach) : 0;
+  for (const auto& t : st.taps) {
+    const float* first = grid + static_cast<std::size_t>(b + t.db) * sna + t.da;
+    const float* second =
+        t.alongMajor ? first + 1 : grid + static_cast<std::size_t>(b + t.dbSecond) * sna + t.da;
+    const float w = t.w, inv = t.invDistance, c = t.drop;
+    for (int a = 0; a < aFast; ++a) {
+      const float z = first[a] + w * (second[a] - first[a]);
+      best[a] = std::max(best[a], (z - row[a]) * inv - c);
+    }
+  }
+  // The rest (near the edges of the grid): march each ray, stopping where it leaves.
+  for (int a = aFast; a < na; ++a) {
+    for (const auto& t : st.taps) {
+      if (a + t.da + (t.alongMajor ? 1 : 0) > na - 1) break;
+      const int r1 = b + t.db, r2 = b + t.dbSecond;
+      if (r1 < 0 || r1 > nb - 1) break;
+      const float v1 = grid[static_cast<std::size_t>(r1) * sna + a + t.da];
+      float z = v1;
+      if (t.w > 0) {
+        if (!t.alongMajor && (r2 < 0 || r2 > nb - 1)) break;
+        const float v2 = t.alongMajor ? grid[static_cast<std::size_t>(r1) * sna + a + t.da + 1]
+                                      : grid[static_cast<std::size_t>(r2) * sna + a + t.da];
+        z = v1 + t.w * (v2 - v1);
+      }
+      best[a] = std::max(best[a], (z - row[a]) * t.invDistance - t.drop);
+    }
+  }
+  for (int a = 0; a < na; ++a) out[a] = fastAtan(best[a]);
+}
+
+
+// The points of a line at column a: its sample there and the minor crossing just beyond.
+struct ColumnPoints {
+  int count = 0;
+  double s[2], z[2];
+};
+
+// The lines of one direction, [kFirst, kLast]: fills fromBelow / fromAbove with the far-field
+// slope each line sees from each column it crosses.
+__attribute__((target_clones("avx2", "default")))
+void walkLines(const float* grid, int na, int nb, double m, double step, double drop, long kFirst,
+               long kLast, float* fromBelow, float* fromAbove, Hull& hull,
+               ColumnPoints* pending) {
+  const std::size_t sna = static_cast<std::size_t>(na);
+  const double invM = m != 0 ? 1.0 / m : 0.0;
+  for (long line = kFirst; line <= kLast; ++line) {
+    const double k = static_cast<double>(line);
+    // Only the columns where the line is within a cell of the grid matter.
+    int aLo = 0, aHi = na - 1;
+    if (m != 0) {
+      const double e0 = (-1.0 - k) * invM, e1 = (nb - k) * invM;
+      aLo = std::max(0, static_cast<int>(std::floor(std::min(e0, e1))));
+      aHi = std::min(na - 1, static_cast<int>(std::ceil(std::max(e0, e1))));
+    } else if (k < -1 || k > nb) {
+      continue;
+    }
+    if (aLo > aHi) continue;
+    hull.clear();
+    for (int a = aHi + 1; a <= std::min(na - 1, aHi + kNearSteps); ++a) pending[a].count = 0;
+    for (int a = aHi; a >= aLo; --a) {
+      // The hull holds the points kNearSteps or more columns ahead, no nearer.
+      if (a + kNearSteps < na) {
+        const ColumnPoints& p = pending[a + kNearSteps];
+        for (int i = p.count - 1; i >= 0; --i) hull.push(p.s[i], p.z[i]);
+      }
+      ColumnPoints& here = pending[a];
+      here.count = 0;
+      const double y = k + m * a;
+      const std::size_t col = static_cast<std::size_t>(a);
+      const double s = a * step;
+      if (y >= 0.0 && y <= nb - 1.0) {
+        const int b0 = std::min(static_cast<int>(y), nb - 1);
+        const double t = y - b0;
+        const float* g = grid + static_cast<std::size_t>(b0) * sna + col;
+        double z = g[0];
+        if (t > 0) z += t * (g[sna] - z);  // t > 0 implies b0 + 1 <= nb - 1
+        z -= drop * s * s;
+        const float slope = hull.bestSlope(s, z);
+        const int above = static_cast<int>(std::ceil(y));  // texel at or above the line
+        if (above <= nb - 1) fromBelow[static_cast<std::size_t>(above) * sna + col] = slope;
+        if (above >= 1) fromAbove[static_cast<std::size_t>(above - 1) * sna + col] = slope;
+        here.s[0] = s;
+        here.z[0] = z;
+        here.count = 1;
+      }
+      // Where the line crosses a minor grid line between columns a and a + 1 the bilinear
+      // surface has a kink: that point goes on the hull too, so ridges between samples count.
+      if (a + 1 < na && m != 0) {
+        const double yNext = y + m;
+        const double crossing = m > 0 ? std::floor(yNext) : std::ceil(yNext);
+        const double u = (crossing - y) * invM;  // fraction of the step, in (0, 1)
+        // Crossings within rounding of a column sample are that sample.
+        if (u > 1e-6 && u < 1 - 1e-6 && crossing >= 0 && crossing <= nb - 1) {
+          const float* g = grid + static_cast<std::size_t>(crossing) * sna + col;
+          const double sc = (a + u) * step;
+          here.s[here.count] = sc;
+          here.z[here.count++] = g[0] + u * (g[1] - g[0]) - drop * sc * sc;
+        }
+      }
+    }
+  }
+}
+
+// How a direction maps onto the grid: a the major axis (one sample per step, running with
+// the view), b the minor axis.
+struct Layout {
+  bool xMajor, flip;
+  int na, nb;
+  double m, step;  // minor cells and metres per major step
+};
+
+Layout layoutFor(const Heightfield& f, double azimuth) {
+  double vx, vy;
+  gridDirection(f, azimuth, vx, vy);
+  Layout l;
+  l.xMajor = std::fabs(vx) >= std::fabs(vy);
+  l.na = l.xMajor ? f.width() : f.height();
+  l.nb = l.xMajor ? f.height() : f.width();
+  const double ua = l.xMajor ? vx : vy, ub = l.xMajor ? vy : vx;
+  l.flip = ua < 0;
+  l.m = ub / std::fabs(ua);
+  // Axis and diagonal directions come out of sin/cos a few ulps off 0 and 1; snap them so
+  // that no sample is split into a weight of 1e-16 and its complement.
+  if (std::fabs(l.m) < 1e-9) l.m = 0;
+  if (std::fabs(std::fabs(l.m) - 1) < 1e-9) l.m = l.m > 0 ? 1 : -1;
+  l.step = 1.0 / std::fabs(ua);
+  return l;
+}
+
 }  // namespace
+
+void sweepDirections(const Heightfield& f, std::span<const double> azimuths, double drop,
+                     std::span<const std::span<float>> outputs, Executor& executor) {
+  const int w = f.width(), h = f.height();
+  const std::size_t texels = f.size();
+  // Scratch, shared by all directions: the grid in (a, b) order, the two lines' slopes per
+  // texel, and a transposed result for the y-major directions.
+  // Not zeroed: each is written in full before it is read.
+  auto scratch = [&] { return std::make_unique_for_overwrite<float[]>(texels); };
+  const auto grid = scratch(), fromBelow = scratch(), fromAbove = scratch();
+  std::unique_ptr<float[]> result;
+  // Directions grouped by layout, so the grid is rearranged once per layout.
+  std::vector<std::size_t> order(azimuths.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  auto key = [&](std::size_t i) {
+    const Layout l = layoutFor(f, azimuths[i]);
+    return (l.xMajor ? 0 : 2) + (l.flip ? 1 : 0);
+  };
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t x, std::size_t y) { return key(x) < key(y); });
+  int gridKey = -1;
+
+  for (std::size_t d : order) {
+    const Layout l = layoutFor(f, azimuths[d]);
+    const int na = l.na, nb = l.nb;
+    const std::size_t sna = static_cast<std::size_t>(na);
+    const double m = l.m, step = l.step;
+    if (key(d) != gridKey) {
+      gridKey = key(d);
+      // Heights in (a, b) order, contiguous along a, with the view running towards +a.
+      executor.parallelFor(static_cast<std::size_t>(nb), [&](std::size_t b0, std::size_t b1) {
+        const auto heights = f.heights();
+        for (std::size_t b = b0; b < b1; ++b)
+          for (int a = 0; a < na; ++a) {
+            const int aa = l.flip ? na - 1 - a : a;
+            grid[b * sna + a] = heights[l.xMajor ? f.index(aa, static_cast<int>(b))
+                                                 : f.index(static_cast<int>(b), aa)];
+          }
+      });
+    }
+    executor.parallelFor(texels, [&](std::size_t i0, std::size_t i1) {
+      std::fill(fromBelow.get() + i0, fromBelow.get() + i1, kNone);
+      std::fill(fromAbove.get() + i0, fromAbove.get() + i1, kNone);
+    });
+
+    const double spanB = m * (na - 1);
+    const long kFirst = static_cast<long>(std::floor(-std::max(0.0, spanB))) - 1;
+    const long kLast = static_cast<long>(std::ceil(nb - std::min(0.0, spanB))) + 1;
+    executor.parallelFor(static_cast<std::size_t>(kLast - kFirst + 1),
+                         [&](std::size_t l0, std::size_t l1) {
+                           Hull hull(2 * sna);  // column samples and minor crossings
+                           std::vector<ColumnPoints> pending(sna);
+                           walkLines(grid.get(), na, nb, m, step, drop,
+                                     kFirst + static_cast<long>(l0),
+                                     kFirst + static_cast<long>(l1) - 1, fromBelow.get(),
+                                     fromAbove.get(), hull, pending.data());
+                         });
+
+    // Per texel: near field, far field, angle; rows land in the output's own layout.
+    const NearStencil stencil = nearStencil(m, step, drop);
+    if (!l.xMajor && !result) result = scratch();
+    const std::span<float> out = outputs[d];
+    executor.parallelFor(static_cast<std::size_t>(nb), [&](std::size_t b0, std::size_t b1) {
+      std::vector<float> best(sna), row(sna);
+      for (std::size_t b = b0; b < b1; ++b) {
+        float* dst = l.xMajor && !l.flip ? out.data() + b * sna
+                     : l.xMajor          ? row.data()
+                                         : result.get() + b * sna;
+        finishRow(grid.get(), fromBelow.get(), fromAbove.get(), na, nb, static_cast<int>(b), m,
+                  step, drop,
+                  stencil, best, std::span<float>(dst, sna));
+        if (l.xMajor && l.flip)
+          for (int a = 0; a < na; ++a) out[b * sna + (na - 1 - a)] = row[a];
+      }
+    });
+    if (!l.xMajor) {
+      // result is (a = row, b = col); transpose in blocks that stay in cache.
+      constexpr int kBlock = 64;
+      executor.parallelFor(static_cast<std::size_t>((h + kBlock - 1) / kBlock),
+                           [&](std::size_t i0, std::size_t i1) {
+                             for (std::size_t bi = i0; bi < i1; ++bi) {
+                               const int r0 = static_cast<int>(bi) * kBlock;
+                               const int r1 = std::min(h, r0 + kBlock);
+                               for (int c0 = 0; c0 < w; c0 += kBlock) {
+                                 const int c1 = std::min(w, c0 + kBlock);
+                                 for (int r = r0; r < r1; ++r) {
+                                   const int a = l.flip ? h - 1 - r : r;
+                                   for (int c = c0; c < c1; ++c)
+                                     out[f.index(c, r)] =
+                                         result[static_cast<std::size_t>(c) * sna + a];
+                                 }
+                               }
+                             }
+                           });
+    }
+  }
+}
 
 void sweepDirection(const Heightfield& f, double azimuth, double drop, std::span<float> out,
                     Executor& executor) {
-  const int w = f.width(), h = f.height();
-  const double vx = std::sin(azimuth) / f.dx(), vy = -std::cos(azimuth) / f.dy();
-  const bool xMajor = std::fabs(vx) >= std::fabs(vy);
-  // (a, b): a the major axis (one sample per step), b the minor axis.
-  const int na = xMajor ? w : h, nb = xMajor ? h : w;
-  const double ua = xMajor ? vx : vy, ub = xMajor ? vy : vx;
-  const bool flip = ua < 0;  // index a runs against the view: mirror it
-  const double m = ub / std::fabs(ua);   // minor cells per major step, |m| <= 1
-  const double step = 1.0 / std::fabs(ua);  // metres per major step
-  const std::size_t sna = static_cast<std::size_t>(na);
-  auto sourceIndex = [&](int a, int b) {
-    const int aa = flip ? na - 1 - a : a;
-    return xMajor ? f.index(aa, b) : f.index(b, aa);
-  };
-
-  // Heights in (a, b) order, contiguous along a, with the view running towards +a.
-  std::vector<float> grid(sna * nb);
-  executor.parallelFor(static_cast<std::size_t>(nb), [&](std::size_t b0, std::size_t b1) {
-    const auto heights = f.heights();
-    for (std::size_t b = b0; b < b1; ++b)
-      for (int a = 0; a < na; ++a) grid[b * sna + a] = heights[sourceIndex(a, static_cast<int>(b))];
-  });
-
-  // Slope seen by each texel from the line just below it (b - 1 < line <= b) and just above.
-  std::vector<float> fromBelow(sna * nb, kNone), fromAbove(sna * nb, kNone);
-
-  const double spanB = m * (na - 1);
-  const long kFirst = static_cast<long>(std::floor(-std::max(0.0, spanB))) - 1;
-  const long kLast = static_cast<long>(std::ceil(nb - std::min(0.0, spanB))) + 1;
-  const std::size_t lines = static_cast<std::size_t>(kLast - kFirst + 1);
-
-  // The points of a line at column a: its sample there and the minor crossing just beyond.
-  struct ColumnPoints {
-    int count = 0;
-    double s[2], z[2];
-  };
-  executor.parallelFor(lines, [&](std::size_t l0, std::size_t l1) {
-    Hull hull(2 * sna);  // column samples and minor crossings
-    std::vector<ColumnPoints> pending(sna);
-    for (std::size_t l = l0; l < l1; ++l) {
-      const double k = static_cast<double>(kFirst + static_cast<long>(l));
-      hull.clear();
-      for (int a = na - 1; a >= 0; --a) {
-        // The hull holds the points kNearSteps or more columns ahead, no nearer.
-        if (a + kNearSteps < na) {
-          const ColumnPoints& p = pending[a + kNearSteps];
-          for (int i = p.count - 1; i >= 0; --i) hull.push(p.s[i], p.z[i]);
-        }
-        ColumnPoints& here = pending[a];
-        here.count = 0;
-        const double y = k + m * a;
-        const std::size_t col = static_cast<std::size_t>(a);
-        const double s = a * step;
-        const bool inside = y >= 0.0 && y <= nb - 1.0;
-        double z = 0;
-        if (inside) {
-          const int b0 = std::min(static_cast<int>(y), nb - 1);
-          const double t = y - b0;
-          z = grid[static_cast<std::size_t>(b0) * sna + col];
-          if (b0 + 1 <= nb - 1 && t > 0)
-            z += t * (grid[static_cast<std::size_t>(b0 + 1) * sna + col] - z);
-          z -= drop * s * s;
-          const float slope = hull.bestSlope(s, z);
-          const int above = static_cast<int>(std::ceil(y));  // texel at or above the line
-          if (above <= nb - 1) fromBelow[static_cast<std::size_t>(above) * sna + col] = slope;
-          if (above - 1 >= 0) fromAbove[static_cast<std::size_t>(above - 1) * sna + col] = slope;
-          here.s[here.count] = s;
-          here.z[here.count++] = z;
-        }
-        // Where the line crosses a minor grid line between columns a and a + 1 the bilinear
-        // surface has a kink: that point goes on the hull too, so ridges between samples count.
-        if (a + 1 < na && m != 0) {
-          const double yNext = y + m;
-          const double crossing = m > 0 ? std::floor(yNext) : std::ceil(yNext);
-          const double u = (crossing - y) / m;  // fraction of the step, in (0, 1)
-          // Crossings within rounding of a column sample (diagonals: |m| = 1 - ulp) are
-          // that sample; two nearly coincident points would make a meaningless slope.
-          if (u > 1e-6 && u < 1 - 1e-6 && crossing >= 0 && crossing <= nb - 1) {
-            const std::size_t r = static_cast<std::size_t>(crossing) * sna;
-            const double sc = (a + u) * step;
-            here.s[here.count] = sc;
-            here.z[here.count++] =
-                grid[r + col] + u * (grid[r + col + 1] - grid[r + col]) - drop * sc * sc;
-          }
-        }
-      }
-    }
-  });
-
-  // Per texel: the exact near field along its own ray, the blended far field, the curvature
-  // transform undone, and the angle.
-  executor.parallelFor(static_cast<std::size_t>(nb), [&](std::size_t b0, std::size_t b1) {
-    for (std::size_t b = b0; b < b1; ++b) {
-      for (int a = 0; a < na; ++a) {
-        const double fb = static_cast<double>(b) - m * a;
-        const float delta = static_cast<float>(fb - std::floor(fb));  // distance to line below
-        const std::size_t i = b * sna + a;
-        const float lo = fromBelow[i], hi = fromAbove[i];
-        float far;
-        if (lo != kNone && hi != kNone)
-          far = lo + delta * (hi - lo);
-        else
-          far = lo != kNone ? lo : hi;
-        const double s0 = a * step;
-        const double z0 = grid[i] - drop * s0 * s0;
-        double best = far;
-        const int steps = std::min(kNearSteps, na - 1 - a);
-        double bPrev = static_cast<double>(b);
-        for (int j = 1; j <= steps; ++j) {
-          const double bj = static_cast<double>(b) + m * j;
-          // The minor crossing inside step j, then the sample at column a + j.
-          const double crossing = m > 0 ? std::floor(bj) : std::ceil(bj);
-          const double u = m != 0 ? (crossing - bPrev) / m : 0;
-          if (u > 1e-6 && u < 1 - 1e-6 && crossing >= 0 && crossing <= nb - 1) {
-            const std::size_t r = static_cast<std::size_t>(crossing) * sna + (a + j - 1);
-            const double sc = s0 + (j - 1 + u) * step;
-            const double zc = grid[r] + u * (grid[r + 1] - grid[r]) - drop * sc * sc;
-            best = std::max(best, (zc - z0) / (sc - s0));
-          }
-          if (bj < 0.0 || bj > nb - 1.0) break;  // the ray leaves the grid
-          const int r0 = std::min(static_cast<int>(bj), nb - 1);
-          const double t = bj - r0;
-          const std::size_t ri = static_cast<std::size_t>(r0) * sna + (a + j);
-          double zj = grid[ri];
-          if (r0 + 1 <= nb - 1 && t > 0) zj += t * (grid[ri + sna] - zj);
-          const double sj = s0 + j * step;
-          best = std::max(best, (zj - drop * sj * sj - z0) / (sj - s0));
-          bPrev = bj;
-        }
-        float slope = static_cast<float>(best);
-        if (slope != kNone) slope += static_cast<float>(2.0 * drop * s0);
-        out[sourceIndex(a, static_cast<int>(b))] = fastAtan(slope);
-      }
-    }
-  });
+  const std::span<float> outputs[1] = {out};
+  sweepDirections(f, std::span<const double>(&azimuth, 1), drop, outputs, executor);
 }
 
 }  // namespace terralux::detail

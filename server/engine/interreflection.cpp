@@ -1,25 +1,11 @@
 #include "engine/interreflection.h"
 
+#include <array>
 #include <vector>
 
 #include "engine/lightmap.h"
 
 namespace terralux {
-
-namespace {
-// Summed-area table of direct irradiance and of the count of valid texels, (w+1) x (h+1).
-struct SummedArea {
-  int w, h;
-  std::vector<double> sum[3];
-  std::vector<double> count;
-  double at(const std::vector<double>& t, int c, int r) const {
-    return t[static_cast<std::size_t>(r) * (w + 1) + c];
-  }
-  double box(const std::vector<double>& t, int c0, int r0, int c1, int r1) const {
-    return at(t, c1, r1) - at(t, c0, r1) - at(t, c1, r0) + at(t, c0, r0);
-  }
-};
-}  // namespace
 
 void addInterreflection(const LightingGeometry& g, InterreflectionMode mode, int radius,
                         const Rgb& albedo, std::span<Rgb> e, Executor& executor) {
@@ -35,39 +21,50 @@ void addInterreflection(const LightingGeometry& g, InterreflectionMode mode, int
     });
     return;
   }
+  // Neighbourhood: the mean direct irradiance over a (2 radius + 1)^2 window of valid texels,
+  // as a separable box filter with running sums (double, so that long rows lose nothing).
+  // Lanes: r, g, b, count of valid texels.
   const int w = g.width, h = g.height;
-  SummedArea sat{w, h, {}, {}};
-  const std::size_t size = static_cast<std::size_t>(w + 1) * (h + 1);
-  for (auto& s : sat.sum) s.assign(size, 0.0);
-  sat.count.assign(size, 0.0);
-  for (int r = 0; r < h; ++r) {
-    double row[3] = {0, 0, 0}, rowCount = 0;
-    for (int c = 0; c < w; ++c) {
-      const std::size_t i = static_cast<std::size_t>(r) * w + c;
-      if (!g.voids[i]) {
-        for (int ch = 0; ch < 3; ++ch) row[ch] += e[i][ch];
-        rowCount += 1;
-      }
-      const std::size_t o = static_cast<std::size_t>(r + 1) * (w + 1) + (c + 1);
-      const std::size_t up = static_cast<std::size_t>(r) * (w + 1) + (c + 1);
-      for (int ch = 0; ch < 3; ++ch) sat.sum[ch][o] = sat.sum[ch][up] + row[ch];
-      sat.count[o] = sat.count[up] + rowCount;
-    }
-  }
+  std::vector<std::array<float, 4>> rows(n);
   executor.parallelFor(static_cast<std::size_t>(h), [&](std::size_t r0, std::size_t r1) {
-    for (std::size_t rr = r0; rr < r1; ++rr) {
-      const int r = static_cast<int>(rr);
-      const int ra = std::max(r - radius, 0), rb = std::min(r + radius + 1, h);
+    std::vector<std::array<double, 4>> prefix(static_cast<std::size_t>(w) + 1);
+    for (std::size_t r = r0; r < r1; ++r) {
+      prefix[0] = {0, 0, 0, 0};
       for (int c = 0; c < w; ++c) {
-        const std::size_t i = static_cast<std::size_t>(r) * w + c;
-        if (g.voids[i]) continue;
-        const int ca = std::max(c - radius, 0), cb = std::min(c + radius + 1, w);
-        const double count = sat.box(sat.count, ca, ra, cb, rb);
-        const float seen = 1.0f - g.svf[i];
-        for (int ch = 0; ch < 3; ++ch) {
-          const double mean = sat.box(sat.sum[ch], ca, ra, cb, rb) / count;
-          e[i][ch] += static_cast<float>(albedo[ch] * mean * seen);
+        const std::size_t i = r * w + c;
+        auto next = prefix[c];
+        if (!g.voids[i]) {
+          for (int ch = 0; ch < 3; ++ch) next[ch] += e[i][ch];
+          next[3] += 1;
         }
+        prefix[c + 1] = next;
+      }
+      for (int c = 0; c < w; ++c) {
+        const int ca = std::max(c - radius, 0), cb = std::min(c + radius + 1, w);
+        for (int ch = 0; ch < 4; ++ch)
+          rows[r * w + c][ch] = static_cast<float>(prefix[cb][ch] - prefix[ca][ch]);
+      }
+    }
+  });
+  // Columns in chunks: each thread keeps running sums for its columns, row by row.
+  executor.parallelFor(static_cast<std::size_t>(w), [&](std::size_t c0, std::size_t c1) {
+    const std::size_t span = c1 - c0;
+    std::vector<std::array<double, 4>> sum(span, {0, 0, 0, 0});
+    auto add = [&](int r, double sign) {
+      for (std::size_t j = 0; j < span; ++j)
+        for (int ch = 0; ch < 4; ++ch) sum[j][ch] += sign * rows[r * w + c0 + j][ch];
+    };
+    for (int r = 0; r < std::min(radius, h); ++r) add(r, 1);
+    for (int r = 0; r < h; ++r) {
+      if (r + radius < h) add(r + radius, 1);
+      if (r - radius - 1 >= 0) add(r - radius - 1, -1);
+      for (std::size_t j = 0; j < span; ++j) {
+        const std::size_t i = static_cast<std::size_t>(r) * w + c0 + j;
+        if (g.voids[i]) continue;
+        const float seen = 1.0f - g.svf[i];
+        const double count = std::max(sum[j][3], 1.0);
+        for (int ch = 0; ch < 3; ++ch)
+          e[i][ch] += static_cast<float>(albedo[ch] * (sum[j][ch] / count) * seen);
       }
     }
   });

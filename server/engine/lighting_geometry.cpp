@@ -14,27 +14,32 @@ LightingGeometry::LightingGeometry(const Heightfield& field, HorizonField h, Exe
     throw InvalidInput("lighting: horizons and heightfield differ in size");
   normals = computeNormals(field);
   const std::size_t n = texels();
-  effective.resize(n * directions);
+  skyIndex.resize(n * directions);
   svf.resize(n);
   voids.assign(field.voidMask().begin(), field.voidMask().end());
   normalIndex.resize(n);
   const NormalTable table;
+  std::vector<double> sinAz(directions), cosAz(directions);
+  for (int k = 0; k < directions; ++k) {
+    sinAz[k] = std::sin(horizons.azimuth(k));
+    cosAz[k] = std::cos(horizons.azimuth(k));
+  }
   executor.parallelFor(n, [&](std::size_t i0, std::size_t i1) {
+    std::vector<float> effective(directions);
     for (std::size_t i = i0; i < i1; ++i) {
       const Vec3& nrm = normals[i];
       normalIndex[i] = table.index(nrm);
       for (int k = 0; k < directions; ++k) {
-        const double az = horizons.azimuth(k);
-        const double a = nrm.x * std::sin(az) + nrm.y * std::cos(az);
+        const double a = nrm.x * sinAz[k] + nrm.y * cosAz[k];
         const double tangent = std::atan(-a / nrm.z);  // the texel's own tangent plane
         const double raw = horizons.plane(k)[i];
         // Voids get the tangent plane so that the arithmetic stays finite; they are masked.
         const double hk = std::isfinite(raw) ? raw : tangent;
-        effective[k * n + i] = static_cast<float>(std::max({hk, tangent, 0.0}));
+        effective[k] = static_cast<float>(std::max({hk, tangent, 0.0}));
+        skyIndex[i * directions + k] = SkySectorTable::horizonIndex(effective[k]);
       }
       svf[i] = voids[i] ? std::numeric_limits<float>::quiet_NaN()
-                        : skyViewFactor(nrm, std::span<const float>(effective).subspan(i), n,
-                                        directions);
+                        : skyViewFactor(nrm, effective, 1, directions);
     }
   });
 }

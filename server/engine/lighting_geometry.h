@@ -1,6 +1,6 @@
 // What lighting needs from the terrain, computed once per tile and kept (cached) while the
-// time of day, the sky and the switches change: normals, raw and effective horizons, the sky
-// view factor and the normal-table index of each texel.
+// time of day, the sky and the switches change: normals, raw horizons, the effective horizons
+// as sky-table indices, the sky view factor and the normal-table index of each texel.
 #pragma once
 
 #include <cstdint>
@@ -19,7 +19,8 @@ struct LightingGeometry {
   int width = 0, height = 0, directions = 0;
   std::size_t texels() const { return static_cast<std::size_t>(width) * height; }
   HorizonField horizons;            // raw horizon angles (radians), for sun shadows
-  std::vector<float> effective;     // [k * texels + i]: max(h_k, t_k, 0), radians
+  // [i * directions + k]: SkySectorTable::horizonIndex of max(h_k, t_k, 0).
+  std::vector<std::uint16_t> skyIndex;
   std::vector<Vec3> normals;        // unit normals
   std::vector<float> svf;           // sky view factor in [0, 1]; NaN on voids
   std::vector<std::uint8_t> voids;  // 1 = nodata

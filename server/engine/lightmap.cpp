@@ -84,15 +84,25 @@ std::vector<float> sunVisibility(const LightingGeometry& g, double sunAzimuth,
 }
 
 Lightmap relight(const LightingGeometry& g, const LightingParams& p, Executor& executor) {
+  Lightmap out;
+  relight(g, p, executor, out);
+  return out;
+}
+
+void relight(const LightingGeometry& g, const LightingParams& p, Executor& executor,
+             Lightmap& out) {
   p.validate();
   const std::size_t n = g.texels();
-  Lightmap out{g.width, g.height, std::vector<Rgb>(n), p.albedo};
+  out.width = g.width;
+  out.height = g.height;
+  out.albedo = p.albedo;
+  out.irradiance.resize(n);
 
   SkyParams skyParams = p.sky_params;
   skyParams.sun_azimuth = p.sun_azimuth;
   skyParams.sun_elevation = p.sun_elevation;
   std::optional<SkySectorTable> skyTable;
-  if (p.sky) skyTable.emplace(Sky(skyParams), g.directions);
+  if (p.sky) skyTable.emplace(Sky(skyParams), g.directions, &executor);
 
   const Rgb dni = p.sun ? directNormalIrradiance(p.sun_elevation, skyParams.turbidity) : Rgb{};
   const bool sunOn = p.sun && (dni.r > 0 || dni.g > 0 || dni.b > 0);
@@ -105,12 +115,14 @@ Lightmap relight(const LightingGeometry& g, const LightingParams& p, Executor& e
 
   const AzimuthBlend b = blendFor(p.sun_azimuth, g.directions);
   const auto p0 = g.horizons.plane(b.k0), p1 = g.horizons.plane(b.k1);
-  const std::span<const float> effective(g.effective);
-  const float sinRadius = static_cast<float>(p.sun_radius);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
 
   executor.parallelFor(n, [&](std::size_t i0, std::size_t i1) {
     for (std::size_t i = i0; i < i1; ++i) {
-      if (g.voids[i]) continue;
+      if (g.voids[i]) {
+        out.irradiance[i] = {nan, nan, nan};
+        continue;
+      }
       Rgb e;
       if (sunOn) {
         const float cosine =
@@ -118,22 +130,18 @@ Lightmap relight(const LightingGeometry& g, const LightingParams& p, Executor& e
         if (cosine > 0) {
           const float h = p0[i] + b.t * (p1[i] - p0[i]);
           const float v =
-              static_cast<float>(sunVisibleFraction(p.sun_elevation, h, sinRadius));
+              static_cast<float>(sunVisibleFraction(p.sun_elevation, h, p.sun_radius));
           e += dni * (cosine * v);
         }
       }
-      if (skyTable) e += skyTable->irradiance(g.normals[i], effective.subspan(i), n);
+      if (skyTable)
+        e += skyTable->irradiance(g.normals[i], g.skyIndex.data() + i * g.directions);
       out.irradiance[i] = e;
     }
   });
 
   addInterreflection(g, p.interreflection, p.interreflection_radius, p.albedo, out.irradiance,
                      executor);
-
-  const float nan = std::numeric_limits<float>::quiet_NaN();
-  for (std::size_t i = 0; i < n; ++i)
-    if (g.voids[i]) out.irradiance[i] = {nan, nan, nan};
-  return out;
 }
 
 float linearToSrgb(float x) {

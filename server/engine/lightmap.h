@@ -53,6 +53,9 @@ struct Lightmap {
 
 Lightmap relight(const LightingGeometry& geometry, const LightingParams& params,
                  Executor& executor);
+// The same into an existing lightmap, reusing its memory (a renderer relighting every frame).
+void relight(const LightingGeometry& geometry, const LightingParams& params, Executor& executor,
+             Lightmap& out);
 
 // The sun's visible fraction V in [0, 1] per texel from the raw horizon at the sun's azimuth
 // (interpolated between the two neighbouring directions); NaN on voids.

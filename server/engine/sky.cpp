@@ -1,5 +1,6 @@
 #include "engine/sky.h"
 
+#include <array>
 #include <cmath>
 
 #include "engine/heightfield.h"
@@ -71,6 +72,7 @@ Sky::Sky(const SkyParams& p) : params_(p) {
        -0.0033 * t + 0.0452},
       {-0.0167 * t - 0.2608, -0.0950 * t + 0.0092, -0.0079 * t + 0.2102, -0.0441 * t - 1.6537,
        -0.0109 * t + 0.0529}};
+  sunDirection_ = directionFromAngles(p.sun_azimuth, kHalfPi - thetaSun_);
   for (int i = 0; i < 3; ++i) {
     for (int j = 0; j < 5; ++j) coeff_[i][j] = c[i][j];
     perezAtZenith_[i] = perez(coeff_[i], 0.0, ts);
@@ -89,8 +91,7 @@ Rgb Sky::radiance(double azimuth, double elevation) const {
   }
   const double theta = kHalfPi - std::max(elevation, 0.0);
   const Vec3 view = directionFromAngles(azimuth, std::max(elevation, 0.0));
-  const Vec3 sun = directionFromAngles(params_.sun_azimuth, kHalfPi - thetaSun_);
-  const double gamma = std::acos(std::clamp(static_cast<double>(dot(view, sun)), -1.0, 1.0));
+  const double gamma = std::acos(std::clamp(static_cast<double>(dot(view, sunDirection_)), -1.0, 1.0));
   double v[3];
   for (int i = 0; i < 3; ++i) v[i] = zenith_[i] * perez(coeff_[i], theta, gamma) / perezAtZenith_[i];
   const double Y = std::max(0.0, v[0]) * 1000.0 * twilight_;  // kcd/m^2 -> cd/m^2
@@ -105,64 +106,80 @@ Rgb Sky::radiance(double azimuth, double elevation) const {
   return out;
 }
 
-SkySectorTable::SkySectorTable(const Sky& sky, int directions)
-    : directions_(directions), table_(static_cast<std::size_t>(directions) * kEntries * 6),
+SkySectorTable::SkySectorTable(const Sky& sky, int directions, Executor* executor)
+    : directions_(directions), table_(static_cast<std::size_t>(directions) * kEntries),
       sinAz_(directions), cosAz_(directions) {
   if (directions < 4) throw InvalidInput("sky: at least 4 directions are needed");
   const double width = 2 * kPi / directions;
-  // Midpoint rule: kAz azimuths across the sector, kSub elevations per table interval.
+  // The running integrals from the zenith down are smooth in h, so the sky is integrated at
+  // kNodes elevations (midpoint rule, kAz azimuths across the sector) and the table entries
+  // in between are interpolated linearly (error ~1e-6 of the sector's irradiance).
+  constexpr int kNodes = 256;
   const bool varies = sky.params().model == SkyModelKind::kClear;
-  const int kAz = varies ? 4 : 1, kSub = 4;
-  const double de = kHalfPi / (kEntries - 1) / kSub;
-  for (int k = 0; k < directions; ++k) {
+  const int kAz = varies ? 4 : 1;
+  const double de = kHalfPi / kNodes;
+  std::vector<double> cosE(kNodes), sinE(kNodes);
+  for (int j = 0; j < kNodes; ++j) {
+    cosE[j] = std::cos((j + 0.5) * de);
+    sinE[j] = std::sin((j + 0.5) * de);
+  }
+  auto sector = [&](int k) {
+    // cumulative[j]: F and G from the zenith down to elevation j * de.
+    std::vector<std::array<double, 6>> cumulative(kNodes + 1);
     const double centre = width * k;
     sinAz_[k] = static_cast<float>(std::sin(centre));
     cosAz_[k] = static_cast<float>(std::cos(centre));
-    double F[3] = {0, 0, 0}, G[3] = {0, 0, 0};
-    // Integrate from the zenith down, recording the running sums at each table entry.
-    for (int j = kEntries - 1; j >= 0; --j) {
-      float* row = &table_[(k * kEntries + j) * 6];
-      for (int c = 0; c < 3; ++c) {
-        row[c] = static_cast<float>(F[c]);
-        row[3 + c] = static_cast<float>(G[c]);
-      }
-      if (j == 0) break;
-      for (int s = 0; s < kSub; ++s) {
-        const double e = (j - 1) * kHalfPi / (kEntries - 1) + (s + 0.5) * de;
-        const double ce = std::cos(e), se = std::sin(e);
-        for (int a = 0; a < kAz; ++a) {
-          const double az = centre - width / 2 + (a + 0.5) * width / kAz;
-          const Rgb l = sky.radiance(az, e);
-          const double w = de * width / kAz;
-          for (int c = 0; c < 3; ++c) {
-            F[c] += l[c] * ce * ce * w;
-            G[c] += l[c] * se * ce * w;
-          }
+    cumulative[kNodes] = {0, 0, 0, 0, 0, 0};
+    for (int j = kNodes - 1; j >= 0; --j) {
+      std::array<double, 6> acc = cumulative[j + 1];
+      for (int a = 0; a < kAz; ++a) {
+        const double az = centre - width / 2 + (a + 0.5) * width / kAz;
+        const Rgb l = sky.radiance(az, (j + 0.5) * de);
+        const double w = de * width / kAz;
+        for (int c = 0; c < 3; ++c) {
+          acc[c] += l[c] * cosE[j] * cosE[j] * w;
+          acc[3 + c] += l[c] * sinE[j] * cosE[j] * w;
         }
       }
+      cumulative[j] = acc;
     }
+    for (int j = 0; j < kEntries; ++j) {
+      const double u = j * static_cast<double>(kNodes) / (kEntries - 1);
+      const int j0 = std::min(static_cast<int>(u), kNodes - 1);
+      const double t = u - j0;
+      Entry& row = table_[k * kEntries + j];
+      for (int c = 0; c < 6; ++c)
+        row[c] = static_cast<float>(cumulative[j0][c] + t * (cumulative[j0 + 1][c] - cumulative[j0][c]));
+      row[6] = row[7] = 0;
+    }
+  };
+  InlineExecutor inline_;
+  (executor ? *executor : static_cast<Executor&>(inline_))
+      .parallelFor(static_cast<std::size_t>(directions), [&](std::size_t k0, std::size_t k1) {
+        for (std::size_t k = k0; k < k1; ++k) sector(static_cast<int>(k));
+      });
+}
+
+__attribute__((target_clones("avx2", "default")))
+Rgb SkySectorTable::irradiance(const Vec3& n, const std::uint16_t* index) const {
+  // Lanes 0-2 weigh F by a_k, lanes 3-5 weigh G by n_z: one multiply-add per sector.
+  const Entry onlyF = {1, 1, 1, 0, 0, 0, 0, 0};
+  const Entry nz = {0, 0, 0, n.z, n.z, n.z, 0, 0};
+  Entry acc = {0, 0, 0, 0, 0, 0, 0, 0};
+  const Entry* table = table_.data();
+  for (int k = 0; k < directions_; ++k) {
+    const float a = n.x * sinAz_[k] + n.y * cosAz_[k];
+    acc += table[k * kEntries + index[k]] * (a * onlyF + nz);
   }
+  return {std::max(acc[0] + acc[3], 0.0f), std::max(acc[1] + acc[4], 0.0f),
+          std::max(acc[2] + acc[5], 0.0f)};
 }
 
 Rgb SkySectorTable::irradiance(const Vec3& n, std::span<const float> effective,
                                std::size_t stride) const {
-  float e[3] = {0, 0, 0};
-  for (int k = 0; k < directions_; ++k) {
-    const float h = effective[k * stride];
-    const float u = std::clamp(h * static_cast<float>(entriesPerRadian()), 0.0f,
-                               static_cast<float>(kEntries - 1));
-    const int j = std::min(static_cast<int>(u), kEntries - 2);
-    const float t = u - static_cast<float>(j);
-    const float* lo = entry(k, j);
-    const float* hi = lo + 6;
-    const float a = n.x * sinAz_[k] + n.y * cosAz_[k];
-    for (int c = 0; c < 3; ++c) {
-      const float f = lo[c] + t * (hi[c] - lo[c]);
-      const float g = lo[3 + c] + t * (hi[3 + c] - lo[3 + c]);
-      e[c] += a * f + n.z * g;
-    }
-  }
-  return {std::max(e[0], 0.0f), std::max(e[1], 0.0f), std::max(e[2], 0.0f)};
+  std::vector<std::uint16_t> index(directions_);
+  for (int k = 0; k < directions_; ++k) index[k] = horizonIndex(effective[k * stride]);
+  return irradiance(n, index.data());
 }
 
 float skyViewFactor(const Vec3& n, std::span<const float> effective, std::size_t stride,

@@ -2,6 +2,8 @@
 // tables, plus the sky view factor.
 #pragma once
 
+#include <algorithm>
+#include <cstdint>
 #include <span>
 #include <string>
 #include <string_view>
@@ -9,6 +11,7 @@
 
 #include "engine/color.h"
 #include "engine/errors.h"
+#include "engine/executor.h"
 #include "engine/math.h"
 
 namespace terralux {
@@ -49,6 +52,7 @@ class Sky {
   double thetaSun_ = 0;
   double twilight_ = 1;  // fades the clear sky as the sun sets
   double perezAtZenith_[3] = {};
+  Vec3 sunDirection_;
 };
 
 // Per-sector integrals of the sky for D sectors of width 2 pi / D centred on the horizon
@@ -57,22 +61,34 @@ class Sky {
 //   G_k(h) = same of L sin(e) cos(e),
 // so that a surface of normal n under effective horizons h_k receives
 //   E = sum_k a_k F_k(h_k) + n_z G_k(h_k),  a_k = n_x sin(phi_k) + n_y cos(phi_k).
-// Built once per sky state (a few milliseconds); a texel then costs D look-ups.
+// Built once per sky state (a few milliseconds); a texel then costs D look-ups. Entries are
+// spaced 0.088 degrees apart and looked up by nearest index (horizonIndex), which moves the
+// sky view factor by less than 5e-4.
 class SkySectorTable {
  public:
-  static constexpr int kEntries = 257;
-  SkySectorTable(const Sky& sky, int directions);
+  static constexpr int kEntries = 1024;
+  // One entry: F (r, g, b), G (r, g, b) and two zeros, one 32-byte vector.
+  typedef float Entry __attribute__((vector_size(32)));
+
+  // Sectors are integrated in parallel when an executor is given.
+  SkySectorTable(const Sky& sky, int directions, Executor* executor = nullptr);
 
   int directions() const { return directions_; }
-  // Irradiance for a normal and its D effective horizons (radians, in [0, pi/2]).
+  // The table index of an effective horizon (radians, clamped to [0, pi/2]).
+  static std::uint16_t horizonIndex(float h) {
+    const float u = std::clamp(h * static_cast<float>((kEntries - 1) / kHalfPi), 0.0f,
+                               static_cast<float>(kEntries - 1));
+    return static_cast<std::uint16_t>(u + 0.5f);
+  }
+  // Irradiance for a normal and its D effective-horizon indices.
+  Rgb irradiance(const Vec3& n, const std::uint16_t* index) const;
+  // The same from D effective horizons (radians, at effective[k * stride]).
   Rgb irradiance(const Vec3& n, std::span<const float> effective, std::size_t stride) const;
-  // Table row j of sector k: F (r, g, b) then G (r, g, b).
-  const float* entry(int k, int j) const { return &table_[(k * kEntries + j) * 6]; }
-  static constexpr double entriesPerRadian() { return (kEntries - 1) / kHalfPi; }
+  const Entry& entry(int k, int j) const { return table_[k * kEntries + j]; }
 
  private:
   int directions_;
-  std::vector<float> table_;
+  std::vector<Entry> table_;
   std::vector<float> sinAz_, cosAz_;
 };
 

@@ -27,7 +27,9 @@ Rgb directNormalIrradiance(double elevation, double turbidity) {
 }
 
 double sunVisibleFraction(double sunElevation, double horizon, double radius) {
-  const double x = std::clamp((sunElevation - horizon) / radius, -1.0, 1.0);
+  const double x = (sunElevation - horizon) / radius;
+  if (x >= 1) return 1;  // the whole disc clears the horizon (most texels: no asin)
+  if (x <= -1) return 0;
   return std::clamp(0.5 + (x * std::sqrt(1.0 - x * x) + std::asin(x)) / kPi, 0.0, 1.0);
 }
 

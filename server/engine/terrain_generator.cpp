@@ -1,5 +1,6 @@
 #include "engine/terrain_generator.h"
 
+#include <array>
 #include <cmath>
 #include <limits>
 #include <vector>
@@ -22,9 +23,15 @@ double gradientNoise(double x, double y, std::uint32_t seed) {
   const double fx = std::floor(x), fy = std::floor(y);
   const auto ix = static_cast<std::int32_t>(fx), iy = static_cast<std::int32_t>(fy);
   const double tx = x - fx, ty = y - fy;
+  // 32 unit gradients, picked by hash: as isotropic as random angles, without sin and cos.
+  static const auto kGradients = [] {
+    std::array<std::array<double, 2>, 32> g;
+    for (int i = 0; i < 32; ++i) g[i] = {std::cos(2 * kPi * (i + 0.5) / 32), std::sin(2 * kPi * (i + 0.5) / 32)};
+    return g;
+  }();
   auto grad = [&](std::int32_t cx, std::int32_t cy, double dx, double dy) {
-    const double angle = hash(cx, cy, seed) * (2 * kPi / 4294967296.0);
-    return std::cos(angle) * dx + std::sin(angle) * dy;
+    const auto& g = kGradients[hash(cx, cy, seed) >> 27];
+    return g[0] * dx + g[1] * dy;
   };
   auto fade = [](double t) { return t * t * t * (t * (t * 6 - 15) + 10); };
   const double n00 = grad(ix, iy, tx, ty), n10 = grad(ix + 1, iy, tx - 1, ty);

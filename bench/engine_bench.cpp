@@ -1,0 +1,108 @@
+// Throughput of the engine: horizons (texel-directions per second) and relighting from cached
+// horizons (texels per second). Run: build/bench/engine_bench (see docs/accuracy-and-speed.md).
+#include <benchmark/benchmark.h>
+
+#include <map>
+#include <memory>
+
+#include "engine/horizon.h"
+#include "engine/lighting_geometry.h"
+#include "engine/lightmap.h"
+#include "engine/terrain_generator.h"
+
+namespace terralux {
+namespace {
+
+const Heightfield& terrain(int size) {
+  static std::map<int, std::unique_ptr<Heightfield>> cache;
+  auto& slot = cache[size];
+  if (!slot) {
+    TerrainSpec spec;
+    spec.width = spec.height = size;
+    slot = std::make_unique<Heightfield>(generateTerrain(spec));
+  }
+  return *slot;
+}
+
+// args: size, threads. 16 directions, full distance.
+void BM_HorizonSweep(benchmark::State& state) {
+  const Heightfield& f = terrain(static_cast<int>(state.range(0)));
+  ThreadPool pool(static_cast<int>(state.range(1)));
+  const auto method = makeHorizonMethod("sweep");
+  HorizonOptions o;
+  for (auto _ : state) benchmark::DoNotOptimize(method->compute(f, o, pool));
+  state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(f.size()) * o.directions);
+  state.counters["threads"] = static_cast<double>(state.range(1));
+}
+
+// The reference costs O(distance) per texel-direction: it is timed on every 32nd row and
+// column (full-distance rays from each), and reported per texel-direction like the others.
+void BM_HorizonReference(benchmark::State& state) {
+  const Heightfield& f = terrain(static_cast<int>(state.range(0)));
+  ThreadPool pool(static_cast<int>(state.range(1)));
+  HorizonOptions o;
+  constexpr int kStride = 32;
+  const int rows = (f.height() + kStride - 1) / kStride, cols = (f.width() + kStride - 1) / kStride;
+  std::vector<float> out(static_cast<std::size_t>(rows) * cols * o.directions);
+  for (auto _ : state) {
+    pool.parallelFor(static_cast<std::size_t>(rows), [&](std::size_t r0, std::size_t r1) {
+      for (std::size_t r = r0; r < r1; ++r)
+        for (int c = 0; c < cols; ++c)
+          for (int k = 0; k < o.directions; ++k)
+            out[(r * cols + c) * o.directions + k] = static_cast<float>(referenceHorizon(
+                f, c * kStride, static_cast<int>(r) * kStride, 2 * kPi * k / o.directions, o));
+    });
+    benchmark::DoNotOptimize(out.data());
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(rows) * cols * o.directions);
+}
+
+void BM_HorizonScan(benchmark::State& state) {
+  const Heightfield& f = terrain(static_cast<int>(state.range(0)));
+  ThreadPool pool(static_cast<int>(state.range(1)));
+  const auto method = makeHorizonMethod("scan");
+  HorizonOptions o;  // 32 cells
+  for (auto _ : state) benchmark::DoNotOptimize(method->compute(f, o, pool));
+  state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(f.size()) * o.directions);
+}
+
+// A full lightmap from cached horizons: sun with soft shadows, Preetham sky, neighbourhood
+// interreflection. args: size, threads, normal table (0/1), directions.
+void BM_Relight(benchmark::State& state) {
+  const Heightfield& f = terrain(static_cast<int>(state.range(0)));
+  ThreadPool pool(static_cast<int>(state.range(1)));
+  static std::map<std::pair<int, int>, std::unique_ptr<LightingGeometry>> cache;
+  auto& g = cache[{static_cast<int>(state.range(0)), static_cast<int>(state.range(3))}];
+  if (!g) {
+    HorizonOptions o;
+    o.directions = static_cast<int>(state.range(3));
+    g = std::make_unique<LightingGeometry>(f, makeHorizonMethod("sweep")->compute(f, o, pool),
+                                           pool);
+  }
+  LightingParams p;
+  p.normal_table = state.range(2) != 0;
+  int minute = 0;
+  Lightmap out;
+  for (auto _ : state) {
+    p.sun_azimuth = radians(120 + (minute++ % 60));  // a new time of day each frame
+    relight(*g, p, pool, out);
+    benchmark::DoNotOptimize(out.irradiance.data());
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(f.size()));
+  state.counters["directions"] = static_cast<double>(state.range(3));
+}
+
+BENCHMARK(BM_HorizonSweep)->Args({1024, 1})->Args({1024, 2})->Args({4096, 1})->Args({4096, 2})
+    ->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
+BENCHMARK(BM_HorizonReference)->Args({1024, 1})->Args({1024, 2})->Args({4096, 1})
+    ->Args({4096, 2})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_HorizonScan)->Args({1024, 1})->Args({1024, 2})->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK(BM_Relight)->Args({1024, 1, 0, 16})->Args({1024, 2, 0, 16})->Args({1024, 2, 1, 16})
+    ->Args({1024, 2, 1, 8})
+    ->Unit(benchmark::kMillisecond)->UseRealTime();
+
+}  // namespace
+}  // namespace terralux
+
+BENCHMARK_MAIN();
