@@ -8,7 +8,8 @@
 namespace terralux {
 
 void addInterreflection(const LightingGeometry& g, InterreflectionMode mode, int radius,
-                        const Rgb& albedo, std::span<Rgb> e, Executor& executor) {
+                        const Rgb& albedo, std::span<Rgb> e, std::vector<float>& scratch,
+                        Executor& executor) {
   if (mode == InterreflectionMode::kNone) return;
   const std::size_t n = g.texels();
   if (mode == InterreflectionMode::kLocal) {
@@ -25,7 +26,8 @@ void addInterreflection(const LightingGeometry& g, InterreflectionMode mode, int
   // as a separable box filter with running sums (double, so that long rows lose nothing).
   // Lanes: r, g, b, count of valid texels.
   const int w = g.width, h = g.height;
-  std::vector<std::array<float, 4>> rows(n);
+  scratch.resize(4 * n);  // row-window sums, 4 lanes per texel, kept between relights
+  float* rows = scratch.data();
   executor.parallelFor(static_cast<std::size_t>(h), [&](std::size_t r0, std::size_t r1) {
     std::vector<std::array<double, 4>> prefix(static_cast<std::size_t>(w) + 1);
     for (std::size_t r = r0; r < r1; ++r) {
@@ -42,7 +44,7 @@ void addInterreflection(const LightingGeometry& g, InterreflectionMode mode, int
       for (int c = 0; c < w; ++c) {
         const int ca = std::max(c - radius, 0), cb = std::min(c + radius + 1, w);
         for (int ch = 0; ch < 4; ++ch)
-          rows[r * w + c][ch] = static_cast<float>(prefix[cb][ch] - prefix[ca][ch]);
+          rows[(r * w + c) * 4 + ch] = static_cast<float>(prefix[cb][ch] - prefix[ca][ch]);
       }
     }
   });
@@ -52,7 +54,8 @@ void addInterreflection(const LightingGeometry& g, InterreflectionMode mode, int
     std::vector<std::array<double, 4>> sum(span, {0, 0, 0, 0});
     auto add = [&](int r, double sign) {
       for (std::size_t j = 0; j < span; ++j)
-        for (int ch = 0; ch < 4; ++ch) sum[j][ch] += sign * rows[r * w + c0 + j][ch];
+        for (int ch = 0; ch < 4; ++ch)
+          sum[j][ch] += sign * rows[(static_cast<std::size_t>(r) * w + c0 + j) * 4 + ch];
     };
     for (int r = 0; r < std::min(radius, h); ++r) add(r, 1);
     for (int r = 0; r < h; ++r) {

@@ -141,7 +141,7 @@ void relight(const LightingGeometry& g, const LightingParams& p, Executor& execu
   });
 
   addInterreflection(g, p.interreflection, p.interreflection_radius, p.albedo, out.irradiance,
-                     executor);
+                     out.scratch, executor);
 }
 
 float linearToSrgb(float x) {

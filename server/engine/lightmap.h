@@ -49,6 +49,8 @@ struct Lightmap {
   Rgb albedo;
   // Outgoing radiance of the Lambertian surface, albedo / pi * E (W/m^2/sr per channel).
   std::vector<Rgb> radiance() const;
+  // Working memory of the interreflection pass, kept for the next relight of this lightmap.
+  std::vector<float> scratch;
 };
 
 Lightmap relight(const LightingGeometry& geometry, const LightingParams& params,

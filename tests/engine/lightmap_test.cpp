@@ -78,6 +78,42 @@ TEST(Lightmap, InterreflectionForms) {
   EXPECT_FLOAT_EQ(a.irradiance[8 * 16 + 8].g, b.irradiance[8 * 16 + 8].g);
 }
 
+// The neighbourhood form against its definition: E_ir = rho E_avg (1 - V) with E_avg the
+// brute-force mean of the direct irradiance over the (2 r + 1)^2 window of valid texels.
+// The engine reads E_avg from 4 x 4 block means; compared where the texel sees at least 2 %
+// terrain, E_avg is within 3 % (E_ir itself is a few % of E).
+TEST(Lightmap, NeighbourhoodInterreflectionMatchesTheWindowMean) {
+  const Heightfield f = smallTerrain();
+  const LightingGeometry g = geometryOf(f);
+  InlineExecutor ex;
+  LightingParams p;
+  p.albedo = {0.3f, 0.3f, 0.3f};
+  p.interreflection = InterreflectionMode::kNone;
+  const Lightmap direct = relight(g, p, ex);
+  p.interreflection = InterreflectionMode::kNeighbourhood;
+  for (int r : {4, 8, 16}) {
+  p.interreflection_radius = r;
+  const Lightmap hood = relight(g, p, ex);
+  const int w = g.width, h = g.height;
+  double worst = 0;
+  for (int y = r; y < h - r; y += 5)
+    for (int x = r; x < w - r; x += 5) {
+      double sum = 0;
+      for (int yy = y - r; yy <= y + r; ++yy)
+        for (int xx = x - r; xx <= x + r; ++xx) sum += direct.irradiance[yy * w + xx].g;
+      const double mean = sum / ((2 * r + 1) * (2 * r + 1));
+      const std::size_t i = y * w + x;
+      const double seen = 1 - g.svf[i];
+      if (seen < 0.02) continue;
+      const double got = (hood.irradiance[i].g - direct.irradiance[i].g) / (0.3 * seen);
+      worst = std::max(worst, std::fabs(got - mean) / mean);
+    }
+  std::printf("neighbourhood interreflection, radius %d: worst relative error of E_avg %.4f\n",
+              r, worst);
+  EXPECT_LT(worst, 0.03) << "radius " << r;
+  }
+}
+
 // The normal table changes the sun term by at most the cosine error of its worst entry.
 TEST(Lightmap, NormalTableStaysWithinItsBound) {
   const Heightfield f = smallTerrain();
