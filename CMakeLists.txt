@@ -36,7 +36,11 @@ set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 
 find_package(Threads REQUIRED)
 
+add_subdirectory(proto)
 add_subdirectory(server)
+if(TERRALUX_BUILD_TOOLS)
+  add_subdirectory(client)
+endif()
 
 if(TERRALUX_BUILD_TESTS)
   enable_testing()

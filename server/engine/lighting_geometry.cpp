@@ -44,4 +44,33 @@ LightingGeometry::LightingGeometry(const Heightfield& field, HorizonField h, Exe
   });
 }
 
+LightingGeometry LightingGeometry::window(int x0, int y0, int w, int h) const {
+  if (x0 < 0 || y0 < 0 || w < 1 || h < 1 || x0 + w > width || y0 + h > height)
+    throw InvalidInput("lighting: window outside the geometry");
+  LightingGeometry out;
+  out.width = w;
+  out.height = h;
+  out.directions = directions;
+  out.horizons = HorizonField(directions, w, h);
+  for (int k = 0; k < directions; ++k) out.horizons.setAzimuth(k, horizons.azimuth(k));
+  const std::size_t n = out.texels(), d = static_cast<std::size_t>(directions);
+  out.skyIndex.resize(n * d);
+  out.normals.resize(n);
+  out.svf.resize(n);
+  out.voids.resize(n);
+  out.normalIndex.resize(n);
+  for (int r = 0; r < h; ++r) {
+    const std::size_t src = static_cast<std::size_t>(y0 + r) * width + x0;
+    const std::size_t dst = static_cast<std::size_t>(r) * w;
+    for (int k = 0; k < directions; ++k)
+      std::copy_n(horizons.plane(k).data() + src, w, out.horizons.plane(k).data() + dst);
+    std::copy_n(skyIndex.data() + src * d, w * d, out.skyIndex.data() + dst * d);
+    std::copy_n(normals.data() + src, w, out.normals.data() + dst);
+    std::copy_n(svf.data() + src, w, out.svf.data() + dst);
+    std::copy_n(voids.data() + src, w, out.voids.data() + dst);
+    std::copy_n(normalIndex.data() + src, w, out.normalIndex.data() + dst);
+  }
+  return out;
+}
+
 }  // namespace terralux

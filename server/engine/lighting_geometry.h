@@ -13,8 +13,12 @@
 namespace terralux {
 
 struct LightingGeometry {
+  LightingGeometry() = default;
   // Computes everything from a heightfield and its horizons (same size).
   LightingGeometry(const Heightfield& field, HorizonField horizons, Executor& executor);
+  // The part of this geometry in columns [x0, x0 + w) and rows [y0, y0 + h), which must lie
+  // inside it: a tile cut from a whole level, identical value for value.
+  LightingGeometry window(int x0, int y0, int w, int h) const;
 
   int width = 0, height = 0, directions = 0;
   std::size_t texels() const { return static_cast<std::size_t>(width) * height; }

@@ -31,7 +31,13 @@ Options::Options(const std::vector<OptionSpec>& specs, int argc, char** argv, in
       value = argv[++i];
     }
     values_[name] = value;
+    repeated_[name].push_back(value);
   }
+}
+
+std::vector<std::string> Options::all(const std::string& name) const {
+  const auto it = repeated_.find(name);
+  return it == repeated_.end() ? std::vector<std::string>{} : it->second;
 }
 
 std::string Options::text(const std::string& name, const std::string& fallback) const {

@@ -28,6 +28,8 @@ class Options {
   Options(const std::vector<OptionSpec>& specs, int argc, char** argv, int first);
 
   bool has(const std::string& name) const { return values_.count(name) > 0; }
+  // Every value given for a repeatable option, in order.
+  std::vector<std::string> all(const std::string& name) const;
   std::string text(const std::string& name, const std::string& fallback) const;
   std::string required(const std::string& name) const;
   double number(const std::string& name, double fallback) const;
@@ -38,7 +40,8 @@ class Options {
   static std::string help(const std::vector<OptionSpec>& specs);
 
  private:
-  std::map<std::string, std::string> values_;
+  std::map<std::string, std::string> values_;  // the last value of each option
+  std::map<std::string, std::vector<std::string>> repeated_;
 };
 
 }  // namespace terralux::tools

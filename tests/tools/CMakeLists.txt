@@ -9,3 +9,8 @@ target_compile_definitions(bake_tests PRIVATE
   TERRALUX_DEM_DIR="${TERRALUX_DEM_DIR}")
 add_dependencies(bake_tests terralux-bake)
 gtest_discover_tests(bake_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS tools)
+
+add_test(NAME demo_end_to_end
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/demo_test.sh $<TARGET_FILE:terralux-server>
+          $<TARGET_FILE:terralux>)
+set_tests_properties(demo_end_to_end PROPERTIES LABELS tools TIMEOUT 120)

@@ -1,0 +1,198 @@
+// terralux: the command-line client of terralux-server.
+//   terralux --server ADDR info
+//   terralux --server ADDR lightmap --terrain NAME --sun AZ,EL --out DIR [--level L]
+//            [--tiles X0,Y0,X1,Y1] [--sky uniform|overcast|clear] [--no-sky] [--no-sun]
+//   terralux --server ADDR timelapse --terrain NAME --sun AZ,EL --to-azimuth AZ --steps N
+//            --out DIR
+#include <cstdio>
+#include <algorithm>
+#include <filesystem>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "client.h"
+
+namespace {
+
+using terralux::client::Client;
+namespace v1 = terralux::v1;
+
+struct Args {
+  std::string command;
+  std::map<std::string, std::string> values;
+  bool has(const std::string& k) const { return values.count(k) > 0; }
+  std::string get(const std::string& k, const std::string& fallback = "") const {
+    auto it = values.find(k);
+    return it == values.end() ? fallback : it->second;
+  }
+  std::string need(const std::string& k) const {
+    if (!has(k)) throw std::invalid_argument("--" + k + " is required");
+    return get(k);
+  }
+};
+
+const std::vector<std::string> kFlags = {"no-sky", "no-sun", "help"};
+const std::vector<std::string> kValued = {"server", "terrain", "sun",  "out",        "level",
+                                          "tiles",  "sky",     "steps", "to-azimuth"};
+
+Args parse(int argc, char** argv) {
+  Args a;
+  for (int i = 1; i < argc; ++i) {
+    std::string s = argv[i];
+    if (s.rfind("--", 0) != 0) {
+      if (!a.command.empty()) throw std::invalid_argument("unexpected argument '" + s + "'");
+      a.command = s;
+      continue;
+    }
+    s = s.substr(2);
+    if (std::find(kFlags.begin(), kFlags.end(), s) != kFlags.end()) {
+      a.values[s] = "";
+    } else if (std::find(kValued.begin(), kValued.end(), s) != kValued.end()) {
+      if (i + 1 >= argc) throw std::invalid_argument("--" + s + " needs a value");
+      a.values[s] = argv[++i];
+    } else {
+      throw std::invalid_argument("unknown option --" + s);
+    }
+  }
+  return a;
+}
+
+std::vector<double> numbers(const std::string& option, const std::string& text, std::size_t n) {
+  std::vector<double> out;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    try {
+      std::size_t used = 0;
+      out.push_back(std::stod(item, &used));
+      if (used != item.size()) throw std::invalid_argument(item);
+    } catch (const std::exception&) {
+      throw std::invalid_argument("--" + option + ": '" + item + "' is not a number");
+    }
+  }
+  if (out.size() != n)
+    throw std::invalid_argument("--" + option + " needs " + std::to_string(n) + " numbers");
+  return out;
+}
+
+void check(const grpc::Status& s, const std::string& what) {
+  if (!s.ok())
+    throw std::runtime_error(what + ": " + s.error_message() + " (gRPC code " +
+                             std::to_string(static_cast<int>(s.error_code())) + ")");
+}
+
+int info(Client& client) {
+  std::vector<v1::TerrainInfo> terrains;
+  check(client.listTerrains(terrains), "ListTerrains");
+  for (const auto& t : terrains)
+    std::printf("%s: %d x %d samples, cell %.3f x %.3f m, %d levels, tiles %d x %d of %d, "
+                "heights %.1f..%.1f m, %s\n",
+                t.name().c_str(), t.width(), t.height(), t.cell_size_x(), t.cell_size_y(),
+                t.levels(), t.tiles_x(), t.tiles_y(), t.tile_size(), t.min_height(),
+                t.max_height(), t.crs_wkt().empty() ? "local grid" : "georeferenced");
+  return 0;
+}
+
+int lightmap(Client& client, const Args& a, bool timelapse) {
+  const std::string name = a.need("terrain"), out = a.need("out");
+  v1::TerrainInfo t;
+  check(client.getTerrain(name, t), "GetTerrain");
+  v1::StreamLightmapsRequest req;
+  req.set_terrain(name);
+  const int level = a.has("level") ? std::stoi(a.get("level")) : 0;
+  req.set_level(level);
+  const int scale = 1 << level;
+  const int levelW = (t.width() - 1) / scale + 1, levelH = (t.height() - 1) / scale + 1;
+  const int tilesX = std::max(1, (levelW - 1 + t.tile_size() - 1) / t.tile_size());
+  const int tilesY = std::max(1, (levelH - 1 + t.tile_size() - 1) / t.tile_size());
+  int x0 = 0, y0 = 0, x1 = tilesX - 1, y1 = tilesY - 1;
+  if (a.has("tiles")) {
+    const auto v = numbers("tiles", a.get("tiles"), 4);
+    x0 = static_cast<int>(v[0]), y0 = static_cast<int>(v[1]);
+    x1 = static_cast<int>(v[2]), y1 = static_cast<int>(v[3]);
+  }
+  req.set_x0(x0);
+  req.set_y0(y0);
+  req.set_x1(x1);
+  req.set_y1(y1);
+  const auto sun = numbers("sun", a.need("sun"), 2);
+  req.mutable_lighting()->mutable_sun()->set_azimuth_deg(sun[0]);
+  req.mutable_lighting()->mutable_sun()->set_elevation_deg(sun[1]);
+  const std::string sky = a.get("sky", "clear");
+  if (sky == "uniform") req.mutable_lighting()->set_sky(v1::SKY_MODEL_UNIFORM);
+  else if (sky == "overcast") req.mutable_lighting()->set_sky(v1::SKY_MODEL_OVERCAST);
+  else if (sky == "clear") req.mutable_lighting()->set_sky(v1::SKY_MODEL_CLEAR);
+  else throw std::invalid_argument("--sky: uniform, overcast or clear");
+  req.mutable_lighting()->set_disable_sky(a.has("no-sky"));
+  req.mutable_lighting()->set_disable_sun(a.has("no-sun"));
+  int steps = 0;
+  if (timelapse) {
+    steps = std::stoi(a.need("steps"));
+    req.set_steps(steps);
+    req.set_azimuth_end_deg(numbers("to-azimuth", a.need("to-azimuth"), 1)[0]);
+  }
+  std::filesystem::create_directories(out);
+  std::vector<terralux::client::Mosaic> mosaics;
+  for (int s = 0; s <= steps; ++s) mosaics.emplace_back(t.tile_size(), x0, y0, x1, y1, levelW, levelH);
+  const int total = (x1 - x0 + 1) * (y1 - y0 + 1) * (steps + 1);
+  int received = 0;
+  const grpc::Status status = client.streamLightmaps(req, [&](const v1::LightmapTile& tile) {
+    mosaics[tile.step()].place(tile);
+    if (!timelapse) {
+      char file[96];
+      std::snprintf(file, sizeof file, "tile_L%d_X%d_Y%d.exr", tile.tile().level(), tile.tile().x(),
+                    tile.tile().y());
+      terralux::client::writeExr((std::filesystem::path(out) / file).string(), tile.width(),
+                                 tile.height(), terralux::client::decodeRgb(tile));
+    }
+    ++received;
+    std::fprintf(stderr, "\rterralux: %d/%d tiles", received, total);
+  });
+  std::fprintf(stderr, "\n");
+  check(status, "StreamLightmaps");
+  for (int s = 0; s <= steps; ++s) {
+    char file[64];
+    if (timelapse)
+      std::snprintf(file, sizeof file, "step_%03d.exr", s);
+    else
+      std::snprintf(file, sizeof file, "mosaic.exr");
+    const auto& m = mosaics[s];
+    terralux::client::writeExr((std::filesystem::path(out) / file).string(), m.width(),
+                               m.height(), m.rgb());
+  }
+  std::fprintf(stderr, "terralux: wrote %d tiles to %s\n", received, out.c_str());
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    const Args a = parse(argc, argv);
+    if (a.has("help") || a.command.empty()) {
+      std::fputs(
+          "usage: terralux --server HOST:PORT info\n"
+          "       terralux --server HOST:PORT lightmap --terrain NAME --sun AZ,EL --out DIR\n"
+          "                [--level L] [--tiles X0,Y0,X1,Y1] [--sky MODEL] [--no-sky] [--no-sun]\n"
+          "       terralux --server HOST:PORT timelapse --terrain NAME --sun AZ,EL\n"
+          "                --to-azimuth AZ --steps N --out DIR\n",
+          a.command.empty() && !a.has("help") ? stderr : stdout);
+      return a.has("help") ? 0 : 2;
+    }
+    Client client(a.need("server"));
+    if (a.command == "info") return info(client);
+    if (a.command == "lightmap") return lightmap(client, a, false);
+    if (a.command == "timelapse") return lightmap(client, a, true);
+    throw std::invalid_argument("unknown command '" + a.command +
+                                "' (known: info, lightmap, timelapse)");
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "terralux: error: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "terralux: error: %s\n", e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,6 @@
+# The C++ client library: depends on the generated API only (and OpenEXR for images).
+find_package(OpenEXR CONFIG REQUIRED)
+add_library(terralux_client client.cpp)
+target_include_directories(terralux_client PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(terralux_client PUBLIC terralux_proto OpenEXR::OpenEXR
+  PRIVATE terralux_warnings)

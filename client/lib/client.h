@@ -1,0 +1,65 @@
+// The terralux C++ client: a channel to one server or many (any gRPC target string, such as
+// "dns:///terralux-headless:50051", balanced round robin), the RPCs, and tile assembly.
+#pragma once
+
+#include <chrono>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "terralux/v1/terralux.grpc.pb.h"
+
+namespace terralux::client {
+
+class Client {
+ public:
+  // target: "host:port", "dns:///name:port", "ipv4:127.0.0.1:1,127.0.0.1:2", ...
+  // Every call waits for the server to be ready and ends after `timeout` (a stream: in all).
+  explicit Client(const std::string& target, std::chrono::seconds timeout = std::chrono::seconds(600));
+
+  grpc::Status listTerrains(std::vector<v1::TerrainInfo>& out);
+  grpc::Status getTerrain(const std::string& name, v1::TerrainInfo& out);
+  grpc::Status getLightmap(const v1::GetLightmapRequest& request, v1::LightmapTile& out);
+  // Calls onTile for every tile as it arrives; returns the stream's final status.
+  grpc::Status streamLightmaps(const v1::StreamLightmapsRequest& request,
+                               const std::function<void(const v1::LightmapTile&)>& onTile);
+  grpc::Status getElevationTile(const v1::GetElevationTileRequest& request,
+                                v1::ElevationTile& out);
+  grpc::Status getHorizonTile(const v1::GetHorizonTileRequest& request, v1::HorizonTile& out);
+
+  v1::Terralux::Stub& stub() { return *stub_; }
+
+ private:
+  std::chrono::seconds timeout_;
+  std::shared_ptr<grpc::Channel> channel_;
+  std::unique_ptr<v1::Terralux::Stub> stub_;
+};
+
+// Linear RGB floats (3 per sample) of a tile in ENCODING_RGB_HALF or _FLOAT; throws
+// std::runtime_error for another encoding or a size mismatch.
+std::vector<float> decodeRgb(const v1::LightmapTile& tile);
+
+// Tiles of one level stitched into one image (shared edges are identical, so later tiles
+// overwrite earlier ones with the same values).
+class Mosaic {
+ public:
+  // The image spans tiles [x0, x1] x [y0, y1] of size tile_size at a level whose grid is
+  // levelWidth x levelHeight samples.
+  Mosaic(int tileSize, int x0, int y0, int x1, int y1, int levelWidth, int levelHeight);
+  void place(const v1::LightmapTile& tile);
+  int width() const { return width_; }
+  int height() const { return height_; }
+  const std::vector<float>& rgb() const { return rgb_; }
+  int placed() const { return placed_; }
+
+ private:
+  int tileSize_, x0_, y0_, width_, height_, placed_ = 0;
+  std::vector<float> rgb_;
+};
+
+// A half-float RGB OpenEXR image (rgb: 3 floats per pixel, row 0 north). Written under a
+// temporary name and renamed.
+void writeExr(const std::string& path, int width, int height, const std::vector<float>& rgb);
+
+}  // namespace terralux::client

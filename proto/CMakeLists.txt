@@ -1,0 +1,13 @@
+# The gRPC API, generated into a library that the server and the clients link.
+find_package(Protobuf REQUIRED)
+find_package(gRPC CONFIG REQUIRED)
+
+add_library(terralux_proto terralux/v1/terralux.proto)
+target_include_directories(terralux_proto PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
+target_link_libraries(terralux_proto PUBLIC protobuf::libprotobuf gRPC::grpc++)
+protobuf_generate(TARGET terralux_proto LANGUAGE cpp
+  IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR} PROTOC_OUT_DIR ${CMAKE_CURRENT_BINARY_DIR})
+protobuf_generate(TARGET terralux_proto LANGUAGE grpc
+  GENERATE_EXTENSIONS .grpc.pb.h .grpc.pb.cc
+  PLUGIN "protoc-gen-grpc=$<TARGET_FILE:gRPC::grpc_cpp_plugin>"
+  IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR} PROTOC_OUT_DIR ${CMAKE_CURRENT_BINARY_DIR})

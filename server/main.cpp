@@ -1,0 +1,142 @@
+// terralux-server: serves lit terrain tiles over gRPC (terralux.v1.Terralux), with health
+// checking and server reflection. See docs/service.md.
+#include <grpcpp/ext/proto_server_reflection_plugin.h>
+#include <grpcpp/grpcpp.h>
+#include <grpcpp/health_check_service_interface.h>
+
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <thread>
+
+#include "engine/terrain_generator.h"
+#include "service/tile_service.h"
+#include "tools/options.h"
+
+namespace {
+
+using namespace terralux;
+using namespace terralux::tools;
+
+const std::vector<OptionSpec>& specs() {
+  static const std::vector<OptionSpec> s = {
+      {"listen", "HOST:PORT", "address to listen on (default 127.0.0.1:50051; port 0 picks one)"},
+      {"terrain", "NAME=PATH", "serve a GDAL raster under NAME (repeatable); none: the demo"},
+      {"workers", "N", "worker threads for tiles (default: all cores)"},
+      {"cache-mb", "M", "budget of the horizon cache in MiB (default 1024)"},
+      {"tile-size", "T", "texels per tile side (default 256)"},
+      {"directions", "D", "horizon directions (default 16)"},
+      {"max-stream-tiles", "N", "tiles (region x steps) per StreamLightmaps call (default 4096)"},
+      {"help", "", "show this help"},
+  };
+  return s;
+}
+
+// Terrain from NAME=PATH; the message names what is wrong.
+std::unique_ptr<service::ServedTerrain> loadTerrain(const std::string& spec,
+                                                    const service::TerrainOptions& options) {
+  const auto eq = spec.find('=');
+  if (eq == std::string::npos || eq == 0 || eq + 1 == spec.size())
+    throw UsageError("--terrain needs NAME=PATH, got '" + spec + "'");
+  const std::string name = spec.substr(0, eq), path = spec.substr(eq + 1);
+  if (!std::filesystem::exists(path)) throw geo::RasterError(path + ": no such file");
+  return std::make_unique<service::ServedTerrain>(name, geo::readTerrain(path), options);
+}
+
+std::unique_ptr<service::ServedTerrain> demoTerrain(const service::TerrainOptions& options) {
+  geo::Terrain t;
+  TerrainSpec spec;
+  t.field = generateTerrain(spec);
+  t.georef.geotransform = {0, spec.cell_size, 0, 0, 0, -spec.cell_size};
+  t.description = "embedded demo terrain";
+  return std::make_unique<service::ServedTerrain>("demo", std::move(t), options);
+}
+
+int run(const Options& o) {
+  const std::string listen = o.text("listen", "127.0.0.1:50051");
+  service::TerrainOptions terrainOptions;
+  terrainOptions.tile_size = o.integer("tile-size", 256);
+  terrainOptions.directions = o.integer("directions", 16);
+  if (terrainOptions.tile_size < 16 || terrainOptions.tile_size > 4096)
+    throw UsageError("--tile-size must be in [16, 4096]");
+  if (terrainOptions.directions < 4) throw UsageError("--directions must be >= 4");
+  const int workers = o.integer("workers", 0);
+  const int cacheMb = o.integer("cache-mb", 1024);
+  if (workers < 0 || cacheMb < 1) throw UsageError("--workers >= 0 and --cache-mb >= 1");
+  service::ServiceLimits limits;
+  limits.max_stream_tiles = o.integer("max-stream-tiles", limits.max_stream_tiles);
+
+  service::TerrainRegistry registry;
+  for (const auto& spec : o.all("terrain")) {
+    auto t = loadTerrain(spec, terrainOptions);
+    std::fprintf(stderr, "terralux-server: terrain '%s': %d x %d, %d levels\n", t->name().c_str(),
+                 t->level(0).width(), t->level(0).height(), t->levels());
+    registry.add(std::move(t));
+  }
+  if (registry.all().empty()) registry.add(demoTerrain(terrainOptions));
+
+  ThreadPool compute(workers);
+  service::GeometryCache cache(static_cast<std::size_t>(cacheMb) << 20, compute);
+  service::WorkerPool pool(workers, 1024);
+  service::TileService tiles(registry, cache, pool, limits);
+
+  grpc::EnableDefaultHealthCheckService(true);
+  grpc::reflection::InitProtoReflectionServerBuilderPlugin();
+  grpc::ServerBuilder builder;
+  int port = 0;
+  builder.AddListeningPort(listen, grpc::InsecureServerCredentials(), &port);
+  builder.RegisterService(&tiles);
+  builder.SetMaxSendMessageSize(64 << 20);
+  std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
+  if (!server || port == 0) {
+    std::fprintf(stderr, "terralux-server: error: cannot listen on %s\n", listen.c_str());
+    return 1;
+  }
+  const std::string host = listen.substr(0, listen.rfind(':'));
+  std::fprintf(stderr, "terralux-server: listening on %s:%d, %d workers, cache %d MiB\n",
+               host.c_str(), port, pool.workers(), cacheMb);
+
+  // SIGTERM / SIGINT: stop accepting calls, let streams in flight finish for up to 10 s
+  // (then they end with CANCELLED), and exit.
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGTERM);
+  sigaddset(&signals, SIGINT);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+  std::thread waiter([&] {
+    int sig = 0;
+    sigwait(&signals, &sig);
+    std::fprintf(stderr, "terralux-server: signal %d, shutting down\n", sig);
+    server->Shutdown(std::chrono::system_clock::now() + std::chrono::seconds(10));
+  });
+  server->Wait();
+  waiter.join();
+  pool.shutdown();
+  std::fprintf(stderr, "terralux-server: stopped\n");
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    const Options o(specs(), argc, argv, 1);
+    if (o.has("help")) {
+      std::printf("usage: terralux-server [options]\n%s", Options::help(specs()).c_str());
+      return 0;
+    }
+    // Block the signals before any thread starts, so that sigwait receives them.
+    sigset_t signals;
+    sigemptyset(&signals);
+    sigaddset(&signals, SIGTERM);
+    sigaddset(&signals, SIGINT);
+    pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+    return run(o);
+  } catch (const UsageError& e) {
+    std::fprintf(stderr, "terralux-server: error: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "terralux-server: error: %s\n", e.what());
+    return 1;
+  }
+}

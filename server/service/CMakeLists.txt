@@ -1,0 +1,11 @@
+# The gRPC tile service: terrain registry, geometry cache, worker pool, the service itself.
+find_package(OpenEXR CONFIG REQUIRED)
+add_library(terralux_service
+  worker_pool.cpp
+  terrain_registry.cpp
+  tile_encoding.cpp
+  tile_service.cpp
+)
+target_include_directories(terralux_service PUBLIC ${PROJECT_SOURCE_DIR}/server)
+target_link_libraries(terralux_service PUBLIC terralux_geo terralux_proto
+  PRIVATE OpenEXR::OpenEXR terralux_warnings)

@@ -1,0 +1,461 @@
+#include "service/tile_service.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <future>
+#include <condition_variable>
+#include <cstdio>
+#include <deque>
+#include <mutex>
+#include <thread>
+
+#include "service/tile_encoding.h"
+
+namespace terralux::service {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+// One line of JSON per request on stderr: what was asked, how it ended, how long it took.
+void logRequest(const char* rpc, const std::string& terrain, int tiles, const grpc::Status& s,
+                double seconds) {
+  static std::mutex mutex;
+  std::lock_guard lock(mutex);
+  std::fprintf(stderr,
+               "{\"rpc\":\"%s\",\"terrain\":\"%s\",\"tiles\":%d,\"code\":%d,\"seconds\":%.4f%s%s%s}\n",
+               rpc, terrain.c_str(), tiles, static_cast<int>(s.error_code()), seconds,
+               s.ok() ? "" : ",\"error\":\"", s.ok() ? "" : s.error_message().c_str(),
+               s.ok() ? "" : "\"");
+}
+
+grpc::Status invalid(const std::string& msg) {
+  return {grpc::StatusCode::INVALID_ARGUMENT, msg};
+}
+
+// Looks up the terrain and checks the tile; a non-OK status names the problem.
+grpc::Status checkTile(const TerrainRegistry& terrains, const std::string& name,
+                       const v1::TileId& tile, const ServedTerrain** out) {
+  *out = terrains.find(name);
+  if (!*out) return {grpc::StatusCode::NOT_FOUND, "unknown terrain '" + name + "'"};
+  const ServedTerrain& t = **out;
+  if (tile.level() < 0 || tile.level() >= t.levels())
+    return invalid("level " + std::to_string(tile.level()) + " out of range [0, " +
+                   std::to_string(t.levels()) + ")");
+  if (tile.x() < 0 || tile.x() >= t.tilesX(tile.level()) || tile.y() < 0 ||
+      tile.y() >= t.tilesY(tile.level()))
+    return invalid("tile (" + std::to_string(tile.x()) + ", " + std::to_string(tile.y()) +
+                   ") out of range at level " + std::to_string(tile.level()) + ": " +
+                   std::to_string(t.tilesX(tile.level())) + " x " +
+                   std::to_string(t.tilesY(tile.level())) + " tiles");
+  return grpc::Status::OK;
+}
+
+void fillInfo(const ServedTerrain& t, v1::TerrainInfo* info) {
+  const Heightfield& f = t.level(0);
+  info->set_name(t.name());
+  info->set_width(f.width());
+  info->set_height(f.height());
+  info->set_cell_size_x(f.dx());
+  info->set_cell_size_y(f.dy());
+  info->set_crs_wkt(t.source().georef.wkt);
+  for (double g : t.source().georef.geotransform) info->add_geotransform(g);
+  info->set_tile_size(t.tileSize());
+  info->set_levels(t.levels());
+  info->set_version(t.version());
+  info->set_tiles_x(t.tilesX(0));
+  info->set_tiles_y(t.tilesY(0));
+  info->set_min_height(t.minHeight());
+  info->set_max_height(t.maxHeight());
+}
+
+struct TileJob {
+  v1::TileId tile;
+  int step = 0;
+  double azimuthDeg = 0;
+};
+
+// Computes one lit tile into `out`.
+void computeTile(const ServedTerrain& terrain, GeometryCache& cache, const TileJob& job,
+                 LightingParams params, const v1::LightingParameters& request,
+                 v1::LightmapTile& out) {
+  const auto t0 = Clock::now();
+  const GeometryCache::Result g = cache.get(terrain, job.tile.level());
+  params.sun_azimuth = radians(job.azimuthDeg);
+  const auto t1 = Clock::now();
+  const Window w = terrain.tileWindow(job.tile.level(), job.tile.x(), job.tile.y());
+  const std::vector<Rgb> values = relightTile(*g.geometry, w, params, request.radiance());
+  *out.mutable_tile() = job.tile;
+  out.set_width(w.w);
+  out.set_height(w.h);
+  const double exposure = request.exposure() > 0 ? request.exposure() : 1.0 / 1500;
+  encodeTile(values, w.w, w.h, request.encoding(), exposure, out);
+  out.set_sun_azimuth_deg(job.azimuthDeg);
+  out.set_sun_elevation_deg(degrees(params.sun_elevation));
+  out.set_step(job.step);
+  out.set_terrain_version(terrain.version());
+  out.mutable_stats()->set_horizon_cache_hit(g.hit);
+  out.mutable_stats()->set_horizon_seconds(g.hit ? 0 : g.seconds);
+  out.mutable_stats()->set_relight_seconds(since(t1));
+  (void)t0;
+}
+
+}  // namespace
+
+LightingParams lightingFromRequest(const v1::LightingParameters& r) {
+  LightingParams p;
+  if (!r.has_sun()) throw InvalidInput("lighting.sun is required (azimuth and elevation)");
+  if (!std::isfinite(r.sun().azimuth_deg()))
+    throw InvalidInput("lighting.sun.azimuth_deg must be finite");
+  p.sun_azimuth = radians(r.sun().azimuth_deg());
+  p.sun_elevation = radians(r.sun().elevation_deg());
+  p.sun = !r.disable_sun();
+  p.sky = !r.disable_sky();
+  switch (r.sky()) {
+    case v1::SKY_MODEL_UNIFORM: p.sky_params.model = SkyModelKind::kUniform; break;
+    case v1::SKY_MODEL_OVERCAST: p.sky_params.model = SkyModelKind::kOvercast; break;
+    case v1::SKY_MODEL_UNSPECIFIED:
+    case v1::SKY_MODEL_CLEAR: p.sky_params.model = SkyModelKind::kClear; break;
+    default: throw InvalidInput("lighting.sky: unknown sky model " + std::to_string(r.sky()));
+  }
+  if (r.turbidity() != 0) p.sky_params.turbidity = r.turbidity();
+  if (r.sky_radiance() != 0) {
+    if (!(r.sky_radiance() > 0)) throw InvalidInput("lighting.sky_radiance must be > 0");
+    const float l = static_cast<float>(r.sky_radiance());
+    p.sky_params.uniform_radiance = {l, l, l};
+    p.sky_params.overcast_zenith_radiance = l;
+  }
+  switch (r.interreflection()) {
+    case v1::INTERREFLECTION_NONE: p.interreflection = InterreflectionMode::kNone; break;
+    case v1::INTERREFLECTION_LOCAL: p.interreflection = InterreflectionMode::kLocal; break;
+    case v1::INTERREFLECTION_UNSPECIFIED:
+    case v1::INTERREFLECTION_NEIGHBOURHOOD:
+      p.interreflection = InterreflectionMode::kNeighbourhood;
+      break;
+    default: throw InvalidInput("lighting.interreflection: unknown form");
+  }
+  if (r.albedo_size() == 1) {
+    p.albedo = {r.albedo(0), r.albedo(0), r.albedo(0)};
+  } else if (r.albedo_size() == 3) {
+    p.albedo = {r.albedo(0), r.albedo(1), r.albedo(2)};
+  } else if (r.albedo_size() != 0) {
+    throw InvalidInput("lighting.albedo takes 1 or 3 values");
+  }
+  if (r.sun_radius_deg() != 0) p.sun_radius = radians(r.sun_radius_deg());
+  p.normal_table = r.normal_table();
+  if (r.exposure() < 0 || !std::isfinite(r.exposure()))
+    throw InvalidInput("lighting.exposure must be finite and >= 0");
+  p.validate();
+  return p;
+}
+
+std::vector<Rgb> relightTile(const LightingGeometry& level, const Window& w,
+                             const LightingParams& params, bool radiance) {
+  const int apron =
+      params.interreflection == InterreflectionMode::kNeighbourhood ? params.interreflection_radius : 0;
+  const int x0 = std::max(0, w.x0 - apron), y0 = std::max(0, w.y0 - apron);
+  const int x1 = std::min(level.width, w.x0 + w.w + apron);
+  const int y1 = std::min(level.height, w.y0 + w.h + apron);
+  const LightingGeometry part = level.window(x0, y0, x1 - x0, y1 - y0);
+  InlineExecutor inline_;
+  const Lightmap lm = relight(part, params, inline_);
+  const Rgb k = radiance ? params.albedo * static_cast<float>(1 / kPi) : Rgb{1, 1, 1};
+  std::vector<Rgb> out(static_cast<std::size_t>(w.w) * w.h);
+  for (int r = 0; r < w.h; ++r)
+    for (int c = 0; c < w.w; ++c)
+      out[static_cast<std::size_t>(r) * w.w + c] =
+          lm.irradiance[static_cast<std::size_t>(w.y0 - y0 + r) * part.width + (w.x0 - x0 + c)] * k;
+  return out;
+}
+
+TileService::TileService(const TerrainRegistry& terrains, GeometryCache& cache,
+                         WorkerPool& workers, ServiceLimits limits)
+    : terrains_(terrains), cache_(cache), workers_(workers), limits_(limits) {}
+
+grpc::Status TileService::ListTerrains(grpc::ServerContext*, const v1::ListTerrainsRequest*,
+                                       v1::ListTerrainsResponse* response) {
+  for (const ServedTerrain* t : terrains_.all()) fillInfo(*t, response->add_terrains());
+  logRequest("ListTerrains", "", 0, grpc::Status::OK, 0);
+  return grpc::Status::OK;
+}
+
+grpc::Status TileService::GetTerrain(grpc::ServerContext*, const v1::GetTerrainRequest* request,
+                                     v1::TerrainInfo* response) {
+  const ServedTerrain* t = terrains_.find(request->terrain());
+  grpc::Status s = grpc::Status::OK;
+  if (!t)
+    s = {grpc::StatusCode::NOT_FOUND, "unknown terrain '" + request->terrain() + "'"};
+  else
+    fillInfo(*t, response);
+  logRequest("GetTerrain", request->terrain(), 0, s, 0);
+  return s;
+}
+
+namespace {
+// The state a stream shares with its jobs: finished tiles waiting to be written.
+struct StreamState {
+  std::mutex mutex;
+  std::condition_variable ready;
+  std::deque<v1::LightmapTile> done;  // guarded by mutex
+  grpc::Status error = grpc::Status::OK;  // guarded by mutex: the first failure
+  int outstanding = 0;                // guarded by mutex: jobs queued or running
+  std::atomic<bool> cancelled{false};
+};
+}  // namespace
+
+grpc::Status TileService::StreamLightmaps(grpc::ServerContext* context,
+                                          const v1::StreamLightmapsRequest* request,
+                                          grpc::ServerWriter<v1::LightmapTile>* writer) {
+  const auto t0 = Clock::now();
+  std::vector<TileJob> jobs;
+  LightingParams params;
+  const ServedTerrain* terrain = nullptr;
+  grpc::Status status = [&]() -> grpc::Status {
+    v1::TileId first;
+    first.set_level(request->level());
+    first.set_x(request->x0());
+    first.set_y(request->y0());
+    grpc::Status s = checkTile(terrains_, request->terrain(), first, &terrain);
+    if (!s.ok()) return s;
+    v1::TileId last = first;
+    last.set_x(request->x1());
+    last.set_y(request->y1());
+    s = checkTile(terrains_, request->terrain(), last, &terrain);
+    if (!s.ok()) return s;
+    if (request->x1() < request->x0() || request->y1() < request->y0())
+      return invalid("empty region: x1 < x0 or y1 < y0");
+    try {
+      params = lightingFromRequest(request->lighting());
+    } catch (const InvalidInput& e) {
+      return invalid(e.what());
+    }
+    if (request->steps() < 0) return invalid("steps must be >= 0");
+    if (request->steps() > limits_.max_steps)
+      return {grpc::StatusCode::RESOURCE_EXHAUSTED,
+              "steps " + std::to_string(request->steps()) + " over the limit of " +
+                  std::to_string(limits_.max_steps)};
+    const long tiles = static_cast<long>(request->x1() - request->x0() + 1) *
+                       (request->y1() - request->y0() + 1) * (request->steps() + 1);
+    if (tiles > limits_.max_stream_tiles)
+      return {grpc::StatusCode::RESOURCE_EXHAUSTED,
+              std::to_string(tiles) + " tiles (region x steps) over the limit of " +
+                  std::to_string(limits_.max_stream_tiles)};
+    const double a0 = request->lighting().sun().azimuth_deg();
+    for (int step = 0; step <= request->steps(); ++step) {
+      const double az = request->steps() == 0
+                            ? a0
+                            : a0 + (request->azimuth_end_deg() - a0) * step / request->steps();
+      for (int y = request->y0(); y <= request->y1(); ++y)
+        for (int x = request->x0(); x <= request->x1(); ++x) {
+          TileJob j;
+          j.tile.set_level(request->level());
+          j.tile.set_x(x);
+          j.tile.set_y(y);
+          j.step = step;
+          j.azimuthDeg = az;
+          jobs.push_back(j);
+        }
+    }
+    return grpc::Status::OK;
+  }();
+  if (!status.ok()) {
+    logRequest("StreamLightmaps", request->terrain(), 0, status, since(t0));
+    return status;
+  }
+
+  auto state = std::make_shared<StreamState>();
+  std::size_t next = 0;
+  int written = 0;
+  const v1::LightingParameters lighting = request->lighting();
+  while (written < static_cast<int>(jobs.size())) {
+    if (context->IsCancelled()) {
+      state->cancelled = true;
+      status = {grpc::StatusCode::CANCELLED, "cancelled by the client or its deadline"};
+      break;
+    }
+    // Keep the queue fed, a few jobs ahead of the workers.
+    while (next < jobs.size() &&
+           workers_.queued() < static_cast<std::size_t>(2 * workers_.workers())) {
+      {
+        std::lock_guard lock(state->mutex);
+        ++state->outstanding;
+      }
+      const TileJob job = jobs[next];
+      const bool queued = workers_.trySubmit([this, state, terrain, job, params, lighting] {
+        if (state->cancelled) {
+          ++dropped_;
+        } else {
+          v1::LightmapTile tile;
+          try {
+            computeTile(*terrain, cache_, job, params, lighting, tile);
+            ++computed_;
+            std::lock_guard lock(state->mutex);
+            state->done.push_back(std::move(tile));
+          } catch (const std::exception& e) {
+            std::lock_guard lock(state->mutex);
+            if (state->error.ok())
+              state->error = {grpc::StatusCode::INTERNAL, std::string("tile failed: ") + e.what()};
+          }
+        }
+        std::lock_guard lock(state->mutex);
+        --state->outstanding;
+        state->ready.notify_all();
+      });
+      if (!queued) {
+        std::lock_guard lock(state->mutex);
+        --state->outstanding;
+        break;
+      }
+      ++next;
+    }
+    std::deque<v1::LightmapTile> batch;
+    {
+      std::unique_lock lock(state->mutex);
+      state->ready.wait_for(lock, std::chrono::milliseconds(50),
+                            [&] { return !state->done.empty() || !state->error.ok(); });
+      if (!state->error.ok()) {
+        status = state->error;
+        state->cancelled = true;
+        break;
+      }
+      batch.swap(state->done);
+    }
+    for (auto& tile : batch) {
+      if (!writer->Write(tile)) {
+        state->cancelled = true;
+        status = {grpc::StatusCode::CANCELLED, "the client went away"};
+        break;
+      }
+      ++written;
+    }
+    if (state->cancelled) break;
+  }
+  // Jobs still queued see `cancelled` and drop themselves; wait for those running.
+  {
+    std::unique_lock lock(state->mutex);
+    state->ready.wait(lock, [&] { return state->outstanding == 0; });
+  }
+  logRequest("StreamLightmaps", request->terrain(), written, status, since(t0));
+  return status;
+}
+
+grpc::Status TileService::GetLightmap(grpc::ServerContext* context,
+                                      const v1::GetLightmapRequest* request,
+                                      v1::LightmapTile* response) {
+  const ServedTerrain* terrain = nullptr;
+  const auto t0 = Clock::now();
+  grpc::Status s = checkTile(terrains_, request->terrain(), request->tile(), &terrain);
+  LightingParams params;
+  if (s.ok()) {
+    try {
+      params = lightingFromRequest(request->lighting());
+    } catch (const InvalidInput& e) {
+      s = invalid(e.what());
+    }
+  }
+  if (!s.ok()) {
+    logRequest("GetLightmap", request->terrain(), 0, s, since(t0));
+    return s;
+  }
+  std::promise<void> done;
+  auto future = done.get_future();
+  TileJob job{request->tile(), 0, request->lighting().sun().azimuth_deg()};
+  std::exception_ptr failure;
+  auto work = [&] {
+    try {
+      computeTile(*terrain, cache_, job, params, request->lighting(), *response);
+      ++computed_;
+    } catch (...) {
+      failure = std::current_exception();
+    }
+    done.set_value();
+  };
+  while (!workers_.trySubmit(work)) {
+    if (context->IsCancelled()) {
+      s = {grpc::StatusCode::CANCELLED, "cancelled while waiting for a worker"};
+      logRequest("GetLightmap", request->terrain(), 0, s, since(t0));
+      return s;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  future.wait();
+  if (failure) {
+    try {
+      std::rethrow_exception(failure);
+    } catch (const std::exception& e) {
+      s = {grpc::StatusCode::INTERNAL, std::string("tile failed: ") + e.what()};
+    }
+  }
+  logRequest("GetLightmap", request->terrain(), s.ok() ? 1 : 0, s, since(t0));
+  return s;
+}
+
+grpc::Status TileService::GetHorizonTile(grpc::ServerContext*,
+                                         const v1::GetHorizonTileRequest* request,
+                                         v1::HorizonTile* response) {
+  const auto t0 = Clock::now();
+  const ServedTerrain* terrain = nullptr;
+  grpc::Status s = checkTile(terrains_, request->terrain(), request->tile(), &terrain);
+  if (s.ok()) {
+    const auto g = cache_.get(*terrain, request->tile().level()).geometry;
+    const Window w = terrain->tileWindow(request->tile().level(), request->tile().x(),
+                                         request->tile().y());
+    *response->mutable_tile() = request->tile();
+    response->set_width(w.w);
+    response->set_height(w.h);
+    response->set_directions(g->directions);
+    response->set_terrain_version(terrain->version());
+    std::string& angles = *response->mutable_angles();
+    const std::size_t n = static_cast<std::size_t>(w.w) * w.h;
+    angles.resize(n * g->directions * (request->half_float() ? 2 : 1));
+    std::string& normals = *response->mutable_normals();
+    normals.resize(n * 3 * sizeof(float));
+    for (int k = 0; k < g->directions; ++k)
+      for (int r = 0; r < w.h; ++r)
+        for (int c = 0; c < w.w; ++c) {
+          const std::size_t src = static_cast<std::size_t>(w.y0 + r) * g->width + w.x0 + c;
+          const std::size_t dst = static_cast<std::size_t>(r) * w.w + c;
+          const float a = g->horizons.plane(k)[src];
+          if (request->half_float()) {
+            const std::uint16_t bits = halfBits(a);
+            std::memcpy(&angles[(k * n + dst) * 2], &bits, 2);
+          } else {
+            const double q = std::isfinite(a) ? std::round((degrees(a) + 90) * 255 / 180) : 0;
+            angles[k * n + dst] = static_cast<char>(static_cast<std::uint8_t>(std::clamp(q, 0.0, 255.0)));
+          }
+          if (k == 0) std::memcpy(&normals[dst * 12], &g->normals[src], 12);
+        }
+  }
+  logRequest("GetHorizonTile", request->terrain(), s.ok() ? 1 : 0, s, since(t0));
+  return s;
+}
+
+grpc::Status TileService::GetElevationTile(grpc::ServerContext*,
+                                           const v1::GetElevationTileRequest* request,
+                                           v1::ElevationTile* response) {
+  const ServedTerrain* terrain = nullptr;
+  grpc::Status s = checkTile(terrains_, request->terrain(), request->tile(), &terrain);
+  if (s.ok()) {
+    const Heightfield& f = terrain->level(request->tile().level());
+    const Window w = terrain->tileWindow(request->tile().level(), request->tile().x(),
+                                         request->tile().y());
+    *response->mutable_tile() = request->tile();
+    response->set_width(w.w);
+    response->set_height(w.h);
+    response->set_cell_size_x(f.dx());
+    response->set_cell_size_y(f.dy());
+    response->set_terrain_version(terrain->version());
+    for (int r = 0; r < w.h; ++r)
+      for (int c = 0; c < w.w; ++c)
+        response->add_heights(f.isVoid(w.x0 + c, w.y0 + r) ? NAN : f.at(w.x0 + c, w.y0 + r));
+  }
+  logRequest("GetElevationTile", request->terrain(), s.ok() ? 1 : 0, s, 0);
+  return s;
+}
+
+}  // namespace terralux::service

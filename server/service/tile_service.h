@@ -1,0 +1,58 @@
+// The terralux.v1.Terralux service: validates requests, computes tiles on the worker pool
+// from cached level geometry, and streams them back.
+#pragma once
+
+#include <atomic>
+
+#include "engine/lightmap.h"
+#include "service/terrain_registry.h"
+#include "service/worker_pool.h"
+#include "terralux/v1/terralux.grpc.pb.h"
+
+namespace terralux::service {
+
+struct ServiceLimits {
+  int max_stream_tiles = 4096;  // tiles x steps of one StreamLightmaps call
+  int max_steps = 1000;         // time steps of one call
+};
+
+class TileService final : public v1::Terralux::Service {
+ public:
+  TileService(const TerrainRegistry& terrains, GeometryCache& cache, WorkerPool& workers,
+              ServiceLimits limits = {});
+
+  grpc::Status ListTerrains(grpc::ServerContext*, const v1::ListTerrainsRequest*,
+                            v1::ListTerrainsResponse*) override;
+  grpc::Status GetTerrain(grpc::ServerContext*, const v1::GetTerrainRequest*,
+                          v1::TerrainInfo*) override;
+  grpc::Status GetLightmap(grpc::ServerContext*, const v1::GetLightmapRequest*,
+                           v1::LightmapTile*) override;
+  grpc::Status StreamLightmaps(grpc::ServerContext*, const v1::StreamLightmapsRequest*,
+                               grpc::ServerWriter<v1::LightmapTile>*) override;
+  grpc::Status GetHorizonTile(grpc::ServerContext*, const v1::GetHorizonTileRequest*,
+                              v1::HorizonTile*) override;
+  grpc::Status GetElevationTile(grpc::ServerContext*, const v1::GetElevationTileRequest*,
+                                v1::ElevationTile*) override;
+
+  // Jobs of cancelled streams that were dropped instead of computed (for tests and metrics).
+  long droppedJobs() const { return dropped_.load(); }
+  long computedTiles() const { return computed_.load(); }
+
+ private:
+  const TerrainRegistry& terrains_;
+  GeometryCache& cache_;
+  WorkerPool& workers_;
+  ServiceLimits limits_;
+  std::atomic<long> dropped_{0}, computed_{0};
+};
+
+// The engine's lighting parameters from the API's, with defaults filled in; throws
+// InvalidInput naming the bad field.
+LightingParams lightingFromRequest(const v1::LightingParameters& request);
+
+// A tile's lightmap, exactly as the engine computes that window of the whole level (the
+// window is relit with an apron wide enough for the interreflection box).
+std::vector<Rgb> relightTile(const LightingGeometry& level, const Window& window,
+                             const LightingParams& params, bool radiance);
+
+}  // namespace terralux::service

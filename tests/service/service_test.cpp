@@ -1,0 +1,271 @@
+// The tile service end to end: a real gRPC server on a loopback port picked by the OS, the
+// client library against it, results compared with the engine called directly.
+#include <grpcpp/grpcpp.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <thread>
+
+#include "client.h"
+#include "engine/terrain_generator.h"
+#include "service/tile_encoding.h"
+#include "service/tile_service.h"
+
+namespace terralux::service {
+namespace {
+
+// A server on the embedded terrain (200 x 200 samples, tiles of 64: 4 x 4 tiles at level 0).
+struct TestServer {
+  explicit TestServer(int workers = 2, ServiceLimits limits = {})
+      : compute(2), cache(256u << 20, compute), pool(workers, 64),
+        service(registry, cache, pool, limits) {
+    geo::Terrain t;
+    TerrainSpec spec;
+    spec.width = spec.height = 200;
+    spec.seed = 11;
+    t.field = generateTerrain(spec);
+    t.georef.geotransform = {0, spec.cell_size, 0, 0, 0, -spec.cell_size};
+    TerrainOptions options;
+    options.tile_size = 64;
+    registry.add(std::make_unique<ServedTerrain>("demo", std::move(t), options));
+    grpc::ServerBuilder builder;
+    builder.AddListeningPort("127.0.0.1:0", grpc::InsecureServerCredentials(), &port);
+    builder.RegisterService(&service);
+    server = builder.BuildAndStart();
+  }
+  ~TestServer() {
+    server->Shutdown(std::chrono::system_clock::now() + std::chrono::seconds(2));
+    pool.shutdown();
+  }
+  std::string target() const { return "127.0.0.1:" + std::to_string(port); }
+  const ServedTerrain& terrain() const { return *registry.find("demo"); }
+
+  TerrainRegistry registry;
+  ThreadPool compute;
+  GeometryCache cache;
+  WorkerPool pool;
+  TileService service;
+  std::unique_ptr<grpc::Server> server;
+  int port = 0;
+};
+
+v1::LightingParameters lighting(double az = 135, double el = 30) {
+  v1::LightingParameters l;
+  l.mutable_sun()->set_azimuth_deg(az);
+  l.mutable_sun()->set_elevation_deg(el);
+  l.set_encoding(v1::ENCODING_RGB_FLOAT);
+  return l;
+}
+
+v1::StreamLightmapsRequest region(int x0, int y0, int x1, int y1) {
+  v1::StreamLightmapsRequest r;
+  r.set_terrain("demo");
+  r.set_x0(x0);
+  r.set_y0(y0);
+  r.set_x1(x1);
+  r.set_y1(y1);
+  *r.mutable_lighting() = lighting();
+  return r;
+}
+
+// The whole level lit at once by the engine.
+Lightmap wholeLevel(const TestServer& s, const v1::LightingParameters& l) {
+  InlineExecutor ex;
+  HorizonOptions o;
+  const Heightfield& f = s.terrain().level(0);
+  const LightingGeometry g(f, makeHorizonMethod("sweep")->compute(f, o, ex), ex);
+  return relight(g, lightingFromRequest(l), ex);
+}
+
+TEST(Service, ListAndGetTerrain) {
+  TestServer s;
+  client::Client c(s.target());
+  std::vector<v1::TerrainInfo> all;
+  ASSERT_TRUE(c.listTerrains(all).ok());
+  ASSERT_EQ(all.size(), 1u);
+  EXPECT_EQ(all[0].name(), "demo");
+  EXPECT_EQ(all[0].width(), 200);
+  EXPECT_EQ(all[0].tile_size(), 64);
+  EXPECT_EQ(all[0].tiles_x(), 4);  // ceil(199 / 64)
+  EXPECT_EQ(all[0].levels(), 3);   // 200 -> 100 -> 50 samples
+  v1::TerrainInfo info;
+  EXPECT_EQ(c.getTerrain("nope", info).error_code(), grpc::StatusCode::NOT_FOUND);
+}
+
+// Every streamed tile equals, bit for bit, the engine's relight of that window; and the
+// stitched region equals the whole level lit at once within 1e-5 relative.
+TEST(Service, StreamedTilesEqualTheEngine) {
+  TestServer s;
+  client::Client c(s.target());
+  const auto req = region(0, 0, 3, 3);
+  const LightingParams params = lightingFromRequest(req.lighting());
+  InlineExecutor ex;
+  HorizonOptions o;
+  const Heightfield& f = s.terrain().level(0);
+  const LightingGeometry g(f, makeHorizonMethod("sweep")->compute(f, o, ex), ex);
+  client::Mosaic mosaic(64, 0, 0, 3, 3, 200, 200);
+  int tiles = 0;
+  const grpc::Status st = c.streamLightmaps(req, [&](const v1::LightmapTile& tile) {
+    ++tiles;
+    const Window w = s.terrain().tileWindow(0, tile.tile().x(), tile.tile().y());
+    const auto expected = relightTile(g, w, params, false);
+    const auto got = client::decodeRgb(tile);
+    ASSERT_EQ(got.size(), expected.size() * 3);
+    EXPECT_EQ(std::memcmp(got.data(), expected.data(), got.size() * 4), 0)
+        << "tile " << tile.tile().x() << "," << tile.tile().y();
+    mosaic.place(tile);
+  });
+  ASSERT_TRUE(st.ok()) << st.error_message();
+  EXPECT_EQ(tiles, 16);
+  const Lightmap whole = relight(g, params, ex);
+  double worst = 0;
+  for (std::size_t i = 0; i < whole.irradiance.size(); ++i)
+    for (int ch = 0; ch < 3; ++ch) {
+      const double a = whole.irradiance[i][ch], b = mosaic.rgb()[i * 3 + ch];
+      worst = std::max(worst, std::fabs(a - b) / std::max(std::fabs(a), 1e-3));
+    }
+  EXPECT_LT(worst, 1e-5);
+}
+
+// Neighbouring tiles share their edge samples, value for value.
+TEST(Service, SharedEdgesAreIdentical) {
+  TestServer s;
+  client::Client c(s.target());
+  std::map<std::pair<int, int>, v1::LightmapTile> got;
+  ASSERT_TRUE(c.streamLightmaps(region(0, 0, 1, 1), [&](const v1::LightmapTile& t) {
+                 got[{t.tile().x(), t.tile().y()}] = t;
+               }).ok());
+  const auto a = client::decodeRgb(got[{0, 0}]), b = client::decodeRgb(got[{1, 0}]);
+  for (int r = 0; r < 65; ++r)
+    EXPECT_EQ(a[(r * 65 + 64) * 3 + 1], b[(r * 65 + 0) * 3 + 1]) << "row " << r;
+  v1::ElevationTile e0, e1;
+  v1::GetElevationTileRequest q;
+  q.set_terrain("demo");
+  q.mutable_tile()->set_x(0);
+  ASSERT_TRUE(c.getElevationTile(q, e0).ok());
+  q.mutable_tile()->set_x(1);
+  ASSERT_TRUE(c.getElevationTile(q, e1).ok());
+  ASSERT_EQ(e0.heights_size(), 65 * 65);
+  for (int r = 0; r < 65; ++r) EXPECT_EQ(e0.heights(r * 65 + 64), e1.heights(r * 65));
+  EXPECT_EQ(e0.heights(0), s.terrain().level(0).at(0, 0));
+}
+
+TEST(Service, GetLightmapAndHorizonTile) {
+  TestServer s;
+  client::Client c(s.target());
+  v1::GetLightmapRequest req;
+  req.set_terrain("demo");
+  req.mutable_tile()->set_level(1);
+  req.mutable_tile()->set_x(1);
+  *req.mutable_lighting() = lighting();
+  req.mutable_lighting()->set_encoding(v1::ENCODING_SRGB8);
+  v1::LightmapTile tile;
+  ASSERT_TRUE(c.getLightmap(req, tile).ok());
+  EXPECT_EQ(tile.width(), 100 - 64);  // level 1 is 100 samples wide
+  EXPECT_EQ(tile.data().size(), static_cast<std::size_t>(tile.width() * tile.height() * 3));
+  EXPECT_FALSE(tile.stats().horizon_cache_hit());
+  ASSERT_TRUE(c.getLightmap(req, tile).ok());
+  EXPECT_TRUE(tile.stats().horizon_cache_hit());  // a new request only relights
+  v1::GetHorizonTileRequest h;
+  h.set_terrain("demo");
+  v1::HorizonTile ht;
+  ASSERT_TRUE(c.getHorizonTile(h, ht).ok());
+  EXPECT_EQ(ht.directions(), 16);
+  EXPECT_EQ(ht.angles().size(), 65u * 65 * 16);
+  EXPECT_EQ(ht.normals().size(), 65u * 65 * 12);
+}
+
+TEST(Service, BadRequestsGetTheRightStatus) {
+  ServiceLimits limits;
+  limits.max_stream_tiles = 20;
+  limits.max_steps = 4;
+  TestServer s(2, limits);
+  client::Client c(s.target());
+  auto code = [&](v1::StreamLightmapsRequest r) {
+    return c.streamLightmaps(r, [](const v1::LightmapTile&) {}).error_code();
+  };
+  auto r = region(0, 0, 0, 0);
+  r.set_terrain("nope");
+  EXPECT_EQ(code(r), grpc::StatusCode::NOT_FOUND);
+  EXPECT_EQ(code(region(0, 0, 4, 0)), grpc::StatusCode::INVALID_ARGUMENT);  // x out of range
+  r = region(0, 0, 0, 0);
+  r.set_level(7);
+  EXPECT_EQ(code(r), grpc::StatusCode::INVALID_ARGUMENT);
+  r = region(0, 0, 0, 0);
+  r.mutable_lighting()->clear_sun();
+  EXPECT_EQ(code(r), grpc::StatusCode::INVALID_ARGUMENT);
+  r = region(0, 0, 0, 0);
+  r.mutable_lighting()->set_turbidity(50);
+  EXPECT_EQ(code(r), grpc::StatusCode::INVALID_ARGUMENT);
+  r = region(0, 0, 0, 0);
+  r.mutable_lighting()->mutable_sun()->set_elevation_deg(120);
+  EXPECT_EQ(code(r), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_EQ(code(region(0, 0, 3, 3)), grpc::StatusCode::OK);  // 16 tiles: within the limit
+  r = region(0, 0, 3, 3);  // 16 tiles: within 20
+  r.set_steps(2);          // 48 tiles: over
+  EXPECT_EQ(code(r), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  r = region(0, 0, 0, 0);
+  r.set_steps(9);
+  EXPECT_EQ(code(r), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  v1::GetLightmapRequest g;
+  g.set_terrain("demo");
+  g.mutable_tile()->set_y(-1);
+  *g.mutable_lighting() = lighting();
+  v1::LightmapTile t;
+  grpc::Status st = c.getLightmap(g, t);
+  EXPECT_EQ(st.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(st.error_message().find("out of range"), std::string::npos) << st.error_message();
+}
+
+// 8 clients streaming at once all get complete, correct results, and the level's horizons
+// are computed once.
+TEST(Service, ConcurrentStreamsShareOneComputation) {
+  TestServer s;
+  const Lightmap whole = wholeLevel(s, lighting());
+  std::vector<std::thread> clients;
+  std::atomic<int> complete{0};
+  for (int i = 0; i < 8; ++i)
+    clients.emplace_back([&] {
+      client::Client c(s.target());
+      client::Mosaic m(64, 0, 0, 3, 3, 200, 200);
+      const grpc::Status st =
+          c.streamLightmaps(region(0, 0, 3, 3), [&](const v1::LightmapTile& t) { m.place(t); });
+      if (!st.ok() || m.placed() != 16) return;
+      for (std::size_t k = 0; k < whole.irradiance.size(); k += 97)
+        if (std::fabs(whole.irradiance[k].g - m.rgb()[k * 3 + 1]) >
+            1e-5 * std::max(1.0f, whole.irradiance[k].g))
+          return;
+      ++complete;
+    });
+  for (auto& t : clients) t.join();
+  EXPECT_EQ(complete.load(), 8);
+  EXPECT_EQ(s.cache.computations(), 1);
+}
+
+// A cancelled stream stops its queued work: the remaining jobs are dropped, not computed.
+TEST(Service, CancellationFreesTheWorkers) {
+  ServiceLimits limits;
+  limits.max_stream_tiles = 100000;
+  TestServer s(1, limits);
+  client::Client c(s.target());
+  auto req = region(0, 0, 3, 3);
+  req.set_steps(200);  // 3216 tiles
+  req.set_azimuth_end_deg(300);
+  grpc::ClientContext ctx;
+  auto reader = c.stub().StreamLightmaps(&ctx, req);
+  v1::LightmapTile tile;
+  int read = 0;
+  while (read < 3 && reader->Read(&tile)) ++read;
+  ctx.TryCancel();
+  while (reader->Read(&tile)) {
+  }
+  EXPECT_EQ(reader->Finish().error_code(), grpc::StatusCode::CANCELLED);
+  for (int i = 0; i < 200 && (s.pool.busy() > 0 || s.pool.queued() > 0); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  EXPECT_EQ(s.pool.queued(), 0u);
+  EXPECT_LT(s.service.computedTiles(), 200);  // far fewer than the 3216 asked for
+}
+
+}  // namespace
+}  // namespace terralux::service
