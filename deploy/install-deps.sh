@@ -11,7 +11,7 @@ build_packages=(
   libgrpc++-dev protobuf-compiler-grpc libprotobuf-dev protobuf-compiler
   libopenexr-dev libgeographiclib-dev libgdal-dev gdal-bin liberfa-dev
   libglfw3-dev libepoxy-dev libegl-dev libgl-dev libegl-mesa0 libgl1-mesa-dri xvfb
-  python3
+  python3 python3-grpcio python3-protobuf
 )
 runtime_packages=(
   libgrpc++1.51 libprotobuf32 libopenexr-3-1-30 libgeographiclib23 libgdal32 liberfa1
