@@ -24,6 +24,7 @@ const std::vector<OptionSpec>& specs() {
       {"terrain", "NAME=PATH", "serve a GDAL raster under NAME (repeatable); none: the demo"},
       {"workers", "N", "worker threads for tiles (default: all cores)"},
       {"cache-mb", "M", "budget of the horizon cache in MiB (default 1024)"},
+      {"cache-dir", "DIR", "keep horizons on disk here, across restarts (default: none)"},
       {"tile-size", "T", "texels per tile side (default 256)"},
       {"directions", "D", "horizon directions (default 16)"},
       {"max-stream-tiles", "N", "tiles (region x steps) per StreamLightmaps call (default 4096)"},
@@ -76,7 +77,9 @@ int run(const Options& o) {
   if (registry.all().empty()) registry.add(demoTerrain(terrainOptions));
 
   ThreadPool compute(workers);
-  service::GeometryCache cache(static_cast<std::size_t>(cacheMb) << 20, compute);
+  std::unique_ptr<service::DiskCache> disk;
+  if (o.has("cache-dir")) disk = std::make_unique<service::DiskCache>(o.required("cache-dir"));
+  service::GeometryCache cache(static_cast<std::size_t>(cacheMb) << 20, compute, disk.get());
   service::WorkerPool pool(workers, 1024);
   service::TileService tiles(registry, cache, pool, limits);
 

@@ -2,6 +2,7 @@
 find_package(OpenEXR CONFIG REQUIRED)
 add_library(terralux_service
   worker_pool.cpp
+  disk_cache.cpp
   terrain_registry.cpp
   tile_encoding.cpp
   tile_service.cpp

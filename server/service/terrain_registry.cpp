@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <optional>
 
 #include "engine/horizon.h"
 
@@ -100,8 +101,18 @@ GeometryCache::Result GeometryCache::get(const ServedTerrain& terrain, int level
     HorizonOptions o;
     o.directions = terrain.directions();
     o.curvature = terrain.source().georef.hasCrs();
-    auto g = std::make_shared<const LightingGeometry>(
-        f, makeHorizonMethod("sweep")->compute(f, o, executor_), executor_);
+    std::optional<HorizonField> horizons;
+    std::string diskKey;
+    if (disk_) {
+      diskKey = horizonKey(terrain.name(), level, f, o);
+      horizons = disk_->load(diskKey, o.directions, f.width(), f.height());
+      if (horizons) ++diskHits_;
+    }
+    if (!horizons) {
+      horizons = makeHorizonMethod("sweep")->compute(f, o, executor_);
+      if (disk_) disk_->store(diskKey, *horizons);
+    }
+    auto g = std::make_shared<const LightingGeometry>(f, std::move(*horizons), executor_);
     const std::size_t size = footprint(*g);
     promise.set_value(g);
     std::lock_guard lock(mutex_);

@@ -2,6 +2,7 @@
 // geometry (horizons, normals, sky indices) of each level.
 #pragma once
 
+#include <atomic>
 #include <future>
 #include <list>
 #include <map>
@@ -13,6 +14,7 @@
 #include "engine/executor.h"
 #include "engine/lighting_geometry.h"
 #include "geo/raster_io.h"
+#include "service/disk_cache.h"
 
 namespace terralux::service {
 
@@ -56,8 +58,9 @@ class ServedTerrain {
 // ask at the same time, and kept within a byte budget (least recently used first out).
 class GeometryCache {
  public:
-  GeometryCache(std::size_t budgetBytes, Executor& executor)
-      : budget_(budgetBytes), executor_(executor) {}
+  // disk, when given, keeps horizons across restarts (and replicas sharing its folder).
+  GeometryCache(std::size_t budgetBytes, Executor& executor, DiskCache* disk = nullptr)
+      : budget_(budgetBytes), executor_(executor), disk_(disk) {}
 
   struct Result {
     std::shared_ptr<const LightingGeometry> geometry;
@@ -66,7 +69,8 @@ class GeometryCache {
   };
   Result get(const ServedTerrain& terrain, int level);
   std::size_t bytes() const;
-  int computations() const;
+  int computations() const;  // levels whose geometry was built (from disk or from scratch)
+  int diskHits() const { return diskHits_.load(); }
 
  private:
   using Key = std::pair<std::string, int>;
@@ -78,6 +82,8 @@ class GeometryCache {
   void evict();  // requires mutex_
   std::size_t budget_;
   Executor& executor_;
+  DiskCache* disk_;
+  std::atomic<int> diskHits_{0};
   mutable std::mutex mutex_;
   std::map<Key, Entry> entries_;  // guarded by mutex_
   std::list<Key> lru_;            // front = most recent; guarded by mutex_

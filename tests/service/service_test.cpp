@@ -5,6 +5,8 @@
 
 #include <cmath>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <thread>
 
 #include "client.h"
@@ -17,8 +19,8 @@ namespace {
 
 // A server on the embedded terrain (200 x 200 samples, tiles of 64: 4 x 4 tiles at level 0).
 struct TestServer {
-  explicit TestServer(int workers = 2, ServiceLimits limits = {})
-      : compute(2), cache(256u << 20, compute), pool(workers, 64),
+  explicit TestServer(int workers = 2, ServiceLimits limits = {}, DiskCache* disk = nullptr)
+      : compute(2), cache(256u << 20, compute, disk), pool(workers, 64),
         service(registry, cache, pool, limits) {
     geo::Terrain t;
     TerrainSpec spec;
@@ -265,6 +267,56 @@ TEST(Service, CancellationFreesTheWorkers) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   EXPECT_EQ(s.pool.queued(), 0u);
   EXPECT_LT(s.service.computedTiles(), 200);  // far fewer than the 3216 asked for
+}
+
+// Horizons on disk survive a restart; a damaged file is detected and recomputed, not served.
+TEST(Service, DiskCacheSurvivesRestartsAndRejectsDamage) {
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("terralux-cache-test-" + std::to_string(getpid()));
+  std::filesystem::remove_all(dir);
+  auto fetch = [](TestServer& s) {
+    client::Client c(s.target());
+    v1::GetLightmapRequest req;
+    req.set_terrain("demo");
+    *req.mutable_lighting() = lighting();
+    v1::LightmapTile tile;
+    EXPECT_TRUE(c.getLightmap(req, tile).ok());
+    return client::decodeRgb(tile);
+  };
+  std::vector<float> first;
+  {
+    DiskCache disk(dir);
+    TestServer s(2, {}, &disk);
+    first = fetch(s);
+    EXPECT_EQ(s.cache.diskHits(), 0);
+  }
+  ASSERT_EQ(std::distance(std::filesystem::directory_iterator(dir), {}), 1);
+  const auto file = std::filesystem::directory_iterator(dir)->path();
+  {
+    DiskCache disk(dir);
+    TestServer s(2, {}, &disk);  // a restart
+    EXPECT_EQ(fetch(s), first);
+    EXPECT_EQ(s.cache.diskHits(), 1);
+  }
+  {  // flip one byte in the middle of the angles
+    std::fstream f(file, std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(static_cast<std::streamoff>(std::filesystem::file_size(file) / 2));
+    f.put('\x7f');
+  }
+  {
+    DiskCache disk(dir);
+    TestServer s(2, {}, &disk);
+    EXPECT_EQ(fetch(s), first);  // recomputed, identical
+    EXPECT_EQ(s.cache.diskHits(), 0);
+    EXPECT_EQ(disk.corruptFiles(), 1);
+  }
+  {
+    DiskCache disk(dir);  // the recomputed file was written back, intact
+    TestServer s(2, {}, &disk);
+    EXPECT_EQ(fetch(s), first);
+    EXPECT_EQ(s.cache.diskHits(), 1);
+  }
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

@@ -1,0 +1,118 @@
+#include "service/disk_cache.h"
+
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <vector>
+
+namespace terralux::service {
+
+namespace {
+constexpr char kMagic[8] = {'T', 'L', 'X', 'H', 'O', 'R', '1', '\n'};
+
+struct Header {
+  char magic[8];
+  std::int32_t directions, width, height, reserved;
+  std::uint64_t checksum;  // of the payload: azimuths then angles
+};
+}  // namespace
+
+std::uint64_t hashBytes(const void* data, std::size_t size, std::uint64_t seed) {
+  const auto* p = static_cast<const unsigned char*>(data);
+  std::uint64_t h = 1469598103934665603ull ^ seed;
+  std::size_t i = 0;
+  for (; i + 8 <= size; i += 8) {
+    std::uint64_t w;
+    std::memcpy(&w, p + i, 8);
+    h = (h ^ w) * 1099511628211ull;
+    h ^= h >> 29;
+  }
+  for (; i < size; ++i) h = (h ^ p[i]) * 1099511628211ull;
+  return h;
+}
+
+std::string horizonKey(const std::string& terrain, int level, const Heightfield& f,
+                       const HorizonOptions& o) {
+  std::uint64_t h = hashBytes(f.heights().data(), f.size() * sizeof(float));
+  h = hashBytes(f.voidMask().data(), f.size(), h);
+  const double params[5] = {f.dx(), f.dy(), static_cast<double>(o.directions),
+                            o.dropCoefficient(), static_cast<double>(f.width())};
+  h = hashBytes(params, sizeof params, h);
+  std::string safe;
+  for (char c : terrain) safe += std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "-L%d-%016llx", level, static_cast<unsigned long long>(h));
+  return safe + buf;
+}
+
+DiskCache::DiskCache(std::filesystem::path dir) : dir_(std::move(dir)) {
+  std::filesystem::create_directories(dir_);
+}
+
+std::filesystem::path DiskCache::pathFor(const std::string& key) const {
+  return dir_ / (key + ".horizons");
+}
+
+std::optional<HorizonField> DiskCache::load(const std::string& key, int directions, int width,
+                                            int height) {
+  const auto path = pathFor(key);
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return std::nullopt;
+  Header hdr{};
+  HorizonField field(directions, width, height);
+  std::vector<double> azimuths(directions);
+  const std::size_t bytes = field.texels() * directions * sizeof(float);
+  bool ok = static_cast<bool>(in.read(reinterpret_cast<char*>(&hdr), sizeof hdr)) &&
+            std::memcmp(hdr.magic, kMagic, 8) == 0 && hdr.directions == directions &&
+            hdr.width == width && hdr.height == height &&
+            in.read(reinterpret_cast<char*>(azimuths.data()), directions * sizeof(double)) &&
+            in.read(reinterpret_cast<char*>(field.plane(0).data()), static_cast<std::streamsize>(bytes));
+  if (ok) {
+    std::uint64_t sum = hashBytes(azimuths.data(), directions * sizeof(double));
+    sum = hashBytes(field.plane(0).data(), bytes, sum);
+    ok = sum == hdr.checksum && in.peek() == std::char_traits<char>::eof();
+  }
+  if (!ok) {
+    ++corrupt_;
+    std::fprintf(stderr, "terralux-server: cache file %s is damaged; recomputing\n",
+                 path.c_str());
+    in.close();
+    std::error_code ec;
+    std::filesystem::remove(path, ec);
+    return std::nullopt;
+  }
+  for (int k = 0; k < directions; ++k) field.setAzimuth(k, azimuths[k]);
+  return field;
+}
+
+void DiskCache::store(const std::string& key, const HorizonField& h) {
+  const auto path = pathFor(key);
+  const auto tmp = path.string() + ".tmp";
+  std::vector<double> azimuths(h.directions());
+  for (int k = 0; k < h.directions(); ++k) azimuths[k] = h.azimuth(k);
+  const std::size_t bytes = h.texels() * h.directions() * sizeof(float);
+  Header hdr{};
+  std::memcpy(hdr.magic, kMagic, 8);
+  hdr.directions = h.directions();
+  hdr.width = h.width();
+  hdr.height = h.height();
+  hdr.checksum = hashBytes(h.plane(0).data(), bytes,
+                           hashBytes(azimuths.data(), azimuths.size() * sizeof(double)));
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    out.write(reinterpret_cast<const char*>(&hdr), sizeof hdr);
+    out.write(reinterpret_cast<const char*>(azimuths.data()), azimuths.size() * sizeof(double));
+    out.write(reinterpret_cast<const char*>(h.plane(0).data()), static_cast<std::streamsize>(bytes));
+    if (!out) {
+      std::error_code ec;
+      std::filesystem::remove(tmp, ec);
+      std::fprintf(stderr, "terralux-server: cannot write cache file %s\n", tmp.c_str());
+      return;
+    }
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);  // atomic: readers see the old file or the new
+  if (ec) std::filesystem::remove(tmp, ec);
+}
+
+}  // namespace terralux::service

@@ -1,0 +1,38 @@
+// Horizons on disk, so that a restarted server (or another replica sharing the folder) does
+// not compute them again. Files are written under a temporary name and renamed; each carries
+// a checksum, and a file that does not match is deleted and recomputed, never served.
+#pragma once
+
+#include <filesystem>
+#include <optional>
+#include <string>
+
+#include "engine/heightfield.h"
+#include "engine/horizon.h"
+
+namespace terralux::service {
+
+class DiskCache {
+ public:
+  explicit DiskCache(std::filesystem::path dir);  // creates the folder
+
+  // The horizons stored under `key` if present, intact and of this shape.
+  std::optional<HorizonField> load(const std::string& key, int directions, int width,
+                                   int height);
+  void store(const std::string& key, const HorizonField& horizons);
+  std::filesystem::path pathFor(const std::string& key) const;
+  int corruptFiles() const { return corrupt_; }
+
+ private:
+  std::filesystem::path dir_;
+  int corrupt_ = 0;
+};
+
+// 64-bit hash of bytes (FNV-1a over 8-byte words), for cache keys and file checksums.
+std::uint64_t hashBytes(const void* data, std::size_t size, std::uint64_t seed = 0);
+
+// A key for a level's horizons: its heights, cell size and the horizon options.
+std::string horizonKey(const std::string& terrain, int level, const Heightfield& field,
+                       const HorizonOptions& options);
+
+}  // namespace terralux::service
