@@ -1,9 +1,10 @@
 // terralux: the command-line client of terralux-server.
 //   terralux --server ADDR info
-//   terralux --server ADDR lightmap --terrain NAME --sun AZ,EL --out DIR [--level L]
-//            [--tiles X0,Y0,X1,Y1] [--sky uniform|overcast|clear] [--no-sky] [--no-sun]
-//   terralux --server ADDR timelapse --terrain NAME --sun AZ,EL --to-azimuth AZ --steps N
-//            --out DIR
+//   terralux --server ADDR lightmap --terrain NAME (--sun AZ,EL | --time ISO8601 [--lat DEG
+//            --lon DEG]) --out DIR [--level L] [--tiles X0,Y0,X1,Y1] [--sky MODEL] [--no-sky]
+//            [--no-sun]
+//   terralux --server ADDR timelapse --terrain NAME --time T0 --time-end T1 --steps N --out DIR
+//            (or --sun AZ,EL --to-azimuth AZ instead of the times)
 #include <cstdio>
 #include <algorithm>
 #include <filesystem>
@@ -35,8 +36,9 @@ struct Args {
 };
 
 const std::vector<std::string> kFlags = {"no-sky", "no-sun", "help"};
-const std::vector<std::string> kValued = {"server", "terrain", "sun",  "out",        "level",
-                                          "tiles",  "sky",     "steps", "to-azimuth"};
+const std::vector<std::string> kValued = {"server", "terrain",    "sun", "out", "level",
+                                          "tiles",  "sky",        "steps", "to-azimuth",
+                                          "time",   "time-end",   "lat",   "lon"};
 
 Args parse(int argc, char** argv) {
   Args a;
@@ -118,9 +120,15 @@ int lightmap(Client& client, const Args& a, bool timelapse) {
   req.set_y0(y0);
   req.set_x1(x1);
   req.set_y1(y1);
-  const auto sun = numbers("sun", a.need("sun"), 2);
-  req.mutable_lighting()->mutable_sun()->set_azimuth_deg(sun[0]);
-  req.mutable_lighting()->mutable_sun()->set_elevation_deg(sun[1]);
+  if (a.has("time")) {
+    req.mutable_lighting()->set_time(a.get("time"));
+    if (a.has("lat")) req.mutable_lighting()->set_latitude_deg(numbers("lat", a.get("lat"), 1)[0]);
+    if (a.has("lon")) req.mutable_lighting()->set_longitude_deg(numbers("lon", a.get("lon"), 1)[0]);
+  } else {
+    const auto sun = numbers("sun", a.need("sun"), 2);
+    req.mutable_lighting()->mutable_sun()->set_azimuth_deg(sun[0]);
+    req.mutable_lighting()->mutable_sun()->set_elevation_deg(sun[1]);
+  }
   const std::string sky = a.get("sky", "clear");
   if (sky == "uniform") req.mutable_lighting()->set_sky(v1::SKY_MODEL_UNIFORM);
   else if (sky == "overcast") req.mutable_lighting()->set_sky(v1::SKY_MODEL_OVERCAST);
@@ -132,7 +140,10 @@ int lightmap(Client& client, const Args& a, bool timelapse) {
   if (timelapse) {
     steps = std::stoi(a.need("steps"));
     req.set_steps(steps);
-    req.set_azimuth_end_deg(numbers("to-azimuth", a.need("to-azimuth"), 1)[0]);
+    if (a.has("time"))
+      req.set_time_end(a.need("time-end"));
+    else
+      req.set_azimuth_end_deg(numbers("to-azimuth", a.need("to-azimuth"), 1)[0]);
   }
   std::filesystem::create_directories(out);
   std::vector<terralux::client::Mosaic> mosaics;
@@ -175,10 +186,11 @@ int main(int argc, char** argv) {
     if (a.has("help") || a.command.empty()) {
       std::fputs(
           "usage: terralux --server HOST:PORT info\n"
-          "       terralux --server HOST:PORT lightmap --terrain NAME --sun AZ,EL --out DIR\n"
+          "       terralux --server HOST:PORT lightmap --terrain NAME --out DIR\n"
+          "                (--sun AZ,EL | --time ISO8601 [--lat DEG --lon DEG])\n"
           "                [--level L] [--tiles X0,Y0,X1,Y1] [--sky MODEL] [--no-sky] [--no-sun]\n"
-          "       terralux --server HOST:PORT timelapse --terrain NAME --sun AZ,EL\n"
-          "                --to-azimuth AZ --steps N --out DIR\n",
+          "       terralux --server HOST:PORT timelapse --terrain NAME --out DIR --steps N\n"
+          "                (--time T0 --time-end T1 | --sun AZ,EL --to-azimuth AZ)\n",
           a.command.empty() && !a.has("help") ? stderr : stdout);
       return a.has("help") ? 0 : 2;
     }

@@ -7,8 +7,9 @@ find_package(GeographicLib REQUIRED)
 add_library(terralux_geo
   raster_io.cpp
   exr_io.cpp
+  sun_position.cpp
 )
 target_include_directories(terralux_geo PUBLIC ${PROJECT_SOURCE_DIR}/server
   PRIVATE ${GeographicLib_INCLUDE_DIRS})
 target_link_libraries(terralux_geo PUBLIC terralux_engine
-  PRIVATE GDAL::GDAL OpenEXR::OpenEXR ${GeographicLib_LIBRARIES} terralux_warnings)
+  PRIVATE erfa GDAL::GDAL OpenEXR::OpenEXR ${GeographicLib_LIBRARIES} terralux_warnings)

@@ -105,6 +105,21 @@ Terrain readTerrain(const std::string& path) {
   return t;
 }
 
+std::optional<std::pair<double, double>> centreLatLon(const Georeference& georef, int width,
+                                                      int height) {
+  if (!georef.hasCrs()) return std::nullopt;
+  const auto& g = georef.geotransform;
+  double x = g[0] + g[1] * width / 2.0, y = g[3] + g[5] * height / 2.0;
+  OGRSpatialReference src, wgs84;
+  if (src.importFromWkt(georef.wkt.c_str()) != OGRERR_NONE) return std::nullopt;
+  wgs84.importFromEPSG(4326);
+  src.SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);
+  wgs84.SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);  // x = longitude
+  std::unique_ptr<OGRCoordinateTransformation> t(OGRCreateCoordinateTransformation(&src, &wgs84));
+  if (!t || !t->Transform(1, &x, &y)) return std::nullopt;
+  return std::make_pair(y, x);
+}
+
 void writeGeoTiff(const std::string& path, int width, int height,
                   const std::vector<std::span<const float>>& bands,
                   const std::vector<std::string>& descriptions, const Georeference& georef) {

@@ -3,6 +3,8 @@
 #pragma once
 
 #include <array>
+#include <optional>
+#include <utility>
 #include <span>
 #include <stdexcept>
 #include <string>
@@ -37,6 +39,10 @@ struct Terrain {
 // ones (degrees) get the WGS 84 geodesic length of a cell at the raster's central latitude.
 // Rotated geotransforms are refused.
 Terrain readTerrain(const std::string& path);
+
+// Latitude and longitude (degrees, WGS 84) of the raster's centre; empty for a local grid.
+std::optional<std::pair<double, double>> centreLatLon(const Georeference& georef, int width,
+                                                      int height);
 
 // One Float32 GeoTIFF band per entry of `bands` (each width * height values; NaN -> nodata),
 // with band descriptions, the georeference, DEFLATE compression. Written to a temporary

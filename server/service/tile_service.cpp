@@ -10,6 +10,7 @@
 #include <mutex>
 #include <thread>
 
+#include "geo/sun_position.h"
 #include "service/tile_encoding.h"
 
 namespace terralux::service {
@@ -17,6 +18,10 @@ namespace terralux::service {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+
+struct SunDirectionDeg {
+  double azimuth, elevation;
+};
 
 double since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
@@ -77,7 +82,8 @@ void fillInfo(const ServedTerrain& t, v1::TerrainInfo* info) {
 struct TileJob {
   v1::TileId tile;
   int step = 0;
-  double azimuthDeg = 0;
+  double azimuthDeg = 0, elevationDeg = 0;
+  std::string time;  // UTC, when the request gave times
 };
 
 // Computes one lit tile into `out`.
@@ -87,6 +93,7 @@ void computeTile(const ServedTerrain& terrain, GeometryCache& cache, const TileJ
   const auto t0 = Clock::now();
   const GeometryCache::Result g = cache.get(terrain, job.tile.level());
   params.sun_azimuth = radians(job.azimuthDeg);
+  params.sun_elevation = radians(job.elevationDeg);
   const auto t1 = Clock::now();
   const Window w = terrain.tileWindow(job.tile.level(), job.tile.x(), job.tile.y());
   const std::vector<Rgb> values = relightTile(*g.geometry, w, params, request.radiance());
@@ -98,6 +105,7 @@ void computeTile(const ServedTerrain& terrain, GeometryCache& cache, const TileJ
   out.set_sun_azimuth_deg(job.azimuthDeg);
   out.set_sun_elevation_deg(degrees(params.sun_elevation));
   out.set_step(job.step);
+  out.set_time(job.time);
   out.set_terrain_version(terrain.version());
   out.mutable_stats()->set_horizon_cache_hit(g.hit);
   out.mutable_stats()->set_horizon_seconds(g.hit ? 0 : g.seconds);
@@ -107,13 +115,56 @@ void computeTile(const ServedTerrain& terrain, GeometryCache& cache, const TileJ
 
 }  // namespace
 
-LightingParams lightingFromRequest(const v1::LightingParameters& r) {
+geo::Observer observerFor(const ServedTerrain& terrain, const v1::LightingParameters& r) {
+  geo::Observer o;
+  const auto centre = geo::centreLatLon(terrain.source().georef, terrain.level(0).width(),
+                                        terrain.level(0).height());
+  if (centre) {
+    o.latitude_deg = centre->first;
+    o.longitude_deg = centre->second;
+  } else if (r.latitude_deg() != 0 || r.longitude_deg() != 0) {
+    o.latitude_deg = r.latitude_deg();
+    o.longitude_deg = r.longitude_deg();
+  } else {
+    throw InvalidInput("lighting.time on terrain '" + terrain.name() +
+                       "', which has no CRS: give latitude_deg and longitude_deg too");
+  }
+  o.height_m = 0.5 * (terrain.minHeight() + terrain.maxHeight());
+  return o;
+}
+
+geo::UtcTime parseRequestTime(const std::string& field, const std::string& text) {
+  try {
+    return geo::parseIso8601(text);
+  } catch (const std::invalid_argument& e) {
+    throw InvalidInput(field + ": " + e.what());
+  }
+}
+
+SunDirectionDeg sunFor(const ServedTerrain* terrain, const v1::LightingParameters& r,
+                       const std::string& time) {
+  if (!time.empty()) {
+    if (!terrain) throw InvalidInput("lighting.time needs a terrain");
+    geo::SunPosition p;
+    try {
+      p = geo::sunPosition(parseRequestTime("lighting.time", time), observerFor(*terrain, r));
+    } catch (const std::invalid_argument& e) {
+      throw InvalidInput(std::string("lighting: ") + e.what());
+    }
+    return {p.azimuth_deg, p.elevation_deg};
+  }
+  if (!r.has_sun()) throw InvalidInput("lighting.sun or lighting.time is required");
+  return {r.sun().azimuth_deg(), r.sun().elevation_deg()};
+}
+
+LightingParams lightingFromRequest(const v1::LightingParameters& r, const ServedTerrain* terrain) {
   LightingParams p;
-  if (!r.has_sun()) throw InvalidInput("lighting.sun is required (azimuth and elevation)");
-  if (!std::isfinite(r.sun().azimuth_deg()))
-    throw InvalidInput("lighting.sun.azimuth_deg must be finite");
-  p.sun_azimuth = radians(r.sun().azimuth_deg());
-  p.sun_elevation = radians(r.sun().elevation_deg());
+  if (r.has_sun() && !r.time().empty())
+    throw InvalidInput("lighting: give sun or time, not both");
+  const SunDirectionDeg sun = sunFor(terrain, r, r.time());
+  if (!std::isfinite(sun.azimuth)) throw InvalidInput("lighting.sun.azimuth_deg must be finite");
+  p.sun_azimuth = radians(sun.azimuth);
+  p.sun_elevation = radians(sun.elevation);
   p.sun = !r.disable_sun();
   p.sky = !r.disable_sky();
   switch (r.sky()) {
@@ -230,11 +281,13 @@ grpc::Status TileService::StreamLightmaps(grpc::ServerContext* context,
     if (request->x1() < request->x0() || request->y1() < request->y0())
       return invalid("empty region: x1 < x0 or y1 < y0");
     try {
-      params = lightingFromRequest(request->lighting());
+      params = lightingFromRequest(request->lighting(), terrain);
     } catch (const InvalidInput& e) {
       return invalid(e.what());
     }
     if (request->steps() < 0) return invalid("steps must be >= 0");
+    if (!request->time_end().empty() && request->lighting().time().empty())
+      return invalid("time_end needs lighting.time");
     if (request->steps() > limits_.max_steps)
       return {grpc::StatusCode::RESOURCE_EXHAUSTED,
               "steps " + std::to_string(request->steps()) + " over the limit of " +
@@ -245,11 +298,37 @@ grpc::Status TileService::StreamLightmaps(grpc::ServerContext* context,
       return {grpc::StatusCode::RESOURCE_EXHAUSTED,
               std::to_string(tiles) + " tiles (region x steps) over the limit of " +
                   std::to_string(limits_.max_stream_tiles)};
-    const double a0 = request->lighting().sun().azimuth_deg();
+    const std::string& t0text = request->lighting().time();
+    geo::UtcTime timeFrom{}, timeTo{};
+    try {
+      if (!t0text.empty()) {
+        timeFrom = parseRequestTime("lighting.time", t0text);
+        timeTo = request->time_end().empty() ? timeFrom
+                                             : parseRequestTime("time_end", request->time_end());
+      }
+    } catch (const InvalidInput& e) {
+      return invalid(e.what());
+    }
+    if (timeTo.unix_seconds < timeFrom.unix_seconds)
+      return invalid("time_end is before lighting.time");
+    const double a0 = degrees(params.sun_azimuth);
     for (int step = 0; step <= request->steps(); ++step) {
-      const double az = request->steps() == 0
-                            ? a0
-                            : a0 + (request->azimuth_end_deg() - a0) * step / request->steps();
+      const double f = request->steps() == 0 ? 0.0 : static_cast<double>(step) / request->steps();
+      double az = a0 + (request->azimuth_end_deg() - a0) * f, el = degrees(params.sun_elevation);
+      std::string when;
+      if (!t0text.empty()) {
+        const geo::UtcTime t{timeFrom.unix_seconds + f * (timeTo.unix_seconds - timeFrom.unix_seconds)};
+        when = geo::formatIso8601(t);
+        try {
+          const SunDirectionDeg sun = sunFor(terrain, request->lighting(), when);
+          az = sun.azimuth;
+          el = sun.elevation;
+        } catch (const InvalidInput& e) {
+          return invalid(e.what());
+        }
+      } else if (request->steps() == 0) {
+        az = a0;
+      }
       for (int y = request->y0(); y <= request->y1(); ++y)
         for (int x = request->x0(); x <= request->x1(); ++x) {
           TileJob j;
@@ -258,6 +337,8 @@ grpc::Status TileService::StreamLightmaps(grpc::ServerContext* context,
           j.tile.set_y(y);
           j.step = step;
           j.azimuthDeg = az;
+          j.elevationDeg = el;
+          j.time = when;
           jobs.push_back(j);
         }
     }
@@ -353,7 +434,7 @@ grpc::Status TileService::GetLightmap(grpc::ServerContext* context,
   LightingParams params;
   if (s.ok()) {
     try {
-      params = lightingFromRequest(request->lighting());
+      params = lightingFromRequest(request->lighting(), terrain);
     } catch (const InvalidInput& e) {
       s = invalid(e.what());
     }
@@ -364,7 +445,8 @@ grpc::Status TileService::GetLightmap(grpc::ServerContext* context,
   }
   std::promise<void> done;
   auto future = done.get_future();
-  TileJob job{request->tile(), 0, request->lighting().sun().azimuth_deg()};
+  TileJob job{request->tile(), 0, degrees(params.sun_azimuth), degrees(params.sun_elevation),
+              request->lighting().time()};
   std::exception_ptr failure;
   auto work = [&] {
     try {

@@ -46,9 +46,10 @@ class TileService final : public v1::Terralux::Service {
   std::atomic<long> dropped_{0}, computed_{0};
 };
 
-// The engine's lighting parameters from the API's, with defaults filled in; throws
-// InvalidInput naming the bad field.
-LightingParams lightingFromRequest(const v1::LightingParameters& request);
+// The engine's lighting parameters from the API's, with defaults filled in and the sun from
+// lighting.time at the terrain's centre when given; throws InvalidInput naming the bad field.
+LightingParams lightingFromRequest(const v1::LightingParameters& request,
+                                   const ServedTerrain* terrain = nullptr);
 
 // A tile's lightmap, exactly as the engine computes that window of the whole level (the
 // window is relit with an apron wide enough for the interreflection box).

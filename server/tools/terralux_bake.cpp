@@ -13,6 +13,7 @@
 #include "engine/terrain_generator.h"
 #include "geo/exr_io.h"
 #include "geo/raster_io.h"
+#include "geo/sun_position.h"
 #include "tools/options.h"
 
 namespace terralux::tools {
@@ -33,6 +34,14 @@ const std::vector<OptionSpec>& optionSpecs() {
       {"threads", "N", "worker threads (default: all cores)"},
       {"sun", "AZ,EL", "sun azimuth and elevation in degrees (shadow, lightmap; "
                        "default for lightmap 135,35)"},
+      {"time", "ISO8601", "UTC time (e.g. 2024-06-21T10:00Z): the sun's position at the "
+                          "raster's centre (georeferenced rasters), or for `sun`"},
+      {"lat", "DEG", "sun: latitude, [-90, 90]"},
+      {"lon", "DEG", "sun: longitude, east positive"},
+      {"height", "M", "sun: height above the ellipsoid (default 0)"},
+      {"pressure", "HPA", "sun: air pressure for refraction (default 1013.25; 0 = none)"},
+      {"temperature", "C", "sun: air temperature for refraction (default 15)"},
+      {"delta-t", "S", "sun: TT - UT1 in seconds (default: from the leap seconds)"},
       {"sun-radius", "DEG", "angular radius of the sun's disc (default 0.2666)"},
       {"sky", "MODEL", "uniform, overcast or clear (default clear)"},
       {"turbidity", "T", "clear-sky turbidity in [1.7, 10] (default 3)"},
@@ -52,7 +61,9 @@ const std::vector<OptionSpec>& optionSpecs() {
 }
 
 constexpr const char* kUsage =
-    "usage: terralux-bake horizon|svf|shadow|lightmap --dem PATH --out PATH [options]\n";
+    "usage: terralux-bake horizon|svf|shadow|lightmap --dem PATH --out PATH [options]\n"
+    "       terralux-bake sun --time ISO8601 --lat DEG --lon DEG [--height M] [--pressure HPA]\n"
+    "                     [--temperature C]\n";
 
 void progress(const std::string& msg) { std::fprintf(stderr, "terralux-bake: %s\n", msg.c_str()); }
 
@@ -112,10 +123,36 @@ HorizonOptions horizonOptions(const Options& o, const geo::Terrain& t) {
   return h;
 }
 
-LightingParams lightingParams(const Options& o, bool sunRequired) {
+geo::UtcTime parseTime(const Options& o) {
+  try {
+    return geo::parseIso8601(o.required("time"));
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(std::string("--time: ") + e.what());
+  }
+}
+
+// The sun from --sun, or from --time at the raster's centre.
+std::vector<double> sunAngles(const Options& o, const geo::Terrain& t, bool required) {
+  if (o.has("sun") && o.has("time")) throw UsageError("give --sun or --time, not both");
+  if (o.has("time")) {
+    const auto centre = centreLatLon(t.georef, t.field.width(), t.field.height());
+    if (!centre)
+      throw UsageError("--time needs a georeferenced raster (this one has no CRS); use --sun");
+    geo::Observer where;
+    where.latitude_deg = centre->first;
+    where.longitude_deg = centre->second;
+    const geo::SunPosition p = geo::sunPosition(parseTime(o), where);
+    progress("sun at " + o.text("time", "") + " over " + std::to_string(where.latitude_deg) +
+             ", " + std::to_string(where.longitude_deg) + ": azimuth " +
+             std::to_string(p.azimuth_deg) + ", elevation " + std::to_string(p.elevation_deg));
+    return {p.azimuth_deg, p.elevation_deg};
+  }
+  if (required && !o.has("sun")) throw UsageError("--sun AZ,EL (or --time) is required");
+  return o.has("sun") ? o.numbers("sun", 2, false) : std::vector<double>{135, 35};
+}
+
+LightingParams lightingParams(const Options& o, const std::vector<double>& sun) {
   LightingParams p;
-  if (sunRequired && !o.has("sun")) throw UsageError("--sun AZ,EL is required");
-  const auto sun = o.has("sun") ? o.numbers("sun", 2, false) : std::vector<double>{135, 35};
   p.sun_azimuth = radians(sun[0]);
   p.sun_elevation = radians(sun[1]);
   p.sun_radius = radians(o.number("sun-radius", degrees(kSunAngularRadius)));
@@ -162,17 +199,46 @@ void writeScalar(const Options& o, const geo::Terrain& t, std::span<const float>
   if (o.has("preview")) geo::writePng(o.text("preview", ""), w, h, 1, grey8(values, lo, hi));
 }
 
+// terralux-bake sun: one JSON object with the sun's position, sunrise and sunset.
+int runSun(const Options& o) {
+  geo::Observer where;
+  if (!o.has("lat") || !o.has("lon")) throw UsageError("sun needs --lat and --lon");
+  where.latitude_deg = o.number("lat", 0);
+  where.longitude_deg = o.number("lon", 0);
+  where.height_m = o.number("height", 0);
+  where.pressure_hpa = o.number("pressure", where.pressure_hpa);
+  where.temperature_c = o.number("temperature", where.temperature_c);
+  if (o.has("delta-t")) where.delta_t_s = o.number("delta-t", 0);
+  const geo::UtcTime t = parseTime(o);
+  geo::SunPosition p;
+  geo::SunTimes times;
+  try {
+    p = geo::sunPosition(t, where);
+    times = geo::sunriseSunset(t, where);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
+  auto iso = [](const std::optional<geo::UtcTime>& v) {
+    return v ? "\"" + geo::formatIso8601(*v) + "\"" : std::string("null");
+  };
+  std::printf("{\"time\": \"%s\", \"azimuth_deg\": %.6f, \"zenith_deg\": %.6f, "
+              "\"elevation_deg\": %.6f, \"sunrise\": %s, \"sunset\": %s}\n",
+              geo::formatIso8601(t).c_str(), p.azimuth_deg, p.zenith_deg, p.elevation_deg,
+              iso(times.sunrise).c_str(), iso(times.sunset).c_str());
+  return 0;
+}
+
 int run(const std::string& command, const Options& o) {
+  if (command == "sun") return runSun(o);
   if (command != "horizon" && command != "svf" && command != "shadow" && command != "lightmap")
-    throw UsageError("unknown command '" + command + "' (known: horizon, svf, shadow, lightmap)");
+    throw UsageError("unknown command '" + command +
+                     "' (known: horizon, svf, shadow, lightmap, sun)");
   const std::string out = o.required("out");
   const std::string dem = o.required("dem");
   const auto method = makeHorizonMethod(o.text("method", "sweep"));
   const int threads = o.integer("threads", 0);
   if (threads < 0) throw UsageError("--threads must be >= 0");
   const bool lightmap = command == "lightmap";
-  const LightingParams light =
-      command == "shadow" || lightmap ? lightingParams(o, command == "shadow") : LightingParams{};
   if (lightmap) {
     const std::string ext = extensionOf(out);
     if (ext != ".exr" && ext != ".tif" && ext != ".tiff" && ext != ".png")
@@ -188,6 +254,10 @@ int run(const std::string& command, const Options& o) {
   const geo::Terrain terrain = loadTerrain(dem);
   const Heightfield& f = terrain.field;
   const HorizonOptions ho = horizonOptions(o, terrain);
+  const LightingParams light =
+      command == "shadow" || lightmap
+          ? lightingParams(o, sunAngles(o, terrain, command == "shadow"))
+          : LightingParams{};
   progress("read " + terrain.description + ": " + std::to_string(f.width()) + " x " +
            std::to_string(f.height()) + ", cell " + std::to_string(f.dx()) + " x " +
            std::to_string(f.dy()) + " m" + (f.hasVoids() ? ", with voids" : "") +

@@ -11,6 +11,7 @@
 
 #include "client.h"
 #include "engine/terrain_generator.h"
+#include "geo/sun_position.h"
 #include "service/tile_encoding.h"
 #include "service/tile_service.h"
 
@@ -267,6 +268,58 @@ TEST(Service, CancellationFreesTheWorkers) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   EXPECT_EQ(s.pool.queued(), 0u);
   EXPECT_LT(s.service.computedTiles(), 200);  // far fewer than the 3216 asked for
+}
+
+// UTC times: the sun from the ephemeris at the terrain (or a given place for terrains
+// without a CRS), a series over a day in steps, a bad time refused, night not an error.
+TEST(Service, TimesAndTimeSeries) {
+  TestServer s;
+  client::Client c(s.target());
+  v1::GetLightmapRequest one;
+  one.set_terrain("demo");
+  one.mutable_lighting()->set_time("2024-06-21T10:00:00Z");
+  v1::LightmapTile tile;
+  grpc::Status st = c.getLightmap(one, tile);
+  EXPECT_EQ(st.error_code(), grpc::StatusCode::INVALID_ARGUMENT);  // demo has no CRS
+  EXPECT_NE(st.error_message().find("latitude_deg"), std::string::npos) << st.error_message();
+  one.mutable_lighting()->set_latitude_deg(46.5);
+  one.mutable_lighting()->set_longitude_deg(8.0);
+  ASSERT_TRUE(c.getLightmap(one, tile).ok());
+  geo::Observer where;
+  where.latitude_deg = 46.5;
+  where.longitude_deg = 8.0;
+  where.height_m = 0.5 * (s.terrain().minHeight() + s.terrain().maxHeight());
+  const auto expected = geo::sunPosition(geo::parseIso8601("2024-06-21T10:00:00Z"), where);
+  EXPECT_NEAR(tile.sun_elevation_deg(), expected.elevation_deg, 1e-9);
+  EXPECT_NEAR(tile.sun_azimuth_deg(), expected.azimuth_deg, 1e-9);
+  one.mutable_lighting()->set_time("21 June 2024, 10 o'clock");
+  st = c.getLightmap(one, tile);
+  EXPECT_EQ(st.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(st.error_message().find("ISO 8601"), std::string::npos) << st.error_message();
+
+  auto series = region(0, 0, 1, 0);
+  series.mutable_lighting()->clear_sun();
+  series.mutable_lighting()->set_time("2024-06-21T00:00:00Z");  // 01:00 local: night
+  series.mutable_lighting()->set_latitude_deg(46.5);
+  series.mutable_lighting()->set_longitude_deg(8.0);
+  series.set_time_end("2024-06-21T12:00:00Z");
+  series.set_steps(2);
+  std::map<int, std::vector<double>> elevation;
+  std::map<int, float> brightest;
+  ASSERT_TRUE(c.streamLightmaps(series, [&](const v1::LightmapTile& t) {
+                 elevation[t.step()].push_back(t.sun_elevation_deg());
+                 const auto px = client::decodeRgb(t);
+                 brightest[t.step()] =
+                     std::max(brightest[t.step()], *std::max_element(px.begin(), px.end()));
+                 EXPECT_EQ(t.time(), t.step() == 0   ? "2024-06-21T00:00:00Z"
+                                     : t.step() == 1 ? "2024-06-21T06:00:00Z"
+                                                     : "2024-06-21T12:00:00Z");
+               }).ok());
+  ASSERT_EQ(elevation.size(), 3u);
+  EXPECT_LT(elevation[0][0], -10);  // night
+  EXPECT_GT(elevation[2][0], 60);   // noon at 46.5 N on the solstice: 67 degrees
+  EXPECT_EQ(brightest[0], 0.0f);    // dark, not an error
+  EXPECT_GT(brightest[2], brightest[1]);
 }
 
 // Horizons on disk survive a restart; a damaged file is detected and recomputed, not served.

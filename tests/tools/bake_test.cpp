@@ -184,6 +184,33 @@ TEST(Bake, RealDemKeepsItsGrid) {
   EXPECT_TRUE(src->GetSpatialRef()->IsSame(dst->GetSpatialRef()));
 }
 
+// terralux-bake sun prints one JSON object (DESIGN.md's contract), here for SPA's example.
+TEST(Bake, SunPrintsJson) {
+  const fs::path out = scratch() / "sun.json";
+  const std::string cmd = std::string(TERRALUX_BAKE) +
+                          " sun --time 2003-10-17T12:30:30-07:00 --lat 39.742476 --lon -105.1786"
+                          " --height 1830.14 --pressure 820 --temperature 11 --delta-t 67 > " +
+                          out.string();
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  std::ifstream in(out);
+  std::string json((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  for (const char* key : {"\"azimuth_deg\": 194.34", "\"zenith_deg\": 50.11", "\"elevation_deg\"",
+                          "\"sunrise\": \"2003-10-17T13:12", "\"sunset\": \"2003-10-18T00:1"})
+    EXPECT_NE(json.find(key), std::string::npos) << key << " in " << json;
+}
+
+// --time on a georeferenced raster takes the sun at the raster's centre.
+TEST(Bake, TimeOnARealDem) {
+  const fs::path dem = fs::path(TERRALUX_DEM_DIR) / "bigtujunga_utm11_30m.tif";
+  if (!fs::exists(dem)) GTEST_SKIP() << "skipped: " << dem << " not found";
+  const fs::path out = scratch() / "tujunga_shadow.tif";
+  const BakeRun r = bake("shadow --dem " + dem.string() + " --time 2024-06-21T20:00:00Z --out " +
+                         out.string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  // 13:00 PDT at 34.3 N in June: the sun stands high in the south.
+  EXPECT_NE(r.err.find("sun at 2024-06-21T20:00:00Z over 34."), std::string::npos) << r.err;
+}
+
 // Runs that must fail: one line naming the problem, a non-zero exit, no output file.
 TEST(Bake, BadArgumentsFailWithAClearMessage) {
   const std::string out = (scratch() / "never.tif").string();
@@ -195,7 +222,10 @@ TEST(Bake, BadArgumentsFailWithAClearMessage) {
       {"svf --dem demo:32 --out " + out + " --method raytrace", "known: reference, sweep"},
       {"svf --dem /nonexistent.tif --out " + out, "no such file"},
       {"svf --dem demo:32 --out " + out + " --bogus", "unknown option --bogus"},
-      {"shadow --dem demo:32 --out " + out, "--sun AZ,EL is required"},
+      {"shadow --dem demo:32 --out " + out, "--sun AZ,EL (or --time) is required"},
+      {"shadow --dem demo:32 --out " + out + " --time 2024-06-21T10:00Z", "needs a georeferenced"},
+      {"sun --time 2024-06-21T10:00 --lat 46 --lon 8", "needs a UTC offset"},
+      {"sun --time 2024-06-21T10:00Z --lat 95 --lon 8", "latitude"},
       {"shadow --dem demo:32 --out " + out + " --sun 180", "needs 2 comma-separated"},
       {"lightmap --dem demo:32 --out " + out + " --sun 180,95", "elevation"},
       {"lightmap --dem demo:32 --out " + out + " --albedo 2", "albedo"},
