@@ -99,8 +99,8 @@ int run(const Options& o) {
   std::fprintf(stderr, "terralux-server: listening on %s:%d, %d workers, cache %d MiB\n",
                host.c_str(), port, pool.workers(), cacheMb);
 
-  // SIGTERM / SIGINT: stop accepting calls, let streams in flight finish for up to 10 s
-  // (then they end with CANCELLED), and exit.
+  // SIGTERM / SIGINT: stop accepting calls, let streams in flight finish for up to 8 s
+  // (then they end with UNAVAILABLE), and exit.
   sigset_t signals;
   sigemptyset(&signals);
   sigaddset(&signals, SIGTERM);
@@ -110,6 +110,9 @@ int run(const Options& o) {
     int sig = 0;
     sigwait(&signals, &sig);
     std::fprintf(stderr, "terralux-server: signal %d, shutting down\n", sig);
+    // Streams in flight get 8 s to finish, then end with UNAVAILABLE (clients retry
+    // elsewhere); unary calls are cut off at 10 s.
+    tiles.beginShutdown(std::chrono::seconds(8));
     server->Shutdown(std::chrono::system_clock::now() + std::chrono::seconds(10));
   });
   server->Wait();

@@ -224,6 +224,11 @@ std::vector<Rgb> relightTile(const LightingGeometry& level, const Window& w,
   return out;
 }
 
+void TileService::beginShutdown(std::chrono::milliseconds grace) {
+  shutdownAt_ = (Clock::now() + grace).time_since_epoch().count();
+  shuttingDown_ = true;
+}
+
 TileService::TileService(const TerrainRegistry& terrains, GeometryCache& cache,
                          WorkerPool& workers, ServiceLimits limits)
     : terrains_(terrains), cache_(cache), workers_(workers), limits_(limits) {}
@@ -344,6 +349,8 @@ grpc::Status TileService::StreamLightmaps(grpc::ServerContext* context,
     }
     return grpc::Status::OK;
   }();
+  if (status.ok() && shuttingDown_)
+    status = {grpc::StatusCode::UNAVAILABLE, "the server is shutting down"};
   if (!status.ok()) {
     logRequest("StreamLightmaps", request->terrain(), 0, status, since(t0));
     return status;
@@ -357,6 +364,13 @@ grpc::Status TileService::StreamLightmaps(grpc::ServerContext* context,
     if (context->IsCancelled()) {
       state->cancelled = true;
       status = {grpc::StatusCode::CANCELLED, "cancelled by the client or its deadline"};
+      break;
+    }
+    if (shuttingDown_ && Clock::now().time_since_epoch().count() >= shutdownAt_.load()) {
+      state->cancelled = true;
+      status = {grpc::StatusCode::UNAVAILABLE,
+                "the server is shutting down; " + std::to_string(written) + " of " +
+                    std::to_string(jobs.size()) + " tiles were sent"};
       break;
     }
     // Keep the queue fed, a few jobs ahead of the workers.

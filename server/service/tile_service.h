@@ -3,6 +3,7 @@
 #pragma once
 
 #include <atomic>
+#include <chrono>
 
 #include "engine/lightmap.h"
 #include "service/terrain_registry.h"
@@ -34,6 +35,10 @@ class TileService final : public v1::Terralux::Service {
   grpc::Status GetElevationTile(grpc::ServerContext*, const v1::GetElevationTileRequest*,
                                 v1::ElevationTile*) override;
 
+  // Graceful shutdown: streams may go on for `grace`, then end with UNAVAILABLE and drop their
+  // queued work; new streams are refused with UNAVAILABLE at once.
+  void beginShutdown(std::chrono::milliseconds grace);
+
   // Jobs of cancelled streams that were dropped instead of computed (for tests and metrics).
   long droppedJobs() const { return dropped_.load(); }
   long computedTiles() const { return computed_.load(); }
@@ -44,6 +49,9 @@ class TileService final : public v1::Terralux::Service {
   WorkerPool& workers_;
   ServiceLimits limits_;
   std::atomic<long> dropped_{0}, computed_{0};
+  // steady_clock time (ns since its epoch) after which streams end; 0 while serving.
+  std::atomic<std::int64_t> shutdownAt_{0};
+  std::atomic<bool> shuttingDown_{false};
 };
 
 // The engine's lighting parameters from the API's, with defaults filled in and the sun from

@@ -270,6 +270,30 @@ TEST(Service, CancellationFreesTheWorkers) {
   EXPECT_LT(s.service.computedTiles(), 200);  // far fewer than the 3216 asked for
 }
 
+// Shutting down: a stream in flight past the grace period ends with UNAVAILABLE and drops
+// its queued work; a new stream is refused with UNAVAILABLE.
+TEST(Service, ShutdownEndsStreamsWithUnavailable) {
+  ServiceLimits limits;
+  limits.max_stream_tiles = 100000;
+  TestServer s(1, limits);
+  client::Client c(s.target());
+  auto req = region(0, 0, 3, 3);
+  req.set_steps(200);
+  req.set_azimuth_end_deg(300);
+  grpc::ClientContext ctx;
+  auto reader = c.stub().StreamLightmaps(&ctx, req);
+  v1::LightmapTile tile;
+  ASSERT_TRUE(reader->Read(&tile));
+  s.service.beginShutdown(std::chrono::milliseconds(0));
+  while (reader->Read(&tile)) {
+  }
+  const grpc::Status st = reader->Finish();
+  EXPECT_EQ(st.error_code(), grpc::StatusCode::UNAVAILABLE) << st.error_message();
+  EXPECT_NE(st.error_message().find("shutting down"), std::string::npos);
+  EXPECT_EQ(c.streamLightmaps(region(0, 0, 0, 0), [](const v1::LightmapTile&) {}).error_code(),
+            grpc::StatusCode::UNAVAILABLE);
+}
+
 // UTC times: the sun from the ephemeris at the terrain (or a given place for terrains
 // without a CRS), a series over a day in steps, a bad time refused, night not an error.
 TEST(Service, TimesAndTimeSeries) {
