@@ -17,13 +17,9 @@ namespace {
 // The demo terrain (512 x 512, tiles of 128: 16 tiles at level 0) behind a real server.
 struct Fixture {
   Fixture() : compute(2), cache(1u << 30, compute), pool(2, 256), service(registry, cache, pool) {
-    geo::Terrain t;
-    TerrainSpec spec;
-    t.field = generateTerrain(spec);
-    t.georef.geotransform = {0, spec.cell_size, 0, 0, 0, -spec.cell_size};
     TerrainOptions o;
     o.tile_size = 128;
-    registry.add(std::make_unique<ServedTerrain>("demo", std::move(t), o));
+    registry.add(makeDemoTerrain("demo", TerrainSpec{}, o));
     grpc::ServerBuilder b;
     b.AddListeningPort("127.0.0.1:0", grpc::InsecureServerCredentials(), &port);
     b.RegisterService(&service);

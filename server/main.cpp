@@ -44,15 +44,6 @@ std::unique_ptr<service::ServedTerrain> loadTerrain(const std::string& spec,
   return std::make_unique<service::ServedTerrain>(name, geo::readTerrain(path), options);
 }
 
-std::unique_ptr<service::ServedTerrain> demoTerrain(const service::TerrainOptions& options) {
-  geo::Terrain t;
-  TerrainSpec spec;
-  t.field = generateTerrain(spec);
-  t.georef.geotransform = {0, spec.cell_size, 0, 0, 0, -spec.cell_size};
-  t.description = "embedded demo terrain";
-  return std::make_unique<service::ServedTerrain>("demo", std::move(t), options);
-}
-
 int run(const Options& o) {
   const std::string listen = o.text("listen", "127.0.0.1:50051");
   service::TerrainOptions terrainOptions;
@@ -74,7 +65,8 @@ int run(const Options& o) {
                  t->level(0).width(), t->level(0).height(), t->levels());
     registry.add(std::move(t));
   }
-  if (registry.all().empty()) registry.add(demoTerrain(terrainOptions));
+  if (registry.all().empty())
+    registry.add(service::makeDemoTerrain("demo", TerrainSpec{}, terrainOptions));
 
   ThreadPool compute(workers);
   std::unique_ptr<service::DiskCache> disk;

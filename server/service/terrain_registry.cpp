@@ -66,6 +66,15 @@ Window ServedTerrain::tileWindow(int level, int x, int y) const {
   return {x0, y0, std::min(t + 1, f.width() - x0), std::min(t + 1, f.height() - y0)};
 }
 
+std::unique_ptr<ServedTerrain> makeDemoTerrain(const std::string& name, const TerrainSpec& spec,
+                                               const TerrainOptions& options) {
+  geo::Terrain t;
+  t.field = generateTerrain(spec);
+  t.georef.geotransform = {0, spec.cell_size, 0, 0, 0, -spec.cell_size};
+  t.description = "embedded demo terrain, seed " + std::to_string(spec.seed);
+  return std::make_unique<ServedTerrain>(name, std::move(t), options);
+}
+
 std::size_t footprint(const LightingGeometry& g) {
   const std::size_t n = g.texels(), d = static_cast<std::size_t>(g.directions);
   return n * (d * (sizeof(float) + sizeof(std::uint16_t)) + sizeof(Vec3) + sizeof(float) + 2);

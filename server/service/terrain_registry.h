@@ -13,6 +13,7 @@
 
 #include "engine/executor.h"
 #include "engine/lighting_geometry.h"
+#include "engine/terrain_generator.h"
 #include "geo/raster_io.h"
 #include "service/disk_cache.h"
 
@@ -100,6 +101,10 @@ class TerrainRegistry {
  private:
   std::map<std::string, std::unique_ptr<ServedTerrain>> terrains_;
 };
+
+// The embedded procedural terrain as a served terrain named `name` (a local grid in metres).
+std::unique_ptr<ServedTerrain> makeDemoTerrain(const std::string& name, const TerrainSpec& spec,
+                                               const TerrainOptions& options);
 
 // Bytes held by a lighting geometry (for the cache budget).
 std::size_t footprint(const LightingGeometry& g);

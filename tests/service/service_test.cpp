@@ -23,15 +23,12 @@ struct TestServer {
   explicit TestServer(int workers = 2, ServiceLimits limits = {}, DiskCache* disk = nullptr)
       : compute(2), cache(256u << 20, compute, disk), pool(workers, 64),
         service(registry, cache, pool, limits) {
-    geo::Terrain t;
     TerrainSpec spec;
     spec.width = spec.height = 200;
     spec.seed = 11;
-    t.field = generateTerrain(spec);
-    t.georef.geotransform = {0, spec.cell_size, 0, 0, 0, -spec.cell_size};
     TerrainOptions options;
     options.tile_size = 64;
-    registry.add(std::make_unique<ServedTerrain>("demo", std::move(t), options));
+    registry.add(makeDemoTerrain("demo", spec, options));
     grpc::ServerBuilder builder;
     builder.AddListeningPort("127.0.0.1:0", grpc::InsecureServerCredentials(), &port);
     builder.RegisterService(&service);

@@ -4,14 +4,7 @@
 set -euo pipefail
 server=$1 client=$2 out=$(mktemp -d)
 trap 'kill "$pid" 2>/dev/null || true; rm -rf "$out"' EXIT
-"$server" --listen 127.0.0.1:0 2>"$out/server.log" &
-pid=$!
-for _ in $(seq 100); do
-  port=$(sed -n 's/.*listening on 127.0.0.1:\([0-9]*\).*/\1/p' "$out/server.log")
-  [ -n "$port" ] && break
-  sleep 0.1
-done
-[ -n "$port" ] || { cat "$out/server.log"; echo "server did not start"; exit 1; }
+source "$(dirname "$0")/start_server.sh"
 "$client" --server "127.0.0.1:$port" info | grep -q "^demo: 512 x 512"
 "$client" --server "127.0.0.1:$port" lightmap --terrain demo --sun 135,35 --out "$out/lm"
 for f in mosaic.exr tile_L0_X0_Y0.exr tile_L0_X1_Y1.exr; do

@@ -4,14 +4,7 @@
 set -euo pipefail
 server=$1 pythonpath=$2 script=$3 out=$(mktemp -d)
 trap 'kill "$pid" 2>/dev/null || true; rm -rf "$out"' EXIT
-"$server" --listen 127.0.0.1:0 2>"$out/server.log" &
-pid=$!
-for _ in $(seq 100); do
-  port=$(sed -n 's/.*listening on 127.0.0.1:\([0-9]*\).*/\1/p' "$out/server.log")
-  [ -n "$port" ] && break
-  sleep 0.1
-done
-[ -n "$port" ] || { cat "$out/server.log"; exit 1; }
+source "$(dirname "$0")/start_server.sh"
 summary=$(PYTHONPATH="$pythonpath" /usr/bin/python3 "$script" --server "127.0.0.1:$port" \
   --terrain demo --sun 135,35 --tile 0,1,0 --out "$out/tile.ppm")
 echo "$summary"
