@@ -22,8 +22,13 @@ gtest_discover_tests(engine_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS engine)
 
 if(TERRALUX_BUILD_TOOLS)
   add_subdirectory(tools)
-  add_executable(geo_tests geo/sun_position_test.cpp)
-  target_link_libraries(geo_tests PRIVATE terralux_geo terralux_warnings GTest::gtest_main)
+  find_package(GDAL CONFIG REQUIRED)
+  list(APPEND CMAKE_MODULE_PATH /usr/share/cmake/geographiclib)
+  find_package(GeographicLib REQUIRED)
+  add_executable(geo_tests geo/sun_position_test.cpp geo/real_dem_test.cpp)
+  target_link_libraries(geo_tests PRIVATE terralux_geo GDAL::GDAL ${GeographicLib_LIBRARIES}
+    terralux_warnings GTest::gtest_main)
+  target_compile_definitions(geo_tests PRIVATE TERRALUX_DEM_DIR="${TERRALUX_DEM_DIR}")
   gtest_discover_tests(geo_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS geo)
   add_executable(service_tests service/service_test.cpp)
   target_link_libraries(service_tests PRIVATE terralux_service terralux_client terralux_warnings

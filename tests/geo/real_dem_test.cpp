@@ -1,0 +1,179 @@
+// The geographic path on the real DEMs of ../shared/data/dem (skipped when absent) and on
+// synthetic geographic rasters.
+#include <GeographicLib/Geodesic.hpp>
+#include <gdal_priv.h>
+#include <gdal_utils.h>
+#include <gtest/gtest.h>
+#include <ogr_spatialref.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "engine/horizon.h"
+#include "engine/lighting_geometry.h"
+#include "engine/lightmap.h"
+#include "geo/raster_io.h"
+
+namespace terralux::geo {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path dem(const char* name) { return fs::path(TERRALUX_DEM_DIR) / name; }
+
+fs::path scratch() {
+  static const fs::path d = [] {
+    auto p = fs::temp_directory_path() / ("terralux-geo-test-" + std::to_string(getpid()));
+    fs::create_directories(p);
+    return p;
+  }();
+  return d;
+}
+
+// N46E008 (SRTM without void filling, 92.8 % valid): no NaN outside voids, voids stay nodata,
+// and the texels next to voids get finite, plausible light.
+TEST(RealDem, VoidsStayNodataAndNeighboursArePlausible) {
+  if (!fs::exists(dem("N46E008.tif"))) GTEST_SKIP() << "skipped: shared DEMs not found";
+  const Terrain t = readTerrain(dem("N46E008.tif").string());
+  const Heightfield& f = t.field;
+  ASSERT_TRUE(f.hasVoids());
+  std::size_t voids = 0;
+  for (auto v : f.voidMask()) voids += v;
+  EXPECT_NEAR(1.0 - static_cast<double>(voids) / f.size(), 0.928, 0.005);  // the README's 92.8 %
+  ThreadPool pool;
+  HorizonOptions o;
+  o.curvature = true;
+  const LightingGeometry g(f, makeHorizonMethod("sweep")->compute(f, o, pool), pool);
+  LightingParams p;
+  p.sun_azimuth = radians(160);
+  p.sun_elevation = radians(25);
+  const Lightmap lm = relight(g, p, pool);
+  int nextToVoid = 0;
+  double meanSvfNextToVoid = 0;
+  for (int r = 1; r < f.height() - 1; ++r)
+    for (int c = 1; c < f.width() - 1; ++c) {
+      const std::size_t i = f.index(c, r);
+      if (f.voidMask()[i]) {
+        ASSERT_TRUE(std::isnan(lm.irradiance[i].g));
+        ASSERT_TRUE(std::isnan(g.svf[i]));
+        continue;
+      }
+      ASSERT_TRUE(std::isfinite(lm.irradiance[i].g)) << c << "," << r;
+      ASSERT_GE(g.svf[i], 0.0f);
+      ASSERT_LE(g.svf[i], 1.0f);
+      ASSERT_LT(lm.irradiance[i].g, 2000.0f);  // no more than sun and sky can give
+      if (f.isVoid(c - 1, r) || f.isVoid(c + 1, r)) {
+        ++nextToVoid;
+        meanSvfNextToVoid += g.svf[i];
+        // Voids lie on steep slopes; their neighbours still see part of the sky (0.1 would
+        // be the floor of a 70-degree canyon).
+        EXPECT_GT(g.svf[i], 0.1f);
+      }
+    }
+  EXPECT_GT(nextToVoid, 1000);
+  meanSvfNextToVoid /= nextToVoid;
+  std::printf("N46E008: %d texels next to voids, mean SVF %.3f\n", nextToVoid, meanSvfNextToVoid);
+  EXPECT_GT(meanSvfNextToVoid, 0.6);
+  EXPECT_LT(meanSvfNextToVoid, 0.98);
+}
+
+// N49W123 + N49W124 mosaicked by a VRT: the tile that straddles the seam equals the same
+// tile computed from a merged GeoTIFF.
+TEST(RealDem, VrtMosaicEqualsMergedGeoTiff) {
+  if (!fs::exists(dem("N49W123.tif"))) GTEST_SKIP() << "skipped: shared DEMs not found";
+  GDALAllRegister();
+  const std::string vrt = (scratch() / "bc.vrt").string(), tif = (scratch() / "bc.tif").string();
+  {
+    const std::string a = dem("N49W124.tif").string(), b = dem("N49W123.tif").string();
+    const char* inputs[] = {a.c_str(), b.c_str()};
+    int err = 0;
+    GDALDatasetH v = GDALBuildVRT(vrt.c_str(), 2, nullptr, inputs, nullptr, &err);
+    ASSERT_TRUE(v);
+    GDALDatasetH m = GDALTranslate(tif.c_str(), v, nullptr, &err);
+    ASSERT_TRUE(m);
+    GDALClose(m);
+    GDALClose(v);
+  }
+  const Terrain fromVrt = readTerrain(vrt), fromTif = readTerrain(tif);
+  ASSERT_EQ(fromVrt.field.width(), 2401);  // the tiles share their edge column
+  ASSERT_EQ(fromVrt.field.width(), fromTif.field.width());
+  EXPECT_DOUBLE_EQ(fromVrt.field.dx(), fromTif.field.dx());
+  // A 300 x 300 window across the seam (column 1200), lit from each source.
+  auto seamTile = [](const Terrain& t) {
+    const int x0 = 1050, y0 = 400, n = 300;
+    std::vector<float> h(n * n);
+    for (int r = 0; r < n; ++r)
+      for (int c = 0; c < n; ++c)
+        h[r * n + c] = t.field.isVoid(x0 + c, y0 + r) ? NAN : t.field.at(x0 + c, y0 + r);
+    const Heightfield f(n, n, t.field.dx(), t.field.dy(), h);
+    InlineExecutor ex;
+    HorizonOptions o;
+    o.curvature = true;
+    const LightingGeometry g(f, makeHorizonMethod("sweep")->compute(f, o, ex), ex);
+    return relight(g, LightingParams{}, ex).irradiance;
+  };
+  const auto a = seamTile(fromVrt), b = seamTile(fromTif);
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    if (std::isnan(a[i].g)) {
+      EXPECT_TRUE(std::isnan(b[i].g));
+      continue;
+    }
+    ASSERT_EQ(a[i].g, b[i].g) << i;
+  }
+}
+
+// A 1000 m wall 5 km north of the observer on a geographic (degrees) raster, read through
+// GDAL: the metric cell size from the WGS 84 geodesic and the curvature drop give
+// atan((1000 - d^2 / 2R) / d), d the geodesic distance, within 1e-3 rad.
+TEST(GeographicPath, CurvedEarthWall) {
+  GDALAllRegister();
+  const std::string path = (scratch() / "wall4326.tif").string();
+  const int w = 21, h = 121;
+  const double cell = 0.0005;  // degrees: about 55 m north-south at 46 N
+  const double lat0 = 46.0, lon0 = 8.0;
+  {
+    GDALDriver* drv = GetGDALDriverManager()->GetDriverByName("GTiff");
+    std::unique_ptr<GDALDataset> ds(drv->Create(path.c_str(), w, h, 1, GDT_Float32, nullptr));
+    double gt[6] = {lon0, cell, 0, lat0 + h * cell, 0, -cell};
+    ds->SetGeoTransform(gt);
+    OGRSpatialReference srs;
+    srs.importFromEPSG(4326);
+    ds->SetSpatialRef(&srs);
+    std::vector<float> z(w * h);
+    for (int r = 0; r < h; ++r)
+      for (int c = 0; c < w; ++c) z[r * w + c] = r <= 20 ? 1000.0f : 0.0f;  // wall: rows 0..20
+    ASSERT_EQ(ds->GetRasterBand(1)->RasterIO(GF_Write, 0, 0, w, h, z.data(), w, h, GDT_Float32,
+                                             0, 0),
+              CE_None);
+  }
+  const Terrain t = readTerrain(path);
+  ASSERT_TRUE(t.georef.geographic);
+  const int row = 110, col = 10;  // 90 rows south of the wall's edge
+  HorizonOptions o;
+  o.curvature = true;
+  o.refraction = 0;
+  const double got = referenceHorizon(t.field, col, row, 0.0, o);
+  // Independent distance: the geodesic between the two sample centres.
+  const double latObs = lat0 + h * cell - (row + 0.5) * cell;
+  const double latWall = lat0 + h * cell - (20 + 0.5) * cell;
+  double d;
+  GeographicLib::Geodesic::WGS84().Inverse(latObs, lon0, latWall, lon0, d);
+  const double expected = std::atan((1000 - d * d / (2 * o.earth_radius)) / d);
+  std::printf("geographic wall: d = %.1f m, horizon %.6f rad, expected %.6f\n", d, got, expected);
+  EXPECT_NEAR(got, expected, 1e-3);
+  // The 3-arc-second cell size at 46 N against GeographicLib's geodesic.
+  const Terrain alps = fs::exists(dem("N46E008.tif")) ? readTerrain(dem("N46E008.tif").string())
+                                                      : Terrain{};
+  if (alps.field.size() > 0) {
+    double east, north;
+    const auto& geod = GeographicLib::Geodesic::WGS84();
+    geod.Inverse(46.5, 8.5, 46.5, 8.5 + 1.0 / 1200, east);
+    geod.Inverse(46.5 - 1.0 / 2400, 8.5, 46.5 + 1.0 / 2400, 8.5, north);
+    EXPECT_NEAR(alps.field.dx(), east, 0.01);
+    EXPECT_NEAR(alps.field.dy(), north, 0.01);
+  }
+}
+
+}  // namespace
+}  // namespace terralux::geo
