@@ -7,3 +7,9 @@ if(TERRALUX_BUILD_TOOLS)
   target_link_libraries(service_bench PRIVATE terralux_service terralux_client terralux_warnings
     benchmark::benchmark)
 endif()
+
+if(TERRALUX_BUILD_TOOLS)
+  find_package(GDAL CONFIG REQUIRED)
+  add_executable(raster_diff raster_diff.cpp)
+  target_link_libraries(raster_diff PRIVATE GDAL::GDAL terralux_warnings)
+endif()

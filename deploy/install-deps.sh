@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Installs every Debian 12 package terralux needs to build, test and run.
+# Installs every Debian 12 package terralux needs to build, test, run and benchmark (GRASS
+# and SAGA are the peers of bench/peers.sh).
 # Idempotent and non-interactive: README, .ci/run and the Dockerfile all call it.
 #   deploy/install-deps.sh            build + test dependencies
 #   deploy/install-deps.sh --runtime  only what a server binary needs at run time
@@ -12,6 +13,7 @@ build_packages=(
   libopenexr-dev libgeographiclib-dev libgdal-dev gdal-bin liberfa-dev
   libglfw3-dev libepoxy-dev libegl-dev libgl-dev libegl-mesa0 libgl1-mesa-dri xvfb
   python3 python3-grpcio python3-protobuf
+  grass-core saga
 )
 runtime_packages=(
   libgrpc++1.51 libprotobuf32 libopenexr-3-1-30 libgeographiclib23 libgdal32 liberfa1
