@@ -80,8 +80,8 @@ TEST(Lightmap, InterreflectionForms) {
 
 // The neighbourhood form against its definition: E_ir = rho E_avg (1 - V) with E_avg the
 // brute-force mean of the direct irradiance over the (2 r + 1)^2 window of valid texels.
-// The engine reads E_avg from 4 x 4 block means; compared where the texel sees at least 2 %
-// terrain, E_avg is within 3 % (E_ir itself is a few % of E).
+// Compared where the texel sees at least 2 % terrain, E_avg is within 3 % (the engine's
+// separable box filter gives the same window exactly; the bound leaves room for rounding).
 TEST(Lightmap, NeighbourhoodInterreflectionMatchesTheWindowMean) {
   const Heightfield f = smallTerrain();
   const LightingGeometry g = geometryOf(f);

@@ -69,6 +69,14 @@ v1::StreamLightmapsRequest region(int x0, int y0, int x1, int y1) {
   return r;
 }
 
+// A stream far longer than any test reads: 16 tiles x 201 azimuth steps = 3216 tiles.
+v1::StreamLightmapsRequest longSeries() {
+  auto r = region(0, 0, 3, 3);
+  r.set_steps(200);
+  r.set_azimuth_end_deg(300);
+  return r;
+}
+
 // The whole level lit at once by the engine.
 Lightmap wholeLevel(const TestServer& s, const v1::LightingParameters& l) {
   InlineExecutor ex;
@@ -249,9 +257,7 @@ TEST(Service, CancellationFreesTheWorkers) {
   limits.max_stream_tiles = 100000;
   TestServer s(1, limits);
   client::Client c(s.target());
-  auto req = region(0, 0, 3, 3);
-  req.set_steps(200);  // 3216 tiles
-  req.set_azimuth_end_deg(300);
+  const auto req = longSeries();
   grpc::ClientContext ctx;
   auto reader = c.stub().StreamLightmaps(&ctx, req);
   v1::LightmapTile tile;
@@ -274,9 +280,7 @@ TEST(Service, ShutdownEndsStreamsWithUnavailable) {
   limits.max_stream_tiles = 100000;
   TestServer s(1, limits);
   client::Client c(s.target());
-  auto req = region(0, 0, 3, 3);
-  req.set_steps(200);
-  req.set_azimuth_end_deg(300);
+  const auto req = longSeries();
   grpc::ClientContext ctx;
   auto reader = c.stub().StreamLightmaps(&ctx, req);
   v1::LightmapTile tile;
