@@ -11,6 +11,7 @@ add_executable(engine_tests
   engine/executor_test.cpp
   engine/horizon_test.cpp
   engine/horizon_accuracy_test.cpp
+  engine/far_field_test.cpp
   engine/sun_test.cpp
   engine/sky_test.cpp
   engine/lightmap_test.cpp

@@ -5,6 +5,7 @@ add_library(terralux_engine
   horizon.cpp
   horizon_scan.cpp
   horizon_sweep.cpp
+  far_field.cpp
   lighting_geometry.cpp
   sun.cpp
   sky.cpp

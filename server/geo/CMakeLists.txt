@@ -6,6 +6,7 @@ find_package(GeographicLib REQUIRED)
 
 add_library(terralux_geo
   raster_io.cpp
+  raster_source.cpp
   exr_io.cpp
   sun_position.cpp
 )

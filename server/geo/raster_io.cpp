@@ -1,6 +1,8 @@
 #include "geo/raster_io.h"
 
-#include <GeographicLib/Geodesic.hpp>
+#include "geo/gdal_util.h"
+#include "geo/raster_source.h"
+
 #include <cpl_conv.h>
 #include <cpl_error.h>
 #include <gdal_priv.h>
@@ -14,7 +16,7 @@
 
 namespace terralux::geo {
 
-namespace {
+namespace detail {
 
 void registerGdal() {
   static std::once_flag once;
@@ -28,6 +30,13 @@ std::string lastGdalError() {
   const char* msg = CPLGetLastErrorMsg();
   return msg && *msg ? msg : "unknown GDAL error";
 }
+
+}  // namespace detail
+
+namespace {
+
+using detail::lastGdalError;
+using detail::registerGdal;
 
 struct DatasetCloser {
   void operator()(GDALDataset* d) const { GDALClose(d); }
@@ -55,53 +64,11 @@ void writeAtomically(const std::string& path, Write&& write) {
 }  // namespace
 
 Terrain readTerrain(const std::string& path) {
-  registerGdal();
-  DatasetPtr ds(static_cast<GDALDataset*>(GDALOpen(path.c_str(), GA_ReadOnly)));
-  if (!ds) throw RasterError(path + ": cannot open as a raster: " + lastGdalError());
-  if (ds->GetRasterCount() < 1) throw RasterError(path + ": has no raster band");
-  const int w = ds->GetRasterXSize(), h = ds->GetRasterYSize();
+  const RasterSource source(path);
   Terrain t;
   t.description = path;
-  double gt[6];
-  if (ds->GetGeoTransform(gt) == CE_None) {
-    std::copy(gt, gt + 6, t.georef.geotransform.begin());
-  }
-  const auto& g = t.georef.geotransform;
-  if (g[2] != 0 || g[4] != 0)
-    throw RasterError(path + ": rotated or sheared geotransforms are not supported");
-  if (const OGRSpatialReference* srs = ds->GetSpatialRef()) {
-    char* wkt = nullptr;
-    if (srs->exportToWkt(&wkt) == OGRERR_NONE && wkt) t.georef.wkt = wkt;
-    CPLFree(wkt);
-    t.georef.geographic = srs->IsGeographic();
-  }
-
-  GDALRasterBand* band = ds->GetRasterBand(1);
-  std::vector<float> heights(static_cast<std::size_t>(w) * h);
-  if (band->RasterIO(GF_Read, 0, 0, w, h, heights.data(), w, h, GDT_Float32, 0, 0) != CE_None)
-    throw RasterError(path + ": cannot read band 1: " + lastGdalError());
-  int hasNodata = 0;
-  const double nodata = band->GetNoDataValue(&hasNodata);
-  if (hasNodata) {
-    const float nd = static_cast<float>(nodata);
-    for (float& v : heights)
-      if (v == nd || (std::isnan(nodata) && std::isnan(v))) v = NAN;
-  }
-  // Heights in metres; a scale/offset on the band is honoured.
-  int hasScale = 0, hasOffset = 0;
-  const double scale = band->GetScale(&hasScale), offset = band->GetOffset(&hasOffset);
-  if ((hasScale && scale != 1) || (hasOffset && offset != 0))
-    for (float& v : heights) v = static_cast<float>(v * scale + offset);
-
-  double dx = std::fabs(g[1]), dy = std::fabs(g[5]);
-  if (t.georef.geographic) {
-    // Metric cell size at the central latitude from the WGS 84 geodesic.
-    const double lat = g[3] + g[5] * h / 2.0, lon = g[0] + g[1] * w / 2.0;
-    const auto& geod = GeographicLib::Geodesic::WGS84();
-    geod.Inverse(lat, lon, lat, lon + dx, dx);
-    geod.Inverse(lat - dy / 2, lon, lat + dy / 2, lon, dy);
-  }
-  t.field = Heightfield(w, h, dx, dy, std::move(heights));
+  t.georef = source.georef();
+  t.field = source.read(0, 0, source.width(), source.height());
   return t;
 }
 
@@ -118,6 +85,32 @@ std::optional<std::pair<double, double>> centreLatLon(const Georeference& georef
   std::unique_ptr<OGRCoordinateTransformation> t(OGRCreateCoordinateTransformation(&src, &wgs84));
   if (!t || !t->Transform(1, &x, &y)) return std::nullopt;
   return std::make_pair(y, x);
+}
+
+double meridianConvergenceDeg(const Georeference& georef, int width, int height) {
+  if (!georef.hasCrs() || georef.geographic) return 0;
+  const auto& g = georef.geotransform;
+  OGRSpatialReference src, wgs84;
+  if (src.importFromWkt(georef.wkt.c_str()) != OGRERR_NONE) return 0;
+  wgs84.importFromEPSG(4326);
+  src.SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);
+  wgs84.SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);
+  std::unique_ptr<OGRCoordinateTransformation> toGeo(
+      OGRCreateCoordinateTransformation(&src, &wgs84));
+  std::unique_ptr<OGRCoordinateTransformation> toGrid(
+      OGRCreateCoordinateTransformation(&wgs84, &src));
+  if (!toGeo || !toGrid) return 0;
+  // Step a short way due north from the centre and see where the step points on the grid.
+  double x = g[0] + g[1] * width / 2.0, y = g[3] + g[5] * height / 2.0;
+  double lon = x, lat = y;
+  if (!toGeo->Transform(1, &lon, &lat)) return 0;
+  constexpr double kStepDeg = 1e-4;  // about 11 m: far below any projection's curvature
+  double nx[2] = {lon, lon}, ny[2] = {lat - kStepDeg, lat + kStepDeg};
+  if (!toGrid->Transform(2, nx, ny)) return 0;
+  // Grid up is -row; with g[5] < 0 that is +y in projected coordinates.
+  const double east = nx[1] - nx[0], up = (ny[1] - ny[0]) * (g[5] < 0 ? 1 : -1);
+  const double gridBearingOfTrueNorth = std::atan2(east, up) * 180.0 / M_PI;
+  return -gridBearingOfTrueNorth;
 }
 
 void writeGeoTiff(const std::string& path, int width, int height,

@@ -44,6 +44,11 @@ Terrain readTerrain(const std::string& path);
 std::optional<std::pair<double, double>> centreLatLon(const Georeference& georef, int width,
                                                       int height);
 
+// Meridian convergence at the raster's centre: the bearing of grid north (the raster's up
+// direction) clockwise from true north, in degrees. A true azimuth A is grid azimuth A - gamma.
+// 0 for geographic rasters and local grids; up to about 3 degrees inside a UTM zone.
+double meridianConvergenceDeg(const Georeference& georef, int width, int height);
+
 // One Float32 GeoTIFF band per entry of `bands` (each width * height values; NaN -> nodata),
 // with band descriptions, the georeference, DEFLATE compression. Written to a temporary
 // name and renamed, so a reader never sees half a file.

@@ -4,42 +4,17 @@
 #include <cmath>
 #include <optional>
 
+#include "engine/far_field.h"
 #include "engine/horizon.h"
 
 namespace terralux::service {
 
-namespace {
-// Level l + 1 from level l: sample j sits on sample 2j, smoothed with (1, 2, 1) / 4 weights
-// in each axis, so that coarser levels keep the finer levels' sample positions.
-Heightfield downsample(const Heightfield& f) {
-  const int w = (f.width() + 1) / 2, h = (f.height() + 1) / 2;
-  std::vector<float> heights(static_cast<std::size_t>(w) * h);
-  for (int r = 0; r < h; ++r)
-    for (int c = 0; c < w; ++c) {
-      double sum = 0, weight = 0;
-      for (int dr = -1; dr <= 1; ++dr)
-        for (int dc = -1; dc <= 1; ++dc) {
-          const int rr = 2 * r + dr, cc = 2 * c + dc;
-          if (rr < 0 || cc < 0 || rr >= f.height() || cc >= f.width()) continue;
-          const double k = (2 - std::abs(dr)) * (2 - std::abs(dc));
-          sum += k * f.at(cc, rr);
-          weight += k;
-        }
-      heights[static_cast<std::size_t>(r) * w + c] = static_cast<float>(sum / weight);
-    }
-  for (int r = 0; r < h; ++r)
-    for (int c = 0; c < w; ++c)
-      if (f.isVoid(std::min(2 * c, f.width() - 1), std::min(2 * r, f.height() - 1)))
-        heights[static_cast<std::size_t>(r) * w + c] = NAN;
-  return Heightfield(w, h, f.dx() * 2, f.dy() * 2, std::move(heights));
-}
-}  // namespace
 
 ServedTerrain::ServedTerrain(std::string name, geo::Terrain terrain, const TerrainOptions& options)
     : name_(std::move(name)), source_(std::move(terrain)), options_(options) {
   levels_.push_back(source_.field);
   while (std::max(levels_.back().width(), levels_.back().height()) > options_.tile_size + 1)
-    levels_.push_back(downsample(levels_.back()));
+    levels_.push_back(halveResolution(levels_.back()));
   const Heightfield& f = levels_.front();
   minHeight_ = INFINITY;
   maxHeight_ = -INFINITY;

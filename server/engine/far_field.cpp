@@ -1,0 +1,173 @@
+#include "engine/far_field.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "engine/errors.h"
+#include "engine/horizon_methods.h"
+
+namespace terralux {
+
+namespace {
+
+// Samples read from a level whose cell is at most step / kOversample: coarser levels smooth
+// peaks away and bias horizons low (measured in far_field_test.cpp).
+constexpr double kOversample = 2;
+constexpr double kNone = -1e6;  // slope of "no far terrain": atan gives -pi/2
+
+// Evaluation positions along one axis: 0, s, 2s, ... and always the last sample.
+std::vector<int> evaluationPositions(int n, int spacing) {
+  std::vector<int> p;
+  for (int i = 0; i < n - 1; i += spacing) p.push_back(i);
+  p.push_back(n - 1);
+  return p;
+}
+
+// The far horizon of one point as its steepest slope (tan of the angle) and where it lies.
+struct FarSlope {
+  double slope = kNone;
+  double distance = 1;
+};
+
+}  // namespace
+
+void addFarField(HorizonField& horizons, const Heightfield& window, int base_col, int base_row,
+                 int window_factor, const std::vector<HeightLevel>& levels,
+                 const FarFieldOptions& far, const HorizonOptions& options, Executor& executor) {
+  if (levels.empty()) return;
+  if (far.steps_per_octave < 1 || far.spacing < 1 || !(far.near_distance > 0))
+    throw InvalidInput("far field: steps_per_octave and spacing must be >= 1, near_distance > 0");
+  const int w = window.width(), h = window.height(), d = horizons.directions();
+  const double baseDx = window.dx() / window_factor, baseDy = window.dy() / window_factor;
+  const double cell = std::min(baseDx, baseDy);
+  const double drop = options.dropCoefficient();
+  const std::vector<int> cols = evaluationPositions(w, far.spacing);
+  const std::vector<int> rows = evaluationPositions(h, far.spacing);
+  const std::size_t nc = cols.size(), nr = rows.size();
+  std::vector<FarSlope> at(nc * nr * d);
+
+  // March each direction outwards from near_distance in steps that grow with the distance.
+  executor.parallelFor(nr, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t j = begin; j < end; ++j)
+      for (std::size_t i = 0; i < nc; ++i) {
+        const double bx = base_col + static_cast<double>(cols[i]) * window_factor;
+        const double by = base_row + static_cast<double>(rows[j]) * window_factor;
+        const double h0 = window.at(cols[i], rows[j]);
+        for (int k = 0; k < d; ++k) {
+          double vx, vy;  // base grid units per metre
+          const double az = horizons.azimuth(k);
+          vx = std::sin(az) / baseDx;
+          vy = -std::cos(az) / baseDy;
+          if (std::fabs(vx) < 1e-12 / baseDx) vx = 0;
+          if (std::fabs(vy) < 1e-12 / baseDy) vy = 0;
+          FarSlope best;
+          std::size_t level = 0;
+          for (double t = far.near_distance; t <= options.max_distance;) {
+            const double step = std::max(t / far.steps_per_octave, cell * window_factor);
+            while (level + 1 < levels.size() && levels[level + 1].factor * cell * kOversample <= step) ++level;
+            const Heightfield& f = *levels[level].field;
+            const double x = (bx + t * vx) / levels[level].factor;
+            const double y = (by + t * vy) / levels[level].factor;
+            if (x < 0 || y < 0 || x > f.width() - 1 || y > f.height() - 1) break;
+            const double slope = (detail::bilinear(f, x, y) - drop * t * t - h0) / t;
+            if (slope > best.slope) best = {slope, t};
+            t += step;
+          }
+          at[(j * nc + i) * d + k] = best;
+        }
+      }
+  });
+
+  // Interpolate to every sample, moving each corner's slope to the sample's own height.
+  std::vector<int> cellOfCol(w), cellOfRow(h);
+  for (std::size_t i = 0, c = 0; c < static_cast<std::size_t>(w); ++c) {
+    while (i + 2 < nc && static_cast<int>(c) >= cols[i + 1]) ++i;
+    cellOfCol[c] = static_cast<int>(i);
+  }
+  for (std::size_t j = 0, r = 0; r < static_cast<std::size_t>(h); ++r) {
+    while (j + 2 < nr && static_cast<int>(r) >= rows[j + 1]) ++j;
+    cellOfRow[r] = static_cast<int>(j);
+  }
+  executor.parallelFor(static_cast<std::size_t>(h), [&](std::size_t begin, std::size_t end) {
+    for (std::size_t r = begin; r < end; ++r)
+      for (int c = 0; c < w; ++c) {
+        if (window.isVoid(c, static_cast<int>(r))) continue;
+        const int i = cellOfCol[c], j = cellOfRow[r];
+        const int i1 = std::min<int>(i + 1, static_cast<int>(nc) - 1);
+        const int j1 = std::min<int>(j + 1, static_cast<int>(nr) - 1);
+        const double fx = i1 == i ? 0.0 : double(c - cols[i]) / (cols[i1] - cols[i]);
+        const double fy = j1 == j ? 0.0 : double(static_cast<int>(r) - rows[j]) / (rows[j1] - rows[j]);
+        const double hs = window.at(c, static_cast<int>(r));
+        const std::size_t texel = r * static_cast<std::size_t>(w) + c;
+        const int ci[4] = {i, i1, i, i1}, rj[4] = {j, j, j1, j1};
+        const double wt[4] = {(1 - fx) * (1 - fy), fx * (1 - fy), (1 - fx) * fy, fx * fy};
+        for (int k = 0; k < d; ++k) {
+          double slope = 0;
+          for (int q = 0; q < 4; ++q) {
+            const FarSlope& s = at[(static_cast<std::size_t>(rj[q]) * nc + ci[q]) * d + k];
+            const double own = s.slope <= kNone
+                                   ? kNone
+                                   : s.slope + (window.at(cols[ci[q]], rows[rj[q]]) - hs) / s.distance;
+            slope += wt[q] * own;
+          }
+          float& out = horizons.plane(k)[texel];
+          out = std::max(out, static_cast<float>(std::atan(slope)));
+        }
+      }
+  });
+}
+
+Heightfield halveResolution(const Heightfield& f) {
+  const int w = (f.width() + 1) / 2, h = (f.height() + 1) / 2;
+  std::vector<float> heights(static_cast<std::size_t>(w) * h);
+  for (int r = 0; r < h; ++r)
+    for (int c = 0; c < w; ++c) {
+      double sum = 0, weight = 0;
+      for (int dr = -1; dr <= 1; ++dr)
+        for (int dc = -1; dc <= 1; ++dc) {
+          const int rr = 2 * r + dr, cc = 2 * c + dc;
+          if (rr < 0 || cc < 0 || rr >= f.height() || cc >= f.width()) continue;
+          const double k = (2 - std::abs(dr)) * (2 - std::abs(dc));
+          sum += k * f.at(cc, rr);
+          weight += k;
+        }
+      heights[static_cast<std::size_t>(r) * w + c] = static_cast<float>(sum / weight);
+    }
+  for (int r = 0; r < h; ++r)
+    for (int c = 0; c < w; ++c)
+      if (f.isVoid(std::min(2 * c, f.width() - 1), std::min(2 * r, f.height() - 1)))
+        heights[static_cast<std::size_t>(r) * w + c] = NAN;
+  return Heightfield(w, h, f.dx() * 2, f.dy() * 2, std::move(heights));
+}
+
+HorizonField nearAndFarHorizons(const HorizonMethod& method, const Heightfield& near, int x0,
+                                int y0, int w, int h, int base_col, int base_row,
+                                int window_factor, const std::vector<HeightLevel>& levels,
+                                const FarFieldOptions& far, const HorizonOptions& options,
+                                Executor& executor) {
+  if (x0 < 0 || y0 < 0 || w <= 0 || h <= 0 || x0 + w > near.width() || y0 + h > near.height())
+    throw InvalidInput("near and far horizons: region outside the near window");
+  const HorizonField all = method.compute(near, options, executor);
+  HorizonField out(all.directions(), w, h);
+  for (int k = 0; k < all.directions(); ++k) {
+    out.setAzimuth(k, all.azimuth(k));
+    for (int r = 0; r < h; ++r)
+      std::copy_n(all.plane(k).data() + near.index(x0, y0 + r), w,
+                  out.plane(k).data() + static_cast<std::size_t>(r) * w);
+  }
+  // The far field sees the region's own heights, so it needs the region as a heightfield.
+  std::vector<float> heights(static_cast<std::size_t>(w) * h);
+  for (int r = 0; r < h; ++r)
+    for (int c = 0; c < w; ++c)
+      heights[static_cast<std::size_t>(r) * w + c] = near.at(x0 + c, y0 + r);  // filled
+  Heightfield region(w, h, near.dx(), near.dy(), std::move(heights));
+  for (int r = 0; r < h; ++r)
+    for (int c = 0; c < w; ++c)
+      if (near.isVoid(x0 + c, y0 + r)) region.setVoid(c, r);
+  addFarField(out, region, base_col + x0 * window_factor, base_row + y0 * window_factor,
+              window_factor, levels, far, options, executor);
+  return out;
+}
+
+}  // namespace terralux

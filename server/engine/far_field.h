@@ -1,0 +1,54 @@
+// The far field: horizons cast by distant terrain, read from coarse copies of it (a height
+// pyramid), so that a tile's cost grows with the log of the search distance, not the distance.
+// The near field (a window around the tile, at full resolution) comes from any horizon
+// method; addFarField raises those horizons to what lies beyond the window.
+#pragma once
+
+#include <vector>
+
+#include "engine/executor.h"
+#include "engine/heightfield.h"
+#include "engine/horizon.h"
+
+namespace terralux {
+
+// Coarse copies of one terrain. Sample j of a level with factor f lies on base sample j * f,
+// so every level covers the same ground; level cell sizes are the base's times f.
+struct HeightLevel {
+  const Heightfield* field;
+  int factor;
+};
+
+struct FarFieldOptions {
+  // Metres: terrain nearer than this is the near field's; the far field starts here.
+  double near_distance = 0;
+  // Samples per doubling of distance: a sample every distance / steps_per_octave metres,
+  // from the finest level whose cell is no larger than that step.
+  int steps_per_octave = 32;
+  // Far horizons are computed every `spacing` window samples (and on the last row and
+  // column) and interpolated between them, corrected for each sample's own height.
+  int spacing = 8;
+};
+
+// Window sample (c, r) lies on base sample (base_col + c * window_factor,
+// base_row + r * window_factor). `levels` is finest first, factors relative to the base grid;
+// the window's cell size must be the base's times window_factor. Horizons of voids stay NaN.
+// Searches to options.max_distance (horizon options: curvature and refraction as there).
+void addFarField(HorizonField& horizons, const Heightfield& window, int base_col, int base_row,
+                 int window_factor, const std::vector<HeightLevel>& levels,
+                 const FarFieldOptions& far, const HorizonOptions& options, Executor& executor);
+
+// Level l + 1 of a height pyramid from level l: sample j on sample 2j, smoothed with
+// (1, 2, 1) / 4 weights in each axis (renormalised at the edges); a void stays a void.
+Heightfield halveResolution(const Heightfield& field);
+
+// Horizons of the region [x0, x0 + w) x [y0, y0 + h) of `near` (a window of the terrain at
+// level resolution whose sample (0, 0) is base sample (base_col, base_row)): `method` over
+// the whole window, then addFarField beyond `far.near_distance`.
+HorizonField nearAndFarHorizons(const HorizonMethod& method, const Heightfield& near, int x0,
+                                int y0, int w, int h, int base_col, int base_row,
+                                int window_factor, const std::vector<HeightLevel>& levels,
+                                const FarFieldOptions& far, const HorizonOptions& options,
+                                Executor& executor);
+
+}  // namespace terralux

@@ -1,0 +1,93 @@
+#include "geo/raster_source.h"
+
+#include <GeographicLib/Geodesic.hpp>
+#include <cpl_conv.h>
+#include <gdal_priv.h>
+#include <ogr_spatialref.h>
+
+#include <algorithm>
+#include <cmath>
+#include <tuple>
+#include <vector>
+
+#include "geo/gdal_util.h"
+
+namespace terralux::geo {
+
+RasterSource::RasterSource(const std::string& path) : path_(path) {
+  detail::registerGdal();
+  dataset_ = static_cast<GDALDataset*>(GDALOpen(path.c_str(), GA_ReadOnly));
+  if (!dataset_)
+    throw RasterError(path + ": cannot open as a raster: " + detail::lastGdalError());
+  // From here on the destructor does not run on a throw, so close by hand.
+  auto fail = [&](const std::string& why) {
+    GDALClose(dataset_);
+    dataset_ = nullptr;
+    throw RasterError(path + ": " + why);
+  };
+  if (dataset_->GetRasterCount() < 1) fail("has no raster band");
+  width_ = dataset_->GetRasterXSize();
+  height_ = dataset_->GetRasterYSize();
+  double gt[6];
+  if (dataset_->GetGeoTransform(gt) == CE_None)
+    std::copy(gt, gt + 6, georef_.geotransform.begin());
+  const auto& g = georef_.geotransform;
+  if (g[2] != 0 || g[4] != 0) fail("rotated or sheared geotransforms are not supported");
+  if (g[1] == 0 || g[5] == 0) fail("the geotransform has a zero cell size");
+  if (const OGRSpatialReference* srs = dataset_->GetSpatialRef()) {
+    char* wkt = nullptr;
+    if (srs->exportToWkt(&wkt) == OGRERR_NONE && wkt) georef_.wkt = wkt;
+    CPLFree(wkt);
+    georef_.geographic = srs->IsGeographic();
+  }
+  GDALRasterBand* band = dataset_->GetRasterBand(1);
+  int has = 0;
+  nodata_ = band->GetNoDataValue(&has);
+  hasNodata_ = has != 0;
+  int hasScale = 0, hasOffset = 0;
+  const double scale = band->GetScale(&hasScale), offset = band->GetOffset(&hasOffset);
+  if (hasScale) scale_ = scale;
+  if (hasOffset) offset_ = offset;
+  std::tie(dx_, dy_) = cellSizeAtRow(height_ / 2.0);
+}
+
+RasterSource::~RasterSource() {
+  if (dataset_) GDALClose(dataset_);
+}
+
+std::pair<double, double> RasterSource::cellSizeAtRow(double row) const {
+  const auto& g = georef_.geotransform;
+  double dx = std::fabs(g[1]), dy = std::fabs(g[5]);
+  if (georef_.geographic) {
+    // The WGS 84 geodesic lengths of one cell east-west and north-south at this row.
+    const double lat = std::clamp(g[3] + g[5] * row, -89.999, 89.999);
+    const double lon = g[0] + g[1] * width_ / 2.0;
+    const auto& geod = GeographicLib::Geodesic::WGS84();
+    geod.Inverse(lat, lon, lat, lon + dx, dx);
+    geod.Inverse(lat - dy / 2, lon, lat + dy / 2, lon, dy);
+  }
+  return {dx, dy};
+}
+
+Heightfield RasterSource::read(int x0, int y0, int w, int h, bool atWindowLatitude) const {
+  if (x0 < 0 || y0 < 0 || w <= 0 || h <= 0 || x0 + w > width_ || y0 + h > height_)
+    throw RasterError(path_ + ": window outside the raster");
+  std::vector<float> heights(static_cast<std::size_t>(w) * h);
+  {
+    std::lock_guard lock(mutex_);
+    GDALRasterBand* band = dataset_->GetRasterBand(1);
+    if (band->RasterIO(GF_Read, x0, y0, w, h, heights.data(), w, h, GDT_Float32, 0, 0) !=
+        CE_None)
+      throw RasterError(path_ + ": cannot read band 1: " + detail::lastGdalError());
+  }
+  const float nd = static_cast<float>(nodata_);
+  const bool scaled = scale_ != 1 || offset_ != 0;
+  for (float& v : heights) {
+    if (hasNodata_ && (v == nd || (std::isnan(nodata_) && std::isnan(v)))) v = NAN;
+    else if (scaled) v = static_cast<float>(v * scale_ + offset_);
+  }
+  const auto [dx, dy] = atWindowLatitude ? cellSizeAtRow(y0 + h / 2.0) : std::pair{dx_, dy_};
+  return Heightfield(w, h, dx, dy, std::move(heights));
+}
+
+}  // namespace terralux::geo

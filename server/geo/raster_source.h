@@ -1,0 +1,53 @@
+// An open GDAL raster read by windows: a tile and the terrain around it are read on demand,
+// never the whole raster, so terrains larger than memory can be served.
+#pragma once
+
+#include <memory>
+#include <mutex>
+#include <string>
+
+#include "engine/heightfield.h"
+#include "geo/raster_io.h"
+
+class GDALDataset;
+
+namespace terralux::geo {
+
+class RasterSource {
+ public:
+  // Opens band 1 of any GDAL raster; throws RasterError naming the file and the problem.
+  explicit RasterSource(const std::string& path);
+  ~RasterSource();
+  RasterSource(const RasterSource&) = delete;
+  RasterSource& operator=(const RasterSource&) = delete;
+
+  const std::string& path() const { return path_; }
+  int width() const { return width_; }
+  int height() const { return height_; }
+  const Georeference& georef() const { return georef_; }
+  // Metric cell size (metres) over the whole raster: from the geotransform for projected
+  // and local rasters; for geographic ones, the WGS 84 geodesic length at the central row.
+  double dx() const { return dx_; }
+  double dy() const { return dy_; }
+  // Metric cell size at a row of a geographic raster (east-west cells shrink with cos(lat));
+  // dx()/dy() for other rasters.
+  std::pair<double, double> cellSizeAtRow(double row) const;
+
+  // Samples [x0, x0 + w) x [y0, y0 + h), which must lie inside the raster. Declared nodata
+  // and NaN become voids (filled for occlusion); a band scale and offset are applied. The cell
+  // size is the raster's (cellSizeAtRow of the window's centre when atWindowLatitude).
+  // Thread-safe: reads are serialised (a GDAL dataset is not safe for concurrent use).
+  Heightfield read(int x0, int y0, int w, int h, bool atWindowLatitude = false) const;
+
+ private:
+  std::string path_;
+  GDALDataset* dataset_ = nullptr;
+  int width_ = 0, height_ = 0;
+  Georeference georef_;
+  double dx_ = 1, dy_ = 1;
+  bool hasNodata_ = false;
+  double nodata_ = 0, scale_ = 1, offset_ = 0;
+  mutable std::mutex mutex_;
+};
+
+}  // namespace terralux::geo

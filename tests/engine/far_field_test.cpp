@@ -1,0 +1,148 @@
+// The far field: tiles computed from a window around them plus coarse levels beyond, against
+// the same method over the whole terrain (full resolution, full distance).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "engine/far_field.h"
+#include "engine/horizon.h"
+#include "engine/terrain_generator.h"
+#include "scenes.h"
+
+namespace terralux::test {
+namespace {
+
+struct Errors {
+  double mean = 0, p99 = 0;
+};
+
+Errors summarise(std::vector<double> e) {
+  std::sort(e.begin(), e.end());
+  Errors s;
+  for (double v : e) s.mean += v;
+  s.mean /= static_cast<double>(e.size());
+  s.p99 = e[static_cast<std::size_t>(0.99 * static_cast<double>(e.size() - 1))];
+  return s;
+}
+
+struct Pyramid {
+  std::vector<Heightfield> fields;
+  std::vector<HeightLevel> levels;
+};
+
+Pyramid pyramidOf(const Heightfield& f) {
+  Pyramid p;
+  p.fields.push_back(halveResolution(f));
+  while (p.fields.back().width() > 8) p.fields.push_back(halveResolution(p.fields.back()));
+  for (std::size_t i = 0; i < p.fields.size(); ++i) p.levels.push_back({&p.fields[i], 2 << i});
+  return p;
+}
+
+// Every 256-texel tile of a 1024 x 1024 fractal (30 m cells, 2.2 km relief) from a window
+// `apron` texels wider on each side, with and without the far field, against the sweep over
+// the whole terrain. Errors in degrees over all texels and 16 directions.
+std::pair<Errors, Errors> tiledErrors(const Heightfield& f, int apron, bool curvature) {
+  ThreadPool pool;
+  HorizonOptions o;
+  o.curvature = curvature;
+  const auto sweep = makeHorizonMethod("sweep");
+  const HorizonField whole = sweep->compute(f, o, pool);
+  const Pyramid p = pyramidOf(f);
+  const int t = 256;
+  std::vector<double> withFar, nearOnly;
+  for (int ty = 0; ty < f.height() / t; ++ty)
+    for (int tx = 0; tx < f.width() / t; ++tx) {
+      const int x0 = std::max(0, tx * t - apron), y0 = std::max(0, ty * t - apron);
+      const int x1 = std::min(f.width(), tx * t + t + apron);
+      const int y1 = std::min(f.height(), ty * t + t + apron);
+      std::vector<float> heights;
+      for (int r = y0; r < y1; ++r)
+        for (int c = x0; c < x1; ++c) heights.push_back(f.at(c, r));
+      const Heightfield near(x1 - x0, y1 - y0, f.dx(), f.dy(), std::move(heights));
+      FarFieldOptions far;
+      far.near_distance = apron * f.dx();
+      const HorizonField h = nearAndFarHorizons(*sweep, near, tx * t - x0, ty * t - y0, t, t,
+                                                x0, y0, 1, p.levels, far, o, pool);
+      const HorizonField n = sweep->compute(near, o, pool);
+      for (int k = 0; k < 16; ++k)
+        for (int r = 0; r < t; r += 2)
+          for (int c = (r / 2) % 2; c < t; c += 2) {  // every other texel, staggered
+            const double truth = whole.at(k, tx * t + c, ty * t + r);
+            withFar.push_back(degrees(std::fabs(h.at(k, c, r) - truth)));
+            nearOnly.push_back(
+                degrees(std::fabs(n.at(k, tx * t - x0 + c, ty * t - y0 + r) - truth)));
+          }
+    }
+  return {summarise(withFar), summarise(nearOnly)};
+}
+
+Heightfield fractal() {
+  TerrainSpec spec;
+  spec.width = spec.height = 1024;
+  spec.seed = 11;
+  return generateTerrain(spec);
+}
+
+// Required: with a 64-texel window apron (1.9 km) the far field brings tiles within a mean of
+// 0.1 degrees (p99 1 degree) of the whole-terrain horizons, at least 3 times closer than the
+// window alone.
+TEST(FarField, TilesFromWindowsAndCoarseLevelsMatchTheWholeTerrain) {
+  const auto [far, near] = tiledErrors(fractal(), 64, false);
+  std::printf("apron 64: with far field mean %.4f p99 %.4f; window only mean %.4f p99 %.4f\n",
+              far.mean, far.p99, near.mean, near.p99);
+  EXPECT_LT(far.mean, 0.1);
+  EXPECT_LT(far.p99, 1.0);
+  EXPECT_LT(far.mean * 3, near.mean);
+}
+
+// The earth's drop applies to the far field as well: with curvature on, on a terrain where
+// the drop matters (100 km across), the same bounds.
+TEST(FarField, CurvatureAppliesToTheFarField) {
+  TerrainSpec spec;
+  spec.width = spec.height = 512;
+  spec.cell_size = 200;  // 100 km across: the drop reaches 800 m
+  spec.feature_size = 30000;
+  spec.seed = 5;
+  const auto [far, near] = tiledErrors(generateTerrain(spec), 64, true);
+  std::printf("curvature, apron 64: far mean %.4f p99 %.4f; window only mean %.4f\n", far.mean,
+              far.p99, near.mean);
+  EXPECT_LT(far.mean, 0.1);
+  EXPECT_LT(far.p99, 1.0);
+  EXPECT_LT(far.mean * 3, near.mean);
+}
+
+// A broad ridge (1000 m, 1.3 km wide) 9 km east of a flat tile, far outside its window: only
+// the far field sees it, within 0.4 degrees of the reference over the whole terrain (its
+// samples are distance / 32 apart, from levels that smooth the crest a little).
+TEST(FarField, SeesADistantRidgeOutsideTheWindow) {
+  const int n = 450;
+  const double cell = 30;
+  std::vector<float> heights(static_cast<std::size_t>(n) * n, 0.f);
+  for (int r = 0; r < n; ++r)
+    for (int c = 300; c < n; ++c)
+      heights[static_cast<std::size_t>(r) * n + c] =
+          static_cast<float>(1000 * std::exp(-std::pow((c - 360) / 22.0, 2)));
+  const Heightfield f(n, n, cell, cell, heights);
+  const Pyramid p = pyramidOf(f);
+  std::vector<float> nearHeights;
+  for (int r = 100; r < 200; ++r)
+    for (int c = 0; c < 100; ++c) nearHeights.push_back(f.at(c, r));
+  const Heightfield near(100, 100, cell, cell, std::move(nearHeights));
+  ThreadPool pool;
+  HorizonOptions o;
+  FarFieldOptions far;
+  far.near_distance = 20 * cell;
+  const HorizonField h = nearAndFarHorizons(*makeHorizonMethod("sweep"), near, 20, 20, 60, 60,
+                                            0, 100, 1, p.levels, far, o, pool);
+  for (int c : {0, 30, 59}) {
+    const double truth = referenceHorizon(f, 20 + c, 150, h.azimuth(4), o);  // east
+    EXPECT_GT(degrees(truth), 4.0);
+    EXPECT_NEAR(degrees(h.at(4, c, 30)), degrees(truth), 0.4) << c;
+    EXPECT_LT(h.at(12, c, 30), 0.001);  // nothing to the west
+  }
+}
+
+}  // namespace
+}  // namespace terralux::test
