@@ -16,6 +16,7 @@ ServedTerrain::ServedTerrain(std::string name, geo::Terrain terrain, const Terra
   while (std::max(levels_.back().width(), levels_.back().height()) > options_.tile_size + 1)
     levels_.push_back(halveResolution(levels_.back()));
   const Heightfield& f = levels_.front();
+  convergenceDeg_ = geo::meridianConvergenceDeg(source_.georef, f.width(), f.height());
   minHeight_ = INFINITY;
   maxHeight_ = -INFINITY;
   for (std::size_t i = 0; i < f.size(); ++i) {

@@ -46,13 +46,15 @@ class ServedTerrain {
   std::uint64_t version() const { return 1; }
   double minHeight() const { return minHeight_; }
   double maxHeight() const { return maxHeight_; }
+  // Meridian convergence at the centre (degrees): grid azimuth = true azimuth - this.
+  double convergenceDeg() const { return convergenceDeg_; }
 
  private:
   std::string name_;
   geo::Terrain source_;
   TerrainOptions options_;
   std::vector<Heightfield> levels_;  // level 0 is source_.field
-  double minHeight_ = 0, maxHeight_ = 0;
+  double minHeight_ = 0, maxHeight_ = 0, convergenceDeg_ = 0;
 };
 
 // Whole-level lighting geometry, computed once per (terrain, level) even when many requests

@@ -77,6 +77,7 @@ void fillInfo(const ServedTerrain& t, v1::TerrainInfo* info) {
   info->set_tiles_y(t.tilesY(0));
   info->set_min_height(t.minHeight());
   info->set_max_height(t.maxHeight());
+  info->set_convergence_deg(t.convergenceDeg());
 }
 
 struct TileJob {
@@ -92,7 +93,9 @@ void computeTile(const ServedTerrain& terrain, GeometryCache& cache, const TileJ
                  v1::LightmapTile& out) {
   const auto t0 = Clock::now();
   const GeometryCache::Result g = cache.get(terrain, job.tile.level());
-  params.sun_azimuth = radians(job.azimuthDeg);
+  // Requests and replies give true azimuths; horizons run along the grid, whose north is off
+  // true north by the meridian convergence on projected rasters.
+  params.sun_azimuth = radians(job.azimuthDeg - terrain.convergenceDeg());
   params.sun_elevation = radians(job.elevationDeg);
   const auto t1 = Clock::now();
   const Window w = terrain.tileWindow(job.tile.level(), job.tile.x(), job.tile.y());

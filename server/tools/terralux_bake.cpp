@@ -32,7 +32,7 @@ const std::vector<OptionSpec>& optionSpecs() {
       {"curvature", "", "account for earth curvature even without a CRS"},
       {"refraction", "K", "refraction coefficient for curvature, in [0, 1) (default 0.13)"},
       {"threads", "N", "worker threads (default: all cores)"},
-      {"sun", "AZ,EL", "sun azimuth and elevation in degrees (shadow, lightmap; "
+      {"sun", "AZ,EL", "sun azimuth (from true north) and elevation in degrees (shadow, lightmap; "
                        "default for lightmap 135,35)"},
       {"time", "ISO8601", "UTC time (e.g. 2024-06-21T10:00Z): the sun's position at the "
                           "raster's centre (georeferenced rasters), or for `sun`"},
@@ -131,9 +131,14 @@ geo::UtcTime parseTime(const Options& o) {
   }
 }
 
-// The sun from --sun, or from --time at the raster's centre.
+// The sun from --sun, or from --time at the raster's centre, as {grid azimuth, elevation}:
+// azimuths are given (and computed) from true north, and a projected grid's north is off true
+// north by the meridian convergence gamma, so the grid azimuth is the true one minus gamma.
 std::vector<double> sunAngles(const Options& o, const geo::Terrain& t, bool required) {
   if (o.has("sun") && o.has("time")) throw UsageError("give --sun or --time, not both");
+  if (required && !o.has("sun") && !o.has("time"))
+    throw UsageError("--sun AZ,EL (or --time) is required");
+  std::vector<double> sun = o.has("sun") ? o.numbers("sun", 2, false) : std::vector<double>{135, 35};
   if (o.has("time")) {
     const auto centre = centreLatLon(t.georef, t.field.width(), t.field.height());
     if (!centre)
@@ -145,10 +150,14 @@ std::vector<double> sunAngles(const Options& o, const geo::Terrain& t, bool requ
     progress("sun at " + o.text("time", "") + " over " + std::to_string(where.latitude_deg) +
              ", " + std::to_string(where.longitude_deg) + ": azimuth " +
              std::to_string(p.azimuth_deg) + ", elevation " + std::to_string(p.elevation_deg));
-    return {p.azimuth_deg, p.elevation_deg};
+    sun = {p.azimuth_deg, p.elevation_deg};
   }
-  if (required && !o.has("sun")) throw UsageError("--sun AZ,EL (or --time) is required");
-  return o.has("sun") ? o.numbers("sun", 2, false) : std::vector<double>{135, 35};
+  const double gamma = geo::meridianConvergenceDeg(t.georef, t.field.width(), t.field.height());
+  if (gamma != 0)
+    progress("meridian convergence " + std::to_string(gamma) + " degrees: grid azimuth " +
+             std::to_string(std::fmod(sun[0] - gamma + 360.0, 360.0)));
+  sun[0] = std::fmod(sun[0] - gamma + 360.0, 360.0);
+  return sun;
 }
 
 LightingParams lightingParams(const Options& o, const std::vector<double>& sun) {

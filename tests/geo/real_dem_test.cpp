@@ -1,6 +1,7 @@
 // The geographic path on the real DEMs of ../shared/data/dem (skipped when absent) and on
 // synthetic geographic rasters.
 #include <GeographicLib/Geodesic.hpp>
+#include <GeographicLib/UTMUPS.hpp>
 #include <gdal_priv.h>
 #include <gdal_utils.h>
 #include <gtest/gtest.h>
@@ -13,6 +14,7 @@
 #include "engine/lighting_geometry.h"
 #include "engine/lightmap.h"
 #include "geo/raster_io.h"
+#include "geo/raster_source.h"
 
 namespace terralux::geo {
 namespace {
@@ -243,6 +245,60 @@ TEST(GeographicPath, CurvedEarthWall) {
     EXPECT_NEAR(alps.field.dx(), east, 0.01);
     EXPECT_NEAR(alps.field.dy(), north, 0.01);
   }
+}
+
+// Meridian convergence of the UTM 11N DEM at its centre, from GDAL's transforms, against
+// GeographicLib's transverse Mercator (its gamma, the same convention): within 1e-4 degrees.
+// West of the zone's central meridian (117 W) in the north, grid north lies west of true
+// north (gamma < 0, about -0.7 degrees here).
+TEST(RealDem, MeridianConvergenceMatchesGeographicLib) {
+  const fs::path path = dem("bigtujunga_utm11_30m.tif");
+  if (!fs::exists(path)) GTEST_SKIP() << "skipped: " << path << " not found";
+  const RasterSource src(path.string());
+  const double got = meridianConvergenceDeg(src.georef(), src.width(), src.height());
+  const auto centre = centreLatLon(src.georef(), src.width(), src.height());
+  ASSERT_TRUE(centre);
+  int zone;
+  bool north;
+  double x, y, gamma, k;
+  GeographicLib::UTMUPS::Forward(centre->first, centre->second, zone, north, x, y, gamma, k, 11);
+  std::printf("convergence at %.4f, %.4f: %.6f (GeographicLib %.6f) degrees\n", centre->first,
+              centre->second, got, gamma);
+  EXPECT_LT(gamma, -0.3);
+  EXPECT_NEAR(got, gamma, 1e-4);
+  // A geographic raster's grid is north-up: no convergence.
+  const fs::path geo = dem("N46E008.tif");
+  if (fs::exists(geo)) {
+    const RasterSource g(geo.string());
+    EXPECT_EQ(meridianConvergenceDeg(g.georef(), g.width(), g.height()), 0.0);
+  }
+}
+
+// Windowed reads give the same samples as the whole raster, and a geographic window takes
+// the metric cell size of its own latitude (east-west cells shrink towards the pole).
+TEST(RealDem, WindowedReadsMatchTheWholeRaster) {
+  const fs::path path = dem("N46E008.tif");
+  if (!fs::exists(path)) GTEST_SKIP() << "skipped: " << path << " not found";
+  const RasterSource src(path.string());
+  const Terrain whole = readTerrain(path.string());
+  const Heightfield win = src.read(300, 500, 64, 40);
+  for (int r = 0; r < 40; ++r)
+    for (int c = 0; c < 64; ++c) {
+      ASSERT_EQ(win.isVoid(c, r), whole.field.isVoid(300 + c, 500 + r));
+      if (!win.isVoid(c, r)) {
+        ASSERT_EQ(win.at(c, r), whole.field.at(300 + c, 500 + r));
+      }
+    }
+  const Heightfield northern = src.read(0, 0, 10, 10, true);
+  const Heightfield southern = src.read(0, src.height() - 10, 10, 10, true);
+  EXPECT_LT(northern.dx(), whole.field.dx());
+  EXPECT_GT(southern.dx(), whole.field.dx());
+  double east;  // the geodesic length of one cell at the northern window's centre row
+  const auto& g = src.georef().geotransform;
+  const double lat = g[3] + g[5] * 5.0;
+  GeographicLib::Geodesic::WGS84().Inverse(lat, 8.5, lat, 8.5 + g[1], east);
+  EXPECT_NEAR(northern.dx(), east, 0.01);
+  EXPECT_THROW(src.read(-1, 0, 10, 10), RasterError);
 }
 
 }  // namespace
