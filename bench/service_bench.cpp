@@ -55,7 +55,7 @@ v1::StreamLightmapsRequest allTiles() {
 void BM_EngineDirectWarm(benchmark::State& state) {
   Fixture& f = fixture();
   const ServedTerrain& t = *f.registry.find("demo");
-  const auto g = f.cache.get(t, 0).geometry;
+  const auto g = f.cache.get(t, 0, 0, 0).geometry;  // in memory: the whole level
   const LightingParams p = lightingFromRequest(allTiles().lighting());
   for (auto _ : state) {
     f.compute.parallelFor(16, [&](std::size_t i0, std::size_t i1) {

@@ -27,21 +27,38 @@ const std::vector<OptionSpec>& specs() {
       {"cache-dir", "DIR", "keep horizons on disk here, across restarts (default: none)"},
       {"tile-size", "T", "texels per tile side (default 256)"},
       {"directions", "D", "horizon directions (default 16)"},
+      {"in-memory-mb", "M", "rasters with more heights than this (MiB) are served windowed: read "
+                            "a tile at a time, far field from coarse levels (default 512)"},
+      {"apron", "N", "windowed terrains: near-field samples around a tile (default 80)"},
       {"max-stream-tiles", "N", "tiles (region x steps) per StreamLightmaps call (default 4096)"},
       {"help", "", "show this help"},
   };
   return s;
 }
 
-// Terrain from NAME=PATH; the message names what is wrong.
+// Terrain from NAME=PATH; the message names what is wrong. Rasters whose heights exceed
+// inMemoryBytes are served windowed.
 std::unique_ptr<service::ServedTerrain> loadTerrain(const std::string& spec,
-                                                    const service::TerrainOptions& options) {
+                                                    const service::TerrainOptions& options,
+                                                    std::size_t inMemoryBytes) {
   const auto eq = spec.find('=');
   if (eq == std::string::npos || eq == 0 || eq + 1 == spec.size())
     throw UsageError("--terrain needs NAME=PATH, got '" + spec + "'");
   const std::string name = spec.substr(0, eq), path = spec.substr(eq + 1);
   if (!std::filesystem::exists(path)) throw geo::RasterError(path + ": no such file");
-  return std::make_unique<service::ServedTerrain>(name, geo::readTerrain(path), options);
+  auto raster = std::make_shared<const geo::RasterSource>(path);
+  const std::size_t bytes =
+      static_cast<std::size_t>(raster->width()) * raster->height() * sizeof(float);
+  if (bytes > inMemoryBytes) {
+    std::fprintf(stderr, "terralux-server: terrain '%s': %.0f MiB of heights, served windowed; "
+                 "reading its coarse levels\n", name.c_str(), bytes / 1048576.0);
+    return std::make_unique<service::ServedTerrain>(name, std::move(raster), options);
+  }
+  geo::Terrain t;
+  t.description = path;
+  t.georef = raster->georef();
+  t.field = raster->read(0, 0, raster->width(), raster->height());
+  return std::make_unique<service::ServedTerrain>(name, std::move(t), options);
 }
 
 int run(const Options& o) {
@@ -52,6 +69,11 @@ int run(const Options& o) {
   if (terrainOptions.tile_size < 16 || terrainOptions.tile_size > 4096)
     throw UsageError("--tile-size must be in [16, 4096]");
   if (terrainOptions.directions < 4) throw UsageError("--directions must be >= 4");
+  terrainOptions.apron = o.integer("apron", terrainOptions.apron);
+  if (terrainOptions.apron < 17 || terrainOptions.apron > 4096)
+    throw UsageError("--apron must be in [17, 4096]");
+  const int inMemoryMb = o.integer("in-memory-mb", 512);
+  if (inMemoryMb < 0) throw UsageError("--in-memory-mb must be >= 0");
   const int workers = o.integer("workers", 0);
   const int cacheMb = o.integer("cache-mb", 1024);
   if (workers < 0 || cacheMb < 1) throw UsageError("--workers >= 0 and --cache-mb >= 1");
@@ -60,9 +82,10 @@ int run(const Options& o) {
 
   service::TerrainRegistry registry;
   for (const auto& spec : o.all("terrain")) {
-    auto t = loadTerrain(spec, terrainOptions);
-    std::fprintf(stderr, "terralux-server: terrain '%s': %d x %d, %d levels\n", t->name().c_str(),
-                 t->level(0).width(), t->level(0).height(), t->levels());
+    auto t = loadTerrain(spec, terrainOptions, static_cast<std::size_t>(inMemoryMb) << 20);
+    std::fprintf(stderr, "terralux-server: terrain '%s': %d x %d, %d levels%s\n",
+                 t->name().c_str(), t->shape(0).width, t->shape(0).height, t->levels(),
+                 t->windowed() ? " (windowed)" : "");
     registry.add(std::move(t));
   }
   if (registry.all().empty())

@@ -65,11 +65,20 @@ void addFarField(HorizonField& horizons, const Heightfield& window, int base_col
           std::size_t level = 0;
           for (double t = far.near_distance; t <= options.max_distance;) {
             const double step = std::max(t / far.steps_per_octave, cell * window_factor);
-            while (level + 1 < levels.size() && levels[level + 1].factor * cell * kOversample <= step) ++level;
+            while (level + 1 < levels.size() &&
+                   levels[level + 1].factor * cell * kOversample <= step)
+              ++level;
+            // Rays run outwards, so a level's window once left is left for good.
+            double x = 0, y = 0;
+            for (; level < levels.size(); ++level) {
+              const HeightLevel& l = levels[level];
+              x = (bx + t * vx) / l.factor - l.col0;
+              y = (by + t * vy) / l.factor - l.row0;
+              if (x >= 0 && y >= 0 && x <= l.field->width() - 1 && y <= l.field->height() - 1)
+                break;
+            }
+            if (level == levels.size()) break;  // beyond the terrain
             const Heightfield& f = *levels[level].field;
-            const double x = (bx + t * vx) / levels[level].factor;
-            const double y = (by + t * vy) / levels[level].factor;
-            if (x < 0 || y < 0 || x > f.width() - 1 || y > f.height() - 1) break;
             const double slope = (detail::bilinear(f, x, y) - drop * t * t - h0) / t;
             if (slope > best.slope) best = {slope, t};
             t += step;

@@ -12,11 +12,14 @@
 
 namespace terralux {
 
-// Coarse copies of one terrain. Sample j of a level with factor f lies on base sample j * f,
-// so every level covers the same ground; level cell sizes are the base's times f.
+// Coarse copies of one terrain. Sample j of a level with factor f lies on base sample j * f;
+// level cell sizes are the base's times f. A level may be a window of its level: its sample
+// (0, 0) is level sample (col0, row0). Finer levels may cover less ground than coarser ones
+// (a clipmap): a ray that leaves a level's window goes on in the next coarser level.
 struct HeightLevel {
   const Heightfield* field;
   int factor;
+  int col0 = 0, row0 = 0;
 };
 
 struct FarFieldOptions {

@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <optional>
+#include <tuple>
 
 #include "engine/far_field.h"
 #include "engine/horizon.h"
@@ -10,13 +11,110 @@
 namespace terralux::service {
 
 
+namespace {
+
+LevelShape shapeOf(const Heightfield& f) { return {f.width(), f.height(), f.dx(), f.dy()}; }
+
+LevelShape halved(const LevelShape& s) {
+  return {(s.width + 1) / 2, (s.height + 1) / 2, s.dx * 2, s.dy * 2};
+}
+
+Heightfield crop(const Heightfield& f, const Window& w) {
+  std::vector<float> heights(static_cast<std::size_t>(w.w) * w.h);
+  for (int r = 0; r < w.h; ++r)
+    std::copy_n(f.heights().data() + f.index(w.x0, w.y0 + r), w.w,
+                heights.data() + static_cast<std::size_t>(r) * w.w);
+  Heightfield out(w.w, w.h, f.dx(), f.dy(), std::move(heights));
+  for (int r = 0; r < w.h; ++r)
+    for (int c = 0; c < w.w; ++c)
+      if (f.isVoid(w.x0 + c, w.y0 + r)) out.setVoid(c, r);
+  return out;
+}
+
+// Window `w` of level `level` straight from the raster: the base samples under it and one
+// level-sample beyond on each side (clipped to the raster), halved `level` times. The margin
+// makes every sample inside the window equal to halving the whole raster.
+// `range`, when given, is widened to the valid base heights read.
+Heightfield readLevelWindow(const geo::RasterSource& raster, int level, const Window& w,
+                            std::pair<double, double>* range = nullptr) {
+  const int f = 1 << level;
+  const int bx0 = std::max(0, (w.x0 - 1) * f), by0 = std::max(0, (w.y0 - 1) * f);
+  const int bx1 = std::min(raster.width() - 1, (w.x0 + w.w) * f);
+  const int by1 = std::min(raster.height() - 1, (w.y0 + w.h) * f);
+  Heightfield field = raster.read(bx0, by0, bx1 - bx0 + 1, by1 - by0 + 1);
+  if (range)
+    for (std::size_t i = 0; i < field.size(); ++i)
+      if (!field.voidMask()[i]) {
+        range->first = std::min<double>(range->first, field.heights()[i]);
+        range->second = std::max<double>(range->second, field.heights()[i]);
+      }
+  for (int l = 0; l < level; ++l) field = halveResolution(field);
+  return crop(field, {w.x0 - bx0 / f, w.y0 - by0 / f, w.w, w.h});
+}
+
+}  // namespace
+
 ServedTerrain::ServedTerrain(std::string name, geo::Terrain terrain, const TerrainOptions& options)
-    : name_(std::move(name)), source_(std::move(terrain)), options_(options) {
-  levels_.push_back(source_.field);
-  while (std::max(levels_.back().width(), levels_.back().height()) > options_.tile_size + 1)
-    levels_.push_back(halveResolution(levels_.back()));
-  const Heightfield& f = levels_.front();
-  convergenceDeg_ = geo::meridianConvergenceDeg(source_.georef, f.width(), f.height());
+    : name_(std::move(name)),
+      description_(std::move(terrain.description)),
+      georef_(std::move(terrain.georef)),
+      options_(options) {
+  held_.push_back(std::move(terrain.field));
+  while (std::max(held_.back().width(), held_.back().height()) > options_.tile_size + 1)
+    held_.push_back(halveResolution(held_.back()));
+  for (const Heightfield& f : held_) shapes_.push_back(shapeOf(f));
+  finish();
+}
+
+ServedTerrain::ServedTerrain(std::string name, std::shared_ptr<const geo::RasterSource> raster,
+                             const TerrainOptions& options)
+    : name_(std::move(name)),
+      description_(raster->path() + " (windowed)"),
+      georef_(raster->georef()),
+      options_(options),
+      raster_(std::move(raster)) {
+  shapes_.push_back({raster_->width(), raster_->height(), raster_->dx(), raster_->dy()});
+  while (std::max(shapes_.back().width, shapes_.back().height) > options_.tile_size + 1)
+    shapes_.push_back(halved(shapes_.back()));
+  firstHeld_ = 0;
+  while (firstHeld_ + 1 < levels() &&
+         static_cast<std::size_t>(shapes_[firstHeld_].width) * shapes_[firstHeld_].height *
+                 sizeof(float) > options_.coarse_bytes)
+    ++firstHeld_;
+  // The first held level in blocks, so that no more than a block's base samples are read at
+  // once; the coarser ones by halving it.
+  const LevelShape& s = shapes_[firstHeld_];
+  std::vector<float> heights(static_cast<std::size_t>(s.width) * s.height);
+  std::vector<std::uint8_t> voids(heights.size());
+  std::pair<double, double> range{INFINITY, -INFINITY};
+  const int block = std::max(16, 4096 >> firstHeld_);
+  for (int y0 = 0; y0 < s.height; y0 += block)
+    for (int x0 = 0; x0 < s.width; x0 += block) {
+      const Window w{x0, y0, std::min(block, s.width - x0), std::min(block, s.height - y0)};
+      const Heightfield part = readLevelWindow(*raster_, firstHeld_, w, &range);
+      for (int r = 0; r < w.h; ++r)
+        for (int c = 0; c < w.w; ++c) {
+          const std::size_t i = static_cast<std::size_t>(y0 + r) * s.width + x0 + c;
+          heights[i] = part.at(c, r);
+          voids[i] = part.isVoid(c, r);
+        }
+    }
+  Heightfield first(s.width, s.height, s.dx, s.dy, std::move(heights));
+  for (std::size_t i = 0; i < voids.size(); ++i)
+    if (voids[i]) first.setVoid(static_cast<int>(i % s.width), static_cast<int>(i / s.width));
+  held_.push_back(std::move(first));
+  while (static_cast<int>(held_.size()) + firstHeld_ < levels())
+    held_.push_back(halveResolution(held_.back()));
+  finish();
+  if (std::isfinite(range.first)) std::tie(minHeight_, maxHeight_) = range;
+}
+
+void ServedTerrain::finish() {
+  for (std::size_t i = 0; i < held_.size(); ++i)
+    farField_.push_back({&held_[i], 1 << (firstHeld_ + static_cast<int>(i))});
+  // The height range of the finest held level (windowed terrains then take the range of the
+  // base samples read while building it).
+  const Heightfield& f = held_.front();
   minHeight_ = INFINITY;
   maxHeight_ = -INFINITY;
   for (std::size_t i = 0; i < f.size(); ++i) {
@@ -24,22 +122,28 @@ ServedTerrain::ServedTerrain(std::string name, geo::Terrain terrain, const Terra
     minHeight_ = std::min<double>(minHeight_, f.heights()[i]);
     maxHeight_ = std::max<double>(maxHeight_, f.heights()[i]);
   }
+  if (!std::isfinite(minHeight_)) minHeight_ = maxHeight_ = 0;  // all voids
+  convergenceDeg_ = geo::meridianConvergenceDeg(georef_, shapes_[0].width, shapes_[0].height);
+}
+
+Heightfield ServedTerrain::heights(int level, const Window& w) const {
+  if (level >= firstHeld_) return crop(heldLevel(level), w);
+  return readLevelWindow(*raster_, level, w);
 }
 
 int ServedTerrain::tilesX(int level) const {
-  return std::max(1, (levels_[level].width() - 1 + options_.tile_size - 1) / options_.tile_size);
+  return std::max(1, (shapes_[level].width - 1 + options_.tile_size - 1) / options_.tile_size);
 }
 
 int ServedTerrain::tilesY(int level) const {
-  return std::max(1,
-                  (levels_[level].height() - 1 + options_.tile_size - 1) / options_.tile_size);
+  return std::max(1, (shapes_[level].height - 1 + options_.tile_size - 1) / options_.tile_size);
 }
 
 Window ServedTerrain::tileWindow(int level, int x, int y) const {
-  const Heightfield& f = levels_[level];
+  const LevelShape& f = shapes_[level];
   const int t = options_.tile_size;
   const int x0 = x * t, y0 = y * t;
-  return {x0, y0, std::min(t + 1, f.width() - x0), std::min(t + 1, f.height() - y0)};
+  return {x0, y0, std::min(t + 1, f.width - x0), std::min(t + 1, f.height - y0)};
 }
 
 std::unique_ptr<ServedTerrain> makeDemoTerrain(const std::string& name, const TerrainSpec& spec,
@@ -56,11 +160,99 @@ std::size_t footprint(const LightingGeometry& g) {
   return n * (d * (sizeof(float) + sizeof(std::uint16_t)) + sizeof(Vec3) + sizeof(float) + 2);
 }
 
-GeometryCache::Result GeometryCache::get(const ServedTerrain& terrain, int level) {
-  const Key key{terrain.name(), level};
+std::shared_ptr<const LightingGeometry> GeometryCache::compute(const ServedTerrain& terrain,
+                                                               const Key& key,
+                                                               const Window& region) {
+  HorizonOptions o;
+  o.directions = terrain.directions();
+  o.curvature = terrain.georef().hasCrs();
+  const auto sweep = makeHorizonMethod("sweep");
+  if (!terrain.windowed()) {
+    const Heightfield& f = terrain.heldLevel(key.level);
+    std::optional<HorizonField> horizons;
+    std::string diskKey;
+    if (disk_) {
+      diskKey = horizonKey(terrain.name(), key.level, f, o);
+      horizons = disk_->load(diskKey, o.directions, f.width(), f.height());
+      if (horizons) ++diskHits_;
+    }
+    if (!horizons) {
+      horizons = sweep->compute(f, o, executor_);
+      if (disk_) disk_->store(diskKey, *horizons);
+    }
+    return std::make_shared<const LightingGeometry>(f, std::move(*horizons), executor_);
+  }
+  // A windowed tile: the near field from the region grown by the apron, the far field beyond.
+  const LevelShape& s = terrain.shape(key.level);
+  const int apron = std::max(terrain.options().apron, kTileMargin + 1);
+  const int nx0 = std::max(0, region.x0 - apron), ny0 = std::max(0, region.y0 - apron);
+  const Window near{nx0, ny0, std::min(s.width, region.x0 + region.w + apron) - nx0,
+                    std::min(s.height, region.y0 + region.h + apron) - ny0};
+  const Heightfield nearField = terrain.heights(key.level, near);
+  const Heightfield field = crop(nearField, {region.x0 - near.x0, region.y0 - near.y0, region.w,
+                                             region.h});
+  std::optional<HorizonField> horizons;
+  std::string diskKey;
+  if (disk_) {
+    diskKey = horizonKey(terrain.name() + "/" + std::to_string(key.x) + "," +
+                             std::to_string(key.y),
+                         key.level, nearField, o);
+    horizons = disk_->load(diskKey, o.directions, region.w, region.h);
+    if (horizons) ++diskHits_;
+  }
+  if (!horizons) {
+    FarFieldOptions far;
+    // The region lies at least (apron - margin) samples inside the near window.
+    far.near_distance = (apron - kTileMargin) * std::min(s.dx, s.dy);
+    const int factor = 1 << key.level;
+    // A clipmap for the far field: the near window itself, then for each level not held a
+    // window reaching kClipReach of its samples beyond the region (where the far field
+    // moves on to the next level), then the held levels.
+    constexpr int kClipReach = 160;
+    std::vector<Heightfield> windows;
+    windows.reserve(terrain.levels());
+    std::vector<HeightLevel> levels;
+    for (int m = key.level; m < terrain.levels(); ++m) {
+      if (m >= terrain.firstHeldLevel()) {
+        levels.push_back({&terrain.heldLevel(m), 1 << m});
+        continue;
+      }
+      if (m == key.level) {
+        levels.push_back({&nearField, factor, near.x0, near.y0});
+        continue;
+      }
+      const int shift = m - key.level;
+      const LevelShape& sm = terrain.shape(m);
+      const int x0 = std::max(0, (region.x0 >> shift) - kClipReach);
+      const int y0 = std::max(0, (region.y0 >> shift) - kClipReach);
+      const Window w{x0, y0,
+                     std::min(sm.width, ((region.x0 + region.w) >> shift) + kClipReach + 1) - x0,
+                     std::min(sm.height, ((region.y0 + region.h) >> shift) + kClipReach + 1) - y0};
+      windows.push_back(terrain.heights(m, w));
+      levels.push_back({&windows.back(), 1 << m, w.x0, w.y0});
+    }
+    horizons = nearAndFarHorizons(*sweep, nearField, region.x0 - near.x0, region.y0 - near.y0,
+                                  region.w, region.h, near.x0 * factor, near.y0 * factor, factor,
+                                  levels, far, o, executor_);
+    if (disk_) disk_->store(diskKey, *horizons);
+  }
+  return std::make_shared<const LightingGeometry>(field, std::move(*horizons), executor_);
+}
+
+GeometryCache::Result GeometryCache::get(const ServedTerrain& terrain, int level, int x, int y) {
+  Key key{terrain.name(), level, -1, -1};
+  Window region{0, 0, terrain.shape(level).width, terrain.shape(level).height};
+  if (terrain.windowed()) {
+    key.x = x;
+    key.y = y;
+    const Window t = terrain.tileWindow(level, x, y);
+    const int x0 = std::max(0, t.x0 - kTileMargin), y0 = std::max(0, t.y0 - kTileMargin);
+    region = {x0, y0, std::min(region.w, t.x0 + t.w + kTileMargin) - x0,
+              std::min(region.h, t.y0 + t.h + kTileMargin) - y0};
+  }
   std::promise<std::shared_ptr<const LightingGeometry>> promise;
   std::shared_future<std::shared_ptr<const LightingGeometry>> future;
-  bool compute = false;
+  bool mustCompute = false;
   {
     std::lock_guard lock(mutex_);
     auto it = entries_.find(key);
@@ -70,34 +262,21 @@ GeometryCache::Result GeometryCache::get(const ServedTerrain& terrain, int level
     } else {
       Entry e;
       e.future = promise.get_future().share();
+      e.x0 = region.x0;
+      e.y0 = region.y0;
       lru_.push_front(key);
       e.lru = lru_.begin();
       future = e.future;
       entries_.emplace(key, std::move(e));
       ++computations_;
-      compute = true;
+      mustCompute = true;
     }
   }
-  if (!compute) return {future.get(), true, 0};  // waits (unlocked) if another computes it
+  if (!mustCompute) return {future.get(), region.x0, region.y0, true, 0};  // waits, unlocked
   // This request computes; others asking meanwhile wait on the future.
   const auto t0 = std::chrono::steady_clock::now();
   try {
-    const Heightfield& f = terrain.level(level);
-    HorizonOptions o;
-    o.directions = terrain.directions();
-    o.curvature = terrain.source().georef.hasCrs();
-    std::optional<HorizonField> horizons;
-    std::string diskKey;
-    if (disk_) {
-      diskKey = horizonKey(terrain.name(), level, f, o);
-      horizons = disk_->load(diskKey, o.directions, f.width(), f.height());
-      if (horizons) ++diskHits_;
-    }
-    if (!horizons) {
-      horizons = makeHorizonMethod("sweep")->compute(f, o, executor_);
-      if (disk_) disk_->store(diskKey, *horizons);
-    }
-    auto g = std::make_shared<const LightingGeometry>(f, std::move(*horizons), executor_);
+    auto g = compute(terrain, key, region);
     const std::size_t size = footprint(*g);
     promise.set_value(g);
     std::lock_guard lock(mutex_);
@@ -107,7 +286,8 @@ GeometryCache::Result GeometryCache::get(const ServedTerrain& terrain, int level
       bytes_ += size;
     }
     evict();
-    return {g, false, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()};
+    return {g, region.x0, region.y0, false,
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()};
   } catch (...) {
     promise.set_exception(std::current_exception());
     std::lock_guard lock(mutex_);

@@ -12,9 +12,11 @@
 #include <vector>
 
 #include "engine/executor.h"
+#include "engine/far_field.h"
 #include "engine/lighting_geometry.h"
 #include "engine/terrain_generator.h"
 #include "geo/raster_io.h"
+#include "geo/raster_source.h"
 #include "service/disk_cache.h"
 
 namespace terralux::service {
@@ -22,6 +24,12 @@ namespace terralux::service {
 struct TerrainOptions {
   int tile_size = 256;  // texels per tile side
   int directions = 16;  // horizon directions
+  // Windowed terrains: samples of terrain read around a tile for its near-field horizons;
+  // beyond them the far field takes over.
+  int apron = 80;
+  // Windowed terrains: the coarse levels kept in memory (for the far field and for coarse
+  // tiles) start at the first level whose heights fit in this many bytes.
+  std::size_t coarse_bytes = std::size_t{128} << 20;
 };
 
 // Samples [x0, x0 + w) x [y0, y0 + h) of a level.
@@ -29,16 +37,44 @@ struct Window {
   int x0, y0, w, h;
 };
 
+// The size of a level: level l + 1 has (n + 1) / 2 samples per side of level l's n, and
+// twice its cell size.
+struct LevelShape {
+  int width = 0, height = 0;
+  double dx = 1, dy = 1;
+};
+
+// A terrain as served: its pyramid levels and tiling. Either held in memory whole (every
+// level, exact whole-level horizons), or windowed: read from its raster a window at a time,
+// with only the coarse levels in memory, so that terrains larger than memory can be served.
 class ServedTerrain {
  public:
+  // In memory: every level is held.
   ServedTerrain(std::string name, geo::Terrain terrain, const TerrainOptions& options);
+  // Windowed: levels finer than the first one that fits options.coarse_bytes are read from
+  // `raster` on demand. Builds the coarse levels by reading the raster once, in blocks.
+  ServedTerrain(std::string name, std::shared_ptr<const geo::RasterSource> raster,
+                const TerrainOptions& options);
 
   const std::string& name() const { return name_; }
-  const geo::Terrain& source() const { return source_; }
+  const geo::Georeference& georef() const { return georef_; }
+  const std::string& description() const { return description_; }
+  bool windowed() const { return raster_ != nullptr; }
+  const TerrainOptions& options() const { return options_; }
   int tileSize() const { return options_.tile_size; }
   int directions() const { return options_.directions; }
-  int levels() const { return static_cast<int>(levels_.size()); }
-  const Heightfield& level(int l) const { return levels_[l]; }
+  int levels() const { return static_cast<int>(shapes_.size()); }
+  const LevelShape& shape(int level) const { return shapes_[level]; }
+  // The first level held in memory (0 for in-memory terrains).
+  int firstHeldLevel() const { return firstHeld_; }
+  // A held level (level >= firstHeldLevel()).
+  const Heightfield& heldLevel(int level) const { return held_[level - firstHeld_]; }
+  // Heights of a window of a level (inside it), read from the raster when not held. Voids
+  // are flagged and filled as in Heightfield.
+  Heightfield heights(int level, const Window& w) const;
+  // The held levels as a height pyramid for the far field (factors relative to level 0).
+  const std::vector<HeightLevel>& farField() const { return farField_; }
+
   int tilesX(int level) const;
   int tilesY(int level) const;
   // The tile's samples: tile_size + 1 per side, fewer at the east and south edges.
@@ -50,15 +86,22 @@ class ServedTerrain {
   double convergenceDeg() const { return convergenceDeg_; }
 
  private:
-  std::string name_;
-  geo::Terrain source_;
+  void finish();  // shapes of the held levels, far field, height range, convergence
+  std::string name_, description_;
+  geo::Georeference georef_;
   TerrainOptions options_;
-  std::vector<Heightfield> levels_;  // level 0 is source_.field
+  std::shared_ptr<const geo::RasterSource> raster_;  // null: in memory
+  std::vector<LevelShape> shapes_;
+  int firstHeld_ = 0;
+  std::vector<Heightfield> held_;  // levels firstHeld_, firstHeld_ + 1, ...
+  std::vector<HeightLevel> farField_;
   double minHeight_ = 0, maxHeight_ = 0, convergenceDeg_ = 0;
 };
 
-// Whole-level lighting geometry, computed once per (terrain, level) even when many requests
-// ask at the same time, and kept within a byte budget (least recently used first out).
+// Lighting geometry (horizons, normals, sky indices) for tiles, computed once even when many
+// requests ask at the same time, and kept within a byte budget (least recently used first
+// out). In-memory terrains get one geometry per level (exact whole-level horizons); windowed
+// terrains one per tile: the tile and a margin, from a near window plus the far field.
 class GeometryCache {
  public:
   // disk, when given, keeps horizons across restarts (and replicas sharing its folder).
@@ -67,21 +110,33 @@ class GeometryCache {
 
   struct Result {
     std::shared_ptr<const LightingGeometry> geometry;
+    int x0 = 0, y0 = 0;  // level sample of the geometry's (0, 0)
     bool hit = false;
     double seconds = 0;  // time spent computing, 0 on a hit
   };
-  Result get(const ServedTerrain& terrain, int level);
+  // The geometry that covers tile (x, y) of a level, and a margin around it where it has one.
+  Result get(const ServedTerrain& terrain, int level, int x, int y);
   std::size_t bytes() const;
-  int computations() const;  // levels whose geometry was built (from disk or from scratch)
+  int computations() const;  // entries built (from disk or from scratch)
   int diskHits() const { return diskHits_.load(); }
 
+  // Texels of margin kept around a windowed tile (the interreflection window's reach).
+  static constexpr int kTileMargin = 16;
+
  private:
-  using Key = std::pair<std::string, int>;
+  struct Key {
+    std::string terrain;
+    int level, x, y;  // x = y = -1: a whole level
+    auto operator<=>(const Key&) const = default;
+  };
   struct Entry {
     std::shared_future<std::shared_ptr<const LightingGeometry>> future;
+    int x0 = 0, y0 = 0;
     std::size_t bytes = 0;
     std::list<Key>::iterator lru;
   };
+  std::shared_ptr<const LightingGeometry> compute(const ServedTerrain& terrain, const Key& key,
+                                                  const Window& region);
   void evict();  // requires mutex_
   std::size_t budget_;
   Executor& executor_;

@@ -62,14 +62,14 @@ grpc::Status checkTile(const TerrainRegistry& terrains, const std::string& name,
 }
 
 void fillInfo(const ServedTerrain& t, v1::TerrainInfo* info) {
-  const Heightfield& f = t.level(0);
+  const LevelShape& f = t.shape(0);
   info->set_name(t.name());
-  info->set_width(f.width());
-  info->set_height(f.height());
-  info->set_cell_size_x(f.dx());
-  info->set_cell_size_y(f.dy());
-  info->set_crs_wkt(t.source().georef.wkt);
-  for (double g : t.source().georef.geotransform) info->add_geotransform(g);
+  info->set_width(f.width);
+  info->set_height(f.height);
+  info->set_cell_size_x(f.dx);
+  info->set_cell_size_y(f.dy);
+  info->set_crs_wkt(t.georef().wkt);
+  for (double g : t.georef().geotransform) info->add_geotransform(g);
   info->set_tile_size(t.tileSize());
   info->set_levels(t.levels());
   info->set_version(t.version());
@@ -92,14 +92,15 @@ void computeTile(const ServedTerrain& terrain, GeometryCache& cache, const TileJ
                  LightingParams params, const v1::LightingParameters& request,
                  v1::LightmapTile& out) {
   const auto t0 = Clock::now();
-  const GeometryCache::Result g = cache.get(terrain, job.tile.level());
+  const GeometryCache::Result g = cache.get(terrain, job.tile.level(), job.tile.x(), job.tile.y());
   // Requests and replies give true azimuths; horizons run along the grid, whose north is off
   // true north by the meridian convergence on projected rasters.
   params.sun_azimuth = radians(job.azimuthDeg - terrain.convergenceDeg());
   params.sun_elevation = radians(job.elevationDeg);
   const auto t1 = Clock::now();
   const Window w = terrain.tileWindow(job.tile.level(), job.tile.x(), job.tile.y());
-  const std::vector<Rgb> values = relightTile(*g.geometry, w, params, request.radiance());
+  const Window local{w.x0 - g.x0, w.y0 - g.y0, w.w, w.h};
+  const std::vector<Rgb> values = relightTile(*g.geometry, local, params, request.radiance());
   *out.mutable_tile() = job.tile;
   out.set_width(w.w);
   out.set_height(w.h);
@@ -120,8 +121,8 @@ void computeTile(const ServedTerrain& terrain, GeometryCache& cache, const TileJ
 
 geo::Observer observerFor(const ServedTerrain& terrain, const v1::LightingParameters& r) {
   geo::Observer o;
-  const auto centre = geo::centreLatLon(terrain.source().georef, terrain.level(0).width(),
-                                        terrain.level(0).height());
+  const auto centre = geo::centreLatLon(terrain.georef(), terrain.shape(0).width,
+                                        terrain.shape(0).height);
   if (centre) {
     o.latitude_deg = centre->first;
     o.longitude_deg = centre->second;
@@ -501,9 +502,10 @@ grpc::Status TileService::GetHorizonTile(grpc::ServerContext*,
   const ServedTerrain* terrain = nullptr;
   grpc::Status s = checkTile(terrains_, request->terrain(), request->tile(), &terrain);
   if (s.ok()) {
-    const auto g = cache_.get(*terrain, request->tile().level()).geometry;
-    const Window w = terrain->tileWindow(request->tile().level(), request->tile().x(),
-                                         request->tile().y());
+    const v1::TileId& id = request->tile();
+    const GeometryCache::Result cached = cache_.get(*terrain, id.level(), id.x(), id.y());
+    const auto& g = cached.geometry;
+    const Window w = terrain->tileWindow(id.level(), id.x(), id.y());
     *response->mutable_tile() = request->tile();
     response->set_width(w.w);
     response->set_height(w.h);
@@ -517,7 +519,8 @@ grpc::Status TileService::GetHorizonTile(grpc::ServerContext*,
     for (int k = 0; k < g->directions; ++k)
       for (int r = 0; r < w.h; ++r)
         for (int c = 0; c < w.w; ++c) {
-          const std::size_t src = static_cast<std::size_t>(w.y0 + r) * g->width + w.x0 + c;
+          const std::size_t src =
+              static_cast<std::size_t>(w.y0 - cached.y0 + r) * g->width + w.x0 - cached.x0 + c;
           const std::size_t dst = static_cast<std::size_t>(r) * w.w + c;
           const float a = g->horizons.plane(k)[src];
           if (request->half_float()) {
@@ -540,9 +543,9 @@ grpc::Status TileService::GetElevationTile(grpc::ServerContext*,
   const ServedTerrain* terrain = nullptr;
   grpc::Status s = checkTile(terrains_, request->terrain(), request->tile(), &terrain);
   if (s.ok()) {
-    const Heightfield& f = terrain->level(request->tile().level());
     const Window w = terrain->tileWindow(request->tile().level(), request->tile().x(),
                                          request->tile().y());
+    const Heightfield f = terrain->heights(request->tile().level(), w);
     *response->mutable_tile() = request->tile();
     response->set_width(w.w);
     response->set_height(w.h);
@@ -551,7 +554,7 @@ grpc::Status TileService::GetElevationTile(grpc::ServerContext*,
     response->set_terrain_version(terrain->version());
     for (int r = 0; r < w.h; ++r)
       for (int c = 0; c < w.w; ++c)
-        response->add_heights(f.isVoid(w.x0 + c, w.y0 + r) ? NAN : f.at(w.x0 + c, w.y0 + r));
+        response->add_heights(f.isVoid(c, r) ? NAN : f.at(c, r));
   }
   logRequest("GetElevationTile", request->terrain(), s.ok() ? 1 : 0, s, 0);
   return s;

@@ -59,8 +59,9 @@ class TileService final : public v1::Terralux::Service {
 LightingParams lightingFromRequest(const v1::LightingParameters& request,
                                    const ServedTerrain* terrain = nullptr);
 
-// A tile's lightmap, exactly as the engine computes that window of the whole level (the
-// window is relit with an apron wide enough for the interreflection box).
+// A tile's lightmap from a geometry that covers it (`window` in the geometry's own samples),
+// exactly as the engine computes that window of the whole geometry: it is relit with an
+// apron wide enough for the interreflection box, as far as the geometry reaches.
 std::vector<Rgb> relightTile(const LightingGeometry& level, const Window& window,
                              const LightingParams& params, bool radiance);
 

@@ -81,7 +81,7 @@ v1::StreamLightmapsRequest longSeries() {
 Lightmap wholeLevel(const TestServer& s, const v1::LightingParameters& l) {
   InlineExecutor ex;
   HorizonOptions o;
-  const Heightfield& f = s.terrain().level(0);
+  const Heightfield& f = s.terrain().heldLevel(0);
   const LightingGeometry g(f, makeHorizonMethod("sweep")->compute(f, o, ex), ex);
   return relight(g, lightingFromRequest(l), ex);
 }
@@ -110,7 +110,7 @@ TEST(Service, StreamedTilesEqualTheEngine) {
   const LightingParams params = lightingFromRequest(req.lighting());
   InlineExecutor ex;
   HorizonOptions o;
-  const Heightfield& f = s.terrain().level(0);
+  const Heightfield& f = s.terrain().heldLevel(0);
   const LightingGeometry g(f, makeHorizonMethod("sweep")->compute(f, o, ex), ex);
   client::Mosaic mosaic(64, 0, 0, 3, 3, 200, 200);
   int tiles = 0;
@@ -156,7 +156,7 @@ TEST(Service, SharedEdgesAreIdentical) {
   ASSERT_TRUE(c.getElevationTile(q, e1).ok());
   ASSERT_EQ(e0.heights_size(), 65 * 65);
   for (int r = 0; r < 65; ++r) EXPECT_EQ(e0.heights(r * 65 + 64), e1.heights(r * 65));
-  EXPECT_EQ(e0.heights(0), s.terrain().level(0).at(0, 0));
+  EXPECT_EQ(e0.heights(0), s.terrain().heldLevel(0).at(0, 0));
 }
 
 TEST(Service, GetLightmapAndHorizonTile) {
