@@ -13,3 +13,12 @@ if(TERRALUX_BUILD_TOOLS)
   add_executable(raster_diff raster_diff.cpp)
   target_link_libraries(raster_diff PRIVATE GDAL::GDAL terralux_warnings)
 endif()
+
+# Agreement with GRASS r.horizon on the real DEM (ctest; skipped without the DEM or GRASS).
+if(TERRALUX_BUILD_TOOLS AND TERRALUX_BUILD_TESTS)
+  add_test(NAME grass_agreement
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/grass_agreement_test.sh
+            $<TARGET_FILE:terralux-bake> $<TARGET_FILE:raster_diff> ${TERRALUX_DEM_DIR})
+  set_tests_properties(grass_agreement PROPERTIES LABELS peers TIMEOUT 300
+    SKIP_REGULAR_EXPRESSION "skipped:")
+endif()

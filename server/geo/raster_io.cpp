@@ -23,6 +23,9 @@ void registerGdal() {
   std::call_once(once, [] {
     GDALAllRegister();
     CPLSetErrorHandler(CPLQuietErrorHandler);  // errors reach the user through exceptions
+    // GDAL's block cache defaults to 5 % of RAM; windowed reads need far less, and a server's
+    // memory should be bounded by its own options. GDAL_CACHEMAX still overrides.
+    if (!CPLGetConfigOption("GDAL_CACHEMAX", nullptr)) GDALSetCacheMax64(std::int64_t{128} << 20);
   });
 }
 

@@ -63,7 +63,8 @@ const std::vector<OptionSpec>& optionSpecs() {
 constexpr const char* kUsage =
     "usage: terralux-bake horizon|svf|shadow|lightmap --dem PATH --out PATH [options]\n"
     "       terralux-bake sun --time ISO8601 --lat DEG --lon DEG [--height M] [--pressure HPA]\n"
-    "                     [--temperature C]\n";
+    "                     [--temperature C]\n"
+    "       terralux-bake dem --dem PATH --out FILE.tif   (the input's heights, e.g. the demo)\n";
 
 void progress(const std::string& msg) { std::fprintf(stderr, "terralux-bake: %s\n", msg.c_str()); }
 
@@ -239,9 +240,21 @@ int runSun(const Options& o) {
 
 int run(const std::string& command, const Options& o) {
   if (command == "sun") return runSun(o);
+  if (command == "dem") {
+    // The input's heights as a Float32 GeoTIFF: exports the procedural terrain, or converts
+    // any GDAL raster (voids as nodata).
+    const std::string out = o.required("out");
+    const geo::Terrain t = loadTerrain(o.required("dem"));
+    std::vector<float> z(t.field.heights().begin(), t.field.heights().end());
+    for (std::size_t i = 0; i < z.size(); ++i)
+      if (t.field.voidMask()[i]) z[i] = NAN;
+    geo::writeGeoTiff(out, t.field.width(), t.field.height(), {z}, {"height"}, t.georef);
+    progress("wrote " + out);
+    return 0;
+  }
   if (command != "horizon" && command != "svf" && command != "shadow" && command != "lightmap")
     throw UsageError("unknown command '" + command +
-                     "' (known: horizon, svf, shadow, lightmap, sun)");
+                     "' (known: horizon, svf, shadow, lightmap, sun, dem)");
   const std::string out = o.required("out");
   const std::string dem = o.required("dem");
   const auto method = makeHorizonMethod(o.text("method", "sweep"));

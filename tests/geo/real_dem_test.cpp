@@ -5,6 +5,8 @@
 #include <gdal_priv.h>
 #include <gdal_utils.h>
 #include <gtest/gtest.h>
+
+#include "scratch_dir.h"
 #include <ogr_spatialref.h>
 
 #include <cmath>
@@ -23,14 +25,7 @@ namespace fs = std::filesystem;
 
 fs::path dem(const char* name) { return fs::path(TERRALUX_DEM_DIR) / name; }
 
-fs::path scratch() {
-  static const fs::path d = [] {
-    auto p = fs::temp_directory_path() / ("terralux-geo-test-" + std::to_string(getpid()));
-    fs::create_directories(p);
-    return p;
-  }();
-  return d;
-}
+fs::path scratch() { return terralux::test::scratchDir("terralux-geo-test-"); }
 
 // N46E008 (SRTM without void filling, 92.8 % valid): no NaN outside voids, voids stay nodata,
 // and the texels next to voids get finite, plausible light.

@@ -8,6 +8,7 @@ target_compile_definitions(bake_tests PRIVATE
   TERRALUX_BAKE="$<TARGET_FILE:terralux-bake>"
   TERRALUX_DEM_DIR="${TERRALUX_DEM_DIR}")
 add_dependencies(bake_tests terralux-bake)
+target_include_directories(bake_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 gtest_discover_tests(bake_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS tools)
 
 add_test(NAME demo_end_to_end

@@ -5,6 +5,8 @@
 #include <gdal_priv.h>
 #include <gtest/gtest.h>
 
+#include "scratch_dir.h"
+
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -21,14 +23,7 @@ struct BakeRun {
   std::string err;
 };
 
-fs::path scratch() {
-  static const fs::path dir = [] {
-    fs::path d = fs::temp_directory_path() / ("terralux-bake-test-" + std::to_string(getpid()));
-    fs::create_directories(d);
-    return d;
-  }();
-  return dir;
-}
+fs::path scratch() { return terralux::test::scratchDir("terralux-bake-test-"); }
 
 BakeRun bake(const std::string& args) {
   const fs::path errFile = scratch() / "stderr.txt";

@@ -1,0 +1,60 @@
+#!/usr/bin/env python3
+"""Cold and warm GetLightmap latency of terralux-server, per terrain, for the large-terrain bench.
+
+    tile_latency.py --server HOST:PORT --terrain NAME [--terrain NAME ...] [--tiles N]
+
+For each terrain: N distinct level-0 tiles spread over it (cold: their horizons are
+computed), then the same tiles again (warm: relit only). Prints one JSON object per terrain
+with the median and the worst latency in milliseconds and the server's horizon seconds.
+Needs the modules generated into build/client/python on PYTHONPATH.
+"""
+import argparse
+import json
+import statistics
+import time
+
+import grpc
+from terralux.v1 import terralux_pb2, terralux_pb2_grpc
+
+
+def fetch(stub, terrain, level, x, y):
+    request = terralux_pb2.GetLightmapRequest(
+        terrain=terrain,
+        tile=terralux_pb2.TileId(level=level, x=x, y=y),
+        lighting=terralux_pb2.LightingParameters(
+            sun=terralux_pb2.SunDirection(azimuth_deg=135, elevation_deg=25),
+            encoding=terralux_pb2.ENCODING_SRGB8))
+    t0 = time.perf_counter()
+    tile = stub.GetLightmap(request, timeout=600)
+    return (time.perf_counter() - t0) * 1000, tile.stats.horizon_seconds
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--server", required=True)
+    parser.add_argument("--terrain", action="append", required=True)
+    parser.add_argument("--tiles", type=int, default=12)
+    args = parser.parse_args()
+    with grpc.insecure_channel(args.server) as channel:
+        stub = terralux_pb2_grpc.TerraluxStub(channel)
+        grpc.channel_ready_future(channel).result(timeout=600)
+        infos = {t.name: t for t in stub.ListTerrains(terralux_pb2.ListTerrainsRequest()).terrains}
+        for name in args.terrain:
+            info = infos[name]
+            # Tiles on a diagonal-ish lattice across the terrain, all distinct.
+            n = args.tiles
+            tiles = [((i * 7919) % info.tiles_x, (i * info.tiles_y) // n) for i in range(n)]
+            cold = [fetch(stub, name, 0, x, y) for x, y in tiles]
+            warm = [fetch(stub, name, 0, x, y) for x, y in tiles]
+            print(json.dumps({
+                "terrain": name, "size": [info.width, info.height], "tiles": n,
+                "cold_ms_median": round(statistics.median(c[0] for c in cold), 1),
+                "cold_ms_max": round(max(c[0] for c in cold), 1),
+                "horizon_s_median": round(statistics.median(c[1] for c in cold), 3),
+                "warm_ms_median": round(statistics.median(w[0] for w in warm), 1),
+            }), flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
