@@ -123,8 +123,10 @@ void writeGeoTiff(const std::string& path, int width, int height,
   writeAtomically(path, [&](const std::string& tmp) {
     GDALDriver* driver = GetGDALDriverManager()->GetDriverByName("GTiff");
     if (!driver) throw RasterError("GDAL has no GTiff driver");
-    const char* options[] = {"COMPRESS=DEFLATE", "PREDICTOR=3", "TILED=YES", "BIGTIFF=IF_SAFER",
-                             nullptr};
+    // DEFLATE at its fastest level, on all cores: float horizons compress by a fifth at any
+    // level, and the default level took 2.5 times as long as the horizons themselves.
+    const char* options[] = {"COMPRESS=DEFLATE", "PREDICTOR=3", "ZLEVEL=1", "NUM_THREADS=ALL_CPUS",
+                             "TILED=YES", "BIGTIFF=IF_SAFER", nullptr};
     DatasetPtr ds(driver->Create(tmp.c_str(), width, height, static_cast<int>(bands.size()),
                                  GDT_Float32, const_cast<char**>(options)));
     if (!ds) throw RasterError(path + ": cannot create: " + lastGdalError());
