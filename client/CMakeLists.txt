@@ -1,3 +1,4 @@
 add_subdirectory(lib)
 add_subdirectory(cli)
 add_subdirectory(python)
+add_subdirectory(render)

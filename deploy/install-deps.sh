@@ -11,7 +11,7 @@ build_packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libgrpc++-dev protobuf-compiler-grpc libprotobuf-dev protobuf-compiler
   libopenexr-dev libgeographiclib-dev libgdal-dev gdal-bin liberfa-dev
-  libglfw3-dev libepoxy-dev libegl-dev libgl-dev libegl-mesa0 libgl1-mesa-dri xvfb
+  libglfw3-dev libepoxy-dev libegl-dev libpng-dev libgl-dev libegl-mesa0 libgl1-mesa-dri xvfb
   python3 python3-grpcio python3-protobuf
   grass-core saga
 )

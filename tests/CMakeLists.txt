@@ -37,3 +37,10 @@ if(TERRALUX_BUILD_TOOLS)
     GTest::gtest_main)
   gtest_discover_tests(service_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS service)
 endif()
+
+# Render tests: headless EGL (Mesa llvmpipe in CI).
+if(TARGET terralux_render)
+  add_executable(render_tests render/render_test.cpp)
+  target_link_libraries(render_tests PRIVATE terralux_render terralux_warnings GTest::gtest_main)
+  gtest_discover_tests(render_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS render)
+endif()
