@@ -40,7 +40,12 @@ endif()
 
 # Render tests: headless EGL (Mesa llvmpipe in CI).
 if(TARGET terralux_render)
-  add_executable(render_tests render/render_test.cpp)
-  target_link_libraries(render_tests PRIVATE terralux_render terralux_warnings GTest::gtest_main)
+  add_executable(render_tests render/render_test.cpp render/scene_render_test.cpp)
+  target_link_libraries(render_tests PRIVATE terralux_render terralux_engine terralux_warnings
+    GTest::gtest_main)
   gtest_discover_tests(render_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS render)
+  add_test(NAME terralux_view
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/render/view_test.sh $<TARGET_FILE:terralux-server>
+            $<TARGET_FILE:terralux-view> ${CMAKE_CURRENT_SOURCE_DIR}/tools/start_server.sh)
+  set_tests_properties(terralux_view PROPERTIES LABELS render TIMEOUT 180)
 endif()

@@ -9,7 +9,14 @@ add_library(terralux_render
   palette.cpp
   terrain_mesh.cpp
   renderer.cpp
+  tile_streamer.cpp
+  png_writer.cpp
 )
 target_include_directories(terralux_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(terralux_render PUBLIC PkgConfig::EPOXY glfw terralux_client PNG::PNG
   PRIVATE terralux_warnings)
+
+add_executable(terralux-view view_main.cpp ${PROJECT_SOURCE_DIR}/server/tools/options.cpp)
+target_include_directories(terralux-view PRIVATE ${PROJECT_SOURCE_DIR}/server)
+target_link_libraries(terralux-view PRIVATE terralux_render terralux_warnings)
+install(TARGETS terralux-view RUNTIME DESTINATION bin)

@@ -129,8 +129,9 @@ void relight(const LightingGeometry& g, const LightingParams& p, Executor& execu
             p.normal_table ? cosByEntry[g.normalIndex[i]] : std::max(0.0f, dot(g.normals[i], s));
         if (cosine > 0) {
           const float h = p0[i] + b.t * (p1[i] - p0[i]);
-          const float v =
-              static_cast<float>(sunVisibleFraction(p.sun_elevation, h, p.sun_radius));
+          const float v = p.shadows ? static_cast<float>(sunVisibleFraction(
+                                          p.sun_elevation, h, p.sun_radius))
+                                    : 1.0f;
           e += dni * (cosine * v);
         }
       }

@@ -33,6 +33,7 @@ struct LightingParams {
   double sun_radius = kSunAngularRadius;  // angular radius of the disc (radians), > 0
   bool sun = true;                         // direct sun on/off
   bool sky = true;                         // sky light on/off
+  bool shadows = true;                     // off: the sun reaches every texel facing it
   SkyParams sky_params;                    // model, turbidity, radiances (its sun is ours)
   InterreflectionMode interreflection = InterreflectionMode::kNeighbourhood;
   int interreflection_radius = 16;         // window half-width (texels) for kNeighbourhood

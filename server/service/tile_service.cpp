@@ -171,6 +171,7 @@ LightingParams lightingFromRequest(const v1::LightingParameters& r, const Served
   p.sun_elevation = radians(sun.elevation);
   p.sun = !r.disable_sun();
   p.sky = !r.disable_sky();
+  p.shadows = !r.disable_shadows();
   switch (r.sky()) {
     case v1::SKY_MODEL_UNIFORM: p.sky_params.model = SkyModelKind::kUniform; break;
     case v1::SKY_MODEL_OVERCAST: p.sky_params.model = SkyModelKind::kOvercast; break;

@@ -1,0 +1,204 @@
+#include "tile_streamer.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace terralux::render {
+
+void tilePlacement(const v1::TerrainInfo& t, const TileKey& key, double& originX,
+                   double& originY, double& dx, double& dy) {
+  dx = t.cell_size_x() * (1 << key.level);
+  dy = t.cell_size_y() * (1 << key.level);
+  originX = key.x * t.tile_size() * dx;
+  originY = -key.y * t.tile_size() * dy;
+}
+
+TileStreamer::TileStreamer(const std::string& target, const v1::TerrainInfo& terrain)
+    : client_(target, std::chrono::seconds(120)), terrain_(terrain) {
+  thread_ = std::thread([this] { run(); });
+}
+
+TileStreamer::~TileStreamer() {
+  {
+    std::lock_guard lock(mutex_);
+    stop_ = true;
+  }
+  wake_.notify_all();
+  thread_.join();
+}
+
+void TileStreamer::want(const std::vector<TileKey>& tiles) {
+  {
+    std::lock_guard lock(mutex_);
+    wanted_ = tiles;
+  }
+  wake_.notify_all();
+}
+
+void TileStreamer::setLighting(const v1::LightingParameters& lighting) {
+  {
+    std::lock_guard lock(mutex_);
+    lighting_ = lighting;
+    lighting_.set_encoding(v1::ENCODING_RGB_FLOAT);
+    ++version_;
+  }
+  wake_.notify_all();
+}
+
+std::vector<TileData> TileStreamer::takeReady() {
+  std::lock_guard lock(mutex_);
+  std::vector<TileData> out;
+  out.swap(ready_);
+  return out;
+}
+
+bool TileStreamer::settled() const {
+  std::lock_guard lock(mutex_);
+  if (!ready_.empty()) return false;
+  for (const TileKey& k : wanted_) {
+    auto it = delivered_.find(k);
+    if (it == delivered_.end() || it->second != version_.load()) return false;
+  }
+  return true;
+}
+
+std::string TileStreamer::lastError() const {
+  std::lock_guard lock(mutex_);
+  return error_;
+}
+
+TileData TileStreamer::fetch(const TileKey& key, bool withHeights,
+                             const v1::LightingParameters& lighting, std::uint64_t version) {
+  TileData d;
+  d.key = key;
+  tilePlacement(terrain_, key, d.origin_x, d.origin_y, d.dx, d.dy);
+  v1::TileId id;
+  id.set_level(key.level);
+  id.set_x(key.x);
+  id.set_y(key.y);
+  if (withHeights) {
+    v1::GetElevationTileRequest er;
+    er.set_terrain(terrain_.name());
+    *er.mutable_tile() = id;
+    v1::ElevationTile e;
+    const grpc::Status s = client_.getElevationTile(er, e);
+    if (!s.ok()) throw std::runtime_error("GetElevationTile: " + s.error_message());
+    d.width = e.width();
+    d.height = e.height();
+    d.heights.assign(e.heights().begin(), e.heights().end());
+  }
+  v1::GetLightmapRequest lr;
+  lr.set_terrain(terrain_.name());
+  *lr.mutable_tile() = id;
+  *lr.mutable_lighting() = lighting;
+  v1::LightmapTile tile;
+  const grpc::Status s = client_.getLightmap(lr, tile);
+  if (!s.ok()) throw std::runtime_error("GetLightmap: " + s.error_message());
+  d.lightmap = client::decodeRgb(tile);
+  d.width = tile.width();
+  d.height = tile.height();
+  d.lighting = version;
+  return d;
+}
+
+void TileStreamer::run() {
+  for (;;) {
+    TileKey key;
+    bool withHeights = false;
+    v1::LightingParameters lighting;
+    std::uint64_t version = 0;
+    {
+      std::unique_lock lock(mutex_);
+      // The nearest wanted tile that is missing, else the nearest with stale lighting.
+      auto next = [&]() -> bool {
+        if (version_.load() == 0) return false;  // no lighting yet
+        const TileKey* stale = nullptr;
+        for (const TileKey& k : wanted_) {
+          auto it = delivered_.find(k);
+          if (it == delivered_.end()) {
+            key = k;
+            withHeights = true;
+            return true;
+          }
+          if (it->second != version_.load() && !stale) stale = &k;
+        }
+        if (!stale) return false;
+        key = *stale;
+        withHeights = false;
+        return true;
+      };
+      wake_.wait(lock, [&] { return stop_ || next(); });
+      if (stop_) return;
+      lighting = lighting_;
+      version = version_.load();
+    }
+    try {
+      TileData d = fetch(key, withHeights, lighting, version);
+      std::lock_guard lock(mutex_);
+      delivered_[key] = version;
+      ready_.push_back(std::move(d));
+      error_.clear();
+    } catch (const std::exception& e) {
+      {
+        std::lock_guard lock(mutex_);
+        error_ = e.what();
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(200));  // then retry
+    }
+  }
+}
+
+std::vector<TileKey> selectTiles(const v1::TerrainInfo& t, const FlyCamera& cam, double lod,
+                                 std::size_t maxTiles) {
+  const int top = t.levels() - 1;
+  struct Candidate {
+    TileKey key;
+    double distance;
+  };
+  auto tilesAt = [&](int level, int& nx, int& ny) {
+    const int f = 1 << level;
+    const int w = (t.width() - 1 + f - 1) / f + 1, h = (t.height() - 1 + f - 1) / f + 1;
+    nx = std::max(1, (w - 1 + t.tile_size() - 1) / t.tile_size());
+    ny = std::max(1, (h - 1 + t.tile_size() - 1) / t.tile_size());
+  };
+  auto distance = [&](const TileKey& k) {
+    double ox, oy, dx, dy;
+    tilePlacement(t, k, ox, oy, dx, dy);
+    const double size = t.tile_size() * dx;
+    const double cx = std::clamp(cam.x, ox, ox + size), cy = std::clamp(cam.y, oy - size, oy);
+    const double z = 0.5 * (t.min_height() + t.max_height());
+    return std::sqrt((cam.x - cx) * (cam.x - cx) + (cam.y - cy) * (cam.y - cy) +
+                     (cam.z - z) * (cam.z - z));
+  };
+  std::vector<Candidate> open, leaves;
+  int nx, ny;
+  tilesAt(top, nx, ny);
+  for (int y = 0; y < ny; ++y)
+    for (int x = 0; x < nx; ++x) open.push_back({{top, x, y}, 0});
+  while (!open.empty()) {
+    const Candidate c = open.back();
+    open.pop_back();
+    double ox, oy, dx, dy;
+    tilePlacement(t, c.key, ox, oy, dx, dy);
+    const double size = t.tile_size() * dx;
+    const double d = distance(c.key);
+    if (c.key.level > 0 && d < lod * size && leaves.size() + open.size() + 4 <= maxTiles) {
+      int cx, cy;
+      tilesAt(c.key.level - 1, cx, cy);
+      for (int j = 0; j < 2; ++j)
+        for (int i = 0; i < 2; ++i) {
+          const TileKey child{c.key.level - 1, 2 * c.key.x + i, 2 * c.key.y + j};
+          if (child.x < cx && child.y < cy) open.push_back({child, 0});
+        }
+    } else {
+      leaves.push_back({c.key, d});
+    }
+  }
+  std::sort(leaves.begin(), leaves.end(),
+            [](const Candidate& a, const Candidate& b) { return a.distance < b.distance; });
+  std::vector<TileKey> out;
+  for (const Candidate& c : leaves) out.push_back(c.key);
+  return out;
+}
+
+}  // namespace terralux::render

@@ -1,0 +1,72 @@
+// Keeps the tiles around the camera coming from the server on a background thread: the
+// render thread says which tiles it wants and takes what has arrived, never waiting on the
+// network. A new time of day (or any lighting change) relights every wanted tile: the
+// seed's "lightmap updated every few seconds in a background thread".
+#pragma once
+
+#include <atomic>
+#include <condition_variable>
+#include <deque>
+#include <map>
+#include <mutex>
+#include <set>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "camera.h"
+#include "client.h"
+#include "tile_data.h"
+
+namespace terralux::render {
+
+class TileStreamer {
+ public:
+  TileStreamer(const std::string& target, const v1::TerrainInfo& terrain);
+  ~TileStreamer();
+  TileStreamer(const TileStreamer&) = delete;
+  TileStreamer& operator=(const TileStreamer&) = delete;
+
+  // The tiles to have, nearest first (replaces the previous list).
+  void want(const std::vector<TileKey>& tiles);
+  // New lighting for every wanted tile (encoding is forced to linear float RGB).
+  void setLighting(const v1::LightingParameters& lighting);
+  std::uint64_t lightingVersion() const { return version_.load(); }
+  // What has arrived since the last call: new tiles (heights and lightmap) and relit ones
+  // (heights empty, lightmap for `lighting`).
+  std::vector<TileData> takeReady();
+  // Every wanted tile has arrived with the current lighting (and been taken).
+  bool settled() const;
+  // The last failed call's message (the tile is retried); empty while all is well.
+  std::string lastError() const;
+
+ private:
+  void run();
+  TileData fetch(const TileKey& key, bool withHeights, const v1::LightingParameters& lighting,
+                 std::uint64_t version);
+
+  client::Client client_;
+  v1::TerrainInfo terrain_;
+  mutable std::mutex mutex_;
+  std::condition_variable wake_;
+  std::vector<TileKey> wanted_;                  // guarded by mutex_
+  std::map<TileKey, std::uint64_t> delivered_;   // lighting version delivered; guarded
+  std::vector<TileData> ready_;                  // guarded by mutex_
+  v1::LightingParameters lighting_;              // guarded by mutex_
+  std::atomic<std::uint64_t> version_{0};
+  std::string error_;                            // guarded by mutex_
+  bool stop_ = false;                            // guarded by mutex_
+  std::thread thread_;
+};
+
+// The tiles to draw for a camera: a quadtree over the pyramid, refined where a tile is near
+// (closer than lod times its size), at most maxTiles, nearest first. Leaves cover the
+// terrain once.
+std::vector<TileKey> selectTiles(const v1::TerrainInfo& terrain, const FlyCamera& camera,
+                                 double lod = 1.5, std::size_t maxTiles = 256);
+
+// World position of a tile's sample (0, 0), and its sample spacing, at its level.
+void tilePlacement(const v1::TerrainInfo& terrain, const TileKey& key, double& originX,
+                   double& originY, double& dx, double& dy);
+
+}  // namespace terralux::render

@@ -1,0 +1,368 @@
+// terralux-view: renders a terrain as terralux-server lights it. A GLFW window with a fly
+// camera, or --snapshot: one frame, headless through EGL, once every visible tile arrived.
+#define GLFW_INCLUDE_NONE
+#include <GLFW/glfw3.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <thread>
+
+#include "gl_context.h"
+#include "png_writer.h"
+#include "renderer.h"
+#include "tile_streamer.h"
+#include "tools/options.h"
+
+namespace {
+
+using namespace terralux;
+using namespace terralux::render;
+using terralux::tools::Options;
+using terralux::tools::OptionSpec;
+using terralux::tools::UsageError;
+using Clock = std::chrono::steady_clock;
+
+constexpr double kDeg = M_PI / 180;
+
+const std::vector<OptionSpec>& specs() {
+  static const std::vector<OptionSpec> s = {
+      {"server", "HOST:PORT", "terralux-server to fetch from (any gRPC target)"},
+      {"terrain", "NAME", "terrain to view (default: the server's first)"},
+      {"snapshot", "FILE.png", "headless: render one frame once all visible tiles arrived"},
+      {"size", "WxH", "picture or window size in pixels (default 1024x640)"},
+      {"camera", "X,Y,Z,YAW,PITCH", "eye in world metres (x east, y north from the terrain's "
+                                    "north-west corner), yaw from north and pitch in degrees"},
+      {"time", "ISO8601", "UTC time of day for the sun (default: --sun)"},
+      {"lat", "DEG", "latitude for --time on terrains without a CRS"},
+      {"lon", "DEG", "longitude for --time on terrains without a CRS"},
+      {"sun", "AZ,EL", "sun azimuth and elevation in degrees (default 135,30)"},
+      {"no-sun", "", "sky light only (an overcast look)"},
+      {"no-sky", "", "sun only: shadows are black"},
+      {"no-shadows", "", "the sun lights every texel facing it"},
+      {"sky", "MODEL", "clear (default), overcast or uniform"},
+      {"interreflection", "MODE", "neighbourhood (default), local or none"},
+      {"fixed-function", "", "the seed's fixed-function multitexture path (compatibility GL)"},
+      {"exposure", "E", "multiplies irradiance before tone mapping (default 1/400)"},
+      {"detail", "S", "detail texture strength in [0, 1] (default 0.35; 0 = off)"},
+      {"lod", "F", "refine tiles nearer than F times their size (default 1.5)"},
+      {"max-tiles", "N", "at most N tiles in view (default 256)"},
+      {"frames", "N", "snapshot: draw N frames and print the frame rate (default 1)"},
+      {"measure-relight", "", "snapshot: advance the time 1 h (or the sun 15 degrees) and "
+                              "print how long the relit picture took"},
+      {"speed", "F", "window: simulated seconds per second for the time of day (default 600)"},
+      {"timeout", "S", "give up waiting for tiles after S seconds (default 300)"},
+      {"help", "", "show this help"},
+  };
+  return s;
+}
+
+constexpr const char* kUsage =
+    "usage: terralux-view --server HOST:PORT [--terrain NAME] [--snapshot out.png] [options]\n"
+    "keys (window): W/S/A/D move, R/F up/down, arrows turn, [ ] time of day -/+ 30 min,\n"
+    "               P pause time, 1 sun, 2 sky, 3 interreflection, 4 shadows, Esc quit\n";
+
+struct Lighting {
+  v1::LightingParameters params;
+  bool byTime = false;
+  double unixSeconds = 0;  // when byTime
+  double azimuth = 135, elevation = 30;
+};
+
+std::string iso(double unixSeconds) {
+  const std::time_t t = static_cast<std::time_t>(std::floor(unixSeconds));
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
+
+double parseIso(const std::string& text) {
+  std::tm tm{};
+  int y, mo, d, h, mi;
+  double s = 0;
+  char z = 0;
+  if (std::sscanf(text.c_str(), "%d-%d-%dT%d:%d:%lf%c", &y, &mo, &d, &h, &mi, &s, &z) < 6 ||
+      z != 'Z')
+    throw UsageError("--time: give YYYY-MM-DDTHH:MM:SSZ (UTC), got '" + text + "'");
+  tm.tm_year = y - 1900;
+  tm.tm_mon = mo - 1;
+  tm.tm_mday = d;
+  tm.tm_hour = h;
+  tm.tm_min = mi;
+  return static_cast<double>(timegm(&tm)) + s;
+}
+
+void applyLighting(Lighting& l) {
+  if (l.byTime) {
+    l.params.clear_sun();
+    l.params.set_time(iso(l.unixSeconds));
+  } else {
+    l.params.clear_time();
+    l.params.mutable_sun()->set_azimuth_deg(std::fmod(l.azimuth + 360, 360));
+    l.params.mutable_sun()->set_elevation_deg(l.elevation);
+  }
+}
+
+Lighting lightingFrom(const Options& o) {
+  Lighting l;
+  if (o.has("time")) {
+    l.byTime = true;
+    l.unixSeconds = parseIso(o.required("time"));
+    l.params.set_latitude_deg(o.number("lat", 0));
+    l.params.set_longitude_deg(o.number("lon", 0));
+  } else if (o.has("sun")) {
+    const auto s = o.numbers("sun", 2, false);
+    l.azimuth = s[0];
+    l.elevation = s[1];
+  }
+  l.params.set_disable_sun(o.has("no-sun"));
+  l.params.set_disable_sky(o.has("no-sky"));
+  l.params.set_disable_shadows(o.has("no-shadows"));
+  const std::string sky = o.text("sky", "clear");
+  if (sky == "clear") l.params.set_sky(v1::SKY_MODEL_CLEAR);
+  else if (sky == "overcast") l.params.set_sky(v1::SKY_MODEL_OVERCAST);
+  else if (sky == "uniform") l.params.set_sky(v1::SKY_MODEL_UNIFORM);
+  else throw UsageError("--sky: clear, overcast or uniform");
+  const std::string ir = o.text("interreflection", "neighbourhood");
+  if (ir == "neighbourhood") l.params.set_interreflection(v1::INTERREFLECTION_NEIGHBOURHOOD);
+  else if (ir == "local") l.params.set_interreflection(v1::INTERREFLECTION_LOCAL);
+  else if (ir == "none") l.params.set_interreflection(v1::INTERREFLECTION_NONE);
+  else throw UsageError("--interreflection: neighbourhood, local or none");
+  applyLighting(l);
+  return l;
+}
+
+// The default eye: south of the terrain's centre, high enough to see all of it.
+FlyCamera defaultCamera(const v1::TerrainInfo& t) {
+  FlyCamera c;
+  const double w = (t.width() - 1) * t.cell_size_x(), h = (t.height() - 1) * t.cell_size_y();
+  c.x = w / 2;
+  c.y = -h * 1.05;
+  c.z = t.max_height() + 0.45 * std::max(w, h);
+  c.yaw = 0;
+  c.pitch = -32 * kDeg;
+  return c;
+}
+
+Mat4 viewProjection(const FlyCamera& c, int width, int height, double& refX, double& refY) {
+  refX = std::round(c.x);
+  refY = std::round(c.y);
+  return multiply(perspective(c.fovy, double(width) / height, 5.0, 2e6), c.view(refX, refY));
+}
+
+// Moves what arrived into the renderer; returns how many tiles changed.
+int upload(TileStreamer& streamer, Renderer& renderer) {
+  int n = 0;
+  for (TileData& d : streamer.takeReady()) {
+    if (!d.heights.empty()) renderer.setTile(d);
+    else renderer.setLightmap(d.key, d.lightmap);
+    ++n;
+  }
+  return n;
+}
+
+// Waits (uploading as tiles come) until every wanted tile has the current lighting.
+void waitSettled(TileStreamer& streamer, Renderer& renderer, double timeout) {
+  const auto t0 = Clock::now();
+  for (;;) {
+    upload(streamer, renderer);
+    if (streamer.settled()) return;
+    if (std::chrono::duration<double>(Clock::now() - t0).count() > timeout)
+      throw std::runtime_error("tiles did not arrive within " + std::to_string(timeout) +
+                               " s" + (streamer.lastError().empty() ? "" : ": " + streamer.lastError()));
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+}
+
+int runSnapshot(const Options& o, const v1::TerrainInfo& info, int width, int height,
+                RenderSettings settings, Lighting lighting, FlyCamera camera) {
+  const std::string out = o.required("snapshot");
+  const double timeout = o.number("timeout", 300);
+  auto ctx = makeHeadlessContext(width, height, settings.fixed_function
+                                                    ? GlProfile::kCompatibility
+                                                    : GlProfile::kCore33);
+  std::fprintf(stderr, "terralux-view: %s\n", GlContext::describe().c_str());
+  Renderer renderer(settings);
+  TileStreamer streamer(o.required("server"), info);
+  const auto tiles = selectTiles(info, camera, o.number("lod", 1.5), o.integer("max-tiles", 256));
+  streamer.want(tiles);
+  streamer.setLighting(lighting.params);
+  const auto t0 = Clock::now();
+  waitSettled(streamer, renderer, timeout);
+  std::fprintf(stderr, "terralux-view: %zu tiles arrived in %.2f s\n", tiles.size(),
+               std::chrono::duration<double>(Clock::now() - t0).count());
+  double refX, refY;
+  const Mat4 vp = viewProjection(camera, width, height, refX, refY);
+  const int frames = std::max(1, o.integer("frames", 1));
+  const auto f0 = Clock::now();
+  for (int i = 0; i < frames; ++i) {
+    ctx->bindFramebuffer();
+    renderer.draw(vp, refX, refY, tiles);
+    ctx->present();
+  }
+  const double frameSeconds = std::chrono::duration<double>(Clock::now() - f0).count() / frames;
+  if (o.has("frames"))
+    std::printf("{\"tiles\": %zu, \"frames\": %d, \"ms_per_frame\": %.2f, \"fps\": %.1f}\n",
+                tiles.size(), frames, frameSeconds * 1000, 1 / frameSeconds);
+  if (o.has("measure-relight")) {
+    // A time-of-day change to the updated picture: request, relight on the server, upload,
+    // draw.
+    const auto r0 = Clock::now();
+    if (lighting.byTime) lighting.unixSeconds += 3600;
+    else lighting.azimuth += 15;
+    applyLighting(lighting);
+    streamer.setLighting(lighting.params);
+    waitSettled(streamer, renderer, timeout);
+    ctx->bindFramebuffer();
+    renderer.draw(vp, refX, refY, tiles);
+    ctx->present();
+    std::printf("{\"tiles\": %zu, \"relight_ms\": %.1f}\n", tiles.size(),
+                std::chrono::duration<double>(Clock::now() - r0).count() * 1000);
+  }
+  writePngRgb(out, width, height, ctx->readPixels());
+  std::fprintf(stderr, "terralux-view: wrote %s\n", out.c_str());
+  return 0;
+}
+
+int runWindow(const Options& o, const v1::TerrainInfo& info, int width, int height,
+              RenderSettings settings, Lighting lighting, FlyCamera camera) {
+  auto ctx = makeWindowContext(width, height, settings.fixed_function ? GlProfile::kCompatibility
+                                                                      : GlProfile::kCore33,
+                               "terralux-view: " + info.name());
+  std::fprintf(stderr, "terralux-view: %s\n", GlContext::describe().c_str());
+  Renderer renderer(settings);
+  TileStreamer streamer(o.required("server"), info);
+  streamer.setLighting(lighting.params);
+  GLFWwindow* win = ctx->window();
+  const double speed = o.number("speed", 600);
+  const int maxFrames = o.integer("frames", 0);  // 0: until closed (tests give a count)
+  bool paused = !lighting.byTime;
+  auto last = Clock::now();
+  double sinceRelight = 0;
+  bool keyDown[GLFW_KEY_LAST + 1] = {};
+  auto pressed = [&](int key) {  // edge-triggered
+    const bool down = glfwGetKey(win, key) == GLFW_PRESS;
+    const bool edge = down && !keyDown[key];
+    keyDown[key] = down;
+    return edge;
+  };
+  int frames = 0;
+  const double terrainSize = std::max(info.width() * info.cell_size_x(), info.height() * info.cell_size_y());
+  while (!ctx->shouldClose() && (maxFrames == 0 || frames < maxFrames)) {
+    const auto now = Clock::now();
+    const double dt = std::chrono::duration<double>(now - last).count();
+    last = now;
+    // Fly camera: speed grows with height above the terrain.
+    const double move = dt * std::max(50.0, camera.z - info.min_height()) * 0.8;
+    double fx, fy, fz;
+    camera.forward(fx, fy, fz);
+    auto key = [&](int k) { return glfwGetKey(win, k) == GLFW_PRESS; };
+    if (key(GLFW_KEY_W)) camera.x += fx * move, camera.y += fy * move, camera.z += fz * move;
+    if (key(GLFW_KEY_S)) camera.x -= fx * move, camera.y -= fy * move, camera.z -= fz * move;
+    if (key(GLFW_KEY_D)) camera.x += std::cos(camera.yaw) * move, camera.y -= std::sin(camera.yaw) * move;
+    if (key(GLFW_KEY_A)) camera.x -= std::cos(camera.yaw) * move, camera.y += std::sin(camera.yaw) * move;
+    if (key(GLFW_KEY_R)) camera.z += move;
+    if (key(GLFW_KEY_F)) camera.z -= move;
+    if (key(GLFW_KEY_LEFT)) camera.yaw -= dt;
+    if (key(GLFW_KEY_RIGHT)) camera.yaw += dt;
+    if (key(GLFW_KEY_UP)) camera.pitch = std::min(1.5, camera.pitch + dt);
+    if (key(GLFW_KEY_DOWN)) camera.pitch = std::max(-1.5, camera.pitch - dt);
+    if (key(GLFW_KEY_ESCAPE)) glfwSetWindowShouldClose(win, GLFW_TRUE);
+    bool relight = false;
+    if (pressed(GLFW_KEY_LEFT_BRACKET)) lighting.unixSeconds -= 1800, lighting.azimuth -= 7.5, relight = true;
+    if (pressed(GLFW_KEY_RIGHT_BRACKET)) lighting.unixSeconds += 1800, lighting.azimuth += 7.5, relight = true;
+    if (pressed(GLFW_KEY_P)) paused = !paused;
+    if (pressed(GLFW_KEY_1)) lighting.params.set_disable_sun(!lighting.params.disable_sun()), relight = true;
+    if (pressed(GLFW_KEY_2)) lighting.params.set_disable_sky(!lighting.params.disable_sky()), relight = true;
+    if (pressed(GLFW_KEY_3)) {
+      lighting.params.set_interreflection(lighting.params.interreflection() == v1::INTERREFLECTION_NONE
+                                              ? v1::INTERREFLECTION_NEIGHBOURHOOD
+                                              : v1::INTERREFLECTION_NONE);
+      relight = true;
+    }
+    if (pressed(GLFW_KEY_4)) lighting.params.set_disable_shadows(!lighting.params.disable_shadows()), relight = true;
+    if (!paused && lighting.byTime) {
+      lighting.unixSeconds += dt * speed;
+      sinceRelight += dt;
+      if (sinceRelight > 2 && streamer.settled()) relight = true;  // every few seconds
+    }
+    if (relight) {
+      sinceRelight = 0;
+      applyLighting(lighting);
+      streamer.setLighting(lighting.params);
+    }
+    streamer.want(selectTiles(info, camera, o.number("lod", 1.5), o.integer("max-tiles", 256)));
+    upload(streamer, renderer);
+    double refX, refY;
+    const Mat4 vp = viewProjection(camera, ctx->width(), ctx->height(), refX, refY);
+    ctx->bindFramebuffer();
+    renderer.draw(vp, refX, refY, selectTiles(info, camera, o.number("lod", 1.5), o.integer("max-tiles", 256)));
+    ctx->present();
+    ++frames;
+    (void)terrainSize;
+  }
+  std::printf("{\"frames\": %d, \"tiles\": %zu}\n", frames, renderer.tileCount());
+  return 0;
+}
+
+int run(const Options& o) {
+  const std::string size = o.text("size", "1024x640");
+  int width = 0, height = 0;
+  if (std::sscanf(size.c_str(), "%dx%d", &width, &height) != 2 || width < 16 || height < 16 ||
+      width > 8192 || height > 8192)
+    throw UsageError("--size: WxH, each in [16, 8192]");
+  client::Client c(o.required("server"), std::chrono::seconds(60));
+  std::vector<v1::TerrainInfo> terrains;
+  const grpc::Status s = c.listTerrains(terrains);
+  if (!s.ok()) throw std::runtime_error("cannot list terrains: " + s.error_message());
+  if (terrains.empty()) throw std::runtime_error("the server serves no terrain");
+  v1::TerrainInfo info = terrains.front();
+  if (o.has("terrain")) {
+    bool found = false;
+    for (const auto& t : terrains)
+      if (t.name() == o.required("terrain")) info = t, found = true;
+    if (!found) throw UsageError("--terrain: the server has no terrain '" + o.required("terrain") + "'");
+  }
+  RenderSettings settings;
+  settings.fixed_function = o.has("fixed-function");
+  settings.exposure = static_cast<float>(o.number("exposure", 1.0 / 400));
+  settings.detail_strength = static_cast<float>(o.number("detail", 0.35));
+  settings.min_height = info.min_height();
+  settings.max_height = info.max_height();
+  if (!(settings.exposure > 0)) throw UsageError("--exposure must be > 0");
+  if (settings.detail_strength < 0 || settings.detail_strength > 1)
+    throw UsageError("--detail must be in [0, 1]");
+  FlyCamera camera = defaultCamera(info);
+  if (o.has("camera")) {
+    const auto v = o.numbers("camera", 5, false);
+    camera.x = v[0];
+    camera.y = v[1];
+    camera.z = v[2];
+    camera.yaw = v[3] * kDeg;
+    camera.pitch = v[4] * kDeg;
+  }
+  const Lighting lighting = lightingFrom(o);
+  if (o.has("snapshot")) return runSnapshot(o, info, width, height, settings, lighting, camera);
+  return runWindow(o, info, width, height, settings, lighting, camera);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    const Options o(specs(), argc, argv, 1);
+    if (o.has("help")) {
+      std::printf("%s\n%s", kUsage, Options::help(specs()).c_str());
+      return 0;
+    }
+    return run(o);
+  } catch (const UsageError& e) {
+    std::fprintf(stderr, "terralux-view: %s\n%s", e.what(), kUsage);
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "terralux-view: error: %s\n", e.what());
+    return 1;
+  }
+}
