@@ -3,6 +3,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(EPOXY REQUIRED IMPORTED_TARGET epoxy)
 find_package(glfw3 REQUIRED)
 find_package(PNG REQUIRED)
+find_package(GDAL CONFIG REQUIRED)
 
 add_library(terralux_render
   gl_context.cpp
@@ -11,10 +12,11 @@ add_library(terralux_render
   renderer.cpp
   tile_streamer.cpp
   png_writer.cpp
+  colour_image.cpp
 )
 target_include_directories(terralux_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(terralux_render PUBLIC PkgConfig::EPOXY glfw terralux_client PNG::PNG
-  PRIVATE terralux_warnings)
+  PRIVATE GDAL::GDAL terralux_warnings)
 
 add_executable(terralux-view view_main.cpp ${PROJECT_SOURCE_DIR}/server/tools/options.cpp)
 target_include_directories(terralux-view PRIVATE ${PROJECT_SOURCE_DIR}/server)

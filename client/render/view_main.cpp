@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <thread>
 
+#include "colour_image.h"
 #include "gl_context.h"
 #include "png_writer.h"
 #include "renderer.h"
@@ -42,6 +43,8 @@ const std::vector<OptionSpec>& specs() {
       {"no-shadows", "", "the sun lights every texel facing it"},
       {"sky", "MODEL", "clear (default), overcast or uniform"},
       {"interreflection", "MODE", "neighbourhood (default), local or none"},
+      {"colour", "IMAGE", "colour from an image covering the terrain (orthophoto, any GDAL "
+                          "raster; default: a hypsometric palette)"},
       {"fixed-function", "", "the seed's fixed-function multitexture path (compatibility GL)"},
       {"exposure", "E", "multiplies irradiance before tone mapping (default 1/400)"},
       {"detail", "S", "detail texture strength in [0, 1] (default 0.35; 0 = off)"},
@@ -152,10 +155,13 @@ Mat4 viewProjection(const FlyCamera& c, int width, int height, double& refX, dou
   return multiply(perspective(c.fovy, double(width) / height, 5.0, 2e6), c.view(refX, refY));
 }
 
+const ColourImage* gColour = nullptr;  // --colour, when given
+
 // Moves what arrived into the renderer; returns how many tiles changed.
 int upload(TileStreamer& streamer, Renderer& renderer) {
   int n = 0;
   for (TileData& d : streamer.takeReady()) {
+    if (!d.heights.empty() && gColour) d.colour = gColour->colourFor(d);
     if (!d.heights.empty()) renderer.setTile(d);
     else renderer.setLightmap(d.key, d.lightmap);
     ++n;
@@ -344,6 +350,11 @@ int run(const Options& o) {
     camera.pitch = v[4] * kDeg;
   }
   const Lighting lighting = lightingFrom(o);
+  std::unique_ptr<ColourImage> colour;
+  if (o.has("colour")) {
+    colour = std::make_unique<ColourImage>(o.required("colour"), info);
+    gColour = colour.get();
+  }
   if (o.has("snapshot")) return runSnapshot(o, info, width, height, settings, lighting, camera);
   return runWindow(o, info, width, height, settings, lighting, camera);
 }
