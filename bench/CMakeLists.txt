@@ -22,3 +22,8 @@ if(TERRALUX_BUILD_TOOLS AND TERRALUX_BUILD_TESTS)
   set_tests_properties(grass_agreement PROPERTIES LABELS peers TIMEOUT 300
     SKIP_REGULAR_EXPRESSION "skipped:")
 endif()
+
+if(TERRALUX_BUILD_TOOLS)
+  add_executable(speed_accuracy speed_accuracy.cpp)
+  target_link_libraries(speed_accuracy PRIVATE terralux_geo terralux_warnings)
+endif()

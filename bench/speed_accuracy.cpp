@@ -1,0 +1,346 @@
+// speed_accuracy: every horizon configuration's time and error side by side, for the chart.
+//   speed_accuracy OUT.csv OUT.md [DEM_DIR]
+// Horizon error: at each of 128 azimuths, the configuration's horizon interpolated between its
+// own directions against the truth there (what a sun at any azimuth sees).
+// Terrains: a 256 x 256 fractal and a 256 x 256 crop of bigtujunga_utm11_30m.tif (when
+// DEM_DIR has it). Ground truth: `reference` at 128 directions and full distance for horizon
+// angles, and an independent Monte Carlo ray tracer over the bilinear heightfield (1024
+// stratified cosine-weighted rays per texel) for the sky view factor, the sun's visibility
+// and a lightmap (sun + uniform sky, no interreflection). Times are medians of 3 runs in
+// this process, 2 threads. Writes the CSV and a markdown table with the Pareto front.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "engine/far_field.h"
+#include "engine/horizon.h"
+#include "engine/horizon_methods.h"
+#include "engine/lighting_geometry.h"
+#include "engine/lightmap.h"
+#include "engine/sun.h"
+#include "engine/terrain_generator.h"
+#include "geo/raster_io.h"
+
+namespace {
+
+using namespace terralux;
+using Clock = std::chrono::steady_clock;
+
+constexpr int kTruthDirections = 128;
+constexpr int kStride = 8;  // evaluation texels: every 8th in each axis, away from the border
+
+struct Point {
+  int col, row;
+};
+
+struct Truth {
+  std::vector<Point> points;
+  std::vector<double> horizon;  // [point * 128 + k], radians
+  std::vector<double> svf;      // Monte Carlo
+  std::vector<std::vector<char>> sunVisible;  // per sun, per point
+  std::vector<std::vector<double>> irradiance;  // per sun, per point (W/m^2, grey)
+};
+
+struct Sun {
+  double azimuth, elevation;  // radians
+};
+const std::vector<Sun> kSuns = {{radians(135), radians(12)}, {radians(250), radians(30)},
+                                {radians(80), radians(5)}};
+constexpr double kSkyRadiance = 30;  // uniform sky, W/m^2/sr
+
+// Does the ray from just above sample (col, row) along unit direction (dx, dy, dz) (x east,
+// y north, z up) hit the terrain? Half-cell steps over bilinear heights to the edge.
+bool occluded(const Heightfield& f, int col, int row, double dx, double dy, double dz) {
+  const double z0 = f.at(col, row) + 0.01;
+  const double step = 0.5 * std::min(f.dx(), f.dy());
+  const double horizontal = std::hypot(dx, dy);
+  if (horizontal < 1e-9) return false;
+  for (double t = step;; t += step) {
+    const double x = col + t * dx / f.dx(), y = row - t * dy / f.dy();
+    if (x < 0 || y < 0 || x > f.width() - 1 || y > f.height() - 1) return false;
+    if (z0 + t * dz < detail::bilinear(f, x, y)) return true;
+  }
+}
+
+Truth groundTruth(const Heightfield& f, ThreadPool& pool) {
+  Truth t;
+  for (int r = 16; r < f.height() - 16; r += kStride)
+    for (int c = 16; c < f.width() - 16; c += kStride) t.points.push_back({c, r});
+  const std::size_t n = t.points.size();
+  t.horizon.resize(n * kTruthDirections);
+  t.svf.resize(n);
+  HorizonOptions o;
+  const std::vector<Vec3> normals = computeNormals(f);
+  pool.parallelFor(n, [&](std::size_t b, std::size_t e) {
+    std::mt19937 rng(static_cast<unsigned>(b));
+    std::uniform_real_distribution<double> u(0, 1);
+    for (std::size_t i = b; i < e; ++i) {
+      const Point p = t.points[i];
+      for (int k = 0; k < kTruthDirections; ++k)
+        t.horizon[i * kTruthDirections + k] =
+            referenceHorizon(f, p.col, p.row, 2 * kPi * k / kTruthDirections, o);
+      // Cosine-weighted directions about the normal, 32 x 32 strata.
+      const Vec3 nz = normals[f.index(p.col, p.row)];
+      const Vec3 a = std::fabs(nz.x) < 0.9f ? Vec3{1, 0, 0} : Vec3{0, 1, 0};
+      auto cross = [](const Vec3& l, const Vec3& q) {
+        return Vec3{l.y * q.z - l.z * q.y, l.z * q.x - l.x * q.z, l.x * q.y - l.y * q.x};
+      };
+      const Vec3 nx = normalize(cross(a, nz));
+      const Vec3 ny = cross(nz, nx);
+      int open = 0, total = 0;
+      for (int si = 0; si < 32; ++si)
+        for (int sj = 0; sj < 32; ++sj) {
+          const double u1 = (si + u(rng)) / 32, u2 = (sj + u(rng)) / 32;
+          const double rr = std::sqrt(u1), phi = 2 * kPi * u2;
+          const double lx = rr * std::cos(phi), ly = rr * std::sin(phi), lz = std::sqrt(1 - u1);
+          const double dx = lx * nx.x + ly * ny.x + lz * nz.x;
+          const double dy = lx * nx.y + ly * ny.y + lz * nz.y;
+          const double dz = lx * nx.z + ly * ny.z + lz * nz.z;
+          ++total;
+          // Below the horizontal it sees ground (the sky is the upper hemisphere).
+          if (dz > 0 && !occluded(f, p.col, p.row, dx, dy, dz)) ++open;
+        }
+      t.svf[i] = static_cast<double>(open) / total;
+    }
+  });
+  for (const Sun& s : kSuns) {
+    std::vector<char> vis(n);
+    std::vector<double> e(n);
+    const double dni = directNormalIrradiance(s.elevation, 3).g;
+    const double sx = std::sin(s.azimuth) * std::cos(s.elevation),
+                 sy = std::cos(s.azimuth) * std::cos(s.elevation), sz = std::sin(s.elevation);
+    pool.parallelFor(n, [&](std::size_t b, std::size_t en) {
+      for (std::size_t i = b; i < en; ++i) {
+        const Point p = t.points[i];
+        const Vec3 nn = normals[f.index(p.col, p.row)];
+        const double cosine = std::max(0.0, nn.x * sx + nn.y * sy + nn.z * sz);
+        vis[i] = cosine > 0 && !occluded(f, p.col, p.row, sx, sy, sz);
+        e[i] = dni * cosine * vis[i] + kSkyRadiance * kPi * t.svf[i];
+      }
+    });
+    t.sunVisible.push_back(std::move(vis));
+    t.irradiance.push_back(std::move(e));
+  }
+  return t;
+}
+
+struct Row {
+  std::string terrain, family, config;
+  int directions = 0;
+  double seconds = 0, horizonMean = 0, horizonP99 = 0, svfMean = 0, svfP99 = 0,
+         sunMismatch = 0, lightmapRms = 0;
+  bool pareto = false;
+};
+
+double percentile(std::vector<double> v, double q) {
+  std::sort(v.begin(), v.end());
+  return v[static_cast<std::size_t>(q * static_cast<double>(v.size() - 1))];
+}
+
+double median3(const std::function<void()>& f) {
+  std::vector<double> t;
+  for (int i = 0; i < 3; ++i) {
+    const auto t0 = Clock::now();
+    f();
+    t.push_back(std::chrono::duration<double>(Clock::now() - t0).count());
+  }
+  std::sort(t.begin(), t.end());
+  return t[1];
+}
+
+// Errors of one configuration's horizons (and the lighting made from them) against the truth.
+void score(const Heightfield& f, const Truth& truth, HorizonField horizons, bool normalTable,
+           Row& row, ThreadPool& pool) {
+  const int d = horizons.directions();
+  std::vector<double> eh, es;
+  for (std::size_t i = 0; i < truth.points.size(); ++i) {
+    const Point p = truth.points[i];
+    // At every one of the truth's 128 azimuths, the method's horizon interpolated between
+    // its own directions: the error a sun at any azimuth would see.
+    (void)d;
+    for (int tk = 0; tk < kTruthDirections; ++tk)
+      eh.push_back(degrees(std::fabs(
+          horizons.interpolated(2 * kPi * tk / kTruthDirections, f.index(p.col, p.row)) -
+          truth.horizon[i * kTruthDirections + tk])));
+  }
+  const LightingGeometry g(f, std::move(horizons), pool);
+  for (std::size_t i = 0; i < truth.points.size(); ++i)
+    es.push_back(std::fabs(g.svf[f.index(truth.points[i].col, truth.points[i].row)] - truth.svf[i]));
+  double mean = 0;
+  for (double v : eh) mean += v;
+  row.horizonMean = mean / static_cast<double>(eh.size());
+  row.horizonP99 = percentile(eh, 0.99);
+  mean = 0;
+  for (double v : es) mean += v;
+  row.svfMean = mean / static_cast<double>(es.size());
+  row.svfP99 = percentile(es, 0.99);
+  std::size_t mismatch = 0, count = 0;
+  double sq = 0, ref = 0;
+  for (std::size_t s = 0; s < kSuns.size(); ++s) {
+    LightingParams lp;
+    lp.sun_azimuth = kSuns[s].azimuth;
+    lp.sun_elevation = kSuns[s].elevation;
+    lp.sky_params.model = SkyModelKind::kUniform;
+    lp.sky_params.uniform_radiance = {kSkyRadiance, kSkyRadiance, kSkyRadiance};
+    lp.interreflection = InterreflectionMode::kNone;
+    lp.normal_table = normalTable;
+    const Lightmap lm = relight(g, lp, pool);
+    const std::vector<float> vis =
+        sunVisibility(g, lp.sun_azimuth, lp.sun_elevation, lp.sun_radius, pool);
+    for (std::size_t i = 0; i < truth.points.size(); ++i) {
+      const std::size_t idx = f.index(truth.points[i].col, truth.points[i].row);
+      const Vec3 n = g.normals[idx];
+      const double sx = std::sin(lp.sun_azimuth) * std::cos(lp.sun_elevation),
+                   sy = std::cos(lp.sun_azimuth) * std::cos(lp.sun_elevation),
+                   sz = std::sin(lp.sun_elevation);
+      if (n.x * sx + n.y * sy + n.z * sz > 0) {
+        mismatch += (vis[idx] > 0.5f) != (truth.sunVisible[s][i] != 0);
+        ++count;
+      }
+      const double diff = lm.irradiance[idx].g - truth.irradiance[s][i];
+      sq += diff * diff;
+      ref += truth.irradiance[s][i] * truth.irradiance[s][i];
+    }
+  }
+  row.sunMismatch = count ? static_cast<double>(mismatch) / count : 0;
+  row.lightmapRms = std::sqrt(sq / ref);
+}
+
+// Tiles of 64 from a window with an apron, far field beyond (the windowed service's way).
+HorizonField tiledWithFarField(const Heightfield& f, const HorizonOptions& o, int apron,
+                               ThreadPool& pool) {
+  std::vector<Heightfield> fields{halveResolution(f)};
+  while (fields.back().width() > 8) fields.push_back(halveResolution(fields.back()));
+  std::vector<HeightLevel> levels;
+  for (std::size_t i = 0; i < fields.size(); ++i) levels.push_back({&fields[i], 2 << i});
+  HorizonField out(o.directions, f.width(), f.height());
+  const auto sweep = makeHorizonMethod("sweep");
+  const int t = 64;
+  for (int ty = 0; ty * t < f.height(); ++ty)
+    for (int tx = 0; tx * t < f.width(); ++tx) {
+      const int w = std::min(t, f.width() - tx * t), h = std::min(t, f.height() - ty * t);
+      const int x0 = std::max(0, tx * t - apron), y0 = std::max(0, ty * t - apron);
+      const int x1 = std::min(f.width(), tx * t + w + apron), y1 = std::min(f.height(), ty * t + h + apron);
+      std::vector<float> z;
+      for (int r = y0; r < y1; ++r)
+        for (int c = x0; c < x1; ++c) z.push_back(f.at(c, r));
+      const Heightfield near(x1 - x0, y1 - y0, f.dx(), f.dy(), std::move(z));
+      FarFieldOptions far;
+      far.near_distance = apron * f.dx();
+      const HorizonField part = nearAndFarHorizons(*sweep, near, tx * t - x0, ty * t - y0, w, h,
+                                                   x0, y0, 1, levels, far, o, pool);
+      for (int k = 0; k < o.directions; ++k) {
+        out.setAzimuth(k, part.azimuth(k));
+        for (int r = 0; r < h; ++r)
+          for (int c = 0; c < w; ++c) out.plane(k)[f.index(tx * t + c, ty * t + r)] = part.at(k, c, r);
+      }
+    }
+  return out;
+}
+
+Heightfield crop(const Heightfield& f, int x0, int y0, int w, int h) {
+  std::vector<float> z;
+  for (int r = y0; r < y0 + h; ++r)
+    for (int c = x0; c < x0 + w; ++c) z.push_back(f.at(c, r));
+  return Heightfield(w, h, f.dx(), f.dy(), std::move(z));
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 3) {
+    std::fprintf(stderr, "usage: speed_accuracy OUT.csv OUT.md [DEM_DIR]\n");
+    return 2;
+  }
+  ThreadPool pool(2);
+  std::vector<std::pair<std::string, Heightfield>> terrains;
+  TerrainSpec spec;
+  spec.width = spec.height = 256;
+  spec.seed = 21;
+  terrains.emplace_back("fractal 256^2 (30 m)", generateTerrain(spec));
+  if (argc > 3) {
+    const auto path = std::filesystem::path(argv[3]) / "bigtujunga_utm11_30m.tif";
+    if (std::filesystem::exists(path)) {
+      const geo::Terrain t = geo::readTerrain(path.string());
+      terrains.emplace_back("bigtujunga 256^2 crop (30 m)",
+                            crop(t.field, (t.field.width() - 256) / 2, (t.field.height() - 256) / 2, 256, 256));
+    }
+  }
+  std::vector<Row> rows;
+  for (const auto& [name, f] : terrains) {
+    std::fprintf(stderr, "speed_accuracy: %s: ground truth ...\n", name.c_str());
+    const Truth truth = groundTruth(f, pool);
+    auto run = [&](const std::string& family, const std::string& config, int d,
+                   const std::function<HorizonField(const HorizonOptions&)>& compute,
+                   bool normalTable = false) {
+      HorizonOptions o;
+      o.directions = d;
+      HorizonField h;
+      Row row;
+      row.terrain = name;
+      row.family = family;
+      row.config = config;
+      row.directions = d;
+      row.seconds = median3([&] { h = compute(o); });
+      score(f, truth, std::move(h), normalTable, row, pool);
+      std::fprintf(stderr, "  %-10s %-26s %8.4f s  horizon %.3f/%.2f deg  svf %.4f  sun %.4f  lm %.4f\n",
+                   family.c_str(), config.c_str(), row.seconds, row.horizonMean, row.horizonP99,
+                   row.svfMean, row.sunMismatch, row.lightmapRms);
+      rows.push_back(row);
+    };
+    auto method = [&](const char* m, double maxCells = 0) {
+      return [&f, &pool, m, maxCells](HorizonOptions o) {
+        if (maxCells > 0) o.max_distance = maxCells * f.dx();
+        return makeHorizonMethod(m)->compute(f, o, pool);
+      };
+    };
+    for (int d : {8, 16}) run("reference", "reference D=" + std::to_string(d), d, method("reference"));
+    for (int d : {4, 8, 16, 32, 64, 128}) run("sweep", "sweep D=" + std::to_string(d), d, method("sweep"));
+    run("sweep", "sweep D=16 normal table", 16, method("sweep"), true);
+    for (int d : {8, 16, 32})
+      for (int cells : {16, 64})
+        run("scan", "scan D=" + std::to_string(d) + " " + std::to_string(cells) + " cells", d,
+            method("scan", cells));
+    run("seed", "seed D=8", 8, method("seed"));
+    for (int apron : {16, 32})
+      for (int d : {8, 16, 32, 64})
+        run("far field", "tiles 64, apron " + std::to_string(apron) + ", D=" + std::to_string(d), d,
+            [&, apron](const HorizonOptions& o) { return tiledWithFarField(f, o, apron, pool); });
+  }
+  // Pareto front per terrain, on (time, mean horizon error): nothing both faster and more
+  // accurate.
+  for (Row& r : rows) {
+    r.pareto = true;
+    for (const Row& q : rows)
+      if (&q != &r && q.terrain == r.terrain && q.seconds <= r.seconds &&
+          q.horizonMean <= r.horizonMean &&
+          (q.seconds < r.seconds || q.horizonMean < r.horizonMean))
+        r.pareto = false;
+  }
+  std::ofstream csv(argv[1]);
+  csv << "terrain,family,config,directions,seconds,horizon_mean_deg,horizon_p99_deg,svf_mean_abs,"
+         "svf_p99,sun_mismatch,lightmap_rel_rms,pareto\n";
+  for (const Row& r : rows)
+    csv << '"' << r.terrain << "\"," << r.family << ",\"" << r.config << "\"," << r.directions << ','
+        << r.seconds << ',' << r.horizonMean << ',' << r.horizonP99 << ',' << r.svfMean << ','
+        << r.svfP99 << ',' << r.sunMismatch << ',' << r.lightmapRms << ',' << (r.pareto ? 1 : 0) << '\n';
+  std::ofstream md(argv[2]);
+  md << "| terrain | configuration | seconds | horizon mean / p99 (deg) | SVF mean / p99 | sun "
+        "mismatch | lightmap rel. RMS | Pareto |\n|---|---|---|---|---|---|---|---|\n";
+  char buf[512];
+  for (const Row& r : rows) {
+    std::snprintf(buf, sizeof buf, "| %s | %s | %.4f | %.3f / %.2f | %.4f / %.3f | %.4f | %.4f | %s |\n",
+                  r.terrain.c_str(), r.config.c_str(), r.seconds, r.horizonMean, r.horizonP99,
+                  r.svfMean, r.svfP99, r.sunMismatch, r.lightmapRms, r.pareto ? "yes" : "");
+    md << buf;
+  }
+  std::fprintf(stderr, "speed_accuracy: wrote %s and %s\n", argv[1], argv[2]);
+  return 0;
+}
