@@ -32,6 +32,10 @@ if(TERRALUX_BUILD_TOOLS)
   target_compile_definitions(geo_tests PRIVATE TERRALUX_DEM_DIR="${TERRALUX_DEM_DIR}")
   target_include_directories(geo_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   gtest_discover_tests(geo_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS geo)
+  add_executable(stability_tests stability/stability_test.cpp)
+  target_link_libraries(stability_tests PRIVATE terralux_geo GDAL::GDAL terralux_warnings
+    GTest::gtest_main)
+  gtest_discover_tests(stability_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS stability)
   add_executable(service_tests service/service_test.cpp service/windowed_terrain_test.cpp)
   target_link_libraries(service_tests PRIVATE terralux_service terralux_client terralux_warnings
     GTest::gtest_main)

@@ -36,14 +36,20 @@ void addFarField(HorizonField& horizons, const Heightfield& window, int base_col
                  int window_factor, const std::vector<HeightLevel>& levels,
                  const FarFieldOptions& far, const HorizonOptions& options, Executor& executor) {
   if (levels.empty()) return;
-  if (far.steps_per_octave < 1 || far.spacing < 1 || !(far.near_distance > 0))
-    throw InvalidInput("far field: steps_per_octave and spacing must be >= 1, near_distance > 0");
+  if (far.steps_per_octave < 1 || far.spacing < 0 || !(far.near_distance > 0))
+    throw InvalidInput("far field: steps_per_octave >= 1, spacing >= 0, near_distance > 0");
   const int w = window.width(), h = window.height(), d = horizons.directions();
+  const int spacing =
+      far.spacing > 0
+          ? far.spacing
+          : std::clamp(static_cast<int>(far.near_distance /
+                                        (8 * std::min(window.dx(), window.dy()))),
+                       2, 16);
   const double baseDx = window.dx() / window_factor, baseDy = window.dy() / window_factor;
   const double cell = std::min(baseDx, baseDy);
   const double drop = options.dropCoefficient();
-  const std::vector<int> cols = evaluationPositions(w, far.spacing);
-  const std::vector<int> rows = evaluationPositions(h, far.spacing);
+  const std::vector<int> cols = evaluationPositions(w, spacing);
+  const std::vector<int> rows = evaluationPositions(h, spacing);
   const std::size_t nc = cols.size(), nr = rows.size();
   std::vector<FarSlope> at(nc * nr * d);
 

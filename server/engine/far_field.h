@@ -29,8 +29,11 @@ struct FarFieldOptions {
   // from the finest level whose cell is no larger than that step.
   int steps_per_octave = 32;
   // Far horizons are computed every `spacing` window samples (and on the last row and
-  // column) and interpolated between them, corrected for each sample's own height.
-  int spacing = 8;
+  // column) and interpolated between them, corrected for each sample's own height. 0: an
+  // eighth of near_distance in samples, in [2, 16]: the far horizon turns at a rate that
+  // falls with distance, so the spacing may grow with it (tests/stability: a mountain just
+  // beyond a 32-sample apron is 0.69 degrees mean off at spacing 8, 0.24 at 4).
+  int spacing = 0;
 };
 
 // Window sample (c, r) lies on base sample (base_col + c * window_factor,

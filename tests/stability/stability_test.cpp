@@ -1,0 +1,323 @@
+// Stability where methods fail: terrains and lights chosen to break them. For each scene and
+// every horizon method: all outputs finite and in range, small input changes give small
+// output changes, and each method's error against `reference` is printed (and recorded as a
+// test property) for docs/stability.md.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <tuple>
+
+#include <gdal_priv.h>
+#include <ogr_spatialref.h>
+#include <unistd.h>
+
+#include "engine/far_field.h"
+#include "engine/horizon.h"
+#include "engine/lighting_geometry.h"
+#include "engine/lightmap.h"
+#include "engine/terrain_generator.h"
+#include "geo/raster_io.h"
+#include "geo/sun_position.h"
+
+namespace terralux::test {
+namespace {
+
+const std::vector<std::string> kMethods = {"reference", "sweep", "scan", "seed"};
+
+template <class F>
+Heightfield scene(int n, double cell, F&& height) {
+  Heightfield f(n, n, cell, cell);
+  for (int r = 0; r < n; ++r)
+    for (int c = 0; c < n; ++c) f.set(c, r, static_cast<float>(height(c, r)));
+  return f;
+}
+
+struct Check {
+  double horizonMeanDeg = 0, horizonMaxDeg = 0;  // against reference
+};
+
+// Every output of `method` on `f` finite and in range; returns its error against reference.
+Check checkMethod(const std::string& name, const Heightfield& f, const std::string& method,
+                  const HorizonField* reference, HorizonField* out = nullptr) {
+  ThreadPool pool(2);
+  HorizonOptions o;
+  o.directions = method == "seed" ? 8 : 16;
+  // Counts failures and reports the first, so a broken method does not flood the log.
+  std::size_t bad = 0;
+  std::string first;
+  auto ok = [&](bool condition, const char* what) {
+    if (!condition && bad++ == 0) first = what;
+  };
+  HorizonField h = makeHorizonMethod(method)->compute(f, o, pool);
+  for (int k = 0; k < h.directions(); ++k)
+    for (std::size_t i = 0; i < f.size(); ++i) {
+      const float a = h.plane(k)[i];
+      if (f.voidMask()[i]) {
+        ok(std::isnan(a), "a void's horizon must stay NaN");
+      } else {
+        ok(std::isfinite(a) && a >= -kHalfPi - 1e-6 && a <= kHalfPi + 1e-6,
+           "horizon finite, in [-pi/2, pi/2]");
+      }
+    }
+  Check c;
+  if (reference && h.directions() == reference->directions()) {
+    std::size_t n = 0;
+    for (int k = 0; k < h.directions(); ++k)
+      for (std::size_t i = 0; i < f.size(); ++i) {
+        if (f.voidMask()[i]) continue;
+        const double e = degrees(std::fabs(h.plane(k)[i] - reference->plane(k)[i]));
+        c.horizonMeanDeg += e;
+        c.horizonMaxDeg = std::max(c.horizonMaxDeg, e);
+        ++n;
+      }
+    c.horizonMeanDeg /= static_cast<double>(n);
+  }
+  const LightingGeometry g(f, h, pool);
+  for (std::size_t i = 0; i < f.size(); ++i) {
+    if (f.voidMask()[i]) continue;
+    ok(g.svf[i] >= 0.f && g.svf[i] <= 1.f, "SVF in [0, 1]");
+  }
+  for (double el : {-1.0, 0.0, 0.5, 20.0}) {
+    LightingParams p;
+    p.sun_azimuth = radians(112.5);
+    p.sun_elevation = radians(el);
+    const Lightmap lm = relight(g, p, pool);
+    // Below the astronomical horizon the sun adds nothing (a texel whose own horizon lies
+    // lower, on a peak or at the raster's edge, may see part of the disc: no light either).
+    p.sky = false;
+    const Lightmap sunOnly = relight(g, p, pool);
+    if (el < -0.3)
+      for (std::size_t i = 0; i < f.size(); ++i)
+        if (!f.voidMask()[i]) ok(sunOnly.irradiance[i].g == 0.f, "no sunlight below the horizon");
+    const auto vis = sunVisibility(g, p.sun_azimuth, p.sun_elevation, p.sun_radius, pool);
+    for (std::size_t i = 0; i < f.size(); ++i) {
+      if (f.voidMask()[i]) continue;
+      ok(std::isfinite(lm.irradiance[i].r) && lm.irradiance[i].r >= 0, "irradiance finite, >= 0");
+      ok(vis[i] >= 0.f && vis[i] <= 1.f, "sun visibility in [0, 1]");
+
+    }
+  }
+  EXPECT_EQ(bad, 0u) << name << ", " << method << ": " << bad << " bad values, first: " << first;
+  std::printf("%-22s %-9s horizon error vs reference: mean %.3f max %.2f deg\n", name.c_str(),
+              method.c_str(), c.horizonMeanDeg, c.horizonMaxDeg);
+  if (out) *out = std::move(h);
+  return c;
+}
+
+// All methods on a scene; returns each one's error.
+std::map<std::string, Check> checkAll(const std::string& name, const Heightfield& f) {
+  std::map<std::string, Check> out;
+  HorizonField ref, ref8;
+  out["reference"] = checkMethod(name, f, "reference", nullptr, &ref);
+  {
+    ThreadPool pool(2);
+    HorizonOptions o;
+    o.directions = 8;
+    ref8 = makeHorizonMethod("reference")->compute(f, o, pool);  // for seed's 8 directions
+  }
+  for (std::size_t m = 1; m < kMethods.size(); ++m)
+    out[kMethods[m]] = checkMethod(name, f, kMethods[m], kMethods[m] == "seed" ? &ref8 : &ref);
+  for (const auto& [m, c] : out) {
+    ::testing::Test::RecordProperty(name + "." + m + ".mean_deg", std::to_string(c.horizonMeanDeg));
+  }
+  return out;
+}
+
+TEST(Stability, SingleTexelSpike) {
+  const auto e = checkAll("spike", scene(97, 30, [](int c, int r) { return c == 48 && r == 48 ? 500 : 0; }));
+  EXPECT_LT(e.at("sweep").horizonMeanDeg, 0.2);
+}
+
+TEST(Stability, KnifeEdgeRidgesOffAxis) {
+  for (double az : {22.5, 33.7}) {
+    const double s = std::sin(radians(az)), co = std::cos(radians(az));
+    // A ridge one texel wide through the centre, running along azimuth az.
+    const Heightfield f = scene(97, 30, [&](int c, int r) {
+      const double x = c - 48, y = -(r - 48);
+      return std::fabs(x * co - y * s) < 0.5 ? 400.0 : 0.0;
+    });
+    const auto e = checkAll("ridge " + std::to_string(az).substr(0, 4), f);
+    // The worst case of the sweep (docs/stability.md): a ridge one texel wide, across the
+    // sweep's lines, next to the texels it shades. Bounded, not small.
+    EXPECT_LT(e.at("sweep").horizonMeanDeg, 1.5);
+  }
+}
+
+TEST(Stability, VerticalCliffAndThousandMetreSteps) {
+  checkAll("cliff", scene(97, 30, [](int c, int) { return c < 48 ? 0 : 1000; }));
+  const auto e = checkAll("steps", scene(97, 30, [](int c, int) { return 1000.0 * (c / 12); }));
+  // Each step is a cliff within half a cell of the texels at its foot, where the sweep's
+  // lines and the reference's ray see different sub-cell slopes (docs/stability.md).
+  EXPECT_LT(e.at("sweep").horizonMeanDeg, 0.4);
+}
+
+TEST(Stability, VoidsNextToPeaks) {
+  Heightfield f = scene(97, 30, [](int c, int r) {
+    return 1500 * std::exp(-((c - 40) * (c - 40) + (r - 48) * (r - 48)) / 60.0);
+  });
+  for (int r = 40; r < 56; ++r)
+    for (int c = 44; c < 60; ++c) f.setVoid(c, r);
+  f.fillVoids();
+  checkAll("voids by a peak", f);
+}
+
+TEST(Stability, PerfectlyFlatTile) {
+  const Heightfield f = scene(65, 30, [](int, int) { return 250; });
+  for (const std::string& m : kMethods) {
+    ThreadPool pool(2);
+    HorizonOptions o;
+    const HorizonField h = makeHorizonMethod(m)->compute(f, o, pool);
+    const LightingGeometry g(f, h, pool);
+    for (std::size_t i = 0; i < f.size(); ++i) ASSERT_NEAR(g.svf[i], 1.0f, 1e-5f) << m;
+    for (int k = 0; k < h.directions(); ++k)
+      for (float a : h.plane(k)) ASSERT_LE(a, 1e-6f) << m;  // nothing rises
+  }
+}
+
+// Float precision: 8000 m of base height on 1 m cells must not change the horizons of a
+// small relief (the same relief at 0 m gives the same angles within 0.05 degrees).
+TEST(Stability, EightThousandMetresOnOneMetreCells) {
+  auto relief = [](int c, int r) { return 2.0 * std::sin(c * 0.21) * std::cos(r * 0.17); };
+  const Heightfield low = scene(97, 1, relief);
+  const Heightfield high = scene(97, 1, [&](int c, int r) { return 8000 + relief(c, r); });
+  for (const std::string& m : kMethods) {
+    ThreadPool pool(2);
+    HorizonOptions o;
+    o.directions = m == "seed" ? 8 : 16;
+    const HorizonField a = makeHorizonMethod(m)->compute(low, o, pool);
+    const HorizonField b = makeHorizonMethod(m)->compute(high, o, pool);
+    double worst = 0;
+    for (int k = 0; k < a.directions(); ++k)
+      for (std::size_t i = 0; i < low.size(); ++i)
+        worst = std::max(worst, degrees(std::fabs(a.plane(k)[i] - b.plane(k)[i])));
+    std::printf("8000 m on 1 m cells    %-9s worst change %.4f deg\n", m.c_str(), worst);
+    EXPECT_LT(worst, 0.05) << m;
+  }
+}
+
+// Continuity in the sun's elevation: from -2 to 10 degrees in 0.05-degree steps over a
+// ridge, the mean sun visibility and irradiance never jump by more than the sun's disc
+// allows (a 0.05-degree step moves at most a tenth of the disc's 0.53 degrees).
+TEST(Stability, SunGrazingARidgeIsContinuousInElevation) {
+  TerrainSpec spec;
+  spec.width = spec.height = 129;
+  spec.seed = 9;
+  const Heightfield f = generateTerrain(spec);
+  ThreadPool pool(2);
+  HorizonOptions o;
+  const LightingGeometry g(f, makeHorizonMethod("sweep")->compute(f, o, pool), pool);
+  double prevVis = -1, prevE = -1, worstVis = 0, worstE = 0;
+  for (double el = -2; el <= 10; el += 0.05) {
+    LightingParams p;
+    p.sun_azimuth = radians(101);
+    p.sun_elevation = radians(el);
+    p.sky = false;
+    p.interreflection = InterreflectionMode::kNone;
+    const auto vis = sunVisibility(g, p.sun_azimuth, p.sun_elevation, p.sun_radius, pool);
+    const Lightmap lm = relight(g, p, pool);
+    double v = 0, e = 0;
+    for (std::size_t i = 0; i < f.size(); ++i) v += vis[i], e += lm.irradiance[i].g;
+    v /= static_cast<double>(f.size());
+    e /= static_cast<double>(f.size());
+    if (prevVis >= 0) {
+      worstVis = std::max(worstVis, std::fabs(v - prevVis));
+      worstE = std::max(worstE, std::fabs(e - prevE));
+    }
+    prevVis = v;
+    prevE = e;
+  }
+  std::printf("sun -2..10 deg in 0.05 steps: largest step in mean visibility %.4f, irradiance %.2f W/m^2\n",
+              worstVis, worstE);
+  EXPECT_LT(worstVis, 0.03);
+  EXPECT_LT(worstE, 15.0);
+}
+
+// A tall mountain just outside a windowed tile's apron: only the far field can see it, and
+// it does: mean within 0.3 and worst within 1 degree of the whole-terrain sweep (its far
+// horizon turns fast across the tile; the interpolation between evaluation points is what
+// errs).
+TEST(Stability, MountainJustOutsideTheApron) {
+  const int n = 256;
+  const Heightfield f = scene(n, 30, [](int c, int r) {
+    return 2500 * std::exp(-((c - 150) * (c - 150) + (r - 64) * (r - 64)) / 200.0);
+  });
+  ThreadPool pool(2);
+  HorizonOptions o;
+  const auto sweep = makeHorizonMethod("sweep");
+  const HorizonField whole = sweep->compute(f, o, pool);
+  // Tile: columns 0..63, rows 32..95; apron 32: the window ends at column 95, the mountain's
+  // flank starts beyond it.
+  std::vector<float> z;
+  for (int r = 0; r < 128; ++r)
+    for (int c = 0; c < 96; ++c) z.push_back(f.at(c, r));
+  const Heightfield near(96, 128, 30, 30, std::move(z));
+  std::vector<Heightfield> fields{halveResolution(f)};
+  while (fields.back().width() > 8) fields.push_back(halveResolution(fields.back()));
+  std::vector<HeightLevel> levels;
+  for (std::size_t i = 0; i < fields.size(); ++i) levels.push_back({&fields[i], 2 << i});
+  FarFieldOptions far;
+  far.near_distance = 32 * 30;
+  const HorizonField h = nearAndFarHorizons(*sweep, near, 0, 32, 64, 64, 0, 0, 1, levels, far, o, pool);
+  const HorizonField windowOnly = sweep->compute(near, o, pool);
+  double worst = 0, missed = 0, mean = 0;
+  for (int r = 0; r < 64; ++r)
+    for (int c = 0; c < 64; ++c) {
+      mean += degrees(std::fabs(h.at(4, c, r) - whole.at(4, c, 32 + r))) / 4096;
+      worst = std::max(worst, degrees(std::fabs(h.at(4, c, r) - whole.at(4, c, 32 + r))));
+      missed = std::max(missed, degrees(std::fabs(windowOnly.at(4, c, 32 + r) - whole.at(4, c, 32 + r))));
+    }
+  std::printf("mountain beyond the apron, east: far field mean %.3f worst %.3f deg, window alone worst %.2f deg\n",
+              mean, worst, missed);
+  EXPECT_GT(missed, 5.0);  // the window alone misses it
+  EXPECT_LT(mean, 0.3);
+  EXPECT_LT(worst, 1.0);
+}
+
+// Geographic tiles at 89.9 degrees north and across the antimeridian: finite, in range.
+TEST(Stability, GeographicNearThePoleAndAcrossTheAntimeridian) {
+  GDALAllRegister();
+  const auto dir = std::filesystem::temp_directory_path();
+  for (const auto& [name, lon0, lat0] :
+       {std::tuple{"pole", 10.0, 89.95}, std::tuple{"antimeridian", 179.9, 60.1}}) {
+    const std::string path = (dir / ("terralux-stab-" + std::string(name) + std::to_string(getpid()) + ".tif")).string();
+    std::vector<float> z(64 * 64);
+    for (int r = 0; r < 64; ++r)
+      for (int c = 0; c < 64; ++c) z[r * 64 + c] = static_cast<float>(300 * std::sin(c * 0.2) * std::sin(r * 0.15) + 400);
+    geo::Georeference g;
+    g.geotransform = {lon0, 0.003125, 0, lat0, 0, -0.0015625};  // ends at 89.85 / 60.0
+    OGRSpatialReference srs;
+    srs.importFromEPSG(4326);
+    char* wkt = nullptr;
+    srs.exportToWkt(&wkt);
+    g.wkt = wkt;
+    CPLFree(wkt);
+    g.geographic = true;
+    geo::writeGeoTiff(path, 64, 64, {z}, {"height"}, g);
+    const geo::Terrain t = geo::readTerrain(path);
+    std::filesystem::remove(path);
+    EXPECT_GT(t.field.dx(), 0.1);  // metric even near the pole
+    std::printf("%-12s cell %.2f x %.2f m\n", name, t.field.dx(), t.field.dy());
+    checkMethod(std::string("geographic ") + name, t.field, "sweep", nullptr);
+    const auto centre = geo::centreLatLon(t.georef, 64, 64);
+    ASSERT_TRUE(centre);
+    geo::Observer at;
+    at.latitude_deg = centre->first;
+    at.longitude_deg = centre->second;
+    const geo::SunPosition p = geo::sunPosition(geo::parseIso8601("2024-06-21T12:00:00Z"), at);
+    EXPECT_TRUE(std::isfinite(p.azimuth_deg) && std::isfinite(p.elevation_deg));
+  }
+  // The same place as longitude 180.05 and -179.95: the same sun.
+  geo::Observer east, west;
+  east.latitude_deg = west.latitude_deg = 60.05;
+  east.longitude_deg = 180.05;
+  west.longitude_deg = -179.95;
+  const auto t = geo::parseIso8601("2024-03-01T03:00:00Z");
+  EXPECT_NEAR(geo::sunPosition(t, east).azimuth_deg, geo::sunPosition(t, west).azimuth_deg, 1e-9);
+}
+
+}  // namespace
+}  // namespace terralux::test
