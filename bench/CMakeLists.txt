@@ -27,3 +27,8 @@ if(TERRALUX_BUILD_TOOLS)
   add_executable(speed_accuracy speed_accuracy.cpp)
   target_link_libraries(speed_accuracy PRIVATE terralux_geo terralux_warnings)
 endif()
+
+if(TERRALUX_BUILD_TOOLS)
+  add_executable(adaptive_quality adaptive_quality.cpp)
+  target_link_libraries(adaptive_quality PRIVATE terralux_geo terralux_warnings)
+endif()

@@ -1,0 +1,175 @@
+// adaptive_quality: does a requested horizon tolerance hold per tile, and what does choosing
+// per tile save against the fixed configuration that meets it everywhere?
+//   adaptive_quality DEM_DIR [--tolerance DEG]... [--check]
+// For each real DEM (a crop of at most 768 x 768): tiles of 128 from a 64-sample apron plus
+// the far field (the windowed service's way), directions chosen per tile by planTile. Truth:
+// the sweep at 128 directions over the whole crop (0.025 degrees from reference). Error of
+// a tile: mean over every 4th texel and 128 azimuths of |interpolated - truth|.
+// Fixed: every tile at the smallest direction count that met the tolerance on all tiles.
+// --check exits 1 unless at least 95 % of tiles meet each tolerance (the ctest).
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "engine/adaptive.h"
+#include "engine/far_field.h"
+#include "engine/horizon.h"
+#include "geo/raster_io.h"
+
+namespace {
+
+using namespace terralux;
+using Clock = std::chrono::steady_clock;
+constexpr int kTile = 128, kApron = 64;
+const int kChoices[] = {4, 6, 8, 12, 16, 24, 32, 48, 64, 96, 128};
+constexpr int kNumChoices = 11;
+
+double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+Heightfield crop(const Heightfield& f, int x0, int y0, int w, int h) {
+  std::vector<float> z;
+  for (int r = y0; r < y0 + h; ++r)
+    for (int c = x0; c < x0 + w; ++c) z.push_back(f.isVoid(c, r) ? NAN : f.at(c, r));
+  return Heightfield(w, h, f.dx(), f.dy(), std::move(z));
+}
+
+struct TileResult {
+  int directions;
+  double estimate, measured, seconds;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    std::fprintf(stderr, "usage: adaptive_quality DEM_DIR [--tolerance DEG]... [--check]\n");
+    return 2;
+  }
+  std::vector<double> tolerances;
+  bool check = false;
+  for (int i = 2; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--check")) check = true;
+    else if (!std::strcmp(argv[i], "--tolerance") && i + 1 < argc) tolerances.push_back(std::stod(argv[++i]));
+  }
+  if (tolerances.empty()) tolerances = {1.0, 0.5, 0.25};
+  const std::filesystem::path dir = argv[1];
+  const char* dems[] = {"bigtujunga_utm11_30m.tif", "N46E008.tif", "svalbard_longyearbyen_20m.tif",
+                        "N44W072.hgt"};
+  ThreadPool pool(2);
+  bool ok = true;
+  int found = 0;
+  std::printf("| DEM | tolerance | tiles within | estimate / measured (median) | directions chosen | adaptive s | fixed D | fixed s | saving |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|\n");
+  for (const char* name : dems) {
+    const auto path = dir / name;
+    if (!std::filesystem::exists(path)) continue;
+    ++found;
+    const geo::Terrain t = geo::readTerrain(path.string());
+    const int w = std::min(768, t.field.width()), h = std::min(768, t.field.height());
+    const Heightfield f = crop(t.field, (t.field.width() - w) / 2, (t.field.height() - h) / 2, w, h);
+    HorizonOptions truthOptions;
+    truthOptions.directions = 128;
+    const auto sweep = makeHorizonMethod("sweep");
+    const HorizonField truth = sweep->compute(f, truthOptions, pool);
+    std::vector<Heightfield> fields{halveResolution(f)};
+    while (fields.back().width() > 8) fields.push_back(halveResolution(fields.back()));
+    std::vector<HeightLevel> levels;
+    for (std::size_t i = 0; i < fields.size(); ++i) levels.push_back({&fields[i], 2 << i});
+    double maxHeight = -INFINITY;
+    for (std::size_t i = 0; i < f.size(); ++i)
+      if (!f.voidMask()[i]) maxHeight = std::max<double>(maxHeight, f.heights()[i]);
+    // One tile at D directions: its time and its measured error.
+    auto runTile = [&](int tx, int ty, int d, double& seconds) {
+      const int x0 = tx * kTile, y0 = ty * kTile;
+      const int tw = std::min(kTile, w - x0), th = std::min(kTile, h - y0);
+      const int nx0 = std::max(0, x0 - kApron), ny0 = std::max(0, y0 - kApron);
+      const int nx1 = std::min(w, x0 + tw + kApron), ny1 = std::min(h, y0 + th + kApron);
+      const Heightfield near = crop(f, nx0, ny0, nx1 - nx0, ny1 - ny0);
+      const auto t0 = Clock::now();
+      HorizonOptions o;
+      o.directions = d;
+      FarFieldOptions far;
+      far.near_distance = kApron * f.dx();
+      const HorizonField hz = nearAndFarHorizons(*sweep, near, x0 - nx0, y0 - ny0, tw, th, nx0,
+                                                 ny0, 1, levels, far, o, pool);
+      seconds = since(t0);
+      double sum = 0;
+      std::size_t n = 0;
+      for (int r = 0; r < th; r += 4)
+        for (int c = 0; c < tw; c += 4) {
+          if (f.isVoid(x0 + c, y0 + r)) continue;
+          const std::size_t texel = static_cast<std::size_t>(r) * tw + c;
+          for (int k = 0; k < 128; ++k) {
+            sum += std::fabs(hz.interpolated(2 * kPi * k / 128, texel) - truth.at(k, x0 + c, y0 + r));
+            ++n;
+          }
+        }
+      return n ? degrees(sum / static_cast<double>(n)) : 0.0;
+    };
+    const int ntx = (w + kTile - 1) / kTile, nty = (h + kTile - 1) / kTile;
+    for (double tol : tolerances) {
+      std::vector<TileResult> results;
+      int fixedD = 4;
+      double adaptiveSeconds = 0;
+      std::vector<int> chosen(kNumChoices, 0);
+      for (int ty = 0; ty < nty; ++ty)
+        for (int tx = 0; tx < ntx; ++tx) {
+          const int x0 = tx * kTile, y0 = ty * kTile;
+          const int tw = std::min(kTile, w - x0), th = std::min(kTile, h - y0);
+          const int nx0 = std::max(0, x0 - kApron), ny0 = std::max(0, y0 - kApron);
+          const int nx1 = std::min(w, x0 + tw + kApron), ny1 = std::min(h, y0 + th + kApron);
+          const Heightfield near = crop(f, nx0, ny0, nx1 - nx0, ny1 - ny0);
+          const auto t0 = Clock::now();
+          const TilePlan plan = planTile(near, x0 - nx0, y0 - ny0, tw, th, tol, maxHeight);
+          const double planSeconds = since(t0);
+          double s = 0;
+          const double measured = plan.horizons ? runTile(tx, ty, plan.directions, s) : 0;
+          results.push_back({plan.directions, plan.estimate_deg, measured, planSeconds + s});
+          adaptiveSeconds += planSeconds + s;
+          for (int i = 0; i < kNumChoices; ++i) if (kChoices[i] == plan.directions) ++chosen[i];
+          // The oracle: the smallest count that meets the tolerance on this tile.
+          for (int d : kChoices) {
+            double unused;
+            if (runTile(tx, ty, d, unused) <= tol || d == 128) {
+              fixedD = std::max(fixedD, d);
+              break;
+            }
+          }
+        }
+      double fixedSeconds = 0;
+      for (int ty = 0; ty < nty; ++ty)
+        for (int tx = 0; tx < ntx; ++tx) {
+          double s;
+          runTile(tx, ty, fixedD, s);
+          fixedSeconds += s;
+        }
+      int within = 0;
+      std::vector<double> ratio;
+      for (const TileResult& r : results) {
+        within += r.measured <= tol;
+        if (r.measured > 0) ratio.push_back(r.estimate / r.measured);
+      }
+      std::sort(ratio.begin(), ratio.end());
+      const double frac = static_cast<double>(within) / static_cast<double>(results.size());
+      char dist[128] = "";
+      for (int i = 0; i < kNumChoices; ++i)
+        if (chosen[i]) std::snprintf(dist + std::strlen(dist), sizeof dist - std::strlen(dist), "%s%dx%d", *dist ? ", " : "", chosen[i], kChoices[i]);
+      std::printf("| %s (%dx%d) | %.2f deg | %d of %zu (%.0f %%) | %.2f | %s | %.3f | %d | %.3f | %.2fx |\n",
+                  name, w, h, tol, within, results.size(), 100 * frac,
+                  ratio.empty() ? 0 : ratio[ratio.size() / 2], dist, adaptiveSeconds, fixedD,
+                  fixedSeconds, fixedSeconds / adaptiveSeconds);
+      std::fflush(stdout);
+      if (frac < 0.95) ok = false;
+    }
+  }
+  if (!found) {
+    std::printf("skipped: no DEM in %s\n", dir.c_str());
+    return 0;
+  }
+  return check && !ok ? 1 : 0;
+}
