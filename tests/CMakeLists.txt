@@ -55,3 +55,8 @@ if(TARGET terralux_render)
             $<TARGET_FILE:terralux-view> ${CMAKE_CURRENT_SOURCE_DIR}/tools/start_server.sh)
   set_tests_properties(terralux_view PROPERTIES LABELS render TIMEOUT 180)
 endif()
+
+# The deployment files: YAML parses and the manifests hold together (python3-yaml).
+add_test(NAME deploy_manifests
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/deploy/validate_deploy.py ${PROJECT_SOURCE_DIR})
+set_tests_properties(deploy_manifests PROPERTIES LABELS deploy TIMEOUT 60)
