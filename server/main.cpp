@@ -9,6 +9,8 @@
 #include <filesystem>
 #include <thread>
 
+#include <unistd.h>
+
 #include "engine/terrain_generator.h"
 #include "service/tile_service.h"
 #include "tools/options.h"
@@ -30,6 +32,7 @@ const std::vector<OptionSpec>& specs() {
       {"in-memory-mb", "M", "rasters with more heights than this (MiB) are served windowed: read "
                             "a tile at a time, far field from coarse levels (default 512)"},
       {"apron", "N", "windowed terrains: near-field samples around a tile (default 80)"},
+      {"replica-name", "NAME", "this server's name in every tile's stats (default: host name)"},
       {"max-stream-tiles", "N", "tiles (region x steps) per StreamLightmaps call (default 4096)"},
       {"help", "", "show this help"},
   };
@@ -79,6 +82,9 @@ int run(const Options& o) {
   if (workers < 0 || cacheMb < 1) throw UsageError("--workers >= 0 and --cache-mb >= 1");
   service::ServiceLimits limits;
   limits.max_stream_tiles = o.integer("max-stream-tiles", limits.max_stream_tiles);
+  char hostName[256] = "terralux";
+  gethostname(hostName, sizeof hostName - 1);
+  limits.replica = o.text("replica-name", hostName);
 
   service::TerrainRegistry registry;
   for (const auto& spec : o.all("terrain")) {

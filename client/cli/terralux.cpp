@@ -38,7 +38,8 @@ struct Args {
 const std::vector<std::string> kFlags = {"no-sky", "no-sun", "help"};
 const std::vector<std::string> kValued = {"server", "terrain",    "sun", "out", "level",
                                           "tiles",  "sky",        "steps", "to-azimuth",
-                                          "time",   "time-end",   "lat",   "lon"};
+                                          "time",   "time-end",   "lat",   "lon",
+                                          "parallel", "attempts"};
 
 Args parse(int argc, char** argv) {
   Args a;
@@ -150,7 +151,7 @@ int lightmap(Client& client, const Args& a, bool timelapse) {
   for (int s = 0; s <= steps; ++s) mosaics.emplace_back(t.tile_size(), x0, y0, x1, y1, levelW, levelH);
   const int total = (x1 - x0 + 1) * (y1 - y0 + 1) * (steps + 1);
   int received = 0;
-  const grpc::Status status = client.streamLightmaps(req, [&](const v1::LightmapTile& tile) {
+  auto onTile = [&](const v1::LightmapTile& tile) {
     mosaics[tile.step()].place(tile);
     if (!timelapse) {
       char file[96];
@@ -161,9 +162,26 @@ int lightmap(Client& client, const Args& a, bool timelapse) {
     }
     ++received;
     std::fprintf(stderr, "\rterralux: %d/%d tiles", received, total);
-  });
-  std::fprintf(stderr, "\n");
-  check(status, "StreamLightmaps");
+  };
+  if (a.has("parallel") && !timelapse) {
+    // One call per tile, spread over every replica the target resolves to, retried on
+    // another when one fails; each tile delivered once.
+    Client::RegionStats stats;
+    const grpc::Status status =
+        client.fetchRegion(name, level, x0, y0, x1, y1, req.lighting(), std::stoi(a.get("parallel")),
+                           a.has("attempts") ? std::stoi(a.get("attempts")) : 5, onTile, &stats);
+    std::fprintf(stderr, "\n");
+    check(status, "GetLightmap");
+    std::string replicas;
+    for (const auto& [replica, n] : stats.byReplica)
+      replicas += (replicas.empty() ? "" : ", ") + ("\"" + replica + "\": " + std::to_string(n));
+    std::printf("{\"tiles\": %d, \"retries\": %d, \"replicas\": {%s}}\n", stats.tiles,
+                stats.retries, replicas.c_str());
+  } else {
+    const grpc::Status status = client.streamLightmaps(req, onTile);
+    std::fprintf(stderr, "\n");
+    check(status, "StreamLightmaps");
+  }
   for (int s = 0; s <= steps; ++s) {
     char file[64];
     if (timelapse)
@@ -189,6 +207,7 @@ int main(int argc, char** argv) {
           "       terralux --server HOST:PORT lightmap --terrain NAME --out DIR\n"
           "                (--sun AZ,EL | --time ISO8601 [--lat DEG --lon DEG])\n"
           "                [--level L] [--tiles X0,Y0,X1,Y1] [--sky MODEL] [--no-sky] [--no-sun]\n"
+          "                [--parallel N [--attempts K]]  (N calls at once over all replicas)\n"
           "       terralux --server HOST:PORT timelapse --terrain NAME --out DIR --steps N\n"
           "                (--time T0 --time-end T1 | --sun AZ,EL --to-azimuth AZ)\n",
           a.command.empty() && !a.has("help") ? stderr : stdout);

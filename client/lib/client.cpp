@@ -3,10 +3,14 @@
 #include <ImfRgbaFile.h>
 #include <grpcpp/grpcpp.h>
 
+#include <atomic>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <mutex>
+#include <set>
 #include <stdexcept>
+#include <thread>
 
 namespace terralux::client {
 
@@ -22,7 +26,14 @@ void prepare(grpc::ClientContext& ctx, std::chrono::seconds timeout) {
 Client::Client(const std::string& target, std::chrono::seconds timeout) : timeout_(timeout) {
   grpc::ChannelArguments args;
   // Spread calls over every address the target resolves to.
-  args.SetLoadBalancingPolicyName("round_robin");
+  // and let gRPC itself retry a call that never reached a server (every RPC is idempotent).
+  args.SetServiceConfigJSON(R"({
+    "loadBalancingConfig": [{"round_robin": {}}],
+    "methodConfig": [{
+      "name": [{"service": "terralux.v1.Terralux"}],
+      "retryPolicy": {"maxAttempts": 3, "initialBackoff": "0.1s", "maxBackoff": "1s",
+                      "backoffMultiplier": 2, "retryableStatusCodes": ["UNAVAILABLE"]}
+    }]})");
   args.SetMaxReceiveMessageSize(64 << 20);
   channel_ = grpc::CreateCustomChannel(target, grpc::InsecureChannelCredentials(), args);
   stub_ = v1::Terralux::NewStub(channel_);
@@ -73,6 +84,82 @@ grpc::Status Client::getHorizonTile(const v1::GetHorizonTileRequest& request,
   grpc::ClientContext ctx;
   prepare(ctx, timeout_);
   return stub_->GetHorizonTile(&ctx, request, &out);
+}
+
+grpc::Status Client::fetchRegion(const std::string& terrain, int level, int x0, int y0, int x1,
+                                 int y1, const v1::LightingParameters& lighting, int parallel,
+                                 int maxAttempts,
+                                 const std::function<void(const v1::LightmapTile&)>& onTile,
+                                 RegionStats* stats) {
+  struct Job {
+    int x, y, attempt;
+  };
+  std::mutex mutex;
+  std::vector<Job> queue;  // guarded by mutex
+  for (int y = y1; y >= y0; --y)
+    for (int x = x1; x >= x0; --x) queue.push_back({x, y, 0});
+  std::set<std::pair<int, int>> delivered;  // guarded by mutex
+  const std::size_t total = queue.size();
+  grpc::Status failure = grpc::Status::OK;  // guarded by mutex
+  RegionStats local;
+  std::atomic<int> inFlight{0};
+  auto retryable = [](grpc::StatusCode c) {
+    return c == grpc::StatusCode::UNAVAILABLE || c == grpc::StatusCode::DEADLINE_EXCEEDED ||
+           c == grpc::StatusCode::RESOURCE_EXHAUSTED || c == grpc::StatusCode::ABORTED;
+  };
+  // The next job, or none: wait (others may still requeue a failed tile) or finish.
+  enum class Next { kRun, kWait, kDone };
+  auto next = [&](Job& job) {
+    std::lock_guard lock(mutex);
+    if (!failure.ok() || delivered.size() == total) return Next::kDone;
+    if (queue.empty()) return inFlight.load() == 0 ? Next::kDone : Next::kWait;
+    job = queue.back();
+    queue.pop_back();
+    ++inFlight;
+    return Next::kRun;
+  };
+  auto worker = [&] {
+    for (;;) {
+      Job job;
+      const Next n = next(job);
+      if (n == Next::kDone) return;
+      if (n == Next::kWait) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(5));
+        continue;
+      }
+      if (job.attempt > 0)
+        std::this_thread::sleep_for(std::chrono::milliseconds(100 << std::min(job.attempt - 1, 4)));
+      v1::GetLightmapRequest request;
+      request.set_terrain(terrain);
+      request.mutable_tile()->set_level(level);
+      request.mutable_tile()->set_x(job.x);
+      request.mutable_tile()->set_y(job.y);
+      *request.mutable_lighting() = lighting;
+      v1::LightmapTile tile;
+      grpc::ClientContext ctx;
+      prepare(ctx, timeout_);
+      const grpc::Status s = stub_->GetLightmap(&ctx, request, &tile);
+      std::lock_guard lock(mutex);
+      --inFlight;
+      if (s.ok()) {
+        if (delivered.insert({job.x, job.y}).second) {  // exactly once
+          ++local.tiles;
+          ++local.byReplica[tile.stats().replica()];
+          onTile(tile);
+        }
+      } else if (retryable(s.error_code()) && job.attempt + 1 < maxAttempts) {
+        ++local.retries;
+        queue.push_back({job.x, job.y, job.attempt + 1});
+      } else if (failure.ok()) {
+        failure = s;
+      }
+    }
+  };
+  std::vector<std::thread> threads;
+  for (int i = 0; i < std::max(1, parallel); ++i) threads.emplace_back(worker);
+  for (auto& t : threads) t.join();
+  if (stats) *stats = local;
+  return failure;
 }
 
 std::vector<float> decodeRgb(const v1::LightmapTile& tile) {

@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <functional>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -27,6 +28,22 @@ class Client {
   grpc::Status getElevationTile(const v1::GetElevationTileRequest& request,
                                 v1::ElevationTile& out);
   grpc::Status getHorizonTile(const v1::GetHorizonTileRequest& request, v1::HorizonTile& out);
+
+  // Every tile of tiles [x0, x1] x [y0, y1] at `level`, each delivered exactly once, spread
+  // over all replicas the target resolves to: `parallel` GetLightmap calls in flight, and
+  // round robin puts consecutive calls on different replicas. A call that fails with
+  // UNAVAILABLE, DEADLINE_EXCEEDED, RESOURCE_EXHAUSTED or ABORTED (a replica gone or busy) is
+  // retried, up to maxAttempts in all with backoff from 100 ms, and lands on another
+  // replica. onTile runs on one thread at a time. Returns OK or the first error that is not
+  // retryable (or a retryable one that outlived its attempts).
+  struct RegionStats {
+    int tiles = 0, retries = 0;
+    std::map<std::string, int> byReplica;  // ComputeStats.replica -> tiles
+  };
+  grpc::Status fetchRegion(const std::string& terrain, int level, int x0, int y0, int x1, int y1,
+                           const v1::LightingParameters& lighting, int parallel, int maxAttempts,
+                           const std::function<void(const v1::LightmapTile&)>& onTile,
+                           RegionStats* stats = nullptr);
 
   v1::Terralux::Stub& stub() { return *stub_; }
 

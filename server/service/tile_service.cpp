@@ -90,7 +90,7 @@ struct TileJob {
 // Computes one lit tile into `out`.
 void computeTile(const ServedTerrain& terrain, GeometryCache& cache, const TileJob& job,
                  LightingParams params, const v1::LightingParameters& request,
-                 v1::LightmapTile& out) {
+                 const std::string& replica, v1::LightmapTile& out) {
   const auto t0 = Clock::now();
   const GeometryCache::Result g = cache.get(terrain, job.tile.level(), job.tile.x(), job.tile.y());
   // Requests and replies give true azimuths; horizons run along the grid, whose north is off
@@ -114,6 +114,7 @@ void computeTile(const ServedTerrain& terrain, GeometryCache& cache, const TileJ
   out.mutable_stats()->set_horizon_cache_hit(g.hit);
   out.mutable_stats()->set_horizon_seconds(g.hit ? 0 : g.seconds);
   out.mutable_stats()->set_relight_seconds(since(t1));
+  out.mutable_stats()->set_replica(replica);
   (void)t0;
 }
 
@@ -392,7 +393,7 @@ grpc::Status TileService::StreamLightmaps(grpc::ServerContext* context,
         } else {
           v1::LightmapTile tile;
           try {
-            computeTile(*terrain, cache_, job, params, lighting, tile);
+            computeTile(*terrain, cache_, job, params, lighting, limits_.replica, tile);
             ++computed_;
             std::lock_guard lock(state->mutex);
             state->done.push_back(std::move(tile));
@@ -469,7 +470,7 @@ grpc::Status TileService::GetLightmap(grpc::ServerContext* context,
   std::exception_ptr failure;
   auto work = [&] {
     try {
-      computeTile(*terrain, cache_, job, params, request->lighting(), *response);
+      computeTile(*terrain, cache_, job, params, request->lighting(), limits_.replica, *response);
       ++computed_;
     } catch (...) {
       failure = std::current_exception();

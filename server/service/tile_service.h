@@ -15,6 +15,7 @@ namespace terralux::service {
 struct ServiceLimits {
   int max_stream_tiles = 4096;  // tiles x steps of one StreamLightmaps call
   int max_steps = 1000;         // time steps of one call
+  std::string replica;          // this server's name in every tile's stats
 };
 
 class TileService final : public v1::Terralux::Service {

@@ -20,3 +20,8 @@ add_test(NAME python_client
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/python_client_test.sh $<TARGET_FILE:terralux-server>
           ${PROJECT_BINARY_DIR}/client/python ${PROJECT_SOURCE_DIR}/client/python/fetch_lightmap.py)
 set_tests_properties(python_client PROPERTIES LABELS tools TIMEOUT 120)
+
+add_test(NAME replicas
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/replicas_test.sh $<TARGET_FILE:terralux-server>
+          $<TARGET_FILE:terralux>)
+set_tests_properties(replicas PROPERTIES LABELS tools TIMEOUT 180)

@@ -1,0 +1,63 @@
+#!/usr/bin/env bash
+# Three terralux-server replicas on loopback ports and the client with round_robin over them:
+# a region of 256 tiles is served by all three (counted from each tile's replica name),
+# every tile exactly once, identical to one server's output. Then one replica is killed in
+# the middle of a fetch: the fetch still completes, every tile once, identical output.
+#   replicas_test.sh TERRALUX_SERVER TERRALUX_CLIENT
+set -euo pipefail
+server=$1 client=$2
+out=$(mktemp -d)
+pids=()
+trap 'for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done; rm -rf "$out"' EXIT
+start() {  # name -> sets $port
+  "$server" --listen 127.0.0.1:0 --tile-size 32 --workers 1 --replica-name "$1" 2>"$out/$1.log" &
+  pids+=($!)
+  port=
+  for _ in $(seq 100); do
+    port=$(sed -n 's/.*listening on 127.0.0.1:\([0-9]*\).*/\1/p' "$out/$1.log")
+    [ -n "$port" ] && break
+    sleep 0.1
+  done
+  [ -n "$port" ] || { cat "$out/$1.log"; echo "replica $1 did not start"; exit 1; }
+}
+start r1; p1=$port; pid1=${pids[0]}
+start r2; p2=$port; pid2=${pids[1]}
+start r3; p3=$port
+all="ipv4:127.0.0.1:$p1,127.0.0.1:$p2,127.0.0.1:$p3"
+fetch() {  # target dir -> JSON stats on stdout
+  "$client" --server "$1" lightmap --terrain demo --sun 135,35 --parallel 6 --out "$out/$2" 2>/dev/null
+}
+tiles() { echo "$1" | sed 's/.*"tiles": \([0-9]*\).*/\1/'; }
+
+# One server alone: the reference output.
+single=$(fetch "127.0.0.1:$p3" single)
+echo "one replica:    $single"
+[ "$(tiles "$single")" = 256 ] || { echo "FAIL: expected 256 tiles"; exit 1; }
+
+# All three: every replica serves some, each tile once, the same mosaic.
+spread=$(fetch "$all" spread)
+echo "three replicas: $spread"
+[ "$(tiles "$spread")" = 256 ] || { echo "FAIL: expected 256 tiles once each"; exit 1; }
+for r in r1 r2 r3; do
+  n=$(echo "$spread" | sed -n "s/.*\"$r\": \([0-9]*\).*/\1/p")
+  [ -n "$n" ] && [ "$n" -gt 0 ] || { echo "FAIL: replica $r served no tile"; exit 1; }
+done
+cmp "$out/single/mosaic.exr" "$out/spread/mosaic.exr" || { echo "FAIL: mosaics differ"; exit 1; }
+[ "$(ls "$out/spread" | grep -c '^tile_')" = 256 ] || { echo "FAIL: tile files"; exit 1; }
+
+# Kill r2 in the middle of a cold fetch (new lighting: nothing cached on r1, r3 either).
+t0=$(date +%s.%N)
+"$client" --server "$all" lightmap --terrain demo --sun 200,20 --parallel 6 --out "$out/killed" \
+  > "$out/killed.json" 2>/dev/null &
+fetcher=$!
+sleep 0.4
+{ kill -9 "$pid2"; wait "$pid2"; } 2>/dev/null || true
+wait "$fetcher" || { echo "FAIL: the fetch did not survive a replica's death"; exit 1; }
+t1=$(date +%s.%N)
+killed=$(cat "$out/killed.json")
+echo "r2 killed:      $killed"
+[ "$(tiles "$killed")" = 256 ] || { echo "FAIL: expected 256 tiles once each"; exit 1; }
+"$client" --server "127.0.0.1:$p1" lightmap --terrain demo --sun 200,20 --out "$out/ref2" 2>/dev/null
+cmp "$out/ref2/mosaic.exr" "$out/killed/mosaic.exr" || { echo "FAIL: mosaic after the kill differs"; exit 1; }
+awk -v a="$t0" -v b="$t1" 'BEGIN { printf "fetch with a replica killed: %.2f s\n", b - a }'
+echo ok
