@@ -19,3 +19,6 @@ cmake --build build-sanitize -j"$jobs"
 # GDAL and OpenEXR keep process-lifetime caches that LeakSanitizer reports as leaks.
 ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
   ctest --test-dir build-sanitize --output-on-failure -j"$jobs"
+
+echo "== fuzzing (clang, libFuzzer: a short run of each target) =="
+bash tests/fuzz/run.sh 15

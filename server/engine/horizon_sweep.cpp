@@ -105,7 +105,7 @@ NearStencil nearStencil(double m, double step, double drop) {
 }
 
 // One row b of the (a, b) grid: best = max(near-field slope, far-field blend), as angles.
-__attribute__((target_clones("avx2", "default")))
+TERRALUX_AVX2_CLONES
 void finishRow(const float* grid, const float* fromBelow, const float* fromAbove, int na,
                int nb, int b, double m,
                double step, double drop, const NearStencil& st, std::vector<float>& best,
@@ -166,7 +166,7 @@ struct ColumnPoints {
 
 // The lines of one direction, [kFirst, kLast]: fills fromBelow / fromAbove with the far-field
 // slope each line sees from each column it crosses.
-__attribute__((target_clones("avx2", "default")))
+TERRALUX_AVX2_CLONES
 void walkLines(const float* grid, int na, int nb, double m, double step, double drop, long kFirst,
                long kLast, float* fromBelow, float* fromAbove, Hull& hull,
                ColumnPoints* pending) {

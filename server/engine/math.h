@@ -7,6 +7,14 @@
 
 namespace terralux {
 
+// An AVX2 copy of a hot loop next to the portable one, picked at load time (GCC; clang 14
+// cannot link target_clones on member functions, so clang builds get the portable one).
+#if defined(__GNUC__) && !defined(__clang__)
+#define TERRALUX_AVX2_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define TERRALUX_AVX2_CLONES
+#endif
+
 inline constexpr double kPi = std::numbers::pi;
 inline constexpr double kHalfPi = std::numbers::pi / 2;
 

@@ -160,7 +160,7 @@ SkySectorTable::SkySectorTable(const Sky& sky, int directions, Executor* executo
       });
 }
 
-__attribute__((target_clones("avx2", "default")))
+TERRALUX_AVX2_CLONES
 Rgb SkySectorTable::irradiance(const Vec3& n, const std::uint16_t* index) const {
   // Lanes 0-2 weigh F by a_k, lanes 3-5 weigh G by n_z: one multiply-add per sector.
   const Entry onlyF = {1, 1, 1, 0, 0, 0, 0, 0};

@@ -41,6 +41,15 @@ RasterSource::RasterSource(const std::string& path) : path_(path) {
     georef_.geographic = srs->IsGeographic();
   }
   GDALRasterBand* band = dataset_->GetRasterBand(1);
+  // Found by fuzz_raster: a header can claim blocks (strips, tiles) of any size, and GDAL
+  // allocates a whole block to read any part of it.
+  int blockW = 0, blockH = 0;
+  band->GetBlockSize(&blockW, &blockH);
+  const double blockBytes = static_cast<double>(blockW) * blockH *
+                            std::max(1, GDALGetDataTypeSizeBytes(band->GetRasterDataType()));
+  if (blockW < 1 || blockH < 1 || blockBytes > 256.0 * (1 << 20))
+    fail("its blocks (" + std::to_string(blockW) + " x " + std::to_string(blockH) +
+         ") are larger than 256 MiB; rewrite it tiled (gdal_translate -co TILED=YES)");
   int has = 0;
   nodata_ = band->GetNoDataValue(&has);
   hasNodata_ = has != 0;
@@ -49,6 +58,10 @@ RasterSource::RasterSource(const std::string& path) : path_(path) {
   if (hasScale) scale_ = scale;
   if (hasOffset) offset_ = offset;
   std::tie(dx_, dy_) = cellSizeAtRow(height_ / 2.0);
+  // Found by fuzz_raster: a geotransform can claim any cell size.
+  if (!(std::isfinite(dx_) && dx_ > 0 && std::isfinite(dy_) && dy_ > 0 && dx_ < 1e7 && dy_ < 1e7))
+    fail("the cell size (" + std::to_string(dx_) + " x " + std::to_string(dy_) +
+         " m) is not a positive, finite length");
 }
 
 RasterSource::~RasterSource() {
@@ -86,7 +99,8 @@ Heightfield RasterSource::read(int x0, int y0, int w, int h, bool atWindowLatitu
     if (hasNodata_ && (v == nd || (std::isnan(nodata_) && std::isnan(v)))) v = NAN;
     else if (scaled) v = static_cast<float>(v * scale_ + offset_);
   }
-  const auto [dx, dy] = atWindowLatitude ? cellSizeAtRow(y0 + h / 2.0) : std::pair{dx_, dy_};
+  auto [dx, dy] = atWindowLatitude ? cellSizeAtRow(y0 + h / 2.0) : std::pair{dx_, dy_};
+  if (!(std::isfinite(dx) && dx > 0 && std::isfinite(dy) && dy > 0)) std::tie(dx, dy) = std::pair{dx_, dy_};
   return Heightfield(w, h, dx, dy, std::move(heights));
 }
 
