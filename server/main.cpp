@@ -87,13 +87,29 @@ int run(const Options& o) {
   limits.replica = o.text("replica-name", hostName);
 
   service::TerrainRegistry registry;
+  // A terrain that cannot be read is reported and left out; the others are served. Only when
+  // every one fails does the server refuse to start.
+  int failed = 0;
   for (const auto& spec : o.all("terrain")) {
-    auto t = loadTerrain(spec, terrainOptions, static_cast<std::size_t>(inMemoryMb) << 20);
+    std::unique_ptr<service::ServedTerrain> t;
+    try {
+      t = loadTerrain(spec, terrainOptions, static_cast<std::size_t>(inMemoryMb) << 20);
+    } catch (const geo::RasterError& e) {
+      std::fprintf(stderr, "terralux-server: error: terrain %s left out: %s\n", spec.c_str(), e.what());
+      ++failed;
+      continue;
+    } catch (const InvalidInput& e) {
+      std::fprintf(stderr, "terralux-server: error: terrain %s left out: %s\n", spec.c_str(), e.what());
+      ++failed;
+      continue;
+    }
     std::fprintf(stderr, "terralux-server: terrain '%s': %d x %d, %d levels%s\n",
                  t->name().c_str(), t->shape(0).width, t->shape(0).height, t->levels(),
                  t->windowed() ? " (windowed)" : "");
     registry.add(std::move(t));
   }
+  if (failed > 0 && registry.all().empty())
+    throw geo::RasterError("none of the " + std::to_string(failed) + " terrains could be read");
   if (registry.all().empty())
     registry.add(service::makeDemoTerrain("demo", TerrainSpec{}, terrainOptions));
 

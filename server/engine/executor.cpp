@@ -54,6 +54,9 @@ void ThreadPool::parallelFor(std::size_t n,
     body(0, n);
     return;
   }
+  // One loop at a time: callers on other threads (the service's workers, each computing a
+  // tile) take turns instead of overwriting each other's loop state.
+  std::lock_guard turn(callMutex_);
   {
     std::lock_guard lock(mutex_);
     body_ = &body;

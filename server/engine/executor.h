@@ -32,7 +32,9 @@ class InlineExecutor final : public Executor {
 };
 
 // A fixed set of worker threads; the calling thread works too. Chunks are handed out
-// dynamically, so uneven work (rays of different length) still balances.
+// dynamically, so uneven work (rays of different length) still balances. Safe to call from
+// several threads at once (the loops run one after another); a body must not call
+// parallelFor on the same pool.
 class ThreadPool final : public Executor {
  public:
   // threads <= 0 means std::thread::hardware_concurrency().
@@ -51,6 +53,7 @@ class ThreadPool final : public Executor {
 
   int threads_;
   std::vector<std::thread> workers_;
+  std::mutex callMutex_;  // held for a whole parallelFor
   std::mutex mutex_;
   std::condition_variable wake_;
   std::condition_variable done_;

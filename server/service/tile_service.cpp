@@ -43,6 +43,14 @@ grpc::Status invalid(const std::string& msg) {
   return {grpc::StatusCode::INVALID_ARGUMENT, msg};
 }
 
+// A tile that could not be made: DATA_LOSS when the terrain's raster cannot be read there (a
+// damaged file), INTERNAL otherwise. The server goes on serving everything else.
+grpc::Status failedTile(const std::exception& e) {
+  if (dynamic_cast<const geo::RasterError*>(&e))
+    return {grpc::StatusCode::DATA_LOSS, std::string("terrain unreadable here: ") + e.what()};
+  return {grpc::StatusCode::INTERNAL, std::string("tile failed: ") + e.what()};
+}
+
 // Looks up the terrain and checks the tile; a non-OK status names the problem.
 grpc::Status checkTile(const TerrainRegistry& terrains, const std::string& name,
                        const v1::TileId& tile, const ServedTerrain** out) {
@@ -399,8 +407,7 @@ grpc::Status TileService::StreamLightmaps(grpc::ServerContext* context,
             state->done.push_back(std::move(tile));
           } catch (const std::exception& e) {
             std::lock_guard lock(state->mutex);
-            if (state->error.ok())
-              state->error = {grpc::StatusCode::INTERNAL, std::string("tile failed: ") + e.what()};
+            if (state->error.ok()) state->error = failedTile(e);
           }
         }
         std::lock_guard lock(state->mutex);
@@ -490,7 +497,7 @@ grpc::Status TileService::GetLightmap(grpc::ServerContext* context,
     try {
       std::rethrow_exception(failure);
     } catch (const std::exception& e) {
-      s = {grpc::StatusCode::INTERNAL, std::string("tile failed: ") + e.what()};
+      s = failedTile(e);
     }
   }
   logRequest("GetLightmap", request->terrain(), s.ok() ? 1 : 0, s, since(t0));
@@ -503,7 +510,7 @@ grpc::Status TileService::GetHorizonTile(grpc::ServerContext*,
   const auto t0 = Clock::now();
   const ServedTerrain* terrain = nullptr;
   grpc::Status s = checkTile(terrains_, request->terrain(), request->tile(), &terrain);
-  if (s.ok()) {
+  if (s.ok()) try {
     const v1::TileId& id = request->tile();
     const GeometryCache::Result cached = cache_.get(*terrain, id.level(), id.x(), id.y());
     const auto& g = cached.geometry;
@@ -534,6 +541,8 @@ grpc::Status TileService::GetHorizonTile(grpc::ServerContext*,
           }
           if (k == 0) std::memcpy(&normals[dst * 12], &g->normals[src], 12);
         }
+  } catch (const std::exception& e) {
+    s = failedTile(e);
   }
   logRequest("GetHorizonTile", request->terrain(), s.ok() ? 1 : 0, s, since(t0));
   return s;
@@ -544,7 +553,7 @@ grpc::Status TileService::GetElevationTile(grpc::ServerContext*,
                                            v1::ElevationTile* response) {
   const ServedTerrain* terrain = nullptr;
   grpc::Status s = checkTile(terrains_, request->terrain(), request->tile(), &terrain);
-  if (s.ok()) {
+  if (s.ok()) try {
     const Window w = terrain->tileWindow(request->tile().level(), request->tile().x(),
                                          request->tile().y());
     const Heightfield f = terrain->heights(request->tile().level(), w);
@@ -557,6 +566,8 @@ grpc::Status TileService::GetElevationTile(grpc::ServerContext*,
     for (int r = 0; r < w.h; ++r)
       for (int c = 0; c < w.w; ++c)
         response->add_heights(f.isVoid(c, r) ? NAN : f.at(c, r));
+  } catch (const std::exception& e) {
+    s = failedTile(e);
   }
   logRequest("GetElevationTile", request->terrain(), s.ok() ? 1 : 0, s, 0);
   return s;

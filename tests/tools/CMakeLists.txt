@@ -25,3 +25,13 @@ add_test(NAME replicas
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/replicas_test.sh $<TARGET_FILE:terralux-server>
           $<TARGET_FILE:terralux>)
 set_tests_properties(replicas PROPERTIES LABELS tools TIMEOUT 180)
+
+add_test(NAME bad_input
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bad_input_test.sh $<TARGET_FILE:terralux-server>
+          $<TARGET_FILE:terralux-bake> ${PROJECT_BINARY_DIR}/client/python)
+set_tests_properties(bad_input PROPERTIES LABELS tools TIMEOUT 180)
+
+add_test(NAME load_32_clients
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/load_test.sh $<TARGET_FILE:terralux-server>
+          $<TARGET_FILE:terralux> $<TARGET_FILE:terralux-bake>)
+set_tests_properties(load_32_clients PROPERTIES LABELS tools TIMEOUT 600)

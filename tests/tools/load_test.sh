@@ -1,0 +1,50 @@
+#!/usr/bin/env bash
+# Load: 32 concurrent streaming clients for a bounded time against one server with a small
+# horizon cache (--cache-mb 16, the demo terrain served windowed so the cache really
+# evicts). No errors, no lost tiles, and the server's peak RSS within the budget plus a
+# fixed overhead; the counts and the RSS are printed.
+#   load_test.sh TERRALUX_SERVER TERRALUX_CLIENT TERRALUX_BAKE
+set -euo pipefail
+server=$1 client=$2 bake=$3
+out=$(mktemp -d)
+pid=
+trap '[ -n "$pid" ] && kill $pid 2>/dev/null; rm -rf "$out"' EXIT
+"$bake" dem --dem demo:1024:3 --out "$out/terrain.tif" 2>/dev/null
+"$server" --listen 127.0.0.1:0 --tile-size 64 --workers 2 --cache-mb 16 --in-memory-mb 0 \
+  --terrain t="$out/terrain.tif" 2> "$out/server.log" &
+pid=$!
+port=
+for _ in $(seq 150); do
+  port=$(sed -n 's/.*listening on 127.0.0.1:\([0-9]*\).*/\1/p' "$out/server.log")
+  [ -n "$port" ] && break
+  sleep 0.1
+done
+[ -n "$port" ] || { cat "$out/server.log"; echo "FAIL: the server did not start"; exit 1; }
+# Each client streams a 4 x 4 region at its own place and sun.
+clients=32
+for i in $(seq 0 $((clients - 1))); do
+  (
+    x=$(( (i * 5) % 13 )); y=$(( (i * 3) % 13 ))
+    for round in 1; do
+      "$client" --server "127.0.0.1:$port" lightmap --terrain t --sun $((i * 11 + round * 40)),25 \
+        --tiles $x,$y,$((x + 3)),$((y + 3)) --out "$out/c$i" 2>> "$out/c$i.log" ||
+        { echo "client $i round $round failed" >> "$out/failures"; exit 0; }
+      n=$(ls "$out/c$i" | grep -c '^tile_')
+      [ "$n" = 16 ] || echo "client $i round $round: $n tiles" >> "$out/failures"
+      rm -rf "$out/c$i"
+    done
+  ) &
+done
+wait $(jobs -p | grep -v "^$pid$") 2>/dev/null || true
+rss=$(awk '/VmHWM/ { print $2 }' /proc/$pid/status)
+requests=$(grep -c '"rpc":"StreamLightmaps"' "$out/server.log" || true)
+errors=$(grep '"rpc":"StreamLightmaps"' "$out/server.log" | grep -vc '"code":0' || true)
+tiles=$(grep '"rpc":"StreamLightmaps"' "$out/server.log" | sed 's/.*"tiles":\([0-9]*\).*/\1/' | awk '{ s += $1 } END { print s }')
+echo "$clients clients: $requests streams, $tiles tiles, $errors errors; server peak RSS $((rss / 1024)) MiB"
+[ ! -f "$out/failures" ] || { cat "$out/failures"; echo "FAIL: lost tiles or failed clients"; exit 1; }
+[ "$requests" = "$clients" ] && [ "$errors" = 0 ] && [ "$tiles" = $((clients * 16)) ] ||
+  { echo "FAIL: expected $clients streams of 16 tiles, no errors"; exit 1; }
+# Budget 16 MiB of horizons, plus the held coarse levels, GDAL's 128 MiB block cache and the
+# process (gRPC, 2 workers' scratch): 400 MiB is the fixed overhead allowed.
+[ $((rss / 1024)) -lt $((16 + 400)) ] || { echo "FAIL: peak RSS over budget + overhead"; exit 1; }
+echo ok
