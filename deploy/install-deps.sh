@@ -13,7 +13,7 @@ build_packages=(
   libopenexr-dev libgeographiclib-dev libgdal-dev gdal-bin liberfa-dev
   libglfw3-dev libepoxy-dev libegl-dev libpng-dev libgl-dev libegl-mesa0 libgl1-mesa-dri xvfb
   python3 python3-grpcio python3-protobuf
-  grass-core saga gnuplot-nox python3-yaml clang
+  grass-core saga gnuplot-nox python3-yaml clang openssl
 )
 runtime_packages=(
   libgrpc++1.51 libprotobuf32 libopenexr-3-1-30 libgeographiclib23 libgdal32 liberfa1

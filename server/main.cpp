@@ -5,6 +5,9 @@
 #include <grpcpp/health_check_service_interface.h>
 
 #include <csignal>
+#include <cctype>
+#include <sstream>
+#include <fstream>
 #include <cstdio>
 #include <filesystem>
 #include <thread>
@@ -32,11 +35,38 @@ const std::vector<OptionSpec>& specs() {
       {"in-memory-mb", "M", "rasters with more heights than this (MiB) are served windowed: read "
                             "a tile at a time, far field from coarse levels (default 512)"},
       {"apron", "N", "windowed terrains: near-field samples around a tile (default 80)"},
+      {"auth-token-file", "FILE", "mutating calls (ClearCache) need this bearer token"},
+      {"tls-cert", "FILE", "serve TLS with this PEM certificate chain (with --tls-key)"},
+      {"tls-key", "FILE", "the PEM private key of --tls-cert"},
+      {"tls-client-ca", "FILE", "with TLS, require client certificates signed by this CA"},
       {"replica-name", "NAME", "this server's name in every tile's stats (default: host name)"},
       {"max-stream-tiles", "N", "tiles (region x steps) per StreamLightmaps call (default 4096)"},
       {"help", "", "show this help"},
   };
   return s;
+}
+
+// A whole file, or a usage error naming it.
+std::string readFile(const std::string& option, const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw UsageError("--" + option + ": cannot read " + path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// Plaintext, or TLS (optionally requiring client certificates) when --tls-cert is given.
+std::shared_ptr<grpc::ServerCredentials> credentials(const Options& o) {
+  if (!o.has("tls-cert") && !o.has("tls-key")) return grpc::InsecureServerCredentials();
+  if (!o.has("tls-cert") || !o.has("tls-key"))
+    throw UsageError("--tls-cert and --tls-key go together");
+  grpc::SslServerCredentialsOptions ssl(o.has("tls-client-ca")
+                                            ? GRPC_SSL_REQUEST_AND_REQUIRE_CLIENT_CERTIFICATE_AND_VERIFY
+                                            : GRPC_SSL_DONT_REQUEST_CLIENT_CERTIFICATE);
+  if (o.has("tls-client-ca")) ssl.pem_root_certs = readFile("tls-client-ca", o.required("tls-client-ca"));
+  ssl.pem_key_cert_pairs.push_back(
+      {readFile("tls-key", o.required("tls-key")), readFile("tls-cert", o.required("tls-cert"))});
+  return grpc::SslServerCredentials(ssl);
 }
 
 // Terrain from NAME=PATH; the message names what is wrong. Rasters whose heights exceed
@@ -85,6 +115,12 @@ int run(const Options& o) {
   char hostName[256] = "terralux";
   gethostname(hostName, sizeof hostName - 1);
   limits.replica = o.text("replica-name", hostName);
+  if (o.has("auth-token-file")) {
+    std::string token = readFile("auth-token-file", o.required("auth-token-file"));
+    while (!token.empty() && std::isspace(static_cast<unsigned char>(token.back()))) token.pop_back();
+    if (token.size() < 16) throw UsageError("--auth-token-file: the token must have at least 16 characters");
+    limits.auth_token = token;
+  }
 
   service::TerrainRegistry registry;
   // A terrain that cannot be read is reported and left out; the others are served. Only when
@@ -124,7 +160,7 @@ int run(const Options& o) {
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;
   int port = 0;
-  builder.AddListeningPort(listen, grpc::InsecureServerCredentials(), &port);
+  builder.AddListeningPort(listen, credentials(o), &port);
   builder.RegisterService(&tiles);
   builder.SetMaxSendMessageSize(64 << 20);
   std::unique_ptr<grpc::Server> server = builder.BuildAndStart();

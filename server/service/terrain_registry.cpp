@@ -313,6 +313,22 @@ void GeometryCache::evict() {
   }
 }
 
+int GeometryCache::clear(const std::string& terrain) {
+  std::lock_guard lock(mutex_);
+  int dropped = 0;
+  for (auto it = entries_.begin(); it != entries_.end();) {
+    if ((terrain.empty() || it->first.terrain == terrain) && it->second.bytes > 0) {
+      bytes_ -= it->second.bytes;
+      lru_.erase(it->second.lru);
+      it = entries_.erase(it);
+      ++dropped;
+    } else {
+      ++it;
+    }
+  }
+  return dropped;
+}
+
 std::size_t GeometryCache::bytes() const {
   std::lock_guard lock(mutex_);
   return bytes_;

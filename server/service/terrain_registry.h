@@ -118,6 +118,8 @@ class GeometryCache {
   Result get(const ServedTerrain& terrain, int level, int x, int y);
   std::size_t bytes() const;
   int computations() const;  // entries built (from disk or from scratch)
+  // Drops the finished entries of a terrain (all terrains when empty); returns how many.
+  int clear(const std::string& terrain);
   int diskHits() const { return diskHits_.load(); }
 
   // Texels of margin kept around a windowed tile (the interreflection window's reach).

@@ -573,4 +573,30 @@ grpc::Status TileService::GetElevationTile(grpc::ServerContext*,
   return s;
 }
 
+grpc::Status TileService::authorise(const grpc::ServerContext& context) const {
+  if (limits_.auth_token.empty()) return grpc::Status::OK;
+  const auto& metadata = context.client_metadata();
+  const auto it = metadata.find("authorization");
+  const std::string expected = "Bearer " + limits_.auth_token;
+  const std::string given = it == metadata.end() ? "" : std::string(it->second.data(), it->second.size());
+  // Constant time in the token: every byte is compared whatever the first mismatch.
+  unsigned char diff = given.size() == expected.size() ? 0 : 1;
+  for (std::size_t i = 0; i < expected.size(); ++i)
+    diff |= static_cast<unsigned char>(expected[i] ^ (i < given.size() ? given[i] : 0));
+  if (diff != 0)
+    return {grpc::StatusCode::UNAUTHENTICATED, "this call needs authorization: Bearer <token>"};
+  return grpc::Status::OK;
+}
+
+grpc::Status TileService::ClearCache(grpc::ServerContext* context,
+                                     const v1::ClearCacheRequest* request,
+                                     v1::ClearCacheResponse* response) {
+  grpc::Status s = authorise(*context);
+  if (s.ok() && !request->terrain().empty() && !terrains_.find(request->terrain()))
+    s = {grpc::StatusCode::NOT_FOUND, "unknown terrain '" + request->terrain() + "'"};
+  if (s.ok()) response->set_entries_dropped(cache_.clear(request->terrain()));
+  logRequest("ClearCache", request->terrain(), 0, s, 0);
+  return s;
+}
+
 }  // namespace terralux::service

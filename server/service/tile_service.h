@@ -16,6 +16,8 @@ struct ServiceLimits {
   int max_stream_tiles = 4096;  // tiles x steps of one StreamLightmaps call
   int max_steps = 1000;         // time steps of one call
   std::string replica;          // this server's name in every tile's stats
+  // Mutating RPCs need "authorization: Bearer <auth_token>"; empty: no token required.
+  std::string auth_token;
 };
 
 class TileService final : public v1::Terralux::Service {
@@ -35,6 +37,8 @@ class TileService final : public v1::Terralux::Service {
                               v1::HorizonTile*) override;
   grpc::Status GetElevationTile(grpc::ServerContext*, const v1::GetElevationTileRequest*,
                                 v1::ElevationTile*) override;
+  grpc::Status ClearCache(grpc::ServerContext*, const v1::ClearCacheRequest*,
+                          v1::ClearCacheResponse*) override;
 
   // Graceful shutdown: streams may go on for `grace`, then end with UNAVAILABLE and drop their
   // queued work; new streams are refused with UNAVAILABLE at once.
@@ -45,6 +49,8 @@ class TileService final : public v1::Terralux::Service {
   long computedTiles() const { return computed_.load(); }
 
  private:
+  // OK when the call carries the bearer token (or none is configured); UNAUTHENTICATED else.
+  grpc::Status authorise(const grpc::ServerContext& context) const;
   const TerrainRegistry& terrains_;
   GeometryCache& cache_;
   WorkerPool& workers_;

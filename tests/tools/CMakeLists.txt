@@ -35,3 +35,8 @@ add_test(NAME load_32_clients
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/load_test.sh $<TARGET_FILE:terralux-server>
           $<TARGET_FILE:terralux> $<TARGET_FILE:terralux-bake>)
 set_tests_properties(load_32_clients PROPERTIES LABELS tools TIMEOUT 600)
+
+add_test(NAME security
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/security_test.sh $<TARGET_FILE:terralux-server>
+          ${PROJECT_BINARY_DIR}/client/python)
+set_tests_properties(security PROPERTIES LABELS tools TIMEOUT 120)
