@@ -31,9 +31,15 @@ add_test(NAME bad_input
           $<TARGET_FILE:terralux-bake> ${PROJECT_BINARY_DIR}/client/python)
 set_tests_properties(bad_input PROPERTIES LABELS tools TIMEOUT 180)
 
+# Under sanitizers the RSS is ASan's as much as the server's: printed, not asserted.
+if(TERRALUX_SANITIZE)
+  set(load_rss_limit 0)
+else()
+  set(load_rss_limit 416)
+endif()
 add_test(NAME load_32_clients
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/load_test.sh $<TARGET_FILE:terralux-server>
-          $<TARGET_FILE:terralux> $<TARGET_FILE:terralux-bake>)
+          $<TARGET_FILE:terralux> $<TARGET_FILE:terralux-bake> ${load_rss_limit})
 set_tests_properties(load_32_clients PROPERTIES LABELS tools TIMEOUT 600)
 
 add_test(NAME security

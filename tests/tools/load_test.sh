@@ -3,9 +3,11 @@
 # horizon cache (--cache-mb 16, the demo terrain served windowed so the cache really
 # evicts). No errors, no lost tiles, and the server's peak RSS within the budget plus a
 # fixed overhead; the counts and the RSS are printed.
-#   load_test.sh TERRALUX_SERVER TERRALUX_CLIENT TERRALUX_BAKE
+#   load_test.sh TERRALUX_SERVER TERRALUX_CLIENT TERRALUX_BAKE [RSS_LIMIT_MIB]
+# RSS_LIMIT_MIB 0 prints the RSS without asserting it (the sanitizer build: ASan's shadow
+# memory and quarantine are not the server's).
 set -euo pipefail
-server=$1 client=$2 bake=$3
+server=$1 client=$2 bake=$3 rss_limit=${4:-416}
 out=$(mktemp -d)
 pid=
 trap '[ -n "$pid" ] && kill $pid 2>/dev/null; rm -rf "$out"' EXIT
@@ -45,6 +47,7 @@ echo "$clients clients: $requests streams, $tiles tiles, $errors errors; server 
 [ "$requests" = "$clients" ] && [ "$errors" = 0 ] && [ "$tiles" = $((clients * 16)) ] ||
   { echo "FAIL: expected $clients streams of 16 tiles, no errors"; exit 1; }
 # Budget 16 MiB of horizons, plus the held coarse levels, GDAL's 128 MiB block cache and the
-# process (gRPC, 2 workers' scratch): 400 MiB is the fixed overhead allowed.
-[ $((rss / 1024)) -lt $((16 + 400)) ] || { echo "FAIL: peak RSS over budget + overhead"; exit 1; }
+# process (gRPC, 2 workers' scratch): 400 MiB is the fixed overhead allowed (416 in all).
+[ "$rss_limit" = 0 ] || [ $((rss / 1024)) -lt "$rss_limit" ] ||
+  { echo "FAIL: peak RSS over $rss_limit MiB (budget + overhead)"; exit 1; }
 echo ok
