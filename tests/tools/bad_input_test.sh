@@ -28,17 +28,10 @@ PY
 # Every sample the declared nodata.
 gdal_translate -q -scale 0 100000 -9999 -9999 -a_nodata -9999 "$out/good.tif" "$out/voids.tif"
 
-"$server" --listen 127.0.0.1:0 --tile-size 64 --in-memory-mb 0 --terrain damaged="$out/damaged.tif" \
+source "$(dirname "$0")/server_lib.sh"
+start_server "$out/server.log" --tile-size 64 --in-memory-mb 0 --terrain damaged="$out/damaged.tif" \
   --terrain truncated="$out/truncated.tif" --terrain text="$out/text.tif" \
-  --terrain voids="$out/voids.tif" --terrain good="$out/good.tif" 2> "$out/server.log" &
-pid=$!
-port=
-for _ in $(seq 150); do
-  port=$(sed -n 's/.*listening on 127.0.0.1:\([0-9]*\).*/\1/p' "$out/server.log")
-  [ -n "$port" ] && break
-  sleep 0.1
-done
-[ -n "$port" ] || { cat "$out/server.log"; echo "FAIL: the server did not start"; exit 1; }
+  --terrain voids="$out/voids.tif" --terrain good="$out/good.tif"
 grep "left out" "$out/server.log"
 for t in text truncated damaged; do
   grep -q "terrain $t=.*left out: .*$t.tif" "$out/server.log" || { echo "FAIL: no message for $t"; exit 1; }

@@ -12,16 +12,9 @@ out=$(mktemp -d)
 pid=
 trap '[ -n "$pid" ] && kill $pid 2>/dev/null; rm -rf "$out"' EXIT
 "$bake" dem --dem demo:1024:3 --out "$out/terrain.tif" 2>/dev/null
-"$server" --listen 127.0.0.1:0 --tile-size 64 --workers 2 --cache-mb 16 --in-memory-mb 0 \
-  --terrain t="$out/terrain.tif" 2> "$out/server.log" &
-pid=$!
-port=
-for _ in $(seq 150); do
-  port=$(sed -n 's/.*listening on 127.0.0.1:\([0-9]*\).*/\1/p' "$out/server.log")
-  [ -n "$port" ] && break
-  sleep 0.1
-done
-[ -n "$port" ] || { cat "$out/server.log"; echo "FAIL: the server did not start"; exit 1; }
+source "$(dirname "$0")/server_lib.sh"
+start_server "$out/server.log" --tile-size 64 --workers 2 --cache-mb 16 --in-memory-mb 0 \
+  --terrain t="$out/terrain.tif"
 # Each client streams a 4 x 4 region at its own place and sun.
 clients=32
 for i in $(seq 0 $((clients - 1))); do

@@ -9,16 +9,10 @@ server=$1 client=$2
 out=$(mktemp -d)
 pids=()
 trap 'for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done; rm -rf "$out"' EXIT
-start() {  # name -> sets $port
-  "$server" --listen 127.0.0.1:0 --tile-size 32 --workers 1 --replica-name "$1" 2>"$out/$1.log" &
-  pids+=($!)
-  port=
-  for _ in $(seq 100); do
-    port=$(sed -n 's/.*listening on 127.0.0.1:\([0-9]*\).*/\1/p' "$out/$1.log")
-    [ -n "$port" ] && break
-    sleep 0.1
-  done
-  [ -n "$port" ] || { cat "$out/$1.log"; echo "replica $1 did not start"; exit 1; }
+source "$(dirname "$0")/server_lib.sh"
+start() {  # name -> sets $port, adds the pid to $pids
+  start_server "$out/$1.log" --tile-size 32 --workers 1 --replica-name "$1"
+  pids+=("$pid")
 }
 start r1; p1=$port; pid1=${pids[0]}
 start r2; p2=$port; pid2=${pids[1]}

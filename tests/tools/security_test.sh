@@ -9,17 +9,8 @@ server=$1 pythonpath=$2
 out=$(mktemp -d)
 pid=
 trap '[ -n "$pid" ] && kill $pid 2>/dev/null; rm -rf "$out"' EXIT
-start() {  # args... -> $port
-  "$server" --listen 127.0.0.1:0 --tile-size 128 "$@" 2> "$out/server.log" &
-  pid=$!
-  port=
-  for _ in $(seq 100); do
-    port=$(sed -n 's/.*listening on 127.0.0.1:\([0-9]*\).*/\1/p' "$out/server.log")
-    [ -n "$port" ] && break
-    sleep 0.1
-  done
-  [ -n "$port" ] || { cat "$out/server.log"; echo "FAIL: server did not start"; exit 1; }
-}
+source "$(dirname "$0")/server_lib.sh"
+start() { start_server "$out/server.log" --tile-size 128 "$@"; }
 stop() { kill "$pid"; wait "$pid" 2>/dev/null || true; pid=; }
 
 echo "s3cret-token-0123456789" > "$out/token"
