@@ -31,12 +31,6 @@ constexpr int kNumChoices = 11;
 
 double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
-Heightfield crop(const Heightfield& f, int x0, int y0, int w, int h) {
-  std::vector<float> z;
-  for (int r = y0; r < y0 + h; ++r)
-    for (int c = x0; c < x0 + w; ++c) z.push_back(f.isVoid(c, r) ? NAN : f.at(c, r));
-  return Heightfield(w, h, f.dx(), f.dy(), std::move(z));
-}
 
 struct TileResult {
   int directions;
@@ -71,32 +65,37 @@ int main(int argc, char** argv) {
     ++found;
     const geo::Terrain t = geo::readTerrain(path.string());
     const int w = std::min(768, t.field.width()), h = std::min(768, t.field.height());
-    const Heightfield f = crop(t.field, (t.field.width() - w) / 2, (t.field.height() - h) / 2, w, h);
+    const Heightfield f = t.field.crop((t.field.width() - w) / 2, (t.field.height() - h) / 2, w, h);
     HorizonOptions truthOptions;
     truthOptions.directions = 128;
     const auto sweep = makeHorizonMethod("sweep");
     const HorizonField truth = sweep->compute(f, truthOptions, pool);
-    std::vector<Heightfield> fields{halveResolution(f)};
-    while (fields.back().width() > 8) fields.push_back(halveResolution(fields.back()));
-    std::vector<HeightLevel> levels;
-    for (std::size_t i = 0; i < fields.size(); ++i) levels.push_back({&fields[i], 2 << i});
+    const HeightPyramid pyramid(f);
     double maxHeight = -INFINITY;
     for (std::size_t i = 0; i < f.size(); ++i)
       if (!f.voidMask()[i]) maxHeight = std::max<double>(maxHeight, f.heights()[i]);
-    // One tile at D directions: its time and its measured error.
-    auto runTile = [&](int tx, int ty, int d, double& seconds) {
+    // Tile (tx, ty): its samples and its near window (the tile grown by the apron).
+    struct TileWindow {
+      int x0, y0, tw, th, nx0, ny0;
+      Heightfield near;
+    };
+    auto tileWindow = [&](int tx, int ty) {
       const int x0 = tx * kTile, y0 = ty * kTile;
       const int tw = std::min(kTile, w - x0), th = std::min(kTile, h - y0);
       const int nx0 = std::max(0, x0 - kApron), ny0 = std::max(0, y0 - kApron);
       const int nx1 = std::min(w, x0 + tw + kApron), ny1 = std::min(h, y0 + th + kApron);
-      const Heightfield near = crop(f, nx0, ny0, nx1 - nx0, ny1 - ny0);
+      return TileWindow{x0, y0, tw, th, nx0, ny0, f.crop(nx0, ny0, nx1 - nx0, ny1 - ny0)};
+    };
+    // One tile at D directions: its time and its measured error.
+    auto runTile = [&](int tx, int ty, int d, double& seconds) {
+      const auto [x0, y0, tw, th, nx0, ny0, near] = tileWindow(tx, ty);
       const auto t0 = Clock::now();
       HorizonOptions o;
       o.directions = d;
       FarFieldOptions far;
       far.near_distance = kApron * f.dx();
       const HorizonField hz = nearAndFarHorizons(*sweep, near, x0 - nx0, y0 - ny0, tw, th, nx0,
-                                                 ny0, 1, levels, far, o, pool);
+                                                 ny0, 1, pyramid.levels, far, o, pool);
       seconds = since(t0);
       double sum = 0;
       std::size_t n = 0;
@@ -119,13 +118,11 @@ int main(int argc, char** argv) {
       std::vector<int> chosen(kNumChoices, 0);
       for (int ty = 0; ty < nty; ++ty)
         for (int tx = 0; tx < ntx; ++tx) {
-          const int x0 = tx * kTile, y0 = ty * kTile;
-          const int tw = std::min(kTile, w - x0), th = std::min(kTile, h - y0);
-          const int nx0 = std::max(0, x0 - kApron), ny0 = std::max(0, y0 - kApron);
-          const int nx1 = std::min(w, x0 + tw + kApron), ny1 = std::min(h, y0 + th + kApron);
-          const Heightfield near = crop(f, nx0, ny0, nx1 - nx0, ny1 - ny0);
+          const TileWindow tile = tileWindow(tx, ty);
           const auto t0 = Clock::now();
-          const TilePlan plan = planTile(near, x0 - nx0, y0 - ny0, tw, th, tol, maxHeight);
+          const TilePlan plan =
+              planTile(tile.near, tile.x0 - tile.nx0, tile.y0 - tile.ny0, tile.tw, tile.th, tol,
+                       maxHeight);
           const double planSeconds = since(t0);
           double s = 0;
           const double measured = plan.horizons ? runTile(tx, ty, plan.directions, s) : 0;

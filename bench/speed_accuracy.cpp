@@ -216,10 +216,7 @@ void score(const Heightfield& f, const Truth& truth, HorizonField horizons, bool
 // Tiles of 64 from a window with an apron, far field beyond (the windowed service's way).
 HorizonField tiledWithFarField(const Heightfield& f, const HorizonOptions& o, int apron,
                                ThreadPool& pool) {
-  std::vector<Heightfield> fields{halveResolution(f)};
-  while (fields.back().width() > 8) fields.push_back(halveResolution(fields.back()));
-  std::vector<HeightLevel> levels;
-  for (std::size_t i = 0; i < fields.size(); ++i) levels.push_back({&fields[i], 2 << i});
+  const HeightPyramid pyramid(f);
   HorizonField out(o.directions, f.width(), f.height());
   const auto sweep = makeHorizonMethod("sweep");
   const int t = 64;
@@ -228,14 +225,11 @@ HorizonField tiledWithFarField(const Heightfield& f, const HorizonOptions& o, in
       const int w = std::min(t, f.width() - tx * t), h = std::min(t, f.height() - ty * t);
       const int x0 = std::max(0, tx * t - apron), y0 = std::max(0, ty * t - apron);
       const int x1 = std::min(f.width(), tx * t + w + apron), y1 = std::min(f.height(), ty * t + h + apron);
-      std::vector<float> z;
-      for (int r = y0; r < y1; ++r)
-        for (int c = x0; c < x1; ++c) z.push_back(f.at(c, r));
-      const Heightfield near(x1 - x0, y1 - y0, f.dx(), f.dy(), std::move(z));
+      const Heightfield near = f.crop(x0, y0, x1 - x0, y1 - y0);
       FarFieldOptions far;
       far.near_distance = apron * f.dx();
       const HorizonField part = nearAndFarHorizons(*sweep, near, tx * t - x0, ty * t - y0, w, h,
-                                                   x0, y0, 1, levels, far, o, pool);
+                                                   x0, y0, 1, pyramid.levels, far, o, pool);
       for (int k = 0; k < o.directions; ++k) {
         out.setAzimuth(k, part.azimuth(k));
         for (int r = 0; r < h; ++r)
@@ -245,12 +239,6 @@ HorizonField tiledWithFarField(const Heightfield& f, const HorizonOptions& o, in
   return out;
 }
 
-Heightfield crop(const Heightfield& f, int x0, int y0, int w, int h) {
-  std::vector<float> z;
-  for (int r = y0; r < y0 + h; ++r)
-    for (int c = x0; c < x0 + w; ++c) z.push_back(f.at(c, r));
-  return Heightfield(w, h, f.dx(), f.dy(), std::move(z));
-}
 
 }  // namespace
 
@@ -270,7 +258,7 @@ int main(int argc, char** argv) {
     if (std::filesystem::exists(path)) {
       const geo::Terrain t = geo::readTerrain(path.string());
       terrains.emplace_back("bigtujunga 256^2 crop (30 m)",
-                            crop(t.field, (t.field.width() - 256) / 2, (t.field.height() - 256) / 2, 256, 256));
+                            t.field.crop((t.field.width() - 256) / 2, (t.field.height() - 256) / 2, 256, 256));
     }
   }
   std::vector<Row> rows;

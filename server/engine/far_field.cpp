@@ -156,6 +156,14 @@ Heightfield halveResolution(const Heightfield& f) {
   return Heightfield(w, h, f.dx() * 2, f.dy() * 2, std::move(heights));
 }
 
+HeightPyramid::HeightPyramid(const Heightfield& base, int minSide) {
+  fields.push_back(halveResolution(base));
+  while (std::max(fields.back().width(), fields.back().height()) > minSide)
+    fields.push_back(halveResolution(fields.back()));
+  for (std::size_t i = 0; i < fields.size(); ++i)
+    levels.push_back({&fields[i], 2 << i});
+}
+
 HorizonField nearAndFarHorizons(const HorizonMethod& method, const Heightfield& near, int x0,
                                 int y0, int w, int h, int base_col, int base_row,
                                 int window_factor, const std::vector<HeightLevel>& levels,
@@ -172,14 +180,7 @@ HorizonField nearAndFarHorizons(const HorizonMethod& method, const Heightfield& 
                   out.plane(k).data() + static_cast<std::size_t>(r) * w);
   }
   // The far field sees the region's own heights, so it needs the region as a heightfield.
-  std::vector<float> heights(static_cast<std::size_t>(w) * h);
-  for (int r = 0; r < h; ++r)
-    for (int c = 0; c < w; ++c)
-      heights[static_cast<std::size_t>(r) * w + c] = near.at(x0 + c, y0 + r);  // filled
-  Heightfield region(w, h, near.dx(), near.dy(), std::move(heights));
-  for (int r = 0; r < h; ++r)
-    for (int c = 0; c < w; ++c)
-      if (near.isVoid(x0 + c, y0 + r)) region.setVoid(c, r);
+  const Heightfield region = near.crop(x0, y0, w, h);
   addFarField(out, region, base_col + x0 * window_factor, base_row + y0 * window_factor,
               window_factor, levels, far, options, executor);
   return out;

@@ -44,6 +44,17 @@ void addFarField(HorizonField& horizons, const Heightfield& window, int base_col
                  int window_factor, const std::vector<HeightLevel>& levels,
                  const FarFieldOptions& far, const HorizonOptions& options, Executor& executor);
 
+// The coarse copies of a whole terrain held in memory: halveResolution repeatedly, down to
+// about minSide samples, as far-field levels (factors 2, 4, 8, ...). The levels point into
+// the pyramid, so it is neither copied nor moved.
+struct HeightPyramid {
+  explicit HeightPyramid(const Heightfield& base, int minSide = 8);
+  HeightPyramid(const HeightPyramid&) = delete;
+  HeightPyramid& operator=(const HeightPyramid&) = delete;
+  std::vector<Heightfield> fields;
+  std::vector<HeightLevel> levels;
+};
+
 // Level l + 1 of a height pyramid from level l: sample j on sample 2j, smoothed with
 // (1, 2, 1) / 4 weights in each axis (renormalised at the edges); a void stays a void.
 Heightfield halveResolution(const Heightfield& field);

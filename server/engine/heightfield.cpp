@@ -48,6 +48,17 @@ bool Heightfield::hasVoids() const {
 
 void Heightfield::setVoid(int col, int row) { voids_[index(col, row)] = 1; }
 
+Heightfield Heightfield::crop(int x0, int y0, int w, int h) const {
+  if (x0 < 0 || y0 < 0 || w < 1 || h < 1 || x0 + w > width_ || y0 + h > height_)
+    throw InvalidInput("heightfield: crop window outside the grid");
+  Heightfield out(w, h, dx_, dy_);
+  for (int r = 0; r < h; ++r) {
+    std::copy_n(heights_.data() + index(x0, y0 + r), w, out.heights_.data() + out.index(0, r));
+    std::copy_n(voids_.data() + index(x0, y0 + r), w, out.voids_.data() + out.index(0, r));
+  }
+  return out;
+}
+
 void Heightfield::fillVoids() {
   // Breadth-first rings: each unknown sample takes the mean of its known 8-neighbours, ring by
   // ring from the void's edge inward, then a few smoothing passes over the filled samples.

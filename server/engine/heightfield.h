@@ -45,6 +45,9 @@ class Heightfield {
   bool isVoid(int col, int row) const { return voids_[index(col, row)] != 0; }
   std::span<const std::uint8_t> voidMask() const { return voids_; }
   bool hasVoids() const;
+  // Samples [x0, x0 + w) x [y0, y0 + h), which must lie inside: heights (filled) and voids
+  // as they are here, same cell size.
+  Heightfield crop(int x0, int y0, int w, int h) const;
   // Marks the sample as void; call fillVoids() before computing horizons.
   void setVoid(int col, int row);
 

@@ -19,17 +19,7 @@ LevelShape halved(const LevelShape& s) {
   return {(s.width + 1) / 2, (s.height + 1) / 2, s.dx * 2, s.dy * 2};
 }
 
-Heightfield crop(const Heightfield& f, const Window& w) {
-  std::vector<float> heights(static_cast<std::size_t>(w.w) * w.h);
-  for (int r = 0; r < w.h; ++r)
-    std::copy_n(f.heights().data() + f.index(w.x0, w.y0 + r), w.w,
-                heights.data() + static_cast<std::size_t>(r) * w.w);
-  Heightfield out(w.w, w.h, f.dx(), f.dy(), std::move(heights));
-  for (int r = 0; r < w.h; ++r)
-    for (int c = 0; c < w.w; ++c)
-      if (f.isVoid(w.x0 + c, w.y0 + r)) out.setVoid(c, r);
-  return out;
-}
+Heightfield crop(const Heightfield& f, const Window& w) { return f.crop(w.x0, w.y0, w.w, w.h); }
 
 // Window `w` of level `level` straight from the raster: the base samples under it and one
 // level-sample beyond on each side (clipped to the raster), halved `level` times. The margin

@@ -27,19 +27,6 @@ Errors summarise(std::vector<double> e) {
   return s;
 }
 
-struct Pyramid {
-  std::vector<Heightfield> fields;
-  std::vector<HeightLevel> levels;
-};
-
-Pyramid pyramidOf(const Heightfield& f) {
-  Pyramid p;
-  p.fields.push_back(halveResolution(f));
-  while (p.fields.back().width() > 8) p.fields.push_back(halveResolution(p.fields.back()));
-  for (std::size_t i = 0; i < p.fields.size(); ++i) p.levels.push_back({&p.fields[i], 2 << i});
-  return p;
-}
-
 // Every 256-texel tile of a 1024 x 1024 fractal (30 m cells, 2.2 km relief) from a window
 // `apron` texels wider on each side, with and without the far field, against the sweep over
 // the whole terrain. Errors in degrees over all texels and 16 directions.
@@ -49,7 +36,7 @@ std::pair<Errors, Errors> tiledErrors(const Heightfield& f, int apron, bool curv
   o.curvature = curvature;
   const auto sweep = makeHorizonMethod("sweep");
   const HorizonField whole = sweep->compute(f, o, pool);
-  const Pyramid p = pyramidOf(f);
+  const HeightPyramid p(f);
   const int t = 256;
   std::vector<double> withFar, nearOnly;
   for (int ty = 0; ty < f.height() / t; ++ty)
@@ -57,10 +44,7 @@ std::pair<Errors, Errors> tiledErrors(const Heightfield& f, int apron, bool curv
       const int x0 = std::max(0, tx * t - apron), y0 = std::max(0, ty * t - apron);
       const int x1 = std::min(f.width(), tx * t + t + apron);
       const int y1 = std::min(f.height(), ty * t + t + apron);
-      std::vector<float> heights;
-      for (int r = y0; r < y1; ++r)
-        for (int c = x0; c < x1; ++c) heights.push_back(f.at(c, r));
-      const Heightfield near(x1 - x0, y1 - y0, f.dx(), f.dy(), std::move(heights));
+      const Heightfield near = f.crop(x0, y0, x1 - x0, y1 - y0);
       FarFieldOptions far;
       far.near_distance = apron * f.dx();
       const HorizonField h = nearAndFarHorizons(*sweep, near, tx * t - x0, ty * t - y0, t, t,
@@ -125,11 +109,8 @@ TEST(FarField, SeesADistantRidgeOutsideTheWindow) {
       heights[static_cast<std::size_t>(r) * n + c] =
           static_cast<float>(1000 * std::exp(-std::pow((c - 360) / 22.0, 2)));
   const Heightfield f(n, n, cell, cell, heights);
-  const Pyramid p = pyramidOf(f);
-  std::vector<float> nearHeights;
-  for (int r = 100; r < 200; ++r)
-    for (int c = 0; c < 100; ++c) nearHeights.push_back(f.at(c, r));
-  const Heightfield near(100, 100, cell, cell, std::move(nearHeights));
+  const HeightPyramid p(f);
+  const Heightfield near = f.crop(0, 100, 100, 100);
   ThreadPool pool;
   HorizonOptions o;
   FarFieldOptions far;

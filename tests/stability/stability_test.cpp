@@ -251,17 +251,11 @@ TEST(Stability, MountainJustOutsideTheApron) {
   const HorizonField whole = sweep->compute(f, o, pool);
   // Tile: columns 0..63, rows 32..95; apron 32: the window ends at column 95, the mountain's
   // flank starts beyond it.
-  std::vector<float> z;
-  for (int r = 0; r < 128; ++r)
-    for (int c = 0; c < 96; ++c) z.push_back(f.at(c, r));
-  const Heightfield near(96, 128, 30, 30, std::move(z));
-  std::vector<Heightfield> fields{halveResolution(f)};
-  while (fields.back().width() > 8) fields.push_back(halveResolution(fields.back()));
-  std::vector<HeightLevel> levels;
-  for (std::size_t i = 0; i < fields.size(); ++i) levels.push_back({&fields[i], 2 << i});
+  const Heightfield near = f.crop(0, 0, 96, 128);
+  const HeightPyramid pyramid(f);
   FarFieldOptions far;
   far.near_distance = 32 * 30;
-  const HorizonField h = nearAndFarHorizons(*sweep, near, 0, 32, 64, 64, 0, 0, 1, levels, far, o, pool);
+  const HorizonField h = nearAndFarHorizons(*sweep, near, 0, 32, 64, 64, 0, 0, 1, pyramid.levels, far, o, pool);
   const HorizonField windowOnly = sweep->compute(near, o, pool);
   double worst = 0, missed = 0, mean = 0;
   for (int r = 0; r < 64; ++r)
