@@ -12,6 +12,7 @@ add_executable(engine_tests
   engine/horizon_test.cpp
   engine/horizon_accuracy_test.cpp
   engine/far_field_test.cpp
+  engine/terrain_edit_test.cpp
   engine/adaptive_test.cpp
   engine/sun_test.cpp
   engine/sky_test.cpp

@@ -6,6 +6,7 @@ add_library(terralux_engine
   horizon_scan.cpp
   horizon_sweep.cpp
   far_field.cpp
+  terrain_edit.cpp
   adaptive.cpp
   lighting_geometry.cpp
   sun.cpp

@@ -12,6 +12,13 @@
 
 namespace terralux {
 
+// Samples [x0, x1) x [y0, y1) of a grid.
+struct SampleRect {
+  int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+  bool empty() const { return x1 <= x0 || y1 <= y0; }
+  bool operator==(const SampleRect&) const = default;
+};
+
 // Heights in metres on a grid of width x height samples, row-major, row 0 the northern edge
 // (as in a north-up raster). Sample (col, row) lies at x = col * dx (east),
 // y = -row * dy (north), in metres. dx and dy are the metric cell sizes, > 0, and may differ.

@@ -15,6 +15,13 @@ void sweepDirection(const Heightfield& field, double azimuth, double drop, std::
 // Several directions at once, sharing scratch memory (outputs[i] for azimuths[i]).
 void sweepDirections(const Heightfield& field, std::span<const double> azimuths, double drop,
                      std::span<const std::span<float>> outputs, Executor& executor);
+// As sweepDirections, but only for the texels whose horizons can depend on the samples in
+// `dirty` (their own ray or the lines they are blended from pass near them): those are
+// written, value for value as a full sweep would; the rest of each output is left as it is.
+// Returns the texels written, summed over directions. For edits of a few samples.
+std::size_t sweepDirectionsSeeing(const Heightfield& field, std::span<const double> azimuths,
+                                  double drop, std::span<const std::span<float>> outputs,
+                                  const SampleRect& dirty, Executor& executor);
 
 // The direction of `azimuth` in grid units per metre (x along columns = east, y along rows =
 // south). Components within rounding of 0 (sin(pi) = 1e-16) are snapped to 0, so that rays

@@ -12,6 +12,7 @@
 // Curvature is exact: heights become h(s) - drop s^2, s increasing along the view; the best
 // hull point is unchanged for the texel at s0 and the true slope is the transformed one plus
 // 2 drop s0 (= s0 / R_eff).
+#include <atomic>
 #include <cmath>
 #include <memory>
 #include <vector>
@@ -107,15 +108,14 @@ NearStencil nearStencil(double m, double step, double drop) {
 // One row b of the (a, b) grid: best = max(near-field slope, far-field blend), as angles.
 TERRALUX_AVX2_CLONES
 void finishRow(const float* grid, const float* fromBelow, const float* fromAbove, int na,
-               int nb, int b, double m,
-               double step, double drop, const NearStencil& st, std::vector<float>& best,
-               std::span<float> out) {
+               int nb, int b, double m, double step, double drop, const NearStencil& st,
+               int aBegin, int aEnd, std::vector<float>& best, std::span<float> out) {
   const std::size_t sna = static_cast<std::size_t>(na);
   const float* row = grid + static_cast<std::size_t>(b) * sna;
   const float* below = fromBelow + static_cast<std::size_t>(b) * sna;
   const float* above = fromAbove + static_cast<std::size_t>(b) * sna;
   // Far field: the two lines blended by the texel's distance to the line below.
-  for (int a = 0; a < na; ++a) {
+  for (int a = aBegin; a < aEnd; ++a) {
     const float fb = static_cast<float>(b - m * a);
     const float delta = fb - std::floor(fb);
     const float lo = below[a], hi = above[a];
@@ -126,19 +126,19 @@ void finishRow(const float* grid, const float* fromBelow, const float* fromAbove
   }
   // Near field, fast where the whole stencil lies inside the grid.
   const bool rowsInside = b + st.minDb >= 0 && b + st.maxDb <= nb - 1;
-  const int aFast = rowsInside ? std::max(0, na - st.reach) : 0;
+  const int aFast = std::clamp(rowsInside ? na - st.reach : 0, aBegin, aEnd);
   for (const auto& t : st.taps) {
     const float* first = grid + static_cast<std::size_t>(b + t.db) * sna + t.da;
     const float* second =
         t.alongMajor ? first + 1 : grid + static_cast<std::size_t>(b + t.dbSecond) * sna + t.da;
     const float w = t.w, inv = t.invDistance, c = t.drop;
-    for (int a = 0; a < aFast; ++a) {
+    for (int a = aBegin; a < aFast; ++a) {
       const float z = first[a] + w * (second[a] - first[a]);
       best[a] = std::max(best[a], (z - row[a]) * inv - c);
     }
   }
   // The rest (near the edges of the grid): march each ray, stopping where it leaves.
-  for (int a = aFast; a < na; ++a) {
+  for (int a = aFast; a < aEnd; ++a) {
     for (const auto& t : st.taps) {
       if (a + t.da + (t.alongMajor ? 1 : 0) > na - 1) break;
       const int r1 = b + t.db, r2 = b + t.dbSecond;
@@ -154,7 +154,7 @@ void finishRow(const float* grid, const float* fromBelow, const float* fromAbove
       best[a] = std::max(best[a], (z - row[a]) * t.invDistance - t.drop);
     }
   }
-  for (int a = 0; a < na; ++a) out[a] = fastAtan(best[a]);
+  for (int a = aBegin; a < aEnd; ++a) out[a] = fastAtan(best[a]);
 }
 
 
@@ -256,12 +256,62 @@ Layout layoutFor(const Heightfield& f, double azimuth) {
   return l;
 }
 
-}  // namespace
+// Where a direction's work lies when only the texels that can see a rectangle of changed
+// samples are wanted: the lines that pass within reach of it, and per row b the columns
+// [aBegin, aEnd) whose texels are written by those lines alone.
+struct Affected {
+  long kLo = 0, kHi = -1;  // lines walked
+  double cLo = 0, cHi = -1;  // texels with b - m a in [cLo, cHi] and a <= aMax are finished
+  int aMax = -1;
+  // The columns of row b to finish.
+  std::pair<int, int> columns(int b, double m) const {
+    if (m == 0) return b >= cLo && b <= cHi ? std::pair{0, aMax + 1} : std::pair{0, 0};
+    // b - m a in [cLo, cHi]  <=>  a in [(b - cHi) / m, (b - cLo) / m] (swapped for m < 0).
+    double lo = (b - cHi) / m, hi = (b - cLo) / m;
+    if (lo > hi) std::swap(lo, hi);
+    const int a0 = std::max(0, static_cast<int>(std::ceil(lo)));
+    const int a1 = std::min(aMax, static_cast<int>(std::floor(hi)));
+    return a0 <= a1 ? std::pair{a0, a1 + 1} : std::pair{0, 0};
+  }
+};
 
-void sweepDirections(const Heightfield& f, std::span<const double> azimuths, double drop,
-                     std::span<const std::span<float>> outputs, Executor& executor) {
+// `dirty` in the (a, b) frame of a layout, grown by `grow` samples and clipped.
+Affected affectedBy(const SampleRect& dirty, const Layout& l, int width, int height) {
+  constexpr int grow = 2;  // bilinear taps and the half-cell between a texel's two lines
+  const int x0 = std::max(0, dirty.x0 - grow), x1 = std::min(width - 1, dirty.x1 - 1 + grow);
+  const int y0 = std::max(0, dirty.y0 - grow), y1 = std::min(height - 1, dirty.y1 - 1 + grow);
+  int a0, a1, b0, b1;
+  if (l.xMajor) {
+    a0 = l.flip ? width - 1 - x1 : x0;
+    a1 = l.flip ? width - 1 - x0 : x1;
+    b0 = y0;
+    b1 = y1;
+  } else {
+    a0 = l.flip ? height - 1 - y1 : y0;
+    a1 = l.flip ? height - 1 - y0 : y1;
+    b0 = x0;
+    b1 = x1;
+  }
+  // A line k runs through y = k + m a; those within [b0, b1] somewhere over [a0, a1].
+  const double mLo = std::min(l.m * a0, l.m * a1), mHi = std::max(l.m * a0, l.m * a1);
+  Affected out;
+  // Texels whose own ray or either of their lines passes the grown rectangle (with a line of
+  // slack each side: a texel lies up to one line away from the lines that write it).
+  out.cLo = b0 - mHi - 3;
+  out.cHi = b1 - mLo + 3;
+  out.kLo = static_cast<long>(std::floor(out.cLo)) - 2;  // every line that writes them
+  out.kHi = static_cast<long>(std::ceil(out.cHi)) + 2;
+  out.aMax = a1;  // a texel sees only samples at larger a (and itself)
+  return out;
+}
+
+// The sweep of every direction, or with `dirty` only the texels that can see those samples.
+std::size_t sweep(const Heightfield& f, std::span<const double> azimuths, double drop,
+                  std::span<const std::span<float>> outputs, const SampleRect* dirty,
+                  Executor& executor) {
   const int w = f.width(), h = f.height();
   const std::size_t texels = f.size();
+  std::size_t finished = 0;
   // Scratch, shared by all directions: the grid in (a, b) order, the two lines' slopes per
   // texel, and a transposed result for the y-major directions.
   // Not zeroed: each is written in full before it is read.
@@ -303,22 +353,52 @@ void sweepDirections(const Heightfield& f, std::span<const double> azimuths, dou
     });
 
     const double spanB = m * (na - 1);
-    const long kFirst = static_cast<long>(std::floor(-std::max(0.0, spanB))) - 1;
-    const long kLast = static_cast<long>(std::ceil(nb - std::min(0.0, spanB))) + 1;
-    executor.parallelFor(static_cast<std::size_t>(kLast - kFirst + 1),
-                         [&](std::size_t l0, std::size_t l1) {
-                           Hull hull(2 * sna);  // column samples and minor crossings
-                           std::vector<ColumnPoints> pending(sna);
-                           walkLines(grid.get(), na, nb, m, step, drop,
-                                     kFirst + static_cast<long>(l0),
-                                     kFirst + static_cast<long>(l1) - 1, fromBelow.get(),
-                                     fromAbove.get(), hull, pending.data());
-                         });
+    long kFirst = static_cast<long>(std::floor(-std::max(0.0, spanB))) - 1;
+    long kLast = static_cast<long>(std::ceil(nb - std::min(0.0, spanB))) + 1;
+    Affected affected;
+    if (dirty) {
+      affected = affectedBy(*dirty, l, w, h);
+      kFirst = std::max(kFirst, affected.kLo);
+      kLast = std::min(kLast, affected.kHi);
+    }
+    if (kLast >= kFirst)
+      executor.parallelFor(static_cast<std::size_t>(kLast - kFirst + 1),
+                           [&](std::size_t l0, std::size_t l1) {
+                             Hull hull(2 * sna);  // column samples and minor crossings
+                             std::vector<ColumnPoints> pending(sna);
+                             walkLines(grid.get(), na, nb, m, step, drop,
+                                       kFirst + static_cast<long>(l0),
+                                       kFirst + static_cast<long>(l1) - 1, fromBelow.get(),
+                                       fromAbove.get(), hull, pending.data());
+                           });
 
     // Per texel: near field, far field, angle; rows land in the output's own layout.
     const NearStencil stencil = nearStencil(m, step, drop);
-    if (!l.xMajor && !result) result = scratch();
     const std::span<float> out = outputs[d];
+    if (dirty) {
+      // Only the affected texels, written straight to their place in the output.
+      std::atomic<std::size_t> count{0};
+      executor.parallelFor(static_cast<std::size_t>(nb), [&](std::size_t b0, std::size_t b1) {
+        std::vector<float> best(sna), row(sna);
+        std::size_t n = 0;
+        for (std::size_t b = b0; b < b1; ++b) {
+          const auto [aBegin, aEnd] = affected.columns(static_cast<int>(b), m);
+          if (aBegin >= aEnd) continue;
+          finishRow(grid.get(), fromBelow.get(), fromAbove.get(), na, nb, static_cast<int>(b),
+                    m, step, drop, stencil, aBegin, aEnd, best, row);
+          for (int a = aBegin; a < aEnd; ++a) {
+            const int aa = l.flip ? na - 1 - a : a;
+            out[l.xMajor ? f.index(aa, static_cast<int>(b)) : f.index(static_cast<int>(b), aa)] =
+                row[a];
+          }
+          n += static_cast<std::size_t>(aEnd - aBegin);
+        }
+        count += n;
+      });
+      finished += count.load();
+      continue;
+    }
+    if (!l.xMajor && !result) result = scratch();
     executor.parallelFor(static_cast<std::size_t>(nb), [&](std::size_t b0, std::size_t b1) {
       std::vector<float> best(sna), row(sna);
       for (std::size_t b = b0; b < b1; ++b) {
@@ -326,12 +406,12 @@ void sweepDirections(const Heightfield& f, std::span<const double> azimuths, dou
                      : l.xMajor          ? row.data()
                                          : result.get() + b * sna;
         finishRow(grid.get(), fromBelow.get(), fromAbove.get(), na, nb, static_cast<int>(b), m,
-                  step, drop,
-                  stencil, best, std::span<float>(dst, sna));
+                  step, drop, stencil, 0, na, best, std::span<float>(dst, sna));
         if (l.xMajor && l.flip)
           for (int a = 0; a < na; ++a) out[b * sna + (na - 1 - a)] = row[a];
       }
     });
+    finished += texels;
     if (!l.xMajor) {
       // result is (a = row, b = col); transpose in blocks that stay in cache.
       constexpr int kBlock = 64;
@@ -353,6 +433,21 @@ void sweepDirections(const Heightfield& f, std::span<const double> azimuths, dou
                            });
     }
   }
+  return finished;
+}
+
+}  // namespace
+
+void sweepDirections(const Heightfield& f, std::span<const double> azimuths, double drop,
+                     std::span<const std::span<float>> outputs, Executor& executor) {
+  sweep(f, azimuths, drop, outputs, nullptr, executor);
+}
+
+std::size_t sweepDirectionsSeeing(const Heightfield& f, std::span<const double> azimuths,
+                                  double drop, std::span<const std::span<float>> outputs,
+                                  const SampleRect& dirty, Executor& executor) {
+  if (dirty.empty()) return 0;
+  return sweep(f, azimuths, drop, outputs, &dirty, executor);
 }
 
 void sweepDirection(const Heightfield& f, double azimuth, double drop, std::span<float> out,

@@ -18,15 +18,20 @@ LightingGeometry::LightingGeometry(const Heightfield& field, HorizonField h, Exe
   svf.resize(n);
   voids.assign(field.voidMask().begin(), field.voidMask().end());
   normalIndex.resize(n);
+  derive({}, executor);
+}
+
+void LightingGeometry::derive(std::span<const std::uint8_t> only, Executor& executor) {
   const NormalTable table;
   std::vector<double> sinAz(directions), cosAz(directions);
   for (int k = 0; k < directions; ++k) {
     sinAz[k] = std::sin(horizons.azimuth(k));
     cosAz[k] = std::cos(horizons.azimuth(k));
   }
-  executor.parallelFor(n, [&](std::size_t i0, std::size_t i1) {
+  executor.parallelFor(texels(), [&](std::size_t i0, std::size_t i1) {
     std::vector<float> effective(directions);
     for (std::size_t i = i0; i < i1; ++i) {
+      if (!only.empty() && !only[i]) continue;
       const Vec3& nrm = normals[i];
       normalIndex[i] = table.index(nrm);
       for (int k = 0; k < directions; ++k) {

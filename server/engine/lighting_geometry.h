@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "engine/executor.h"
@@ -29,6 +30,10 @@ struct LightingGeometry {
   std::vector<float> svf;           // sky view factor in [0, 1]; NaN on voids
   std::vector<std::uint8_t> voids;  // 1 = nodata
   std::vector<std::uint8_t> normalIndex;  // entry of the seed's 256-entry normal table
+
+  // Recomputes the per-texel values that follow from normals, horizons and voids (sky
+  // indices, SVF, normal-table entry): for every texel, or only where `only` is non-zero.
+  void derive(std::span<const std::uint8_t> only, Executor& executor);
 };
 
 }  // namespace terralux
