@@ -8,6 +8,7 @@
 #include "engine/horizon.h"
 #include "engine/lighting_geometry.h"
 #include "engine/lightmap.h"
+#include "engine/terrain_edit.h"
 #include "engine/terrain_generator.h"
 
 namespace terralux {
@@ -92,6 +93,34 @@ void BM_Relight(benchmark::State& state) {
   state.counters["directions"] = static_cast<double>(state.range(3));
 }
 
+// A crater (radius args[1] samples, 100 m deep) in the middle of a size^2 level, 2 threads:
+// the level's lighting geometry computed again in full (args[2] = 0), or brought up to date
+// by updateGeometry from the geometry before the edit (args[2] = 1).
+void BM_GeometryAfterEdit(benchmark::State& state) {
+  const Heightfield& f = terrain(static_cast<int>(state.range(0)));
+  const int r = static_cast<int>(state.range(1));
+  ThreadPool pool(2);
+  HorizonOptions o;
+  const auto sweep = makeHorizonMethod("sweep");
+  const LightingGeometry before(f, sweep->compute(f, o, pool), pool);
+  HeightEdit e;
+  e.mode = EditMode::kAdd;
+  const int c = f.width() / 2;
+  e.rect = {c - r, c - r, c + r + 1, c + r + 1};
+  e.values = {-100};
+  const Heightfield after = applyEdit(f, e);
+  const SampleRect dirty = changedSamples(f, after);
+  for (auto _ : state) {
+    if (state.range(2) == 0)
+      benchmark::DoNotOptimize(LightingGeometry(after, sweep->compute(after, o, pool), pool));
+    else
+      benchmark::DoNotOptimize(updateGeometry(before, after, dirty, o, pool));
+  }
+  state.counters["incremental"] = static_cast<double>(state.range(2));
+}
+
+BENCHMARK(BM_GeometryAfterEdit)->Args({1024, 8, 0})->Args({1024, 8, 1})->Args({1024, 32, 1})
+    ->Args({2048, 8, 0})->Args({2048, 8, 1})->Iterations(4)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_HorizonSweep)->Args({1024, 1})->Args({1024, 2})->Args({4096, 1})->Args({4096, 2})
     ->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
 BENCHMARK(BM_HorizonReference)->Args({1024, 1})->Args({1024, 2})->Args({4096, 1})

@@ -77,7 +77,7 @@ Truth groundTruth(const Heightfield& f, ThreadPool& pool) {
   t.horizon.resize(n * kTruthDirections);
   t.svf.resize(n);
   HorizonOptions o;
-  const std::vector<Vec3> normals = computeNormals(f);
+  const auto normals = computeNormals(f);
   pool.parallelFor(n, [&](std::size_t b, std::size_t e) {
     std::mt19937 rng(static_cast<unsigned>(b));
     std::uniform_real_distribution<double> u(0, 1);

@@ -110,9 +110,9 @@ void Heightfield::fillVoids() {
   }
 }
 
-std::vector<Vec3> computeNormals(const Heightfield& f) {
+BigVector<Vec3> computeNormals(const Heightfield& f) {
   const int w = f.width(), h = f.height();
-  std::vector<Vec3> normals(f.size());
+  BigVector<Vec3> normals(f.size());
   for (int r = 0; r < h; ++r) {
     const int r0 = std::max(r - 1, 0), r1 = std::min(r + 1, h - 1);
     for (int c = 0; c < w; ++c) {

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/big_buffer.h"
 #include "engine/errors.h"
 #include "engine/math.h"
 
@@ -72,6 +73,6 @@ class Heightfield {
 
 // Unit surface normals (x east, y north, z up) from the 3x3 neighbourhood of each sample
 // (Horn's weights; one-sided differences on the border). Exact for planes.
-std::vector<Vec3> computeNormals(const Heightfield& field);
+BigVector<Vec3> computeNormals(const Heightfield& field);
 
 }  // namespace terralux

@@ -25,8 +25,7 @@ void HorizonOptions::validate() const {
 
 HorizonField::HorizonField(int directions, int width, int height)
     : directions_(directions), width_(width), height_(height), azimuths_(directions),
-      angles_(std::make_unique_for_overwrite<float[]>(static_cast<std::size_t>(directions) *
-                                                      width * height)) {
+      angles_(makeBigArray<float>(static_cast<std::size_t>(directions) * width * height)) {
   for (int k = 0; k < directions; ++k) azimuths_[k] = 2 * kPi * k / directions;
 }
 

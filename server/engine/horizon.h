@@ -11,6 +11,7 @@
 #include <string_view>
 #include <vector>
 
+#include "engine/big_buffer.h"
 #include "engine/executor.h"
 #include "engine/heightfield.h"
 
@@ -76,7 +77,7 @@ class HorizonField {
   int directions_ = 0, width_ = 0, height_ = 0;
   std::vector<double> azimuths_;
   // Not zeroed on allocation: every method writes every value (gigabytes for big tiles).
-  std::unique_ptr<float[]> angles_;
+  std::unique_ptr<float[], BigDeleter> angles_;
 };
 
 class HorizonMethod {

@@ -315,9 +315,9 @@ std::size_t sweep(const Heightfield& f, std::span<const double> azimuths, double
   // Scratch, shared by all directions: the grid in (a, b) order, the two lines' slopes per
   // texel, and a transposed result for the y-major directions.
   // Not zeroed: each is written in full before it is read.
-  auto scratch = [&] { return std::make_unique_for_overwrite<float[]>(texels); };
+  auto scratch = [&] { return makeBigArray<float>(texels); };
   const auto grid = scratch(), fromBelow = scratch(), fromAbove = scratch();
-  std::unique_ptr<float[]> result;
+  std::unique_ptr<float[], BigDeleter> result;
   // Directions grouped by layout, so the grid is rearranged once per layout.
   std::vector<std::size_t> order(azimuths.size());
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
@@ -448,6 +448,22 @@ std::size_t sweepDirectionsSeeing(const Heightfield& f, std::span<const double> 
                                   const SampleRect& dirty, Executor& executor) {
   if (dirty.empty()) return 0;
   return sweep(f, azimuths, drop, outputs, &dirty, executor);
+}
+
+void markTexelsSeeing(const Heightfield& f, std::span<const double> azimuths,
+                      const SampleRect& dirty, std::span<std::uint8_t> mask) {
+  if (dirty.empty()) return;
+  for (double azimuth : azimuths) {
+    const Layout l = layoutFor(f, azimuth);
+    const Affected affected = affectedBy(dirty, l, f.width(), f.height());
+    for (int b = 0; b < l.nb; ++b) {
+      const auto [aBegin, aEnd] = affected.columns(b, l.m);
+      for (int a = aBegin; a < aEnd; ++a) {
+        const int aa = l.flip ? l.na - 1 - a : a;
+        mask[l.xMajor ? f.index(aa, b) : f.index(b, aa)] = 1;
+      }
+    }
+  }
 }
 
 void sweepDirection(const Heightfield& f, double azimuth, double drop, std::span<float> out,

@@ -25,9 +25,9 @@ struct LightingGeometry {
   std::size_t texels() const { return static_cast<std::size_t>(width) * height; }
   HorizonField horizons;            // raw horizon angles (radians), for sun shadows
   // [i * directions + k]: SkySectorTable::horizonIndex of max(h_k, t_k, 0).
-  std::vector<std::uint16_t> skyIndex;
-  std::vector<Vec3> normals;        // unit normals
-  std::vector<float> svf;           // sky view factor in [0, 1]; NaN on voids
+  BigVector<std::uint16_t> skyIndex;
+  BigVector<Vec3> normals;        // unit normals
+  BigVector<float> svf;           // sky view factor in [0, 1]; NaN on voids
   std::vector<std::uint8_t> voids;  // 1 = nodata
   std::vector<std::uint8_t> normalIndex;  // entry of the seed's 256-entry normal table
 
