@@ -35,12 +35,15 @@ const std::vector<OptionSpec>& specs() {
       {"in-memory-mb", "M", "rasters with more heights than this (MiB) are served windowed: read "
                             "a tile at a time, far field from coarse levels (default 512)"},
       {"apron", "N", "windowed terrains: near-field samples around a tile (default 80)"},
-      {"auth-token-file", "FILE", "mutating calls (ClearCache) need this bearer token"},
+      {"auth-token-file", "FILE", "mutating calls (ClearCache, DeformTerrain) need this bearer "
+                                  "token"},
       {"tls-cert", "FILE", "serve TLS with this PEM certificate chain (with --tls-key)"},
       {"tls-key", "FILE", "the PEM private key of --tls-cert"},
       {"tls-client-ca", "FILE", "with TLS, require client certificates signed by this CA"},
       {"replica-name", "NAME", "this server's name in every tile's stats (default: host name)"},
       {"max-stream-tiles", "N", "tiles (region x steps) per StreamLightmaps call (default 4096)"},
+      {"max-streams-per-client", "N", "streams one client (peer address) may have open at "
+                                      "once (default 16)"},
       {"help", "", "show this help"},
   };
   return s;
@@ -112,6 +115,10 @@ int run(const Options& o) {
   if (workers < 0 || cacheMb < 1) throw UsageError("--workers >= 0 and --cache-mb >= 1");
   service::ServiceLimits limits;
   limits.max_stream_tiles = o.integer("max-stream-tiles", limits.max_stream_tiles);
+  limits.max_streams_per_client =
+      o.integer("max-streams-per-client", limits.max_streams_per_client);
+  if (limits.max_stream_tiles < 1 || limits.max_streams_per_client < 1)
+    throw UsageError("--max-stream-tiles and --max-streams-per-client must be >= 1");
   char hostName[256] = "terralux";
   gethostname(hostName, sizeof hostName - 1);
   limits.replica = o.text("replica-name", hostName);

@@ -38,7 +38,8 @@ if(TERRALUX_BUILD_TOOLS)
   target_link_libraries(stability_tests PRIVATE terralux_geo GDAL::GDAL terralux_warnings
     GTest::gtest_main)
   gtest_discover_tests(stability_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS stability)
-  add_executable(service_tests service/service_test.cpp service/windowed_terrain_test.cpp)
+  add_executable(service_tests service/service_test.cpp service/windowed_terrain_test.cpp
+    service/deform_test.cpp)
   target_link_libraries(service_tests PRIVATE terralux_service terralux_client terralux_warnings
     GTest::gtest_main)
   gtest_discover_tests(service_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS service)

@@ -5,8 +5,13 @@
 //            [--no-sun]
 //   terralux --server ADDR timelapse --terrain NAME --time T0 --time-end T1 --steps N --out DIR
 //            (or --sun AZ,EL --to-azimuth AZ instead of the times)
+//   terralux --servers ADDR[,ADDR...] deform --terrain NAME --rect X0,Y0,W,H
+//            (--crater DEPTH | --set H | --add H) [--token-file F] [--expect-version V]
+//   terralux --server ADDR watch --terrain NAME [--since V] [--count N]
+#include <cmath>
 #include <cstdio>
 #include <algorithm>
+#include <fstream>
 #include <filesystem>
 #include <map>
 #include <sstream>
@@ -39,7 +44,10 @@ const std::vector<std::string> kFlags = {"no-sky", "no-sun", "help"};
 const std::vector<std::string> kValued = {"server", "terrain",    "sun", "out", "level",
                                           "tiles",  "sky",        "steps", "to-azimuth",
                                           "time",   "time-end",   "lat",   "lon",
-                                          "parallel", "attempts"};
+                                          "parallel", "attempts", "servers",
+                                          "rect",   "crater",   "set",   "add",
+                                          "token-file", "expect-version", "since",
+                                          "count"};
 
 Args parse(int argc, char** argv) {
   Args a;
@@ -92,10 +100,12 @@ int info(Client& client) {
   check(client.listTerrains(terrains), "ListTerrains");
   for (const auto& t : terrains)
     std::printf("%s: %d x %d samples, cell %.3f x %.3f m, %d levels, tiles %d x %d of %d, "
-                "heights %.1f..%.1f m, %s\n",
+                "heights %.1f..%.1f m, %s, version %llu, edit digest %016llx\n",
                 t.name().c_str(), t.width(), t.height(), t.cell_size_x(), t.cell_size_y(),
                 t.levels(), t.tiles_x(), t.tiles_y(), t.tile_size(), t.min_height(),
-                t.max_height(), t.crs_wkt().empty() ? "local grid" : "georeferenced");
+                t.max_height(), t.crs_wkt().empty() ? "local grid" : "georeferenced",
+                static_cast<unsigned long long>(t.version()),
+                static_cast<unsigned long long>(t.edit_digest()));
   return 0;
 }
 
@@ -196,6 +206,106 @@ int lightmap(Client& client, const Args& a, bool timelapse) {
   return 0;
 }
 
+std::string readToken(const Args& a) {
+  if (!a.has("token-file")) return "";
+  std::ifstream in(a.get("token-file"));
+  if (!in) throw std::invalid_argument("--token-file: cannot read " + a.get("token-file"));
+  std::string token;
+  std::getline(in, token);
+  while (!token.empty() && std::isspace(static_cast<unsigned char>(token.back()))) token.pop_back();
+  return token;
+}
+
+std::string tilesJson(const v1::TerrainChange& c) {
+  std::string out = "[";
+  for (const auto& t : c.invalidated()) {
+    char one[48];
+    std::snprintf(one, sizeof one, "%s[%d,%d,%d]", out.size() > 1 ? "," : "", t.level(), t.x(),
+                  t.y());
+    out.append(one);
+  }
+  return out.append("]");
+}
+
+std::string changeJson(const v1::TerrainChange& c) {
+  char head[320];
+  std::snprintf(head, sizeof head,
+                "{\"terrain\": \"%s\", \"version\": %llu, \"edit_digest\": \"%016llx\", "
+                "\"all_tiles\": %s, \"invalidated\": %d, \"texels_recomputed\": %lld, "
+                "\"texels_changed\": %lld, \"seconds\": %.4f, \"tiles\": ",
+                c.terrain().c_str(), static_cast<unsigned long long>(c.version()),
+                static_cast<unsigned long long>(c.edit_digest()), c.all_tiles() ? "true" : "false",
+                c.invalidated_size(), static_cast<long long>(c.texels_recomputed()),
+                static_cast<long long>(c.texels_changed()), c.seconds());
+  return head + tilesJson(c) + "}";
+}
+
+// Sends one edit to every replica (edits are applied by each, not shared): the replicas must
+// end at the same version and digest, or the command fails naming them.
+int deform(const Args& a) {
+  std::vector<std::string> servers;
+  std::stringstream list(a.has("servers") ? a.get("servers") : a.need("server"));
+  for (std::string s; std::getline(list, s, ',');)
+    if (!s.empty()) servers.push_back(s);
+  const auto r = numbers("rect", a.need("rect"), 4);
+  v1::DeformTerrainRequest req;
+  req.set_terrain(a.need("terrain"));
+  req.set_x0(static_cast<int>(r[0]));
+  req.set_y0(static_cast<int>(r[1]));
+  req.set_width(static_cast<int>(r[2]));
+  req.set_height(static_cast<int>(r[3]));
+  if (a.has("expect-version")) req.set_expected_version(std::stoull(a.get("expect-version")));
+  const int kinds = a.has("crater") + a.has("set") + a.has("add");
+  if (kinds != 1) throw std::invalid_argument("give one of --crater, --set and --add");
+  if (a.has("crater")) {
+    // A bowl inscribed in the rectangle, `depth` deep, with a rim raised 0.3 depth.
+    const double depth = numbers("crater", a.get("crater"), 1)[0];
+    req.set_mode(v1::DEFORM_MODE_ADD);
+    const double rx = r[2] / 2, ry = r[3] / 2;
+    for (int y = 0; y < req.height(); ++y)
+      for (int x = 0; x < req.width(); ++x) {
+        const double q = std::hypot((x + 0.5 - rx) / rx, (y + 0.5 - ry) / ry);
+        req.add_heights(q < 1 ? static_cast<float>(-depth * (1 - q * q) + 0.3 * depth * q * q)
+                              : 0.0f);
+      }
+  } else {
+    req.set_mode(a.has("set") ? v1::DEFORM_MODE_SET : v1::DEFORM_MODE_ADD);
+    req.add_heights(static_cast<float>(numbers(a.has("set") ? "set" : "add",
+                                               a.get(a.has("set") ? "set" : "add"), 1)[0]));
+  }
+  const std::string token = readToken(a);
+  std::vector<std::pair<std::string, v1::TerrainChange>> done;
+  for (const auto& server : servers) {
+    Client client(server, std::chrono::seconds(120));
+    v1::TerrainChange change;
+    check(client.deformTerrain(req, change, token), "DeformTerrain on " + server);
+    std::printf("{\"server\": \"%s\", \"change\": %s}\n", server.c_str(),
+                changeJson(change).c_str());
+    done.emplace_back(server, change);
+  }
+  for (const auto& [server, change] : done)
+    if (change.version() != done.front().second.version() ||
+        change.edit_digest() != done.front().second.edit_digest())
+      throw std::runtime_error("replicas disagree after the edit: " + done.front().first +
+                               " and " + server + " differ in version or digest");
+  return 0;
+}
+
+int watch(Client& client, const Args& a) {
+  v1::WatchTerrainRequest req;
+  req.set_terrain(a.need("terrain"));
+  if (a.has("since")) req.set_since_version(std::stoull(a.get("since")));
+  const long count = a.has("count") ? std::stol(a.get("count")) : -1;
+  long seen = 0;
+  const grpc::Status s = client.watchTerrain(req, [&](const v1::TerrainChange& c) {
+    std::printf("%s\n", changeJson(c).c_str());
+    std::fflush(stdout);
+    return count < 0 || ++seen < count;
+  });
+  check(s, "WatchTerrain");
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -209,16 +319,23 @@ int main(int argc, char** argv) {
           "                [--level L] [--tiles X0,Y0,X1,Y1] [--sky MODEL] [--no-sky] [--no-sun]\n"
           "                [--parallel N [--attempts K]]  (N calls at once over all replicas)\n"
           "       terralux --server HOST:PORT timelapse --terrain NAME --out DIR --steps N\n"
-          "                (--time T0 --time-end T1 | --sun AZ,EL --to-azimuth AZ)\n",
+          "                (--time T0 --time-end T1 | --sun AZ,EL --to-azimuth AZ)\n"
+          "       terralux --servers HOST:PORT[,HOST:PORT...] deform --terrain NAME\n"
+          "                --rect X0,Y0,W,H (--crater DEPTH | --set H | --add H)\n"
+          "                [--token-file FILE] [--expect-version V]  (every replica in turn)\n"
+          "       terralux --server HOST:PORT watch --terrain NAME [--since V] [--count N]\n",
           a.command.empty() && !a.has("help") ? stderr : stdout);
       return a.has("help") ? 0 : 2;
     }
-    Client client(a.need("server"));
+    if (a.command == "deform") return deform(a);
+    Client client(a.need("server"), a.command == "watch" ? std::chrono::seconds(24 * 3600)
+                                                         : std::chrono::seconds(600));
+    if (a.command == "watch") return watch(client, a);
     if (a.command == "info") return info(client);
     if (a.command == "lightmap") return lightmap(client, a, false);
     if (a.command == "timelapse") return lightmap(client, a, true);
     throw std::invalid_argument("unknown command '" + a.command +
-                                "' (known: info, lightmap, timelapse)");
+                                "' (known: info, lightmap, timelapse, deform, watch)");
   } catch (const std::invalid_argument& e) {
     std::fprintf(stderr, "terralux: error: %s\n", e.what());
     return 2;

@@ -72,6 +72,29 @@ grpc::Status Client::streamLightmaps(const v1::StreamLightmapsRequest& request,
   return reader->Finish();
 }
 
+grpc::Status Client::deformTerrain(const v1::DeformTerrainRequest& request,
+                                   v1::TerrainChange& out, const std::string& token) {
+  grpc::ClientContext ctx;
+  prepare(ctx, timeout_);
+  if (!token.empty()) ctx.AddMetadata("authorization", "Bearer " + token);
+  return stub_->DeformTerrain(&ctx, request, &out);
+}
+
+grpc::Status Client::watchTerrain(const v1::WatchTerrainRequest& request,
+                                  const std::function<bool(const v1::TerrainChange&)>& onChange) {
+  grpc::ClientContext ctx;
+  prepare(ctx, timeout_);
+  auto reader = stub_->WatchTerrain(&ctx, request);
+  v1::TerrainChange change;
+  while (reader->Read(&change))
+    if (!onChange(change)) {
+      ctx.TryCancel();
+      reader->Finish();
+      return grpc::Status::OK;
+    }
+  return reader->Finish();
+}
+
 grpc::Status Client::getElevationTile(const v1::GetElevationTileRequest& request,
                                       v1::ElevationTile& out) {
   grpc::ClientContext ctx;

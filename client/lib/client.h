@@ -28,6 +28,12 @@ class Client {
   grpc::Status getElevationTile(const v1::GetElevationTileRequest& request,
                                 v1::ElevationTile& out);
   grpc::Status getHorizonTile(const v1::GetHorizonTileRequest& request, v1::HorizonTile& out);
+  // A terrain edit, with the server's bearer token when it has one.
+  grpc::Status deformTerrain(const v1::DeformTerrainRequest& request, v1::TerrainChange& out,
+                             const std::string& token = "");
+  // Calls onChange for every change as it happens until it returns false (or the timeout).
+  grpc::Status watchTerrain(const v1::WatchTerrainRequest& request,
+                            const std::function<bool(const v1::TerrainChange&)>& onChange);
 
   // Every tile of tiles [x0, x1] x [y0, y1] at `level`, each delivered exactly once, spread
   // over all replicas the target resolves to: `parallel` GetLightmap calls in flight, and

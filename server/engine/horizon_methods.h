@@ -22,6 +22,9 @@ void sweepDirections(const Heightfield& field, std::span<const double> azimuths,
 std::size_t sweepDirectionsSeeing(const Heightfield& field, std::span<const double> azimuths,
                                   double drop, std::span<const std::span<float>> outputs,
                                   const SampleRect& dirty, Executor& executor);
+// Sets mask[texel] to 1 for the texels that sweepDirectionsSeeing would write.
+void markTexelsSeeing(const Heightfield& field, std::span<const double> azimuths,
+                      const SampleRect& dirty, std::span<std::uint8_t> mask);
 
 // The direction of `azimuth` in grid units per metre (x along columns = east, y along rows =
 // south). Components within rounding of 0 (sin(pi) = 1e-16) are snapped to 0, so that rays

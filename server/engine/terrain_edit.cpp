@@ -61,6 +61,16 @@ SampleRect changedSamples(const Heightfield& before, const Heightfield& after) {
   return out.empty() ? SampleRect{} : out;
 }
 
+std::vector<std::uint8_t> texelsSeeing(const Heightfield& field, int directions,
+                                       const SampleRect& dirty) {
+  std::vector<std::uint8_t> mask(field.size());
+  const HorizonField azimuths(directions, 1, 1);
+  std::vector<double> az(directions);
+  for (int k = 0; k < directions; ++k) az[k] = azimuths.azimuth(k);
+  detail::markTexelsSeeing(field, az, dirty, mask);
+  return mask;
+}
+
 GeometryUpdate updateGeometry(const LightingGeometry& before, const Heightfield& after,
                               const SampleRect& dirty, const HorizonOptions& options,
                               Executor& executor) {

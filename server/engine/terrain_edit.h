@@ -33,6 +33,11 @@ Heightfield applyEdit(const Heightfield& field, const HeightEdit& edit);
 // of one shape (empty when none do).
 SampleRect changedSamples(const Heightfield& before, const Heightfield& after);
 
+// 1 for every texel whose horizons (sweep, `directions` azimuths k 360 / D) can depend on the
+// samples in `dirty`: a bound that needs no horizons computed.
+std::vector<std::uint8_t> texelsSeeing(const Heightfield& field, int directions,
+                                       const SampleRect& dirty);
+
 struct GeometryUpdate {
   LightingGeometry geometry;
   std::vector<std::uint8_t> changed;  // per texel: 1 where any value differs from before

@@ -6,6 +6,8 @@ add_library(terralux_service
   terrain_registry.cpp
   tile_encoding.cpp
   tile_service.cpp
+  terrain_edits.cpp
+  change_feed.cpp
 )
 target_include_directories(terralux_service PUBLIC ${PROJECT_SOURCE_DIR}/server)
 target_link_libraries(terralux_service PUBLIC terralux_geo terralux_proto

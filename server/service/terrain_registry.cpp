@@ -96,29 +96,65 @@ ServedTerrain::ServedTerrain(std::string name, std::shared_ptr<const geo::Raster
   while (static_cast<int>(held_.size()) + firstHeld_ < levels())
     held_.push_back(halveResolution(held_.back()));
   finish();
-  if (std::isfinite(range.first)) std::tie(minHeight_, maxHeight_) = range;
+  if (std::isfinite(range.first)) {
+    minHeight_ = range.first;
+    maxHeight_ = range.second;
+  }
 }
 
 void ServedTerrain::finish() {
   for (std::size_t i = 0; i < held_.size(); ++i)
     farField_.push_back({&held_[i], 1 << (firstHeld_ + static_cast<int>(i))});
-  // The height range of the finest held level (windowed terrains then take the range of the
-  // base samples read while building it).
-  const Heightfield& f = held_.front();
-  minHeight_ = INFINITY;
-  maxHeight_ = -INFINITY;
-  for (std::size_t i = 0; i < f.size(); ++i) {
-    if (f.voidMask()[i]) continue;
-    minHeight_ = std::min<double>(minHeight_, f.heights()[i]);
-    maxHeight_ = std::max<double>(maxHeight_, f.heights()[i]);
-  }
-  if (!std::isfinite(minHeight_)) minHeight_ = maxHeight_ = 0;  // all voids
+  // Windowed terrains then take the range of the base samples read while building it.
+  measureHeights();
   convergenceDeg_ = geo::meridianConvergenceDeg(georef_, shapes_[0].width, shapes_[0].height);
 }
 
-Heightfield ServedTerrain::heights(int level, const Window& w) const {
-  if (level >= firstHeld_) return crop(heldLevel(level), w);
+void ServedTerrain::measureHeights() {
+  const Heightfield& f = held_.front();
+  double lo = INFINITY, hi = -INFINITY;
+  for (std::size_t i = 0; i < f.size(); ++i) {
+    if (f.voidMask()[i]) continue;
+    lo = std::min<double>(lo, f.heights()[i]);
+    hi = std::max<double>(hi, f.heights()[i]);
+  }
+  if (!std::isfinite(lo)) lo = hi = 0;  // all voids
+  minHeight_ = lo;
+  maxHeight_ = hi;
+}
+
+Heightfield ServedTerrain::heights(int level, const Window& w, std::uint64_t* version) const {
+  if (level >= firstHeld_) {
+    std::shared_lock lock(editMutex_);
+    if (version) *version = version_.load();
+    return crop(heldLevel(level), w);
+  }
+  if (version) *version = version_.load();  // windowed levels are never edited
   return readLevelWindow(*raster_, level, w);
+}
+
+std::vector<SampleRect> ServedTerrain::applyEdit(const HeightEdit& edit) {
+  if (windowed())
+    throw InvalidInput("terrain '" + name_ + "' is served windowed from " + raster_->path() +
+                       " and is read-only; edit the raster instead");
+  Heightfield next = terralux::applyEdit(held_[0], edit);  // validates the edit
+  std::vector<SampleRect> dirty(held_.size());
+  dirty[0] = changedSamples(held_[0], next);
+  held_[0] = std::move(next);
+  for (std::size_t l = 1; l < held_.size(); ++l) {
+    Heightfield coarser = halveResolution(held_[l - 1]);
+    dirty[l] = changedSamples(held_[l], coarser);
+    held_[l] = std::move(coarser);
+  }
+  measureHeights();
+  // The digest chains the edit itself (rectangle, mode, values) onto the previous one.
+  const std::int32_t head[5] = {edit.rect.x0, edit.rect.y0, edit.rect.x1, edit.rect.y1,
+                                static_cast<std::int32_t>(edit.mode)};
+  std::uint64_t digest = hashBytes(head, sizeof head, digest_.load() + 1);
+  digest = hashBytes(edit.values.data(), edit.values.size() * sizeof(float), digest);
+  digest_ = digest;
+  ++version_;
+  return dirty;
 }
 
 int ServedTerrain::tilesX(int level) const {
@@ -150,12 +186,17 @@ std::size_t footprint(const LightingGeometry& g) {
   return n * (d * (sizeof(float) + sizeof(std::uint16_t)) + sizeof(Vec3) + sizeof(float) + 2);
 }
 
-std::shared_ptr<const LightingGeometry> GeometryCache::compute(const ServedTerrain& terrain,
-                                                               const Key& key,
-                                                               const Window& region) {
+HorizonOptions horizonOptionsFor(const ServedTerrain& terrain) {
   HorizonOptions o;
   o.directions = terrain.directions();
   o.curvature = terrain.georef().hasCrs();
+  return o;
+}
+
+std::shared_ptr<const LightingGeometry> GeometryCache::compute(const ServedTerrain& terrain,
+                                                               const Key& key,
+                                                               const Window& region) {
+  const HorizonOptions o = horizonOptionsFor(terrain);
   const auto sweep = makeHorizonMethod("sweep");
   if (!terrain.windowed()) {
     const Heightfield& f = terrain.heldLevel(key.level);
@@ -240,8 +281,8 @@ GeometryCache::Result GeometryCache::get(const ServedTerrain& terrain, int level
     region = {x0, y0, std::min(region.w, t.x0 + t.w + kTileMargin) - x0,
               std::min(region.h, t.y0 + t.h + kTileMargin) - y0};
   }
-  std::promise<std::shared_ptr<const LightingGeometry>> promise;
-  std::shared_future<std::shared_ptr<const LightingGeometry>> future;
+  std::promise<Versioned> promise;
+  std::shared_future<Versioned> future;
   bool mustCompute = false;
   {
     std::lock_guard lock(mutex_);
@@ -262,13 +303,23 @@ GeometryCache::Result GeometryCache::get(const ServedTerrain& terrain, int level
       mustCompute = true;
     }
   }
-  if (!mustCompute) return {future.get(), region.x0, region.y0, true, 0};  // waits, unlocked
+  if (!mustCompute) {
+    const Versioned v = future.get();  // waits, unlocked
+    return {v.geometry, region.x0, region.y0, true, 0, v.version};
+  }
   // This request computes; others asking meanwhile wait on the future.
   const auto t0 = std::chrono::steady_clock::now();
   try {
+    // An in-memory terrain's levels may be edited: the heights and the version are read, and
+    // the result published, under the edit lock, so that an edit either comes before all of
+    // it (and this computes the edited terrain) or after (and finds it cached, to update).
+    std::shared_lock editLock(terrain.editMutex(), std::defer_lock);
+    if (!terrain.windowed()) editLock.lock();
+    const std::uint64_t version = terrain.version();
     auto g = compute(terrain, key, region);
     const std::size_t size = footprint(*g);
-    promise.set_value(g);
+    promise.set_value({g, version});
+    if (editLock.owns_lock()) editLock.unlock();
     std::lock_guard lock(mutex_);
     auto it = entries_.find(key);
     if (it != entries_.end()) {
@@ -277,7 +328,8 @@ GeometryCache::Result GeometryCache::get(const ServedTerrain& terrain, int level
     }
     evict();
     return {g, region.x0, region.y0, false,
-            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()};
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
+            version};
   } catch (...) {
     promise.set_exception(std::current_exception());
     std::lock_guard lock(mutex_);
@@ -319,6 +371,40 @@ int GeometryCache::clear(const std::string& terrain) {
   return dropped;
 }
 
+std::shared_ptr<const LightingGeometry> GeometryCache::cachedLevel(const std::string& terrain,
+                                                                   int level) {
+  std::lock_guard lock(mutex_);
+  auto it = entries_.find(Key{terrain, level, -1, -1});
+  if (it == entries_.end() ||
+      it->second.future.wait_for(std::chrono::seconds(0)) != std::future_status::ready)
+    return nullptr;
+  try {
+    return it->second.future.get().geometry;
+  } catch (...) {
+    return nullptr;  // a failed computation; it is dropped by its requester
+  }
+}
+
+void GeometryCache::replaceLevel(const std::string& terrain, int level,
+                                 std::shared_ptr<const LightingGeometry> geometry,
+                                 std::uint64_t version) {
+  std::promise<Versioned> ready;
+  const std::size_t size = footprint(*geometry);
+  ready.set_value({std::move(geometry), version});
+  std::lock_guard lock(mutex_);
+  const Key key{terrain, level, -1, -1};
+  auto it = entries_.find(key);
+  if (it == entries_.end()) {
+    lru_.push_front(key);
+    it = entries_.emplace(key, Entry{}).first;
+    it->second.lru = lru_.begin();
+  }
+  bytes_ += size - it->second.bytes;
+  it->second.future = ready.get_future().share();
+  it->second.bytes = size;
+  evict();
+}
+
 std::size_t GeometryCache::bytes() const {
   std::lock_guard lock(mutex_);
   return bytes_;
@@ -335,6 +421,11 @@ void TerrainRegistry::add(std::unique_ptr<ServedTerrain> terrain) {
 }
 
 const ServedTerrain* TerrainRegistry::find(const std::string& name) const {
+  auto it = terrains_.find(name);
+  return it == terrains_.end() ? nullptr : it->second.get();
+}
+
+ServedTerrain* TerrainRegistry::find(const std::string& name) {
   auto it = terrains_.find(name);
   return it == terrains_.end() ? nullptr : it->second.get();
 }

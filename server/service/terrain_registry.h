@@ -8,12 +8,14 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <shared_mutex>
 #include <string>
 #include <vector>
 
 #include "engine/executor.h"
 #include "engine/far_field.h"
 #include "engine/lighting_geometry.h"
+#include "engine/terrain_edit.h"
 #include "engine/terrain_generator.h"
 #include "geo/raster_io.h"
 #include "geo/raster_source.h"
@@ -71,7 +73,8 @@ class ServedTerrain {
   const Heightfield& heldLevel(int level) const { return held_[level - firstHeld_]; }
   // Heights of a window of a level (inside it), read from the raster when not held. Voids
   // are flagged and filled as in Heightfield.
-  Heightfield heights(int level, const Window& w) const;
+  // `version`, when given, is set to the version the heights are of.
+  Heightfield heights(int level, const Window& w, std::uint64_t* version = nullptr) const;
   // The held levels as a height pyramid for the far field (factors relative to level 0).
   const std::vector<HeightLevel>& farField() const { return farField_; }
 
@@ -79,14 +82,27 @@ class ServedTerrain {
   int tilesY(int level) const;
   // The tile's samples: tile_size + 1 per side, fewer at the east and south edges.
   Window tileWindow(int level, int x, int y) const;
-  std::uint64_t version() const { return 1; }
-  double minHeight() const { return minHeight_; }
-  double maxHeight() const { return maxHeight_; }
+  // 1 as loaded, one more for every edit.
+  std::uint64_t version() const { return version_.load(); }
+  // A hash chained over the edits applied, 0 for none.
+  std::uint64_t editDigest() const { return digest_.load(); }
+  double minHeight() const { return minHeight_.load(); }
+  double maxHeight() const { return maxHeight_.load(); }
+
+  // Edits change held levels in place: readers of a held level of an in-memory terrain hold
+  // this shared (heights() does so itself), applyEdit needs it exclusively.
+  std::shared_mutex& editMutex() const { return editMutex_; }
+  // In-memory terrains: applies `edit` to level 0, rebuilds the coarser levels from it and
+  // bumps the version. Returns the changed samples of every level (empty where none changed).
+  // The caller holds editMutex() exclusively. Throws InvalidInput for a bad edit or a
+  // windowed terrain (read-only: it is served from its raster).
+  std::vector<SampleRect> applyEdit(const HeightEdit& edit);
   // Meridian convergence at the centre (degrees): grid azimuth = true azimuth - this.
   double convergenceDeg() const { return convergenceDeg_; }
 
  private:
   void finish();  // shapes of the held levels, far field, height range, convergence
+  void measureHeights();  // min and max over the finest held level
   std::string name_, description_;
   geo::Georeference georef_;
   TerrainOptions options_;
@@ -95,7 +111,10 @@ class ServedTerrain {
   int firstHeld_ = 0;
   std::vector<Heightfield> held_;  // levels firstHeld_, firstHeld_ + 1, ...
   std::vector<HeightLevel> farField_;
-  double minHeight_ = 0, maxHeight_ = 0, convergenceDeg_ = 0;
+  std::atomic<double> minHeight_{0}, maxHeight_{0};
+  double convergenceDeg_ = 0;
+  std::atomic<std::uint64_t> version_{1}, digest_{0};
+  mutable std::shared_mutex editMutex_;
 };
 
 // Lighting geometry (horizons, normals, sky indices) for tiles, computed once even when many
@@ -113,6 +132,7 @@ class GeometryCache {
     int x0 = 0, y0 = 0;  // level sample of the geometry's (0, 0)
     bool hit = false;
     double seconds = 0;  // time spent computing, 0 on a hit
+    std::uint64_t version = 0;  // the terrain version it was computed from
   };
   // The geometry that covers tile (x, y) of a level, and a margin around it where it has one.
   Result get(const ServedTerrain& terrain, int level, int x, int y);
@@ -121,6 +141,12 @@ class GeometryCache {
   // Drops the finished entries of a terrain (all terrains when empty); returns how many.
   int clear(const std::string& terrain);
   int diskHits() const { return diskHits_.load(); }
+  // In-memory terrains: a level's finished geometry if it is cached (null if not), and the
+  // replacement of it by one brought up to date for `version` after an edit.
+  std::shared_ptr<const LightingGeometry> cachedLevel(const std::string& terrain, int level);
+  void replaceLevel(const std::string& terrain, int level,
+                    std::shared_ptr<const LightingGeometry> geometry, std::uint64_t version);
+  Executor& executor() { return executor_; }
 
   // Texels of margin kept around a windowed tile (the interreflection window's reach).
   static constexpr int kTileMargin = 16;
@@ -131,8 +157,13 @@ class GeometryCache {
     int level, x, y;  // x = y = -1: a whole level
     auto operator<=>(const Key&) const = default;
   };
+  // A geometry and the terrain version it was computed from, published together.
+  struct Versioned {
+    std::shared_ptr<const LightingGeometry> geometry;
+    std::uint64_t version = 0;
+  };
   struct Entry {
-    std::shared_future<std::shared_ptr<const LightingGeometry>> future;
+    std::shared_future<Versioned> future;
     int x0 = 0, y0 = 0;
     std::size_t bytes = 0;
     std::list<Key>::iterator lru;
@@ -155,6 +186,7 @@ class TerrainRegistry {
  public:
   void add(std::unique_ptr<ServedTerrain> terrain);
   const ServedTerrain* find(const std::string& name) const;
+  ServedTerrain* find(const std::string& name);
   std::vector<const ServedTerrain*> all() const;
 
  private:
@@ -164,6 +196,9 @@ class TerrainRegistry {
 // The embedded procedural terrain as a served terrain named `name` (a local grid in metres).
 std::unique_ptr<ServedTerrain> makeDemoTerrain(const std::string& name, const TerrainSpec& spec,
                                                const TerrainOptions& options);
+
+// The horizon options a terrain's geometry is computed with.
+HorizonOptions horizonOptionsFor(const ServedTerrain& terrain);
 
 // Bytes held by a lighting geometry (for the cache budget).
 std::size_t footprint(const LightingGeometry& g);

@@ -7,10 +7,13 @@
 #include <condition_variable>
 #include <cstdio>
 #include <deque>
+#include <functional>
+#include <memory>
 #include <mutex>
 #include <thread>
 
 #include "geo/sun_position.h"
+#include "service/terrain_edits.h"
 #include "service/tile_encoding.h"
 
 namespace terralux::service {
@@ -86,6 +89,7 @@ void fillInfo(const ServedTerrain& t, v1::TerrainInfo* info) {
   info->set_min_height(t.minHeight());
   info->set_max_height(t.maxHeight());
   info->set_convergence_deg(t.convergenceDeg());
+  info->set_edit_digest(t.editDigest());
 }
 
 struct TileJob {
@@ -118,7 +122,7 @@ void computeTile(const ServedTerrain& terrain, GeometryCache& cache, const TileJ
   out.set_sun_elevation_deg(degrees(params.sun_elevation));
   out.set_step(job.step);
   out.set_time(job.time);
-  out.set_terrain_version(terrain.version());
+  out.set_terrain_version(g.version);
   out.mutable_stats()->set_horizon_cache_hit(g.hit);
   out.mutable_stats()->set_horizon_seconds(g.hit ? 0 : g.seconds);
   out.mutable_stats()->set_relight_seconds(since(t1));
@@ -243,7 +247,7 @@ void TileService::beginShutdown(std::chrono::milliseconds grace) {
   shuttingDown_ = true;
 }
 
-TileService::TileService(const TerrainRegistry& terrains, GeometryCache& cache,
+TileService::TileService(TerrainRegistry& terrains, GeometryCache& cache,
                          WorkerPool& workers, ServiceLimits limits)
     : terrains_(terrains), cache_(cache), workers_(workers), limits_(limits) {}
 
@@ -365,10 +369,14 @@ grpc::Status TileService::StreamLightmaps(grpc::ServerContext* context,
   }();
   if (status.ok() && shuttingDown_)
     status = {grpc::StatusCode::UNAVAILABLE, "the server is shutting down"};
+  std::string client;
+  if (status.ok()) status = openStream(*context, &client);
   if (!status.ok()) {
     logRequest("StreamLightmaps", request->terrain(), 0, status, since(t0));
     return status;
   }
+  const std::unique_ptr<void, std::function<void(void*)>> slot(
+      this, [this, &client](void*) { closeStream(client); });
 
   auto state = std::make_shared<StreamState>();
   std::size_t next = 0;
@@ -519,7 +527,7 @@ grpc::Status TileService::GetHorizonTile(grpc::ServerContext*,
     response->set_width(w.w);
     response->set_height(w.h);
     response->set_directions(g->directions);
-    response->set_terrain_version(terrain->version());
+    response->set_terrain_version(cached.version);
     std::string& angles = *response->mutable_angles();
     const std::size_t n = static_cast<std::size_t>(w.w) * w.h;
     angles.resize(n * g->directions * (request->half_float() ? 2 : 1));
@@ -556,13 +564,14 @@ grpc::Status TileService::GetElevationTile(grpc::ServerContext*,
   if (s.ok()) try {
     const Window w = terrain->tileWindow(request->tile().level(), request->tile().x(),
                                          request->tile().y());
-    const Heightfield f = terrain->heights(request->tile().level(), w);
+    std::uint64_t version = 0;
+    const Heightfield f = terrain->heights(request->tile().level(), w, &version);
     *response->mutable_tile() = request->tile();
     response->set_width(w.w);
     response->set_height(w.h);
     response->set_cell_size_x(f.dx());
     response->set_cell_size_y(f.dy());
-    response->set_terrain_version(terrain->version());
+    response->set_terrain_version(version);
     for (int r = 0; r < w.h; ++r)
       for (int c = 0; c < w.w; ++c)
         response->add_heights(f.isVoid(c, r) ? NAN : f.at(c, r));
@@ -596,6 +605,151 @@ grpc::Status TileService::ClearCache(grpc::ServerContext* context,
     s = {grpc::StatusCode::NOT_FOUND, "unknown terrain '" + request->terrain() + "'"};
   if (s.ok()) response->set_entries_dropped(cache_.clear(request->terrain()));
   logRequest("ClearCache", request->terrain(), 0, s, 0);
+  return s;
+}
+
+namespace {
+
+// The client of a call: its peer address without the port ("ipv4:10.0.0.7", "ipv6:[::1]").
+std::string clientOf(const grpc::ServerContext& context) {
+  const std::string peer = context.peer();
+  const auto colon = peer.rfind(':');
+  const auto first = peer.find(':');
+  return colon != std::string::npos && colon != first ? peer.substr(0, colon) : peer;
+}
+
+}  // namespace
+
+grpc::Status TileService::openStream(const grpc::ServerContext& context, std::string* client) {
+  *client = clientOf(context);
+  std::lock_guard lock(streamsMutex_);
+  int& open = streams_[*client];
+  if (open >= limits_.max_streams_per_client)
+    return {grpc::StatusCode::RESOURCE_EXHAUSTED,
+            "client " + *client + " already has " + std::to_string(open) +
+                " streams open, the limit (--max-streams-per-client)"};
+  ++open;
+  return grpc::Status::OK;
+}
+
+void TileService::closeStream(const std::string& client) {
+  std::lock_guard lock(streamsMutex_);
+  auto it = streams_.find(client);
+  if (it != streams_.end() && --it->second <= 0) streams_.erase(it);
+}
+
+grpc::Status TileService::DeformTerrain(grpc::ServerContext* context,
+                                        const v1::DeformTerrainRequest* request,
+                                        v1::TerrainChange* response) {
+  const auto t0 = Clock::now();
+  grpc::Status s = authorise(*context);
+  ServedTerrain* terrain = s.ok() ? terrains_.find(request->terrain()) : nullptr;
+  if (s.ok() && !terrain)
+    s = {grpc::StatusCode::NOT_FOUND, "unknown terrain '" + request->terrain() + "'"};
+  if (s.ok() && terrain->windowed())
+    s = {grpc::StatusCode::FAILED_PRECONDITION,
+         "terrain '" + request->terrain() +
+             "' is served windowed from its raster and cannot be edited; edit the raster"};
+  const long samples = static_cast<long>(request->width()) * request->height();
+  if (s.ok() && (request->width() <= 0 || request->height() <= 0))
+    s = invalid("width and height must be > 0");
+  if (s.ok() && samples > static_cast<long>(limits_.max_edit_samples))
+    s = {grpc::StatusCode::RESOURCE_EXHAUSTED,
+         std::to_string(samples) + " samples in one edit, over the limit of " +
+             std::to_string(limits_.max_edit_samples)};
+  if (!s.ok()) {
+    logRequest("DeformTerrain", request->terrain(), 0, s, since(t0));
+    return s;
+  }
+  HeightEdit edit;
+  edit.rect = {request->x0(), request->y0(), request->x0() + request->width(),
+               request->y0() + request->height()};
+  edit.mode = request->mode() == v1::DEFORM_MODE_ADD ? EditMode::kAdd : EditMode::kSet;
+  edit.values.assign(request->heights().begin(), request->heights().end());
+  const LightingParams defaults;
+  EditReport report;
+  {
+    // Edits one at a time, so that the feed sees versions in order.
+    std::lock_guard lock(editMutex_);
+    if (request->expected_version() != 0 && request->expected_version() != terrain->version()) {
+      s = {grpc::StatusCode::FAILED_PRECONDITION,
+           "terrain '" + request->terrain() + "' is at version " +
+               std::to_string(terrain->version()) + ", not " +
+               std::to_string(request->expected_version())};
+    } else {
+      try {
+        report = editTerrain(*terrain, cache_, edit, defaults.interreflection_radius);
+      } catch (const InvalidInput& e) {
+        s = invalid(e.what());
+      } catch (const std::exception& e) {
+        s = {grpc::StatusCode::INTERNAL, std::string("edit failed: ") + e.what()};
+      }
+    }
+    if (s.ok()) {
+      response->set_terrain(terrain->name());
+      response->set_version(report.version);
+      response->set_edit_digest(report.digest);
+      for (const TileRef& t : report.invalidated) {
+        v1::TileId* id = response->add_invalidated();
+        id->set_level(t.level);
+        id->set_x(t.x);
+        id->set_y(t.y);
+      }
+      response->set_texels_recomputed(static_cast<std::int64_t>(report.texelsRecomputed));
+      response->set_texels_changed(static_cast<std::int64_t>(report.texelsChanged));
+      response->set_seconds(report.seconds);
+      changes_.publish(*response);
+    }
+  }
+  logRequest("DeformTerrain", request->terrain(), response->invalidated_size(), s, since(t0));
+  return s;
+}
+
+grpc::Status TileService::WatchTerrain(grpc::ServerContext* context,
+                                       const v1::WatchTerrainRequest* request,
+                                       grpc::ServerWriter<v1::TerrainChange>* writer) {
+  const auto t0 = Clock::now();
+  const ServedTerrain* terrain = terrains_.find(request->terrain());
+  grpc::Status s = grpc::Status::OK;
+  if (!terrain) s = {grpc::StatusCode::NOT_FOUND, "unknown terrain '" + request->terrain() + "'"};
+  if (s.ok() && request->since_version() > terrain->version())
+    s = invalid("since_version " + std::to_string(request->since_version()) +
+                " is ahead of the terrain's version " + std::to_string(terrain->version()));
+  std::string client;
+  if (s.ok()) s = openStream(*context, &client);
+  if (!s.ok()) {
+    logRequest("WatchTerrain", request->terrain(), 0, s, since(t0));
+    return s;
+  }
+  const std::unique_ptr<void, std::function<void(void*)>> slot(
+      this, [this, &client](void*) { closeStream(client); });
+  std::uint64_t seen = request->since_version() != 0 ? request->since_version()
+                                                     : terrain->version();
+  int sent = 0;
+  while (!context->IsCancelled()) {
+    if (shuttingDown_) {
+      s = {grpc::StatusCode::UNAVAILABLE, "the server is shutting down"};
+      break;
+    }
+    bool gap = false;
+    std::vector<v1::TerrainChange> changes =
+        changes_.after(terrain->name(), seen, std::chrono::milliseconds(200), &gap);
+    if (gap) {
+      // Older changes are gone: one message for all of them, then carry on from the newest.
+      v1::TerrainChange all = changes.back();
+      all.clear_invalidated();
+      all.set_all_tiles(true);
+      changes = {all};
+    }
+    bool ok = true;
+    for (const auto& c : changes) {
+      if (!(ok = writer->Write(c))) break;
+      seen = c.version();
+      ++sent;
+    }
+    if (!ok) break;
+  }
+  logRequest("WatchTerrain", request->terrain(), sent, s, since(t0));
   return s;
 }
 

@@ -6,6 +6,7 @@
 #include <chrono>
 
 #include "engine/lightmap.h"
+#include "service/change_feed.h"
 #include "service/terrain_registry.h"
 #include "service/worker_pool.h"
 #include "terralux/v1/terralux.grpc.pb.h"
@@ -18,11 +19,15 @@ struct ServiceLimits {
   std::string replica;          // this server's name in every tile's stats
   // Mutating RPCs need "authorization: Bearer <auth_token>"; empty: no token required.
   std::string auth_token;
+  // Streams (StreamLightmaps, WatchTerrain) one client may have open at once; a client is
+  // its peer address without the port.
+  int max_streams_per_client = 16;
+  std::size_t max_edit_samples = std::size_t{1} << 22;  // samples of one DeformTerrain
 };
 
 class TileService final : public v1::Terralux::Service {
  public:
-  TileService(const TerrainRegistry& terrains, GeometryCache& cache, WorkerPool& workers,
+  TileService(TerrainRegistry& terrains, GeometryCache& cache, WorkerPool& workers,
               ServiceLimits limits = {});
 
   grpc::Status ListTerrains(grpc::ServerContext*, const v1::ListTerrainsRequest*,
@@ -39,6 +44,10 @@ class TileService final : public v1::Terralux::Service {
                                 v1::ElevationTile*) override;
   grpc::Status ClearCache(grpc::ServerContext*, const v1::ClearCacheRequest*,
                           v1::ClearCacheResponse*) override;
+  grpc::Status DeformTerrain(grpc::ServerContext*, const v1::DeformTerrainRequest*,
+                             v1::TerrainChange*) override;
+  grpc::Status WatchTerrain(grpc::ServerContext*, const v1::WatchTerrainRequest*,
+                            grpc::ServerWriter<v1::TerrainChange>*) override;
 
   // Graceful shutdown: streams may go on for `grace`, then end with UNAVAILABLE and drop their
   // queued work; new streams are refused with UNAVAILABLE at once.
@@ -51,7 +60,11 @@ class TileService final : public v1::Terralux::Service {
  private:
   // OK when the call carries the bearer token (or none is configured); UNAUTHENTICATED else.
   grpc::Status authorise(const grpc::ServerContext& context) const;
-  const TerrainRegistry& terrains_;
+  // Counts a stream of the calling client (its name in *client) until closeStream;
+  // RESOURCE_EXHAUSTED, and nothing counted, over the limit.
+  grpc::Status openStream(const grpc::ServerContext& context, std::string* client);
+  void closeStream(const std::string& client);
+  TerrainRegistry& terrains_;
   GeometryCache& cache_;
   WorkerPool& workers_;
   ServiceLimits limits_;
@@ -59,6 +72,10 @@ class TileService final : public v1::Terralux::Service {
   // steady_clock time (ns since its epoch) after which streams end; 0 while serving.
   std::atomic<std::int64_t> shutdownAt_{0};
   std::atomic<bool> shuttingDown_{false};
+  ChangeFeed changes_;
+  std::mutex streamsMutex_;
+  std::map<std::string, int> streams_;  // open streams per client; guarded by streamsMutex_
+  std::mutex editMutex_;                // one edit at a time, in version order for the feed
 };
 
 // The engine's lighting parameters from the API's, with defaults filled in and the sun from

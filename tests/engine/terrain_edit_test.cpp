@@ -80,7 +80,9 @@ TEST_P(UpdateGeometry, EqualsFullRecomputationOfTheEditedTerrain) {
   expectIdentical(up.geometry, full);
 
   // `changed` marks exactly the texels whose values differ from before.
-  std::size_t changed = 0, wrongMarks = 0;
+  // and texelsSeeing, which needs no horizons, bounds them.
+  const std::vector<std::uint8_t> seeing = texelsSeeing(after, o.directions, dirty);
+  std::size_t changed = 0, wrongMarks = 0, unbounded = 0;
   for (std::size_t i = 0; i < full.texels(); ++i) {
     bool differs = !sameBits(&full.normals[i], &before.normals[i], sizeof(Vec3));
     for (int k = 0; k < o.directions; ++k)
@@ -88,8 +90,10 @@ TEST_P(UpdateGeometry, EqualsFullRecomputationOfTheEditedTerrain) {
                                      sizeof(float));
     changed += differs;
     wrongMarks += differs != (up.changed[i] != 0);
+    unbounded += differs && !seeing[i];
   }
   EXPECT_EQ(wrongMarks, 0u);
+  EXPECT_EQ(unbounded, 0u);
   EXPECT_GT(changed, 0u);
   const double all = static_cast<double>(full.texels()) * o.directions;
   std::printf("  %dx%d, %d directions, crater r=%d at (%d, %d): %zu texels changed (%.1f%%); "

@@ -14,41 +14,10 @@
 #include "geo/sun_position.h"
 #include "service/tile_encoding.h"
 #include "service/tile_service.h"
+#include "test_server.h"
 
 namespace terralux::service {
 namespace {
-
-// A server on the embedded terrain (200 x 200 samples, tiles of 64: 4 x 4 tiles at level 0).
-struct TestServer {
-  explicit TestServer(int workers = 2, ServiceLimits limits = {}, DiskCache* disk = nullptr)
-      : compute(2), cache(256u << 20, compute, disk), pool(workers, 64),
-        service(registry, cache, pool, limits) {
-    TerrainSpec spec;
-    spec.width = spec.height = 200;
-    spec.seed = 11;
-    TerrainOptions options;
-    options.tile_size = 64;
-    registry.add(makeDemoTerrain("demo", spec, options));
-    grpc::ServerBuilder builder;
-    builder.AddListeningPort("127.0.0.1:0", grpc::InsecureServerCredentials(), &port);
-    builder.RegisterService(&service);
-    server = builder.BuildAndStart();
-  }
-  ~TestServer() {
-    server->Shutdown(std::chrono::system_clock::now() + std::chrono::seconds(2));
-    pool.shutdown();
-  }
-  std::string target() const { return "127.0.0.1:" + std::to_string(port); }
-  const ServedTerrain& terrain() const { return *registry.find("demo"); }
-
-  TerrainRegistry registry;
-  ThreadPool compute;
-  GeometryCache cache;
-  WorkerPool pool;
-  TileService service;
-  std::unique_ptr<grpc::Server> server;
-  int port = 0;
-};
 
 v1::LightingParameters lighting(double az = 135, double el = 30) {
   v1::LightingParameters l;

@@ -46,3 +46,8 @@ add_test(NAME security
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/security_test.sh $<TARGET_FILE:terralux-server>
           ${PROJECT_BINARY_DIR}/client/python)
 set_tests_properties(security PROPERTIES LABELS tools TIMEOUT 120)
+
+add_test(NAME deform
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/deform_test.sh $<TARGET_FILE:terralux-server>
+          $<TARGET_FILE:terralux> $<TARGET_FILE:terralux-bake>)
+set_tests_properties(deform PROPERTIES LABELS tools TIMEOUT 180)

@@ -13,10 +13,11 @@ pid=
 trap '[ -n "$pid" ] && kill $pid 2>/dev/null; rm -rf "$out"' EXIT
 "$bake" dem --dem demo:1024:3 --out "$out/terrain.tif" 2>/dev/null
 source "$(dirname "$0")/server_lib.sh"
+clients=32  # all from 127.0.0.1, one client to the per-client stream limit
 start_server "$out/server.log" --tile-size 64 --workers 2 --cache-mb 16 --in-memory-mb 0 \
+  --max-streams-per-client $clients \
   --terrain t="$out/terrain.tif"
 # Each client streams a 4 x 4 region at its own place and sun.
-clients=32
 for i in $(seq 0 $((clients - 1))); do
   (
     x=$(( (i * 5) % 13 )); y=$(( (i * 3) % 13 ))

@@ -1,0 +1,227 @@
+// DeformTerrain end to end: after a crater, the tiles the server says are invalidated are
+// exactly those whose lightmaps changed, every tile equals a server started on the edited
+// terrain, watchers hear of it, and the token, version and stream limits hold.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+#include <set>
+#include <thread>
+
+#include "client.h"
+#include "test_server.h"
+
+namespace terralux::service {
+namespace {
+
+using TileKey = std::tuple<int, int, int>;  // level, x, y
+
+// Every tile of every level, lit by one sun, as raw float RGB bytes.
+std::map<TileKey, v1::LightmapTile> allTiles(TestServer& s) {
+  client::Client c(s.target());
+  std::map<TileKey, v1::LightmapTile> out;
+  const ServedTerrain& t = s.terrain();
+  for (int level = 0; level < t.levels(); ++level) {
+    v1::StreamLightmapsRequest r;
+    r.set_terrain("demo");
+    r.set_level(level);
+    r.set_x1(t.tilesX(level) - 1);
+    r.set_y1(t.tilesY(level) - 1);
+    r.mutable_lighting()->mutable_sun()->set_azimuth_deg(300);
+    r.mutable_lighting()->mutable_sun()->set_elevation_deg(12);
+    r.mutable_lighting()->set_encoding(v1::ENCODING_RGB_FLOAT);
+    EXPECT_TRUE(c.streamLightmaps(r, [&](const v1::LightmapTile& tile) {
+                   out[{tile.tile().level(), tile.tile().x(), tile.tile().y()}] = tile;
+                 }).ok());
+  }
+  return out;
+}
+
+// A crater of radius r samples and depth `depth` at (cx, cy), as an ADD edit.
+v1::DeformTerrainRequest crater(int cx, int cy, int r, float depth) {
+  v1::DeformTerrainRequest d;
+  d.set_terrain("demo");
+  d.set_x0(cx - r);
+  d.set_y0(cy - r);
+  d.set_width(2 * r + 1);
+  d.set_height(2 * r + 1);
+  d.set_mode(v1::DEFORM_MODE_ADD);
+  for (int y = -r; y <= r; ++y)
+    for (int x = -r; x <= r; ++x) {
+      const double q = std::hypot(x, y) / r;
+      d.add_heights(q < 1 ? static_cast<float>(-depth * (1 - q * q)) : 0.0f);
+    }
+  return d;
+}
+
+// The demo terrain with the same edit applied before it is served.
+std::unique_ptr<ServedTerrain> editedTerrain(int size, int tileSize,
+                                             const v1::DeformTerrainRequest& d) {
+  const auto original = testTerrain(size, tileSize);
+  HeightEdit e;
+  e.rect = {d.x0(), d.y0(), d.x0() + d.width(), d.y0() + d.height()};
+  e.mode = EditMode::kAdd;
+  e.values.assign(d.heights().begin(), d.heights().end());
+  geo::Terrain t;
+  t.field = applyEdit(original->heldLevel(0), e);
+  t.georef = original->georef();
+  return std::make_unique<ServedTerrain>("demo", std::move(t), original->options());
+}
+
+TEST(Deform, InvalidatesExactlyTheTilesThatChangeAndEqualsAFreshServer) {
+  constexpr int kSize = 512, kTile = 64;  // 8 x 8 tiles at level 0, 4 levels
+  TestServer s(2, {}, nullptr, testTerrain(kSize, kTile));
+  const auto before = allTiles(s);  // also caches every level's geometry
+  client::Client c(s.target());
+
+  // A watcher, subscribed before the edit.
+  std::vector<v1::TerrainChange> heard;
+  std::thread watcher([&] {
+    client::Client w(s.target(), std::chrono::seconds(30));
+    v1::WatchTerrainRequest req;
+    req.set_terrain("demo");
+    w.watchTerrain(req, [&](const v1::TerrainChange& ch) {
+      heard.push_back(ch);
+      return false;
+    });
+  });
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+
+  const auto edit = crater(300, 180, 12, 120);
+  v1::TerrainChange change;
+  ASSERT_TRUE(c.deformTerrain(edit, change).ok());
+  watcher.join();
+  EXPECT_EQ(change.version(), 2u);
+  EXPECT_NE(change.edit_digest(), 0u);
+
+  const auto after = allTiles(s);
+  TestServer fresh(2, {}, nullptr, editedTerrain(kSize, kTile, edit));
+  const auto expected = allTiles(fresh);
+  ASSERT_EQ(after.size(), before.size());
+  ASSERT_EQ(expected.size(), before.size());
+
+  std::set<TileKey> invalidated, changed;
+  for (const auto& t : change.invalidated()) invalidated.insert({t.level(), t.x(), t.y()});
+  std::size_t differFromFresh = 0;
+  for (const auto& [key, tile] : after) {
+    EXPECT_EQ(tile.terrain_version(), 2u);
+    differFromFresh += tile.data() != expected.at(key).data();
+    if (tile.data() != before.at(key).data()) changed.insert(key);
+  }
+  EXPECT_EQ(differFromFresh, 0u) << "tiles differ from a server started on the edited terrain";
+  EXPECT_EQ(invalidated, changed) << "invalidated tiles must be exactly the changed ones";
+  EXPECT_GT(changed.size(), 0u);
+  EXPECT_LT(changed.size(), before.size() / 2);
+  std::printf("  crater r=12 on %d^2, tiles of %d: %zu of %zu tiles (all levels) invalidated "
+              "and changed; %lld texel-directions recomputed; edit took %.3f s\n",
+              kSize, kTile, changed.size(), before.size(),
+              static_cast<long long>(change.texels_recomputed()), change.seconds());
+
+  ASSERT_EQ(heard.size(), 1u);
+  EXPECT_EQ(heard[0].version(), 2u);
+  EXPECT_EQ(heard[0].invalidated_size(), change.invalidated_size());
+
+  // A watcher that was at version 1 is replayed the change.
+  v1::WatchTerrainRequest since;
+  since.set_terrain("demo");
+  since.set_since_version(1);
+  std::vector<std::uint64_t> replayed;
+  ASSERT_TRUE(c.watchTerrain(since, [&](const v1::TerrainChange& ch) {
+                 replayed.push_back(ch.version());
+                 return false;
+               }).ok());
+  EXPECT_EQ(replayed, std::vector<std::uint64_t>{2});
+}
+
+TEST(Deform, NeedsTheTokenAndTheExpectedVersionAndChangesNothingWithout) {
+  ServiceLimits limits;
+  limits.auth_token = "s3cret-token-0123456789";
+  TestServer s(2, limits);
+  client::Client c(s.target());
+  const auto before = allTiles(s);
+  const auto edit = crater(100, 100, 6, 50);
+  v1::TerrainChange change;
+  EXPECT_EQ(c.deformTerrain(edit, change).error_code(), grpc::StatusCode::UNAUTHENTICATED);
+  EXPECT_EQ(c.deformTerrain(edit, change, "wrong-token-0123456789").error_code(),
+            grpc::StatusCode::UNAUTHENTICATED);
+  auto stale = edit;
+  stale.set_expected_version(7);
+  EXPECT_EQ(c.deformTerrain(stale, change, limits.auth_token).error_code(),
+            grpc::StatusCode::FAILED_PRECONDITION);
+  auto outside = edit;
+  outside.set_x0(195);
+  EXPECT_EQ(c.deformTerrain(outside, change, limits.auth_token).error_code(),
+            grpc::StatusCode::INVALID_ARGUMENT);
+  auto miscounted = edit;
+  miscounted.add_heights(1);
+  EXPECT_EQ(c.deformTerrain(miscounted, change, limits.auth_token).error_code(),
+            grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_EQ(s.terrain().version(), 1u);
+  EXPECT_EQ(allTiles(s).at({0, 1, 1}).data(), before.at({0, 1, 1}).data());
+
+  auto current = edit;
+  current.set_expected_version(1);
+  ASSERT_TRUE(c.deformTerrain(current, change, limits.auth_token).ok());
+  EXPECT_EQ(change.version(), 2u);
+  EXPECT_NE(allTiles(s).at({0, 1, 1}).data(), before.at({0, 1, 1}).data());
+}
+
+TEST(Deform, SameEditsInTheSameOrderGiveTheSameDigest) {
+  TestServer a, b;
+  client::Client ca(a.target()), cb(b.target());
+  v1::TerrainChange x, y;
+  ASSERT_TRUE(ca.deformTerrain(crater(50, 50, 5, 30), x).ok());
+  ASSERT_TRUE(cb.deformTerrain(crater(50, 50, 5, 30), y).ok());
+  EXPECT_EQ(x.edit_digest(), y.edit_digest());
+  ASSERT_TRUE(ca.deformTerrain(crater(120, 60, 5, 30), x).ok());
+  ASSERT_TRUE(cb.deformTerrain(crater(120, 61, 5, 30), y).ok());  // a different edit
+  EXPECT_EQ(x.version(), y.version());
+  EXPECT_NE(x.edit_digest(), y.edit_digest());
+}
+
+TEST(StreamLimits, AClientGetsNoMoreThanItsStreamsAndOneFreesAPlace) {
+  ServiceLimits limits;
+  limits.max_streams_per_client = 2;
+  TestServer s(2, limits);
+  auto channel = grpc::CreateChannel(s.target(), grpc::InsecureChannelCredentials());
+  auto stub = v1::Terralux::NewStub(channel);
+  v1::WatchTerrainRequest req;
+  req.set_terrain("demo");
+  client::Client c(s.target());
+  v1::TerrainChange change;
+  // Opens a watch and proves it open on the server: it hears the next edit.
+  auto open = [&](grpc::ClientContext& ctx) {
+    auto reader = stub->WatchTerrain(&ctx, req);
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    return reader;
+  };
+  grpc::ClientContext c1, c2, c3;
+  auto r1 = open(c1);
+  auto r2 = open(c2);
+  auto r3 = open(c3);
+  ASSERT_TRUE(c.deformTerrain(crater(60, 60, 4, 20), change).ok());
+  v1::TerrainChange got;
+  EXPECT_TRUE(r1->Read(&got));
+  EXPECT_TRUE(r2->Read(&got));
+  EXPECT_FALSE(r3->Read(&got));
+  EXPECT_EQ(r3->Finish().error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  // A stream of lightmaps counts too.
+  v1::StreamLightmapsRequest lm;
+  lm.set_terrain("demo");
+  lm.mutable_lighting()->mutable_sun()->set_elevation_deg(30);
+  EXPECT_EQ(c.streamLightmaps(lm, [](const v1::LightmapTile&) {}).error_code(),
+            grpc::StatusCode::RESOURCE_EXHAUSTED);
+  c1.TryCancel();
+  r1->Finish();
+  bool served = false;
+  for (int attempt = 0; attempt < 20 && !served; ++attempt) {
+    served = c.streamLightmaps(lm, [](const v1::LightmapTile&) {}).ok();
+    if (!served) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  EXPECT_TRUE(served) << "a closed stream must free its place";
+  c2.TryCancel();
+  r2->Finish();
+}
+
+}  // namespace
+}  // namespace terralux::service
