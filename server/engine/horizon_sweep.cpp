@@ -197,15 +197,19 @@ void walkLines(const float* grid, int na, int nb, double m, double step, double 
       const double y = k + m * a;
       const std::size_t col = static_cast<std::size_t>(a);
       const double s = a * step;
-      if (y >= 0.0 && y <= nb - 1.0) {
-        const int b0 = std::min(static_cast<int>(y), nb - 1);
-        const double t = y - b0;
+      // The row below the line and the fraction beyond it, from m a alone: lines one apart
+      // then land exactly one row apart, so no two lines write the same texel (k + m a
+      // rounds differently for different k, which made neighbouring lines race for a texel).
+      const double ma = m * a, whole = std::floor(ma), t = ma - whole;  // t exact
+      const long row = line + static_cast<long>(whole);
+      if (row >= 0 && (row < nb - 1 || (row == nb - 1 && t == 0))) {
+        const int b0 = static_cast<int>(row);
         const float* g = grid + static_cast<std::size_t>(b0) * sna + col;
         double z = g[0];
         if (t > 0) z += t * (g[sna] - z);  // t > 0 implies b0 + 1 <= nb - 1
         z -= drop * s * s;
         const float slope = hull.bestSlope(s, z);
-        const int above = static_cast<int>(std::ceil(y));  // texel at or above the line
+        const int above = b0 + (t > 0 ? 1 : 0);  // texel at or above the line
         if (above <= nb - 1) fromBelow[static_cast<std::size_t>(above) * sna + col] = slope;
         if (above >= 1) fromAbove[static_cast<std::size_t>(above - 1) * sna + col] = slope;
         here.s[0] = s;
