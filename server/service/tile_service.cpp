@@ -653,6 +653,15 @@ grpc::Status TileService::DeformTerrain(grpc::ServerContext* context,
   const long samples = static_cast<long>(request->width()) * request->height();
   if (s.ok() && (request->width() <= 0 || request->height() <= 0))
     s = invalid("width and height must be > 0");
+  // In 64 bits: x0 + width must not overflow on its way into the rectangle.
+  if (s.ok() && (request->x0() < 0 || request->y0() < 0 ||
+                 static_cast<long>(request->x0()) + request->width() > terrain->shape(0).width ||
+                 static_cast<long>(request->y0()) + request->height() > terrain->shape(0).height))
+    s = invalid("rectangle at (" + std::to_string(request->x0()) + ", " +
+                std::to_string(request->y0()) + ") of " + std::to_string(request->width()) +
+                " x " + std::to_string(request->height()) + " is outside the " +
+                std::to_string(terrain->shape(0).width) + " x " +
+                std::to_string(terrain->shape(0).height) + " terrain");
   if (s.ok() && samples > static_cast<long>(limits_.max_edit_samples))
     s = {grpc::StatusCode::RESOURCE_EXHAUSTED,
          std::to_string(samples) + " samples in one edit, over the limit of " +

@@ -9,10 +9,10 @@ cd "$(dirname "$0")/../.."
 seconds=${1:-15}
 cmake -S . -B build-fuzz -G Ninja -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DTERRALUX_FUZZ=ON -DTERRALUX_WERROR=OFF -DTERRALUX_BUILD_TESTS=OFF -DTERRALUX_BUILD_BENCH=OFF >/dev/null
-cmake --build build-fuzz -j"$(nproc)" --target fuzz_request fuzz_raster
+cmake --build build-fuzz -j"$(nproc)" --target fuzz_request fuzz_edit fuzz_raster
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-for target in request raster; do
+for target in request edit raster; do
   bin=build-fuzz/tests/fuzz/fuzz_$target
   for f in tests/fuzz/regressions/$target-*; do
     [ -e "$f" ] && "$bin" "$f" >/dev/null 2>&1 || { [ -e "$f" ] && { echo "fuzz: $f crashes again"; exit 1; }; }

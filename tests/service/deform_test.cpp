@@ -189,38 +189,47 @@ TEST(StreamLimits, AClientGetsNoMoreThanItsStreamsAndOneFreesAPlace) {
   req.set_terrain("demo");
   client::Client c(s.target());
   v1::TerrainChange change;
-  // Opens a watch and proves it open on the server: it hears the next edit.
-  auto open = [&](grpc::ClientContext& ctx) {
-    auto reader = stub->WatchTerrain(&ctx, req);
-    std::this_thread::sleep_for(std::chrono::milliseconds(200));
-    return reader;
-  };
-  grpc::ClientContext c1, c2, c3;
-  auto r1 = open(c1);
-  auto r2 = open(c2);
-  auto r3 = open(c3);
+  // Three watches at once: after an edit, exactly two hear it and one was refused.
+  grpc::ClientContext contexts[3];
+  std::vector<std::unique_ptr<grpc::ClientReader<v1::TerrainChange>>> readers;
+  for (auto& ctx : contexts) readers.push_back(stub->WatchTerrain(&ctx, req));
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
   ASSERT_TRUE(c.deformTerrain(crater(60, 60, 4, 20), change).ok());
-  v1::TerrainChange got;
-  EXPECT_TRUE(r1->Read(&got));
-  EXPECT_TRUE(r2->Read(&got));
-  EXPECT_FALSE(r3->Read(&got));
-  EXPECT_EQ(r3->Finish().error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  int heard = 0, refused = 0, open = -1;
+  bool finished[3] = {false, false, false};
+  for (int i = 0; i < 3; ++i) {
+    v1::TerrainChange got;
+    if (readers[i]->Read(&got)) {
+      ++heard;
+      open = i;
+    } else {
+      finished[i] = true;
+      refused += readers[i]->Finish().error_code() == grpc::StatusCode::RESOURCE_EXHAUSTED;
+    }
+  }
+  EXPECT_EQ(heard, 2);
+  EXPECT_EQ(refused, 1);
   // A stream of lightmaps counts too.
   v1::StreamLightmapsRequest lm;
   lm.set_terrain("demo");
   lm.mutable_lighting()->mutable_sun()->set_elevation_deg(30);
   EXPECT_EQ(c.streamLightmaps(lm, [](const v1::LightmapTile&) {}).error_code(),
             grpc::StatusCode::RESOURCE_EXHAUSTED);
-  c1.TryCancel();
-  r1->Finish();
+  ASSERT_GE(open, 0);
+  contexts[open].TryCancel();
+  readers[open]->Finish();
+  finished[open] = true;
   bool served = false;
   for (int attempt = 0; attempt < 20 && !served; ++attempt) {
     served = c.streamLightmaps(lm, [](const v1::LightmapTile&) {}).ok();
     if (!served) std::this_thread::sleep_for(std::chrono::milliseconds(100));
   }
   EXPECT_TRUE(served) << "a closed stream must free its place";
-  c2.TryCancel();
-  r2->Finish();
+  for (int i = 0; i < 3; ++i)
+    if (!finished[i]) {
+      contexts[i].TryCancel();
+      readers[i]->Finish();
+    }
 }
 
 }  // namespace
