@@ -1,11 +1,12 @@
 // adaptive_quality: does a requested horizon tolerance hold per tile, and what does choosing
 // per tile save against the fixed configuration that meets it everywhere?
-//   adaptive_quality DEM_DIR [--tolerance DEG]... [--check]
+//   adaptive_quality DEM_DIR [--tolerance DEG]... [--dem FILE]... [--check]
 // For each real DEM (a crop of at most 768 x 768): tiles of 128 from a 64-sample apron plus
 // the far field (the windowed service's way), directions chosen per tile by planTile. Truth:
 // the sweep at 128 directions over the whole crop (0.025 degrees from reference). Error of
 // a tile: mean over every 4th texel and 128 azimuths of |interpolated - truth|.
 // Fixed: every tile at the smallest direction count that met the tolerance on all tiles.
+// Times: adaptive (planning included) and fixed in turn per tile, median of 3 runs.
 // --check exits 1 unless at least 95 % of tiles meet each tolerance (the ctest).
 #include <algorithm>
 #include <chrono>
@@ -45,21 +46,26 @@ int main(int argc, char** argv) {
     return 2;
   }
   std::vector<double> tolerances;
+  std::vector<std::string> only;  // --dem NAME: just these files of DEM_DIR
   bool check = false;
   for (int i = 2; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--check")) check = true;
     else if (!std::strcmp(argv[i], "--tolerance") && i + 1 < argc) tolerances.push_back(std::stod(argv[++i]));
+    else if (!std::strcmp(argv[i], "--dem") && i + 1 < argc) only.push_back(argv[++i]);
   }
   if (tolerances.empty()) tolerances = {1.0, 0.5, 0.25};
   const std::filesystem::path dir = argv[1];
-  const char* dems[] = {"bigtujunga_utm11_30m.tif", "N46E008.tif", "svalbard_longyearbyen_20m.tif",
-                        "N44W072.hgt"};
+  // Mountains throughout, then two with plains or sea beside the mountains.
+  std::vector<std::string> dems = {"bigtujunga_utm11_30m.tif",      "N46E008.tif",
+                                   "svalbard_longyearbyen_20m.tif", "N44W072.hgt",
+                                   "colorado_front_range_srtm3.asc", "N49W123.tif"};
+  if (!only.empty()) dems = only;
   ThreadPool pool(2);
   bool ok = true;
   int found = 0;
   std::printf("| DEM | tolerance | tiles within | estimate / measured (median) | directions chosen | adaptive s | fixed D | fixed s | saving |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|\n");
-  for (const char* name : dems) {
+  for (const std::string& name : dems) {
     const auto path = dir / name;
     if (!std::filesystem::exists(path)) continue;
     ++found;
@@ -119,15 +125,12 @@ int main(int argc, char** argv) {
       for (int ty = 0; ty < nty; ++ty)
         for (int tx = 0; tx < ntx; ++tx) {
           const TileWindow tile = tileWindow(tx, ty);
-          const auto t0 = Clock::now();
           const TilePlan plan =
               planTile(tile.near, tile.x0 - tile.nx0, tile.y0 - tile.ny0, tile.tw, tile.th, tol,
                        maxHeight);
-          const double planSeconds = since(t0);
           double s = 0;
           const double measured = plan.horizons ? runTile(tx, ty, plan.directions, s) : 0;
-          results.push_back({plan.directions, plan.estimate_deg, measured, planSeconds + s});
-          adaptiveSeconds += planSeconds + s;
+          results.push_back({plan.directions, plan.estimate_deg, measured, 0});
           for (int i = 0; i < kNumChoices; ++i) if (kChoices[i] == plan.directions) ++chosen[i];
           // The oracle: the smallest count that meets the tolerance on this tile.
           for (int d : kChoices) {
@@ -138,13 +141,31 @@ int main(int argc, char** argv) {
             }
           }
         }
-      double fixedSeconds = 0;
-      for (int ty = 0; ty < nty; ++ty)
-        for (int tx = 0; tx < ntx; ++tx) {
-          double s;
-          runTile(tx, ty, fixedD, s);
-          fixedSeconds += s;
-        }
+      // Timing apart from the error measurement: adaptive (planning included) and fixed
+      // tile by tile in turn, so that both see the same warm memory; the median of 3 runs.
+      std::vector<double> adaptiveRuns, fixedRuns;
+      for (int rep = 0; rep < 3; ++rep) {
+        double a = 0, fx = 0;
+        for (int ty = 0; ty < nty; ++ty)
+          for (int tx = 0; tx < ntx; ++tx) {
+            const TileWindow tile = tileWindow(tx, ty);
+            const auto t0 = Clock::now();
+            const TilePlan plan = planTile(tile.near, tile.x0 - tile.nx0, tile.y0 - tile.ny0,
+                                           tile.tw, tile.th, tol, maxHeight);
+            a += since(t0);
+            double s = 0;
+            if (plan.horizons) runTile(tx, ty, plan.directions, s);
+            a += s;
+            runTile(tx, ty, fixedD, s);
+            fx += s;
+          }
+        adaptiveRuns.push_back(a);
+        fixedRuns.push_back(fx);
+      }
+      std::sort(adaptiveRuns.begin(), adaptiveRuns.end());
+      std::sort(fixedRuns.begin(), fixedRuns.end());
+      adaptiveSeconds = adaptiveRuns[1];
+      const double fixedSeconds = fixedRuns[1];
       int within = 0;
       std::vector<double> ratio;
       for (const TileResult& r : results) {
@@ -157,7 +178,7 @@ int main(int argc, char** argv) {
       for (int i = 0; i < kNumChoices; ++i)
         if (chosen[i]) std::snprintf(dist + std::strlen(dist), sizeof dist - std::strlen(dist), "%s%dx%d", *dist ? ", " : "", chosen[i], kChoices[i]);
       std::printf("| %s (%dx%d) | %.2f deg | %d of %zu (%.0f %%) | %.2f | %s | %.3f | %d | %.3f | %.2fx |\n",
-                  name, w, h, tol, within, results.size(), 100 * frac,
+                  name.c_str(), w, h, tol, within, results.size(), 100 * frac,
                   ratio.empty() ? 0 : ratio[ratio.size() / 2], dist, adaptiveSeconds, fixedD,
                   fixedSeconds, fixedSeconds / adaptiveSeconds);
       std::fflush(stdout);

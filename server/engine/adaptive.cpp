@@ -14,7 +14,7 @@ constexpr double kMethodFloorDeg = 0.025;  // sweep against reference, per direc
 constexpr int kPilotDirections = 32;
 // The estimate is right in the median (measured / estimated 0.96 to 1.08 on four DEMs), so
 // a plan aims below the tolerance by this factor for 95 % of tiles to meet it.
-constexpr double kMargin = 1.5;
+constexpr double kMargin = 1.8;
 }  // namespace
 
 double estimatedError(double e16Deg, int directions) {
@@ -54,10 +54,19 @@ TilePlan planTile(const Heightfield& near, int x0, int y0, int w, int h, double 
       double hz[kPilotDirections];
       for (int k = 0; k < kPilotDirections; ++k)
         hz[k] = referenceHorizon(near, c, r, 2 * kPi * k / kPilotDirections, o);
+      // A ray that leaves the terrain at once sees nothing (-90 degrees): next to one that
+      // sees the ground, the midpoint error is that of missing data, not of too few
+      // directions (it made edge tiles ask for 96 or 128), so such triples are left out.
       double sum = 0;
-      for (int k = 1; k < kPilotDirections; k += 2)
-        sum += std::fabs(hz[k] - 0.5 * (hz[k - 1] + hz[(k + 1) % kPilotDirections]));
-      perPoint.push_back(sum / (kPilotDirections / 2));
+      int counted = 0;
+      const auto none = [](double a) { return a <= -kHalfPi + 1e-6; };
+      for (int k = 1; k < kPilotDirections; k += 2) {
+        const double before = hz[k - 1], after = hz[(k + 1) % kPilotDirections];
+        if (none(before) || none(hz[k]) || none(after)) continue;
+        sum += std::fabs(hz[k] - 0.5 * (before + after));
+        ++counted;
+      }
+      if (counted > 0) perPoint.push_back(sum / counted);
     }
   // A point beside a cliff says little of the tile's mean: the largest quarter is left out.
   std::sort(perPoint.begin(), perPoint.end());

@@ -22,7 +22,8 @@ struct TilePlan {
 // error); other counts scale as (16 / D)^1.22 (the slope of the sweep's front in
 // docs/speed-accuracy.md), and the sweep's own per-direction error, 0.025 degrees, adds in
 // quadrature. The plan takes the fewest directions whose estimate is below the tolerance
-// divided by a margin of 1.5 (the estimate's spread from tile to tile).
+// divided by a margin of 1.8: the median estimate was 0.75 to 0.94 of the measured error,
+// and 1.5 left 86 to 94 % of tiles within the tolerance (docs/speed-accuracy.md).
 TilePlan planTile(const Heightfield& near, int x0, int y0, int w, int h, double toleranceDeg,
                   double terrainMaxHeight);
 

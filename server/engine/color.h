@@ -14,10 +14,12 @@ struct Rgb {
     b += o.b;
     return *this;
   }
-  friend Rgb operator+(Rgb a, const Rgb& b) { return a += b; }
+  friend Rgb operator+(Rgb lhs, const Rgb& rhs) { return lhs += rhs; }
   friend Rgb operator*(Rgb a, float s) { return {a.r * s, a.g * s, a.b * s}; }
   friend Rgb operator*(float s, Rgb a) { return a * s; }
-  friend Rgb operator*(const Rgb& a, const Rgb& b) { return {a.r * b.r, a.g * b.g, a.b * b.b}; }
+  friend Rgb operator*(const Rgb& lhs, const Rgb& rhs) {
+    return {lhs.r * rhs.r, lhs.g * rhs.g, lhs.b * rhs.b};
+  }
   float operator[](int c) const { return c == 0 ? r : c == 1 ? g : b; }
   float& operator[](int c) { return c == 0 ? r : c == 1 ? g : b; }
 };

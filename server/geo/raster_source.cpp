@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <tuple>
 #include <vector>
 
@@ -39,6 +40,22 @@ RasterSource::RasterSource(const std::string& path) : path_(path) {
     if (srs->exportToWkt(&wkt) == OGRERR_NONE && wkt) georef_.wkt = wkt;
     CPLFree(wkt);
     georef_.geographic = srs->IsGeographic();
+  }
+  // No CRS, but cells of under a centimetre inside longitude and latitude bounds: degrees
+  // (an SRTM grid without its .prj, say), which read as metres would make every slope near
+  // vertical. Read it as WGS 84 and say so.
+  const double lonEnd = g[0] + g[1] * width_, latEnd = g[3] + g[5] * height_;
+  if (georef_.wkt.empty() && std::fabs(g[1]) < 0.01 && std::fabs(g[5]) < 0.01 &&
+      std::max(std::fabs(g[0]), std::fabs(lonEnd)) <= 180 &&
+      std::max(std::fabs(g[3]), std::fabs(latEnd)) <= 90) {
+    OGRSpatialReference wgs84;
+    wgs84.SetWellKnownGeogCS("WGS84");
+    char* wkt = nullptr;
+    if (wgs84.exportToWkt(&wkt) == OGRERR_NONE && wkt) georef_.wkt = wkt;
+    CPLFree(wkt);
+    georef_.geographic = true;
+    std::fprintf(stderr, "terralux: %s has no CRS and cells of %g x %g: read as WGS 84 degrees\n",
+                 path.c_str(), std::fabs(g[1]), std::fabs(g[5]));
   }
   GDALRasterBand* band = dataset_->GetRasterBand(1);
   // Found by fuzz_raster: a header can claim blocks (strips, tiles) of any size, and GDAL

@@ -57,6 +57,8 @@ EditReport editTerrain(ServedTerrain& terrain, GeometryCache& cache, const Heigh
     }
     report.invalidated.insert(report.invalidated.end(), tiles.begin(), tiles.end());
   }
+  // Adaptive tiles of this terrain have their own geometry, cut from the old heights.
+  cache.clear(terrain.name(), /*tilesOnly=*/true);
   report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return report;
 }

@@ -196,9 +196,33 @@ HorizonOptions horizonOptionsFor(const ServedTerrain& terrain) {
 std::shared_ptr<const LightingGeometry> GeometryCache::compute(const ServedTerrain& terrain,
                                                                const Key& key,
                                                                const Window& region) {
-  const HorizonOptions o = horizonOptionsFor(terrain);
+  HorizonOptions o = horizonOptionsFor(terrain);
+  if (key.directions > 0) o.directions = key.directions;
   const auto sweep = makeHorizonMethod("sweep");
-  if (!terrain.windowed()) {
+  // Windows of a level: held levels are cropped directly (the caller holds the edit lock of
+  // an in-memory terrain), the others read from the raster.
+  auto levelWindow = [&](int level, const Window& w) {
+    return level >= terrain.firstHeldLevel() ? crop(terrain.heldLevel(level), w)
+                                             : terrain.heights(level, w);
+  };
+  if (key.directions == -1) {
+    // Planned flat, with nothing rising above it: no horizon work; each texel's horizon is
+    // its own tangent plane, which is what a sweep finds on such ground.
+    const Heightfield field = levelWindow(key.level, region);
+    HorizonField none(terrain.directions(), field.width(), field.height());
+    const auto normals = computeNormals(field);
+    for (int k = 0; k < none.directions(); ++k) {
+      const double sa = std::sin(none.azimuth(k)), ca = std::cos(none.azimuth(k));
+      for (std::size_t i = 0; i < field.size(); ++i) {
+        const Vec3& n = normals[i];
+        none.plane(k)[i] = field.voidMask()[i]
+                               ? NAN
+                               : static_cast<float>(std::atan(-(n.x * sa + n.y * ca) / n.z));
+      }
+    }
+    return std::make_shared<const LightingGeometry>(field, std::move(none), executor_);
+  }
+  if (key.x < 0) {
     const Heightfield& f = terrain.heldLevel(key.level);
     std::optional<HorizonField> horizons;
     std::string diskKey;
@@ -219,7 +243,7 @@ std::shared_ptr<const LightingGeometry> GeometryCache::compute(const ServedTerra
   const int nx0 = std::max(0, region.x0 - apron), ny0 = std::max(0, region.y0 - apron);
   const Window near{nx0, ny0, std::min(s.width, region.x0 + region.w + apron) - nx0,
                     std::min(s.height, region.y0 + region.h + apron) - ny0};
-  const Heightfield nearField = terrain.heights(key.level, near);
+  const Heightfield nearField = levelWindow(key.level, near);
   const Heightfield field = crop(nearField, {region.x0 - near.x0, region.y0 - near.y0, region.w,
                                              region.h});
   std::optional<HorizonField> horizons;
@@ -259,7 +283,7 @@ std::shared_ptr<const LightingGeometry> GeometryCache::compute(const ServedTerra
       const Window w{x0, y0,
                      std::min(sm.width, ((region.x0 + region.w) >> shift) + kClipReach + 1) - x0,
                      std::min(sm.height, ((region.y0 + region.h) >> shift) + kClipReach + 1) - y0};
-      windows.push_back(terrain.heights(m, w));
+      windows.push_back(levelWindow(m, w));
       levels.push_back({&windows.back(), 1 << m, w.x0, w.y0});
     }
     horizons = nearAndFarHorizons(*sweep, nearField, region.x0 - near.x0, region.y0 - near.y0,
@@ -270,10 +294,33 @@ std::shared_ptr<const LightingGeometry> GeometryCache::compute(const ServedTerra
   return std::make_shared<const LightingGeometry>(field, std::move(*horizons), executor_);
 }
 
-GeometryCache::Result GeometryCache::get(const ServedTerrain& terrain, int level, int x, int y) {
-  Key key{terrain.name(), level, -1, -1};
+TilePlan GeometryCache::plan(const ServedTerrain& terrain, int level, int x, int y,
+                            double toleranceDeg) {
+  const auto key = std::make_tuple(terrain.name(), level, x, y, toleranceDeg);
+  {
+    std::lock_guard lock(mutex_);
+    if (auto it = plans_.find(key); it != plans_.end()) return it->second;
+  }
+  // The pilot looks at the tile and an apron around it, as its geometry will.
+  const LevelShape& s = terrain.shape(level);
+  const Window t = terrain.tileWindow(level, x, y);
+  const int apron = std::max(terrain.options().apron, kTileMargin + 1);
+  const int nx0 = std::max(0, t.x0 - apron), ny0 = std::max(0, t.y0 - apron);
+  const Window near{nx0, ny0, std::min(s.width, t.x0 + t.w + apron) - nx0,
+                    std::min(s.height, t.y0 + t.h + apron) - ny0};
+  const Heightfield field = terrain.heights(level, near);
+  const TilePlan p = planTile(field, t.x0 - nx0, t.y0 - ny0, t.w, t.h, toleranceDeg,
+                              terrain.maxHeight());
+  std::lock_guard lock(mutex_);
+  plans_[key] = p;
+  return p;
+}
+
+GeometryCache::Result GeometryCache::get(const ServedTerrain& terrain, int level, int x, int y,
+                                         int directions) {
+  Key key{terrain.name(), level, -1, -1, directions};
   Window region{0, 0, terrain.shape(level).width, terrain.shape(level).height};
-  if (terrain.windowed()) {
+  if (terrain.windowed() || directions != 0) {
     key.x = x;
     key.y = y;
     const Window t = terrain.tileWindow(level, x, y);
@@ -355,11 +402,16 @@ void GeometryCache::evict() {
   }
 }
 
-int GeometryCache::clear(const std::string& terrain) {
+int GeometryCache::clear(const std::string& terrain, bool tilesOnly) {
   std::lock_guard lock(mutex_);
+  for (auto it = plans_.begin(); it != plans_.end();)
+    it = terrain.empty() || std::get<0>(it->first) == terrain ? plans_.erase(it) : std::next(it);
   int dropped = 0;
   for (auto it = entries_.begin(); it != entries_.end();) {
-    if ((terrain.empty() || it->first.terrain == terrain) && it->second.bytes > 0) {
+    // tilesOnly drops entries still being computed too: one may have read the old heights
+    // just before the edit (its requester still gets it; the cache keeps no stale copy).
+    if ((terrain.empty() || it->first.terrain == terrain) &&
+        (tilesOnly ? it->first.directions != 0 : it->second.bytes > 0)) {
       bytes_ -= it->second.bytes;
       lru_.erase(it->second.lru);
       it = entries_.erase(it);

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/adaptive.h"
 #include "engine/executor.h"
 #include "engine/far_field.h"
 #include "engine/lighting_geometry.h"
@@ -135,11 +136,18 @@ class GeometryCache {
     std::uint64_t version = 0;  // the terrain version it was computed from
   };
   // The geometry that covers tile (x, y) of a level, and a margin around it where it has one.
-  Result get(const ServedTerrain& terrain, int level, int x, int y);
+  // directions > 0: the tile's own geometry with that many horizon directions (adaptive
+  // quality), from a near window and the far field as for windowed terrains; -1: the same
+  // without horizon work (a flat tile that nothing rises above).
+  Result get(const ServedTerrain& terrain, int level, int x, int y, int directions = 0);
+  // The plan of a tile for a horizon tolerance (degrees), made once and kept.
+  TilePlan plan(const ServedTerrain& terrain, int level, int x, int y, double toleranceDeg);
   std::size_t bytes() const;
   int computations() const;  // entries built (from disk or from scratch)
   // Drops the finished entries of a terrain (all terrains when empty); returns how many.
-  int clear(const std::string& terrain);
+  // tilesOnly: only the per-tile geometry of in-memory terrains (adaptive quality), and the
+  // plans, which an edit makes stale.
+  int clear(const std::string& terrain, bool tilesOnly = false);
   int diskHits() const { return diskHits_.load(); }
   // In-memory terrains: a level's finished geometry if it is cached (null if not), and the
   // replacement of it by one brought up to date for `version` after an edit.
@@ -154,7 +162,8 @@ class GeometryCache {
  private:
   struct Key {
     std::string terrain;
-    int level, x, y;  // x = y = -1: a whole level
+    int level, x, y;     // x = y = -1: a whole level
+    int directions = 0;  // 0: the terrain's; else as in get()
     auto operator<=>(const Key&) const = default;
   };
   // A geometry and the terrain version it was computed from, published together.
@@ -177,6 +186,7 @@ class GeometryCache {
   std::atomic<int> diskHits_{0};
   mutable std::mutex mutex_;
   std::map<Key, Entry> entries_;  // guarded by mutex_
+  std::map<std::tuple<std::string, int, int, int, double>, TilePlan> plans_;  // guarded by mutex_
   std::list<Key> lru_;            // front = most recent; guarded by mutex_
   std::size_t bytes_ = 0;         // guarded by mutex_
   int computations_ = 0;          // guarded by mutex_

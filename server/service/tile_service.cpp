@@ -104,7 +104,14 @@ void computeTile(const ServedTerrain& terrain, GeometryCache& cache, const TileJ
                  LightingParams params, const v1::LightingParameters& request,
                  const std::string& replica, v1::LightmapTile& out) {
   const auto t0 = Clock::now();
-  const GeometryCache::Result g = cache.get(terrain, job.tile.level(), job.tile.x(), job.tile.y());
+  // Adaptive quality: the tile's own plan picks its geometry; else the terrain's.
+  const double tolerance = request.horizon_tolerance_deg();
+  TilePlan plan;
+  plan.directions = terrain.directions();
+  if (tolerance > 0) plan = cache.plan(terrain, job.tile.level(), job.tile.x(), job.tile.y(), tolerance);
+  const int directions = tolerance <= 0 ? 0 : plan.horizons ? plan.directions : -1;
+  const GeometryCache::Result g =
+      cache.get(terrain, job.tile.level(), job.tile.x(), job.tile.y(), directions);
   // Requests and replies give true azimuths; horizons run along the grid, whose north is off
   // true north by the meridian convergence on projected rasters.
   params.sun_azimuth = radians(job.azimuthDeg - terrain.convergenceDeg());
@@ -127,6 +134,11 @@ void computeTile(const ServedTerrain& terrain, GeometryCache& cache, const TileJ
   out.mutable_stats()->set_horizon_seconds(g.hit ? 0 : g.seconds);
   out.mutable_stats()->set_relight_seconds(since(t1));
   out.mutable_stats()->set_replica(replica);
+  v1::TileQuality& quality = *out.mutable_quality();
+  quality.set_adaptive(tolerance > 0);
+  quality.set_directions(plan.horizons ? plan.directions : 0);
+  quality.set_horizons_skipped(!plan.horizons);
+  quality.set_estimate_deg(tolerance > 0 ? plan.estimate_deg : 0);
   (void)t0;
 }
 
@@ -178,6 +190,8 @@ LightingParams lightingFromRequest(const v1::LightingParameters& r, const Served
   LightingParams p;
   if (r.has_sun() && !r.time().empty())
     throw InvalidInput("lighting: give sun or time, not both");
+  if (!(r.horizon_tolerance_deg() >= 0 && r.horizon_tolerance_deg() <= 45))
+    throw InvalidInput("lighting.horizon_tolerance_deg must be in [0, 45] (0: fixed directions)");
   const SunDirectionDeg sun = sunFor(terrain, r, r.time());
   if (!std::isfinite(sun.azimuth)) throw InvalidInput("lighting.sun.azimuth_deg must be finite");
   p.sun_azimuth = radians(sun.azimuth);

@@ -298,3 +298,29 @@ TEST(RealDem, WindowedReadsMatchTheWholeRaster) {
 
 }  // namespace
 }  // namespace terralux::geo
+
+namespace terralux::geo {
+namespace {
+
+// An ESRI ASCII grid in degrees without its .prj (as colorado_front_range_srtm3.asc comes):
+// read as WGS 84, its cells metres at their latitude, not 0.0008 "metres".
+TEST(RasterSource, DegreesWithoutACrsAreReadAsWgs84) {
+  const auto path = terralux::test::scratchDir("terralux-geo-test-") / "no_prj.asc";
+  {
+    std::FILE* f = std::fopen(path.c_str(), "w");
+    ASSERT_NE(f, nullptr);
+    std::fprintf(f, "ncols 4\nnrows 3\nxllcorner -105.8\nyllcorner 40.0\n"
+                    "cellsize 0.000833333333\nNODATA_value 0\n");
+    for (int r = 0; r < 3; ++r) std::fprintf(f, "1600 1610 1620 1630\n");
+    std::fclose(f);
+  }
+  const RasterSource raster(path.string());
+  EXPECT_TRUE(raster.georef().geographic);
+  EXPECT_TRUE(raster.georef().hasCrs());
+  // 3 arc-seconds at 40 degrees north: 92.5 m north-south, 71.0 m east-west.
+  EXPECT_NEAR(raster.dy(), 92.5, 0.3);
+  EXPECT_NEAR(raster.dx(), 71.0, 0.3);
+}
+
+}  // namespace
+}  // namespace terralux::geo

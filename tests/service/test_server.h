@@ -13,13 +13,15 @@
 namespace terralux::service {
 
 // The embedded terrain as these tests serve it: 200 x 200 samples, seed 11, tiles of 64
-// (4 x 4 tiles at level 0), unless a test asks for another size.
-inline std::unique_ptr<ServedTerrain> testTerrain(int size = 200, int tileSize = 64) {
+// (4 x 4 tiles at level 0) and 16 horizon directions, unless a test asks otherwise.
+inline std::unique_ptr<ServedTerrain> testTerrain(int size = 200, int tileSize = 64,
+                                                  int directions = 16) {
   TerrainSpec spec;
   spec.width = spec.height = size;
   spec.seed = 11;
   TerrainOptions options;
   options.tile_size = tileSize;
+  options.directions = directions;
   return makeDemoTerrain("demo", spec, options);
 }
 

@@ -1,0 +1,105 @@
+// Adaptive quality through the service: a request with a horizon tolerance gets tiles planned
+// one by one, each saying what was chosen, close to the fixed configuration's lighting; a
+// flat terrain gets no horizon work and the same lighting.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+#include <set>
+
+#include "client.h"
+#include "test_server.h"
+
+namespace terralux::service {
+namespace {
+
+std::map<std::pair<int, int>, v1::LightmapTile> region(TestServer& s, double tolerance,
+                                                       grpc::Status* status = nullptr) {
+  client::Client c(s.target());
+  v1::StreamLightmapsRequest r;
+  r.set_terrain("demo");
+  r.set_x1(s.terrain().tilesX(0) - 1);
+  r.set_y1(s.terrain().tilesY(0) - 1);
+  r.mutable_lighting()->mutable_sun()->set_azimuth_deg(250);
+  r.mutable_lighting()->mutable_sun()->set_elevation_deg(40);  // a grazing sun would flip shadows on 0.1 degree
+  r.mutable_lighting()->set_encoding(v1::ENCODING_RGB_FLOAT);
+  r.mutable_lighting()->set_horizon_tolerance_deg(tolerance);
+  std::map<std::pair<int, int>, v1::LightmapTile> out;
+  const grpc::Status st = c.streamLightmaps(
+      r, [&](const v1::LightmapTile& t) { out[{t.tile().x(), t.tile().y()}] = t; });
+  if (status) *status = st;
+  return out;
+}
+
+// Relative RMS difference of two float RGB tiles.
+double relativeRms(const v1::LightmapTile& a, const v1::LightmapTile& b) {
+  const std::size_t n = a.data().size() / sizeof(float);
+  const auto* x = reinterpret_cast<const float*>(a.data().data());
+  const auto* y = reinterpret_cast<const float*>(b.data().data());
+  double d = 0, ref = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    d += (x[i] - y[i]) * (x[i] - y[i]);
+    ref += y[i] * y[i];
+  }
+  return std::sqrt(d / ref);
+}
+
+// Against lightmaps from 128 directions, a tolerance of 1 degree lights about as well as the
+// fixed 16 directions (whose mean error here is about 0.6 degrees).
+TEST(AdaptiveService, TilesSayWhatWasChosenAndLightAsWellAsTheFixedConfiguration) {
+  TestServer s;
+  TestServer fine(2, {}, nullptr, testTerrain(200, 64, 128));
+  const auto fixed = region(s, 0);
+  const auto adaptive = region(s, 1.0);
+  const auto truth = region(fine, 0);
+  ASSERT_EQ(fixed.size(), 16u);
+  ASSERT_EQ(adaptive.size(), 16u);
+  const std::set<int> choices = {4, 6, 8, 12, 16, 24, 32, 48, 64, 96, 128};
+  double adaptiveError = 0, fixedError = 0;
+  std::map<int, int> chosen;
+  for (const auto& [key, tile] : adaptive) {
+    EXPECT_FALSE(fixed.at(key).quality().adaptive());
+    EXPECT_EQ(fixed.at(key).quality().directions(), 16);
+    const v1::TileQuality& q = tile.quality();
+    EXPECT_TRUE(q.adaptive());
+    EXPECT_FALSE(q.horizons_skipped());  // 2.2 km of relief: no tile is flat
+    EXPECT_TRUE(choices.count(q.directions())) << q.directions();
+    EXPECT_GT(q.estimate_deg(), 0);
+    EXPECT_LT(q.estimate_deg(), 1.0);
+    ++chosen[q.directions()];
+    adaptiveError += relativeRms(tile, truth.at(key)) / 16;
+    fixedError += relativeRms(fixed.at(key), truth.at(key)) / 16;
+  }
+  std::printf("  directions chosen:");
+  for (const auto& [d, n] : chosen) std::printf(" %dx%d", n, d);
+  std::printf("; lightmaps against 128 directions: adaptive %.2f%%, fixed 16 %.2f%% relative "
+              "RMS (mean over tiles)\n", 100 * adaptiveError, 100 * fixedError);
+  EXPECT_LT(adaptiveError, 1.5 * fixedError);
+}
+
+TEST(AdaptiveService, AFlatTerrainGetsNoHorizonWorkAndTheSameLighting) {
+  geo::Terrain t;
+  t.field = Heightfield(130, 130, 30, 30, std::vector<float>(130 * 130, 250.0f));
+  TerrainOptions o;
+  o.tile_size = 64;
+  TestServer s(2, {}, nullptr, std::make_unique<ServedTerrain>("demo", std::move(t), o));
+  const auto fixed = region(s, 0);
+  const auto adaptive = region(s, 0.5);
+  ASSERT_EQ(adaptive.size(), 9u);
+  for (const auto& [key, tile] : adaptive) {
+    EXPECT_TRUE(tile.quality().horizons_skipped());
+    EXPECT_LT(relativeRms(tile, fixed.at(key)), 1e-6);
+  }
+}
+
+TEST(AdaptiveService, ABadToleranceIsRefused) {
+  TestServer s;
+  grpc::Status st;
+  region(s, -1, &st);
+  EXPECT_EQ(st.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  region(s, NAN, &st);
+  EXPECT_EQ(st.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+}
+
+}  // namespace
+}  // namespace terralux::service
