@@ -34,17 +34,22 @@ void LightingGeometry::derive(std::span<const std::uint8_t> only, Executor& exec
       if (!only.empty() && !only[i]) continue;
       const Vec3& nrm = normals[i];
       normalIndex[i] = table.index(nrm);
+      // The SVF's sector terms are summed here, with a_k and the effective horizons at hand
+      // (skyViewFactor would compute a_k's sines again: a third of this loop's time).
+      double svfSum = 0;
       for (int k = 0; k < directions; ++k) {
         const double a = nrm.x * sinAz[k] + nrm.y * cosAz[k];
-        const double tangent = std::atan(-a / nrm.z);  // the texel's own tangent plane
+        // The texel's own tangent plane (fastAtan: within 1.2e-5 rad, a tenth of a table step).
+        const double tangent = fastAtan(static_cast<float>(-a / nrm.z));
         const double raw = horizons.plane(k)[i];
         // Voids get the tangent plane so that the arithmetic stays finite; they are masked.
         const double hk = std::isfinite(raw) ? raw : tangent;
         effective[k] = static_cast<float>(std::max({hk, tangent, 0.0}));
         skyIndex[i * directions + k] = SkySectorTable::horizonIndex(effective[k]);
+        svfSum += skyViewSector(a, nrm.z, effective[k]);
       }
       svf[i] = voids[i] ? std::numeric_limits<float>::quiet_NaN()
-                        : skyViewFactor(nrm, effective, 1, directions);
+                        : skyViewFromSectors(svfSum, directions);
     }
   });
 }

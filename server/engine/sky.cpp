@@ -187,14 +187,10 @@ float skyViewFactor(const Vec3& n, std::span<const float> effective, std::size_t
   const double width = 2 * kPi / directions;
   double sum = 0;
   for (int k = 0; k < directions; ++k) {
-    const double h = effective[k * stride];
     const double az = width * k;
-    const double a = n.x * std::sin(az) + n.y * std::cos(az);
-    const double ch = std::cos(h), sh = std::sin(h);
-    sum += a * (kHalfPi - h - sh * ch) + n.z * ch * ch;
+    sum += skyViewSector(n.x * std::sin(az) + n.y * std::cos(az), n.z, effective[k * stride]);
   }
-  // Rounding aside, each sector's integrand n.w is >= 0 above the tangent-plane clamp.
-  return static_cast<float>(std::clamp(sum * width / 2 / kPi, 0.0, 1.0));
+  return skyViewFromSectors(sum, directions);
 }
 
 }  // namespace terralux

@@ -96,6 +96,17 @@ class SkySectorTable {
 // that sees the sky, from D effective horizons (radians), in closed form per sector:
 // (1/pi) sum_k dphi [a_k (pi/2 - h - sin h cos h) + n_z cos^2 h] / 2. 1 on open flat ground,
 // (1 + cos b) / 2 on an infinite plane of slope b.
+// One sector's term of that sum, for a_k = n_x sin(phi_k) + n_y cos(phi_k) and its horizon.
+// (sine and cosine in float: 1e-7 of an SVF, and half the time of double's)
+inline double skyViewSector(double a, double nz, float h) {
+  const double ch = std::cos(h), sh = std::sin(h);
+  return a * (kHalfPi - h - sh * ch) + nz * ch * ch;
+}
+// The sky view factor from the sum of the D sector terms.
+inline float skyViewFromSectors(double sum, int directions) {
+  // Rounding aside, each sector's integrand n.w is >= 0 above the tangent-plane clamp.
+  return static_cast<float>(std::clamp(sum / directions, 0.0, 1.0));
+}
 float skyViewFactor(const Vec3& n, std::span<const float> effective, std::size_t stride,
                     int directions);
 
