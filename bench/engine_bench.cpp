@@ -8,6 +8,7 @@
 #include "engine/horizon.h"
 #include "engine/lighting_geometry.h"
 #include "engine/lightmap.h"
+#include "engine/sky.h"
 #include "engine/terrain_edit.h"
 #include "engine/terrain_generator.h"
 
@@ -119,6 +120,34 @@ void BM_GeometryAfterEdit(benchmark::State& state) {
   state.counters["incremental"] = static_cast<double>(state.range(2));
 }
 
+// What the sky model and the interreflection form cost in a relight (1024^2, 16 directions,
+// 2 threads). args: sky (0 clear, 1 CIE overcast, 2 uniform), interreflection (0 none,
+// 1 neighbourhood, 2 local).
+void BM_RelightSkyAndBounce(benchmark::State& state) {
+  const Heightfield& f = terrain(1024);
+  ThreadPool pool(2);
+  static std::unique_ptr<LightingGeometry> g;
+  if (!g)
+    g = std::make_unique<LightingGeometry>(
+        f, makeHorizonMethod("sweep")->compute(f, HorizonOptions{}, pool), pool);
+  LightingParams p;
+  const SkyModelKind skies[] = {SkyModelKind::kClear, SkyModelKind::kOvercast,
+                                SkyModelKind::kUniform};
+  const InterreflectionMode bounces[] = {InterreflectionMode::kNone,
+                                         InterreflectionMode::kNeighbourhood,
+                                         InterreflectionMode::kLocal};
+  p.sky_params.model = skies[state.range(0)];
+  p.interreflection = bounces[state.range(1)];
+  Lightmap out;
+  for (auto _ : state) {
+    relight(*g, p, pool, out);
+    benchmark::DoNotOptimize(out.irradiance.data());
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(f.size()));
+}
+
+BENCHMARK(BM_RelightSkyAndBounce)->ArgsProduct({{0, 1, 2}, {0, 1, 2}})
+    ->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_GeometryAfterEdit)->Args({1024, 8, 0})->Args({1024, 8, 1})->Args({1024, 32, 1})
     ->Args({2048, 8, 0})->Args({2048, 8, 1})->Iterations(4)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_HorizonSweep)->Args({1024, 1})->Args({1024, 2})->Args({4096, 1})->Args({4096, 2})
