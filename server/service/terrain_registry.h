@@ -21,6 +21,7 @@
 #include "geo/raster_io.h"
 #include "geo/raster_source.h"
 #include "service/disk_cache.h"
+#include "service/writer_first_mutex.h"
 
 namespace terralux::service {
 
@@ -92,7 +93,7 @@ class ServedTerrain {
 
   // Edits change held levels in place: readers of a held level of an in-memory terrain hold
   // this shared (heights() does so itself), applyEdit needs it exclusively.
-  std::shared_mutex& editMutex() const { return editMutex_; }
+  WriterFirstMutex& editMutex() const { return editMutex_; }
   // In-memory terrains: applies `edit` to level 0, rebuilds the coarser levels from it and
   // bumps the version. Returns the changed samples of every level (empty where none changed).
   // The caller holds editMutex() exclusively. Throws InvalidInput for a bad edit or a
@@ -115,7 +116,7 @@ class ServedTerrain {
   std::atomic<double> minHeight_{0}, maxHeight_{0};
   double convergenceDeg_ = 0;
   std::atomic<std::uint64_t> version_{1}, digest_{0};
-  mutable std::shared_mutex editMutex_;
+  mutable WriterFirstMutex editMutex_;
 };
 
 // Lighting geometry (horizons, normals, sky indices) for tiles, computed once even when many
