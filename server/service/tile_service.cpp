@@ -7,7 +7,6 @@
 #include <condition_variable>
 #include <cstdio>
 #include <deque>
-#include <functional>
 #include <memory>
 #include <mutex>
 #include <thread>
@@ -383,14 +382,12 @@ grpc::Status TileService::StreamLightmaps(grpc::ServerContext* context,
   }();
   if (status.ok() && shuttingDown_)
     status = {grpc::StatusCode::UNAVAILABLE, "the server is shutting down"};
-  std::string client;
-  if (status.ok()) status = openStream(*context, &client);
+  std::optional<StreamSlot> slot;
+  if (status.ok()) status = openStream(*context, slot);
   if (!status.ok()) {
     logRequest("StreamLightmaps", request->terrain(), 0, status, since(t0));
     return status;
   }
-  const std::unique_ptr<void, std::function<void(void*)>> slot(
-      this, [this, &client](void*) { closeStream(client); });
 
   auto state = std::make_shared<StreamState>();
   std::size_t next = 0;
@@ -634,22 +631,24 @@ std::string clientOf(const grpc::ServerContext& context) {
 
 }  // namespace
 
-grpc::Status TileService::openStream(const grpc::ServerContext& context, std::string* client) {
-  *client = clientOf(context);
+grpc::Status TileService::openStream(const grpc::ServerContext& context,
+                                     std::optional<StreamSlot>& slot) {
+  const std::string client = clientOf(context);
   std::lock_guard lock(streamsMutex_);
-  int& open = streams_[*client];
+  int& open = streams_[client];
   if (open >= limits_.max_streams_per_client)
     return {grpc::StatusCode::RESOURCE_EXHAUSTED,
-            "client " + *client + " already has " + std::to_string(open) +
+            "client " + client + " already has " + std::to_string(open) +
                 " streams open, the limit (--max-streams-per-client)"};
   ++open;
+  slot.emplace(*this, client);
   return grpc::Status::OK;
 }
 
-void TileService::closeStream(const std::string& client) {
-  std::lock_guard lock(streamsMutex_);
-  auto it = streams_.find(client);
-  if (it != streams_.end() && --it->second <= 0) streams_.erase(it);
+TileService::StreamSlot::~StreamSlot() {
+  std::lock_guard lock(service_.streamsMutex_);
+  auto it = service_.streams_.find(client_);
+  if (it != service_.streams_.end() && --it->second <= 0) service_.streams_.erase(it);
 }
 
 grpc::Status TileService::DeformTerrain(grpc::ServerContext* context,
@@ -738,14 +737,12 @@ grpc::Status TileService::WatchTerrain(grpc::ServerContext* context,
   if (s.ok() && request->since_version() > terrain->version())
     s = invalid("since_version " + std::to_string(request->since_version()) +
                 " is ahead of the terrain's version " + std::to_string(terrain->version()));
-  std::string client;
-  if (s.ok()) s = openStream(*context, &client);
+  std::optional<StreamSlot> slot;
+  if (s.ok()) s = openStream(*context, slot);
   if (!s.ok()) {
     logRequest("WatchTerrain", request->terrain(), 0, s, since(t0));
     return s;
   }
-  const std::unique_ptr<void, std::function<void(void*)>> slot(
-      this, [this, &client](void*) { closeStream(client); });
   std::uint64_t seen = request->since_version() != 0 ? request->since_version()
                                                      : terrain->version();
   int sent = 0;

@@ -4,6 +4,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <optional>
 
 #include "engine/lightmap.h"
 #include "service/change_feed.h"
@@ -60,10 +61,21 @@ class TileService final : public v1::Terralux::Service {
  private:
   // OK when the call carries the bearer token (or none is configured); UNAUTHENTICATED else.
   grpc::Status authorise(const grpc::ServerContext& context) const;
-  // Counts a stream of the calling client (its name in *client) until closeStream;
-  // RESOURCE_EXHAUSTED, and nothing counted, over the limit.
-  grpc::Status openStream(const grpc::ServerContext& context, std::string* client);
-  void closeStream(const std::string& client);
+  // One open stream of a client, counted while it lives.
+  class StreamSlot {
+   public:
+    StreamSlot(TileService& service, std::string client)
+        : service_(service), client_(std::move(client)) {}
+    StreamSlot(const StreamSlot&) = delete;
+    StreamSlot& operator=(const StreamSlot&) = delete;
+    ~StreamSlot();
+
+   private:
+    TileService& service_;
+    std::string client_;
+  };
+  // The calling client's slot, or RESOURCE_EXHAUSTED (and no slot) over its limit.
+  grpc::Status openStream(const grpc::ServerContext& context, std::optional<StreamSlot>& slot);
   TerrainRegistry& terrains_;
   GeometryCache& cache_;
   WorkerPool& workers_;
