@@ -30,14 +30,60 @@ struct FarSlope {
   double distance = 1;
 };
 
+// The steepest slope beyond far.near_distance from base point (bx, by) at height h0, along
+// one azimuth, over the levels (finest first).
+FarSlope steepestFarSlope(const std::vector<HeightLevel>& levels, double bx, double by,
+                          double h0, double azimuth, double baseDx, double baseDy,
+                          int window_factor, const FarFieldOptions& far,
+                          const HorizonOptions& options) {
+  const double cell = std::min(baseDx, baseDy);
+  const double drop = options.dropCoefficient();
+  double vx = std::sin(azimuth) / baseDx, vy = -std::cos(azimuth) / baseDy;  // base units / m
+  if (std::fabs(vx) < 1e-12 / baseDx) vx = 0;
+  if (std::fabs(vy) < 1e-12 / baseDy) vy = 0;
+  FarSlope best;
+  std::size_t level = 0;
+  for (double t = far.near_distance; t <= options.max_distance;) {
+    const double step = std::max(t / far.steps_per_octave, cell * window_factor);
+    while (level + 1 < levels.size() && levels[level + 1].factor * cell * kOversample <= step)
+      ++level;
+    // Rays run outwards, so a level's window once left is left for good.
+    double x = 0, y = 0;
+    for (; level < levels.size(); ++level) {
+      const HeightLevel& l = levels[level];
+      x = (bx + t * vx) / l.factor - l.col0;
+      y = (by + t * vy) / l.factor - l.row0;
+      if (x >= 0 && y >= 0 && x <= l.field->width() - 1 && y <= l.field->height() - 1) break;
+    }
+    if (level == levels.size()) break;  // beyond the terrain
+    const double slope = (detail::bilinear(*levels[level].field, x, y) - drop * t * t - h0) / t;
+    if (slope > best.slope) best = {slope, t};
+    t += step;
+  }
+  return best;
+}
+
+void checkFarOptions(const FarFieldOptions& far) {
+  if (far.steps_per_octave < 1 || far.spacing < 0 || !(far.near_distance > 0))
+    throw InvalidInput("far field: steps_per_octave >= 1, spacing >= 0, near_distance > 0");
+}
+
 }  // namespace
+
+double farHorizon(const std::vector<HeightLevel>& levels, double baseCol, double baseRow,
+                  double height, double azimuth, double baseDx, double baseDy, int windowFactor,
+                  const FarFieldOptions& far, const HorizonOptions& options) {
+  checkFarOptions(far);
+  return std::atan(steepestFarSlope(levels, baseCol, baseRow, height, azimuth, baseDx, baseDy,
+                                    windowFactor, far, options)
+                       .slope);
+}
 
 void addFarField(HorizonField& horizons, const Heightfield& window, int base_col, int base_row,
                  int window_factor, const std::vector<HeightLevel>& levels,
                  const FarFieldOptions& far, const HorizonOptions& options, Executor& executor) {
   if (levels.empty()) return;
-  if (far.steps_per_octave < 1 || far.spacing < 0 || !(far.near_distance > 0))
-    throw InvalidInput("far field: steps_per_octave >= 1, spacing >= 0, near_distance > 0");
+  checkFarOptions(far);
   const int w = window.width(), h = window.height(), d = horizons.directions();
   const int spacing =
       far.spacing > 0
@@ -46,8 +92,6 @@ void addFarField(HorizonField& horizons, const Heightfield& window, int base_col
                                         (8 * std::min(window.dx(), window.dy()))),
                        2, 16);
   const double baseDx = window.dx() / window_factor, baseDy = window.dy() / window_factor;
-  const double cell = std::min(baseDx, baseDy);
-  const double drop = options.dropCoefficient();
   const std::vector<int> cols = evaluationPositions(w, spacing);
   const std::vector<int> rows = evaluationPositions(h, spacing);
   const std::size_t nc = cols.size(), nr = rows.size();
@@ -60,37 +104,9 @@ void addFarField(HorizonField& horizons, const Heightfield& window, int base_col
         const double bx = base_col + static_cast<double>(cols[i]) * window_factor;
         const double by = base_row + static_cast<double>(rows[j]) * window_factor;
         const double h0 = window.at(cols[i], rows[j]);
-        for (int k = 0; k < d; ++k) {
-          double vx, vy;  // base grid units per metre
-          const double az = horizons.azimuth(k);
-          vx = std::sin(az) / baseDx;
-          vy = -std::cos(az) / baseDy;
-          if (std::fabs(vx) < 1e-12 / baseDx) vx = 0;
-          if (std::fabs(vy) < 1e-12 / baseDy) vy = 0;
-          FarSlope best;
-          std::size_t level = 0;
-          for (double t = far.near_distance; t <= options.max_distance;) {
-            const double step = std::max(t / far.steps_per_octave, cell * window_factor);
-            while (level + 1 < levels.size() &&
-                   levels[level + 1].factor * cell * kOversample <= step)
-              ++level;
-            // Rays run outwards, so a level's window once left is left for good.
-            double x = 0, y = 0;
-            for (; level < levels.size(); ++level) {
-              const HeightLevel& l = levels[level];
-              x = (bx + t * vx) / l.factor - l.col0;
-              y = (by + t * vy) / l.factor - l.row0;
-              if (x >= 0 && y >= 0 && x <= l.field->width() - 1 && y <= l.field->height() - 1)
-                break;
-            }
-            if (level == levels.size()) break;  // beyond the terrain
-            const Heightfield& f = *levels[level].field;
-            const double slope = (detail::bilinear(f, x, y) - drop * t * t - h0) / t;
-            if (slope > best.slope) best = {slope, t};
-            t += step;
-          }
-          at[(j * nc + i) * d + k] = best;
-        }
+        for (int k = 0; k < d; ++k)
+          at[(j * nc + i) * d + k] = steepestFarSlope(levels, bx, by, h0, horizons.azimuth(k),
+                                                      baseDx, baseDy, window_factor, far, options);
       }
   });
 

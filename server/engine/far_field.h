@@ -44,6 +44,14 @@ void addFarField(HorizonField& horizons, const Heightfield& window, int base_col
                  int window_factor, const std::vector<HeightLevel>& levels,
                  const FarFieldOptions& far, const HorizonOptions& options, Executor& executor);
 
+// The far horizon (radians; about -pi/2 where there is no far terrain) of one point at base
+// sample (baseCol, baseRow) and `height`, along one azimuth: the steepest terrain beyond
+// far.near_distance, as addFarField finds it for a window of windowFactor (base cells
+// baseDx x baseDy).
+double farHorizon(const std::vector<HeightLevel>& levels, double baseCol, double baseRow,
+                  double height, double azimuth, double baseDx, double baseDy, int windowFactor,
+                  const FarFieldOptions& far, const HorizonOptions& options);
+
 // The coarse copies of a whole terrain held in memory: halveResolution repeatedly, down to
 // about minSide samples, as far-field levels (factors 2, 4, 8, ...). The levels point into
 // the pyramid, so it is neither copied nor moved.
