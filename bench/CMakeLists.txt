@@ -32,3 +32,13 @@ if(TERRALUX_BUILD_TOOLS)
   add_executable(adaptive_quality adaptive_quality.cpp)
   target_link_libraries(adaptive_quality PRIVATE terralux_geo terralux_warnings)
 endif()
+
+# The adaptive planner's estimate against the measured error on the two DEMs where it held
+# least (ctest; skipped without the DEMs; too slow for the sanitizer build).
+if(TERRALUX_BUILD_TOOLS AND TERRALUX_BUILD_TESTS AND NOT TERRALUX_SANITIZE)
+  add_test(NAME adaptive_estimate
+    COMMAND adaptive_quality ${TERRALUX_DEM_DIR} --check --tolerance 1 --tolerance 0.5
+            --dem N44W072.hgt --dem N49W123.tif)
+  set_tests_properties(adaptive_estimate PROPERTIES LABELS accuracy TIMEOUT 300
+    SKIP_REGULAR_EXPRESSION "skipped:")
+endif()

@@ -1,13 +1,15 @@
 // adaptive_quality: does a requested horizon tolerance hold per tile, and what does choosing
 // per tile save against the fixed configuration that meets it everywhere?
-//   adaptive_quality DEM_DIR [--tolerance DEG]... [--dem FILE]... [--check]
+//   adaptive_quality DEM_DIR [--tolerance DEG]... [--dem FILE]... [--tiles] [--check]
 // For each real DEM (a crop of at most 768 x 768): tiles of 128 from a 64-sample apron plus
 // the far field (the windowed service's way), directions chosen per tile by planTile. Truth:
 // the sweep at 128 directions over the whole crop (0.025 degrees from reference). Error of
-// a tile: mean over every 4th texel and 128 azimuths of |interpolated - truth|.
+// a tile, the tolerance's quantity: mean over every 4th texel and 128 azimuths of
+// |max(interpolated, 0) - max(truth, 0)|.
 // Fixed: every tile at the smallest direction count that met the tolerance on all tiles.
-// Times: adaptive (planning included) and fixed in turn per tile, median of 3 runs.
-// --check exits 1 unless at least 95 % of tiles meet each tolerance (the ctest).
+// Times: adaptive (planning included) and fixed in turn per tile, median of 5 runs.
+// --check: the estimate against the measured error only (no oracle, no timing); exits 1
+// unless at least 95 % of tiles meet each tolerance (the ctest adaptive_estimate).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -27,8 +29,7 @@ namespace {
 using namespace terralux;
 using Clock = std::chrono::steady_clock;
 constexpr int kTile = 128, kApron = 64;
-const int kChoices[] = {4, 6, 8, 12, 16, 24, 32, 48, 64, 96, 128};
-constexpr int kNumChoices = 11;
+constexpr int kNumChoices = static_cast<int>(kPlanDirections.size());
 
 double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
@@ -47,11 +48,12 @@ int main(int argc, char** argv) {
   }
   std::vector<double> tolerances;
   std::vector<std::string> only;  // --dem NAME: just these files of DEM_DIR
-  bool check = false;
+  bool check = false, tiles = false;  // --tiles: a line per tile on stderr
   for (int i = 2; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--check")) check = true;
     else if (!std::strcmp(argv[i], "--tolerance") && i + 1 < argc) tolerances.push_back(std::stod(argv[++i]));
     else if (!std::strcmp(argv[i], "--dem") && i + 1 < argc) only.push_back(argv[++i]);
+    else if (!std::strcmp(argv[i], "--tiles")) tiles = true;
   }
   if (tolerances.empty()) tolerances = {1.0, 0.5, 0.25};
   const std::filesystem::path dir = argv[1];
@@ -63,8 +65,8 @@ int main(int argc, char** argv) {
   ThreadPool pool(2);
   bool ok = true;
   int found = 0;
-  std::printf("| DEM | tolerance | tiles within | estimate / measured (median) | directions chosen | adaptive s | fixed D | fixed s | saving |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|\n");
+  std::printf("| DEM | tolerance | tiles within | estimate / measured (median) | directions chosen | far field skipped | adaptive s | fixed | fixed s | fixed / adaptive |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
   for (const std::string& name : dems) {
     const auto path = dir / name;
     if (!std::filesystem::exists(path)) continue;
@@ -92,16 +94,23 @@ int main(int argc, char** argv) {
       const int nx1 = std::min(w, x0 + tw + kApron), ny1 = std::min(h, y0 + th + kApron);
       return TileWindow{x0, y0, tw, th, nx0, ny0, f.crop(nx0, ny0, nx1 - nx0, ny1 - ny0)};
     };
-    // One tile at D directions: its time and its measured error.
-    auto runTile = [&](int tx, int ty, int d, double& seconds) {
+    FarFieldOptions far;
+    far.near_distance = kApron * f.dx();
+    auto planFor = [&](const TileWindow& tile, double tol) {
+      const FarFieldSource source{&pyramid.levels, double(tile.nx0), double(tile.ny0), 1, far};
+      return planTile(tile.near, tile.x0 - tile.nx0, tile.y0 - tile.ny0, tile.tw, tile.th, tol,
+                      maxHeight, HorizonOptions{}, &source, &pool);
+    };
+    const std::vector<HeightLevel> noLevels;
+    // One tile at D directions, with the far field or without: its time and its measured error.
+    auto runTile = [&](int tx, int ty, int d, bool withFar, double& seconds) {
       const auto [x0, y0, tw, th, nx0, ny0, near] = tileWindow(tx, ty);
       const auto t0 = Clock::now();
       HorizonOptions o;
       o.directions = d;
-      FarFieldOptions far;
-      far.near_distance = kApron * f.dx();
       const HorizonField hz = nearAndFarHorizons(*sweep, near, x0 - nx0, y0 - ny0, tw, th, nx0,
-                                                 ny0, 1, pyramid.levels, far, o, pool);
+                                                 ny0, 1, withFar ? pyramid.levels : noLevels,
+                                                 far, o, pool);
       seconds = since(t0);
       double sum = 0;
       std::size_t n = 0;
@@ -110,7 +119,8 @@ int main(int argc, char** argv) {
           if (f.isVoid(x0 + c, y0 + r)) continue;
           const std::size_t texel = static_cast<std::size_t>(r) * tw + c;
           for (int k = 0; k < 128; ++k) {
-            sum += std::fabs(hz.interpolated(2 * kPi * k / 128, texel) - truth.at(k, x0 + c, y0 + r));
+            const double a = hz.interpolated(2 * kPi * k / 128, texel);
+            sum += std::fabs(std::max(a, 0.0) - std::max<double>(truth.at(k, x0 + c, y0 + r), 0.0));
             ++n;
           }
         }
@@ -119,53 +129,75 @@ int main(int argc, char** argv) {
     const int ntx = (w + kTile - 1) / kTile, nty = (h + kTile - 1) / kTile;
     for (double tol : tolerances) {
       std::vector<TileResult> results;
-      int fixedD = 4;
+      // The fixed configurations: the most any tile needs, with the far field and without
+      // (0: some tile meets the tolerance at no count without it).
+      int fixedWithFar = 4, fixedNearOnly = 4;
+      int farSkipped = 0;
       double adaptiveSeconds = 0;
       std::vector<int> chosen(kNumChoices, 0);
       for (int ty = 0; ty < nty; ++ty)
         for (int tx = 0; tx < ntx; ++tx) {
           const TileWindow tile = tileWindow(tx, ty);
-          const TilePlan plan =
-              planTile(tile.near, tile.x0 - tile.nx0, tile.y0 - tile.ny0, tile.tw, tile.th, tol,
-                       maxHeight);
+          const TilePlan plan = planFor(tile, tol);
           double s = 0;
-          const double measured = plan.horizons ? runTile(tx, ty, plan.directions, s) : 0;
+          const double measured =
+              plan.horizons ? runTile(tx, ty, plan.directions, plan.far_field, s) : 0;
           results.push_back({plan.directions, plan.estimate_deg, measured, 0});
-          for (int i = 0; i < kNumChoices; ++i) if (kChoices[i] == plan.directions) ++chosen[i];
-          // The oracle: the smallest count that meets the tolerance on this tile.
-          for (int d : kChoices) {
+          farSkipped += plan.horizons && !plan.far_field;
+          for (int i = 0; i < kNumChoices; ++i) if (kPlanDirections[i] == plan.directions) ++chosen[i];
+          if (check) continue;
+          // The oracle: the smallest count that meets the tolerance on this tile, by bisection
+          // of the choices (the error falls with the count); 0 if none does.
+          auto smallest = [&](bool withFar) {
             double unused;
-            if (runTile(tx, ty, d, unused) <= tol || d == 128) {
-              fixedD = std::max(fixedD, d);
-              break;
+            if (runTile(tx, ty, kPlanDirections.back(), withFar, unused) > tol) return 0;
+            int lo = 0, hi = kNumChoices - 1;
+            while (lo < hi) {
+              const int mid = (lo + hi) / 2;
+              if (runTile(tx, ty, kPlanDirections[mid], withFar, unused) <= tol) hi = mid;
+              else lo = mid + 1;
             }
-          }
+            return kPlanDirections[lo];
+          };
+          const int withFar = smallest(true);
+          fixedWithFar = withFar && fixedWithFar ? std::max(fixedWithFar, withFar) : 0;
+          const int nearOnly = fixedNearOnly || tiles ? smallest(false) : 0;
+          if (fixedNearOnly) fixedNearOnly = nearOnly ? std::max(fixedNearOnly, nearOnly) : 0;
+          if (tiles)
+            std::fprintf(stderr,
+                         "%s %.2f tile %d,%d: plan %d%s, estimate %.3f, measured %.3f; "
+                         "needs %d with the far field, %d without\n",
+                         name.c_str(), tol, tx, ty, plan.directions,
+                         plan.far_field ? "" : " near only", plan.estimate_deg, measured,
+                         withFar, nearOnly);
         }
+      // The cheaper fixed configuration (the far field costs a quarter of the near sweep).
+      const bool fixedFar = !fixedNearOnly || (fixedWithFar && fixedWithFar * 1.25 < fixedNearOnly);
+      const int fixedD = fixedFar ? (fixedWithFar ? fixedWithFar : kPlanDirections.back()) : fixedNearOnly;
       // Timing apart from the error measurement: adaptive (planning included) and fixed
-      // tile by tile in turn, so that both see the same warm memory; the median of 3 runs.
-      std::vector<double> adaptiveRuns, fixedRuns;
-      for (int rep = 0; rep < 3; ++rep) {
+      // tile by tile in turn, so that both see the same warm memory; the median of 5 runs.
+      std::vector<double> adaptiveRuns(5, 0.0), fixedRuns(5, 0.0);
+      for (int rep = 0; rep < 5 && !check; ++rep) {
         double a = 0, fx = 0;
         for (int ty = 0; ty < nty; ++ty)
           for (int tx = 0; tx < ntx; ++tx) {
             const TileWindow tile = tileWindow(tx, ty);
             const auto t0 = Clock::now();
-            const TilePlan plan = planTile(tile.near, tile.x0 - tile.nx0, tile.y0 - tile.ny0,
-                                           tile.tw, tile.th, tol, maxHeight);
+            const TilePlan plan = planFor(tile, tol);
             a += since(t0);
             double s = 0;
-            if (plan.horizons) runTile(tx, ty, plan.directions, s);
+            if (plan.horizons) runTile(tx, ty, plan.directions, plan.far_field, s);
             a += s;
-            runTile(tx, ty, fixedD, s);
+            runTile(tx, ty, fixedD, fixedFar, s);
             fx += s;
           }
-        adaptiveRuns.push_back(a);
-        fixedRuns.push_back(fx);
+        adaptiveRuns[rep] = a;
+        fixedRuns[rep] = fx;
       }
       std::sort(adaptiveRuns.begin(), adaptiveRuns.end());
       std::sort(fixedRuns.begin(), fixedRuns.end());
-      adaptiveSeconds = adaptiveRuns[1];
-      const double fixedSeconds = fixedRuns[1];
+      adaptiveSeconds = adaptiveRuns[2];
+      const double fixedSeconds = fixedRuns[2];
       int within = 0;
       std::vector<double> ratio;
       for (const TileResult& r : results) {
@@ -174,13 +206,19 @@ int main(int argc, char** argv) {
       }
       std::sort(ratio.begin(), ratio.end());
       const double frac = static_cast<double>(within) / static_cast<double>(results.size());
-      char dist[128] = "";
+      char dist[256] = "";
       for (int i = 0; i < kNumChoices; ++i)
-        if (chosen[i]) std::snprintf(dist + std::strlen(dist), sizeof dist - std::strlen(dist), "%s%dx%d", *dist ? ", " : "", chosen[i], kChoices[i]);
-      std::printf("| %s (%dx%d) | %.2f deg | %d of %zu (%.0f %%) | %.2f | %s | %.3f | %d | %.3f | %.2fx |\n",
+        if (chosen[i]) std::snprintf(dist + std::strlen(dist), sizeof dist - std::strlen(dist), "%s%dx%d", *dist ? ", " : "", chosen[i], kPlanDirections[i]);
+      if (check)
+        std::printf("| %s (%dx%d) | %.2f deg | %d of %zu (%.0f %%) | %.2f | %s | %d | - | - | - | - |\n",
+                    name.c_str(), w, h, tol, within, results.size(), 100 * frac,
+                    ratio.empty() ? 0 : ratio[ratio.size() / 2], dist, farSkipped);
+      else
+      std::printf("| %s (%dx%d) | %.2f deg | %d of %zu (%.0f %%) | %.2f | %s | %d | %.3f | %d%s | %.3f | %.2fx |\n",
                   name.c_str(), w, h, tol, within, results.size(), 100 * frac,
-                  ratio.empty() ? 0 : ratio[ratio.size() / 2], dist, adaptiveSeconds, fixedD,
-                  fixedSeconds, fixedSeconds / adaptiveSeconds);
+                  ratio.empty() ? 0 : ratio[ratio.size() / 2], dist, farSkipped,
+                  adaptiveSeconds, fixedD, fixedFar ? "" : ", near only", fixedSeconds,
+                  fixedSeconds / adaptiveSeconds);
       std::fflush(stdout);
       if (frac < 0.95) ok = false;
     }

@@ -1,31 +1,62 @@
 // Adaptive quality: the cheapest horizon configuration for a tile that meets a requested
 // horizon tolerance, chosen from a small pilot computation on the tile itself, with an
 // estimate of the error that the choice leaves.
+//
+// The tolerance bounds the mean error, over the tile's texels and all azimuths, of the
+// horizon above the horizontal, max(h, 0): what sky light and a sun above the horizon see.
+// (A horizon below the horizontal lies under every sky sector and every sun above it.)
 #pragma once
 
+#include <array>
+#include <vector>
+
 #include "engine/errors.h"
+#include "engine/executor.h"
+#include "engine/far_field.h"
 #include "engine/heightfield.h"
 #include "engine/horizon.h"
 
 namespace terralux {
 
+// The direction counts a plan chooses from: steps of 1.11 to 1.25 (steps of 1.5 made most
+// tiles pay up to half as much again as they needed).
+inline constexpr std::array<int, 22> kPlanDirections = {4,  5,  6,  7,  8,  9,  10, 12,
+                                                        14, 16, 20, 24, 28, 32, 40, 48,
+                                                        56, 64, 80, 96, 112, 128};
+
 struct TilePlan {
   bool horizons = true;   // false: flat, and nothing anywhere rises above it
-  int directions = 16;    // of {4, 6, 8, 12, 16, 24, 32, 48, 64, 96, 128}
-  double estimate_deg = 0;  // expected mean horizon error at any azimuth, degrees
+  int directions = 16;    // one of kPlanDirections
+  bool far_field = true;  // false: the near window alone (what lies beyond changes little)
+  double estimate_deg = 0;  // expected mean error of max(h, 0) at any azimuth, degrees
+};
+
+// Where the tile's far field will come from, as nearAndFarHorizons takes it: the near
+// window's sample (0, 0) is base sample (base_col, base_row), window_factor base samples
+// per window sample, levels finest first.
+struct FarFieldSource {
+  const std::vector<HeightLevel>* levels = nullptr;
+  double base_col = 0, base_row = 0;
+  int window_factor = 1;
+  FarFieldOptions far;
 };
 
 // Plans the region [x0, x0 + w) x [y0, y0 + h) of `near` (its window with an apron).
 // terrainMaxHeight: the highest point of the whole terrain (for the flat-tile test).
-// The estimate: a pilot of reference rays at 32 directions on a sparse grid of the region
-// gives the interpolation error of 16 directions, e16 (two thirds of the mean midpoint
-// error); other counts scale as (16 / D)^1.22 (the slope of the sweep's front in
-// docs/speed-accuracy.md), and the sweep's own per-direction error, 0.025 degrees, adds in
-// quadrature. The plan takes the fewest directions whose estimate is below the tolerance
-// divided by a margin of 1.8: the median estimate was 0.75 to 0.94 of the measured error,
-// and 1.5 left 86 to 94 % of tiles within the tolerance (docs/speed-accuracy.md).
+// options: curvature as the tile's geometry will use it. far: the far field the geometry
+// will add (none: the near window is all there is). The pilot's rays run on `executor`.
+// The estimate: a pilot at 32 directions on 4 x 4 points of the region, with the horizons
+// the geometry will see (cheap reference rays across the near window, then the far field),
+// gives the interpolation error of 16 directions, e16: two thirds of the mean midpoint
+// error of max(h, 0). Other counts scale as (16 / D)^1.22 (the slope of the sweep's front
+// in docs/speed-accuracy.md), and the sweep's own per-direction error, 0.025 degrees, adds in
+// quadrature. Leaving the far field out adds the pilot's mean change from it. The plan is
+// the cheapest configuration (directions, far field or not) whose estimate is below the
+// tolerance divided by a margin of 1.15: measured / estimated was 0.97 in the median over
+// six DEMs and 1.08 to 1.22 at the 95th percentile (docs/speed-accuracy.md).
 TilePlan planTile(const Heightfield& near, int x0, int y0, int w, int h, double toleranceDeg,
-                  double terrainMaxHeight);
+                  double terrainMaxHeight, const HorizonOptions& options = {},
+                  const FarFieldSource* far = nullptr, Executor* executor = nullptr);
 
 // The estimate for D directions given the pilot's e16 (exposed for tests).
 double estimatedError(double e16Deg, int directions);

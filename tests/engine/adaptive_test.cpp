@@ -27,8 +27,8 @@ TEST(Adaptive, RougherTerrainGetsMoreDirections) {
   std::printf("smooth: %d directions (estimate %.3f deg); rough: %d (%.3f)\n", a.directions,
               a.estimate_deg, b.directions, b.estimate_deg);
   EXPECT_LT(a.directions, b.directions);
-  EXPECT_LE(a.estimate_deg * 1.8, 0.5 + 1e-9);
-  EXPECT_LE(b.estimate_deg * 1.8, 0.5 + 1e-9);
+  EXPECT_LE(a.estimate_deg * 1.15, 0.5 + 1e-9);
+  EXPECT_LE(b.estimate_deg * 1.15, 0.5 + 1e-9);
 }
 
 TEST(Adaptive, EstimateFallsWithDirectionsToTheMethodFloor) {
