@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <memory>
 #include <optional>
 #include <tuple>
 
@@ -193,6 +194,70 @@ HorizonOptions horizonOptionsFor(const ServedTerrain& terrain) {
   return o;
 }
 
+namespace {
+
+// A tile's geometry covers the tile and kTileMargin around it (clipped to the level).
+Window geometryRegion(const ServedTerrain& terrain, int level, const Window& t) {
+  const LevelShape& s = terrain.shape(level);
+  constexpr int m = GeometryCache::kTileMargin;
+  const int x0 = std::max(0, t.x0 - m), y0 = std::max(0, t.y0 - m);
+  return {x0, y0, std::min(s.width, t.x0 + t.w + m) - x0, std::min(s.height, t.y0 + t.h + m) - y0};
+}
+
+// What a per-tile geometry sees: the near window (its region grown by the apron) and, beyond
+// it, the far field's levels. Held by pointer: the levels point into it.
+struct TileSurroundings {
+  Window near;
+  Heightfield nearField;
+  int factor = 1;                    // base samples per sample of the tile's level
+  std::vector<Heightfield> windows;  // clipmap windows of the levels not held
+  std::vector<HeightLevel> levels;   // finest first: nearField, windows, held levels
+  FarFieldOptions far;
+};
+
+template <class LevelWindow>
+std::unique_ptr<TileSurroundings> tileSurroundings(const ServedTerrain& terrain, int level,
+                                                   const Window& region,
+                                                   const LevelWindow& levelWindow) {
+  auto out = std::make_unique<TileSurroundings>();
+  const LevelShape& s = terrain.shape(level);
+  const int apron = std::max(terrain.options().apron, GeometryCache::kTileMargin + 1);
+  const int nx0 = std::max(0, region.x0 - apron), ny0 = std::max(0, region.y0 - apron);
+  out->near = {nx0, ny0, std::min(s.width, region.x0 + region.w + apron) - nx0,
+               std::min(s.height, region.y0 + region.h + apron) - ny0};
+  out->nearField = levelWindow(level, out->near);
+  out->factor = 1 << level;
+  // The region lies at least (apron - margin) samples inside the near window.
+  out->far.near_distance = (apron - GeometryCache::kTileMargin) * std::min(s.dx, s.dy);
+  // A clipmap for the far field: the near window itself, then for each level not held a
+  // window reaching kClipReach of its samples beyond the region (where the far field
+  // moves on to the next level), then the held levels.
+  constexpr int kClipReach = 160;
+  out->windows.reserve(terrain.levels());
+  for (int m = level; m < terrain.levels(); ++m) {
+    if (m >= terrain.firstHeldLevel()) {
+      out->levels.push_back({&terrain.heldLevel(m), 1 << m});
+      continue;
+    }
+    if (m == level) {
+      out->levels.push_back({&out->nearField, out->factor, out->near.x0, out->near.y0});
+      continue;
+    }
+    const int shift = m - level;
+    const LevelShape& sm = terrain.shape(m);
+    const int x0 = std::max(0, (region.x0 >> shift) - kClipReach);
+    const int y0 = std::max(0, (region.y0 >> shift) - kClipReach);
+    const Window w{x0, y0,
+                   std::min(sm.width, ((region.x0 + region.w) >> shift) + kClipReach + 1) - x0,
+                   std::min(sm.height, ((region.y0 + region.h) >> shift) + kClipReach + 1) - y0};
+    out->windows.push_back(levelWindow(m, w));
+    out->levels.push_back({&out->windows.back(), 1 << m, w.x0, w.y0});
+  }
+  return out;
+}
+
+}  // namespace
+
 std::shared_ptr<const LightingGeometry> GeometryCache::compute(const ServedTerrain& terrain,
                                                                const Key& key,
                                                                const Window& region) {
@@ -238,57 +303,26 @@ std::shared_ptr<const LightingGeometry> GeometryCache::compute(const ServedTerra
     return std::make_shared<const LightingGeometry>(f, std::move(*horizons), executor_);
   }
   // A windowed tile: the near field from the region grown by the apron, the far field beyond.
-  const LevelShape& s = terrain.shape(key.level);
-  const int apron = std::max(terrain.options().apron, kTileMargin + 1);
-  const int nx0 = std::max(0, region.x0 - apron), ny0 = std::max(0, region.y0 - apron);
-  const Window near{nx0, ny0, std::min(s.width, region.x0 + region.w + apron) - nx0,
-                    std::min(s.height, region.y0 + region.h + apron) - ny0};
-  const Heightfield nearField = levelWindow(key.level, near);
-  const Heightfield field = crop(nearField, {region.x0 - near.x0, region.y0 - near.y0, region.w,
-                                             region.h});
+  const auto around = tileSurroundings(terrain, key.level, region, levelWindow);
+  const Heightfield field = crop(around->nearField, {region.x0 - around->near.x0,
+                                                     region.y0 - around->near.y0, region.w,
+                                                     region.h});
   std::optional<HorizonField> horizons;
   std::string diskKey;
   if (disk_) {
     diskKey = horizonKey(terrain.name() + "/" + std::to_string(key.x) + "," +
-                             std::to_string(key.y),
-                         key.level, nearField, o);
+                             std::to_string(key.y) + (key.far ? "" : "/near"),
+                         key.level, around->nearField, o);
     horizons = disk_->load(diskKey, o.directions, region.w, region.h);
     if (horizons) ++diskHits_;
   }
   if (!horizons) {
-    FarFieldOptions far;
-    // The region lies at least (apron - margin) samples inside the near window.
-    far.near_distance = (apron - kTileMargin) * std::min(s.dx, s.dy);
-    const int factor = 1 << key.level;
-    // A clipmap for the far field: the near window itself, then for each level not held a
-    // window reaching kClipReach of its samples beyond the region (where the far field
-    // moves on to the next level), then the held levels.
-    constexpr int kClipReach = 160;
-    std::vector<Heightfield> windows;
-    windows.reserve(terrain.levels());
-    std::vector<HeightLevel> levels;
-    for (int m = key.level; m < terrain.levels(); ++m) {
-      if (m >= terrain.firstHeldLevel()) {
-        levels.push_back({&terrain.heldLevel(m), 1 << m});
-        continue;
-      }
-      if (m == key.level) {
-        levels.push_back({&nearField, factor, near.x0, near.y0});
-        continue;
-      }
-      const int shift = m - key.level;
-      const LevelShape& sm = terrain.shape(m);
-      const int x0 = std::max(0, (region.x0 >> shift) - kClipReach);
-      const int y0 = std::max(0, (region.y0 >> shift) - kClipReach);
-      const Window w{x0, y0,
-                     std::min(sm.width, ((region.x0 + region.w) >> shift) + kClipReach + 1) - x0,
-                     std::min(sm.height, ((region.y0 + region.h) >> shift) + kClipReach + 1) - y0};
-      windows.push_back(levelWindow(m, w));
-      levels.push_back({&windows.back(), 1 << m, w.x0, w.y0});
-    }
-    horizons = nearAndFarHorizons(*sweep, nearField, region.x0 - near.x0, region.y0 - near.y0,
-                                  region.w, region.h, near.x0 * factor, near.y0 * factor, factor,
-                                  levels, far, o, executor_);
+    const std::vector<HeightLevel> none;  // a plan that leaves the far field out
+    horizons = nearAndFarHorizons(*sweep, around->nearField, region.x0 - around->near.x0,
+                                  region.y0 - around->near.y0, region.w, region.h,
+                                  around->near.x0 * around->factor,
+                                  around->near.y0 * around->factor, around->factor,
+                                  key.far ? around->levels : none, around->far, o, executor_);
     if (disk_) disk_->store(diskKey, *horizons);
   }
   return std::make_shared<const LightingGeometry>(field, std::move(*horizons), executor_);
@@ -301,32 +335,37 @@ TilePlan GeometryCache::plan(const ServedTerrain& terrain, int level, int x, int
     std::lock_guard lock(mutex_);
     if (auto it = plans_.find(key); it != plans_.end()) return it->second;
   }
-  // The pilot looks at the tile and an apron around it, as its geometry will.
-  const LevelShape& s = terrain.shape(level);
+  // The pilot sees what the tile's geometry will (get's region, its apron and far field),
+  // under the edit lock as compute reads it.
+  std::shared_lock editLock(terrain.editMutex(), std::defer_lock);
+  if (!terrain.windowed()) editLock.lock();
   const Window t = terrain.tileWindow(level, x, y);
-  const int apron = std::max(terrain.options().apron, kTileMargin + 1);
-  const int nx0 = std::max(0, t.x0 - apron), ny0 = std::max(0, t.y0 - apron);
-  const Window near{nx0, ny0, std::min(s.width, t.x0 + t.w + apron) - nx0,
-                    std::min(s.height, t.y0 + t.h + apron) - ny0};
-  const Heightfield field = terrain.heights(level, near);
-  const TilePlan p = planTile(field, t.x0 - nx0, t.y0 - ny0, t.w, t.h, toleranceDeg,
-                              terrain.maxHeight());
+  const auto around = tileSurroundings(terrain, level, geometryRegion(terrain, level, t),
+                                       [&](int m, const Window& w) {
+                                         return m >= terrain.firstHeldLevel()
+                                                    ? crop(terrain.heldLevel(m), w)
+                                                    : terrain.heights(m, w);
+                                       });
+  const FarFieldSource far{&around->levels, double(around->near.x0 * around->factor),
+                           double(around->near.y0 * around->factor), around->factor,
+                           around->far};
+  const TilePlan p = planTile(around->nearField, t.x0 - around->near.x0, t.y0 - around->near.y0,
+                              t.w, t.h, toleranceDeg, terrain.maxHeight(),
+                              horizonOptionsFor(terrain), &far, &executor_);
+  if (editLock.owns_lock()) editLock.unlock();
   std::lock_guard lock(mutex_);
   plans_[key] = p;
   return p;
 }
 
 GeometryCache::Result GeometryCache::get(const ServedTerrain& terrain, int level, int x, int y,
-                                         int directions) {
-  Key key{terrain.name(), level, -1, -1, directions};
+                                         int directions, bool farField) {
+  Key key{terrain.name(), level, -1, -1, directions, farField || directions <= 0};
   Window region{0, 0, terrain.shape(level).width, terrain.shape(level).height};
   if (terrain.windowed() || directions != 0) {
     key.x = x;
     key.y = y;
-    const Window t = terrain.tileWindow(level, x, y);
-    const int x0 = std::max(0, t.x0 - kTileMargin), y0 = std::max(0, t.y0 - kTileMargin);
-    region = {x0, y0, std::min(region.w, t.x0 + t.w + kTileMargin) - x0,
-              std::min(region.h, t.y0 + t.h + kTileMargin) - y0};
+    region = geometryRegion(terrain, level, terrain.tileWindow(level, x, y));
   }
   std::promise<Versioned> promise;
   std::shared_future<Versioned> future;

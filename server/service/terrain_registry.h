@@ -139,8 +139,10 @@ class GeometryCache {
   // The geometry that covers tile (x, y) of a level, and a margin around it where it has one.
   // directions > 0: the tile's own geometry with that many horizon directions (adaptive
   // quality), from a near window and the far field as for windowed terrains; -1: the same
-  // without horizon work (a flat tile that nothing rises above).
-  Result get(const ServedTerrain& terrain, int level, int x, int y, int directions = 0);
+  // without horizon work (a flat tile that nothing rises above). farField = false (with
+  // directions > 0): the near window alone, as a plan may choose.
+  Result get(const ServedTerrain& terrain, int level, int x, int y, int directions = 0,
+             bool farField = true);
   // The plan of a tile for a horizon tolerance (degrees), made once and kept.
   TilePlan plan(const ServedTerrain& terrain, int level, int x, int y, double toleranceDeg);
   std::size_t bytes() const;
@@ -165,6 +167,7 @@ class GeometryCache {
     std::string terrain;
     int level, x, y;     // x = y = -1: a whole level
     int directions = 0;  // 0: the terrain's; else as in get()
+    bool far = true;     // false: without the far field, as in get()
     auto operator<=>(const Key&) const = default;
   };
   // A geometry and the terrain version it was computed from, published together.

@@ -110,7 +110,8 @@ void computeTile(const ServedTerrain& terrain, GeometryCache& cache, const TileJ
   if (tolerance > 0) plan = cache.plan(terrain, job.tile.level(), job.tile.x(), job.tile.y(), tolerance);
   const int directions = tolerance <= 0 ? 0 : plan.horizons ? plan.directions : -1;
   const GeometryCache::Result g =
-      cache.get(terrain, job.tile.level(), job.tile.x(), job.tile.y(), directions);
+      cache.get(terrain, job.tile.level(), job.tile.x(), job.tile.y(), directions,
+                plan.far_field);
   // Requests and replies give true azimuths; horizons run along the grid, whose north is off
   // true north by the meridian convergence on projected rasters.
   params.sun_azimuth = radians(job.azimuthDeg - terrain.convergenceDeg());
@@ -138,6 +139,7 @@ void computeTile(const ServedTerrain& terrain, GeometryCache& cache, const TileJ
   quality.set_directions(plan.horizons ? plan.directions : 0);
   quality.set_horizons_skipped(!plan.horizons);
   quality.set_estimate_deg(tolerance > 0 ? plan.estimate_deg : 0);
+  quality.set_far_field_skipped(tolerance > 0 && plan.horizons && !plan.far_field);
   (void)t0;
 }
 

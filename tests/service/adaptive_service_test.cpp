@@ -14,13 +14,14 @@ namespace terralux::service {
 namespace {
 
 std::map<std::pair<int, int>, v1::LightmapTile> region(TestServer& s, double tolerance,
-                                                       grpc::Status* status = nullptr) {
+                                                       grpc::Status* status = nullptr,
+                                                       double sunAzimuthDeg = 250) {
   client::Client c(s.target());
   v1::StreamLightmapsRequest r;
   r.set_terrain("demo");
   r.set_x1(s.terrain().tilesX(0) - 1);
   r.set_y1(s.terrain().tilesY(0) - 1);
-  r.mutable_lighting()->mutable_sun()->set_azimuth_deg(250);
+  r.mutable_lighting()->mutable_sun()->set_azimuth_deg(sunAzimuthDeg);
   r.mutable_lighting()->mutable_sun()->set_elevation_deg(40);  // a grazing sun would flip shadows on 0.1 degree
   r.mutable_lighting()->set_encoding(v1::ENCODING_RGB_FLOAT);
   r.mutable_lighting()->set_horizon_tolerance_deg(tolerance);
@@ -44,36 +45,45 @@ double relativeRms(const v1::LightmapTile& a, const v1::LightmapTile& b) {
   return std::sqrt(d / ref);
 }
 
-// Against lightmaps from 128 directions, a tolerance of 1 degree lights about as well as the
-// fixed 16 directions (whose mean error here is about 0.6 degrees).
+// Against lightmaps from 128 directions, a tolerance of 1 degree (where the plans choose
+// about 16 directions) lights about as well as the fixed 16 directions. Averaged over sun
+// azimuths: a shadow's error depends on where the sun falls between two directions.
 TEST(AdaptiveService, TilesSayWhatWasChosenAndLightAsWellAsTheFixedConfiguration) {
   TestServer s;
   TestServer fine(2, {}, nullptr, testTerrain(200, 64, 128));
-  const auto fixed = region(s, 0);
-  const auto adaptive = region(s, 1.0);
-  const auto truth = region(fine, 0);
-  ASSERT_EQ(fixed.size(), 16u);
-  ASSERT_EQ(adaptive.size(), 16u);
-  const std::set<int> choices = {4, 6, 8, 12, 16, 24, 32, 48, 64, 96, 128};
+  const std::set<int> choices(kPlanDirections.begin(), kPlanDirections.end());
+  const double azimuths[] = {200, 230, 250, 280, 310};
   double adaptiveError = 0, fixedError = 0;
   std::map<int, int> chosen;
-  for (const auto& [key, tile] : adaptive) {
-    EXPECT_FALSE(fixed.at(key).quality().adaptive());
-    EXPECT_EQ(fixed.at(key).quality().directions(), 16);
-    const v1::TileQuality& q = tile.quality();
-    EXPECT_TRUE(q.adaptive());
-    EXPECT_FALSE(q.horizons_skipped());  // 2.2 km of relief: no tile is flat
-    EXPECT_TRUE(choices.count(q.directions())) << q.directions();
-    EXPECT_GT(q.estimate_deg(), 0);
-    EXPECT_LT(q.estimate_deg(), 1.0);
-    ++chosen[q.directions()];
-    adaptiveError += relativeRms(tile, truth.at(key)) / 16;
-    fixedError += relativeRms(fixed.at(key), truth.at(key)) / 16;
+  int farSkipped = 0;
+  for (const double azimuth : azimuths) {
+    const auto fixed = region(s, 0, nullptr, azimuth);
+    const auto adaptive = region(s, 1.0, nullptr, azimuth);
+    const auto truth = region(fine, 0, nullptr, azimuth);
+    ASSERT_EQ(fixed.size(), 16u);
+    ASSERT_EQ(adaptive.size(), 16u);
+    for (const auto& [key, tile] : adaptive) {
+      EXPECT_FALSE(fixed.at(key).quality().adaptive());
+      EXPECT_EQ(fixed.at(key).quality().directions(), 16);
+      const v1::TileQuality& q = tile.quality();
+      EXPECT_TRUE(q.adaptive());
+      EXPECT_FALSE(q.horizons_skipped());  // 2.2 km of relief: no tile is flat
+      EXPECT_TRUE(choices.count(q.directions())) << q.directions();
+      EXPECT_GT(q.estimate_deg(), 0);
+      EXPECT_LT(q.estimate_deg(), 1.0);
+      if (azimuth == azimuths[0]) {
+        ++chosen[q.directions()];
+        farSkipped += q.far_field_skipped();
+      }
+      adaptiveError += relativeRms(tile, truth.at(key)) / (16 * std::size(azimuths));
+      fixedError += relativeRms(fixed.at(key), truth.at(key)) / (16 * std::size(azimuths));
+    }
   }
   std::printf("  directions chosen:");
   for (const auto& [d, n] : chosen) std::printf(" %dx%d", n, d);
-  std::printf("; lightmaps against 128 directions: adaptive %.2f%%, fixed 16 %.2f%% relative "
-              "RMS (mean over tiles)\n", 100 * adaptiveError, 100 * fixedError);
+  std::printf("; far field skipped on %d of 16; lightmaps against 128 directions: adaptive "
+              "%.2f%%, fixed 16 %.2f%% relative RMS (mean over tiles and 5 sun azimuths)\n",
+              farSkipped, 100 * adaptiveError, 100 * fixedError);
   EXPECT_LT(adaptiveError, 1.5 * fixedError);
 }
 
@@ -84,7 +94,7 @@ TEST(AdaptiveService, AFlatTerrainGetsNoHorizonWorkAndTheSameLighting) {
   o.tile_size = 64;
   TestServer s(2, {}, nullptr, std::make_unique<ServedTerrain>("demo", std::move(t), o));
   const auto fixed = region(s, 0);
-  const auto adaptive = region(s, 0.5);
+  const auto adaptive = region(s, 0.15);
   ASSERT_EQ(adaptive.size(), 9u);
   for (const auto& [key, tile] : adaptive) {
     EXPECT_TRUE(tile.quality().horizons_skipped());
