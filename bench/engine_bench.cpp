@@ -146,6 +146,35 @@ void BM_RelightSkyAndBounce(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(f.size()));
 }
 
+// Interreflection with a tolerance (1024^2, 16 directions, 2 threads, neighbourhood form).
+// args: relief (m; the fractal's 2200 m scaled), tolerance (per mille; 0: always computed).
+// Where the bound is within the tolerance the bounce is left out, and the bound's pass is
+// what remains of its cost.
+void BM_RelightInterreflectionTolerance(benchmark::State& state) {
+  ThreadPool pool(2);
+  static std::map<int, std::unique_ptr<LightingGeometry>> geometries;
+  auto& g = geometries[static_cast<int>(state.range(0))];
+  if (!g) {
+    TerrainSpec spec;
+    spec.width = spec.height = 1024;
+    spec.relief = static_cast<double>(state.range(0));
+    const Heightfield f = generateTerrain(spec);
+    g = std::make_unique<LightingGeometry>(
+        f, makeHorizonMethod("sweep")->compute(f, HorizonOptions{}, pool), pool);
+  }
+  LightingParams p;
+  p.interreflection_tolerance = state.range(1) / 1000.0;
+  Lightmap out;
+  for (auto _ : state) {
+    relight(*g, p, pool, out);
+    benchmark::DoNotOptimize(out.irradiance.data());
+  }
+  state.counters["bound"] = out.interreflection_bound;
+  state.counters["skipped"] = out.interreflection_skipped;
+}
+
+BENCHMARK(BM_RelightInterreflectionTolerance)->ArgsProduct({{22, 2200}, {0, 10}})
+    ->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_RelightSkyAndBounce)->ArgsProduct({{0, 1, 2}, {0, 1, 2}})
     ->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_GeometryAfterEdit)->Args({1024, 8, 0})->Args({1024, 8, 1})->Args({1024, 32, 1})

@@ -1,6 +1,9 @@
 #include "engine/interreflection.h"
 
+#include <algorithm>
 #include <array>
+#include <cmath>
+#include <mutex>
 #include <vector>
 
 #include "engine/lightmap.h"
@@ -71,6 +74,51 @@ void addInterreflection(const LightingGeometry& g, InterreflectionMode mode, int
       }
     }
   });
+}
+
+double interreflectionBound(const LightingGeometry& g, InterreflectionMode mode,
+                            const Rgb& albedo, std::span<const Rgb> e, const SampleRect& over,
+                            Executor& executor) {
+  if (mode == InterreflectionMode::kNone) return 0;
+  const SampleRect in = over.empty() ? SampleRect{0, 0, g.width, g.height} : over;
+  // Over valid texels: the largest E per channel; over those in `in`, the largest 1 - SVF and
+  // per channel the sum of E^2.
+  struct Stats {
+    float seen = 0;
+    std::array<double, 3> max{0, 0, 0}, squares{0, 0, 0};
+    std::size_t count = 0;
+  } all;
+  std::mutex mutex;
+  executor.parallelFor(static_cast<std::size_t>(g.height), [&](std::size_t r0, std::size_t r1) {
+    Stats part;
+    for (std::size_t r = r0; r < r1; ++r) {
+      const bool rowIn = static_cast<int>(r) >= in.y0 && static_cast<int>(r) < in.y1;
+      for (int x = 0; x < g.width; ++x) {
+        const std::size_t i = r * g.width + x;
+        if (g.voids[i]) continue;
+        for (int c = 0; c < 3; ++c) part.max[c] = std::max<double>(part.max[c], e[i][c]);
+        if (!rowIn || x < in.x0 || x >= in.x1) continue;
+        part.seen = std::max(part.seen, 1.0f - g.svf[i]);
+        for (int c = 0; c < 3; ++c) part.squares[c] += static_cast<double>(e[i][c]) * e[i][c];
+        ++part.count;
+      }
+    }
+    std::lock_guard lock(mutex);
+    all.seen = std::max(all.seen, part.seen);
+    for (int c = 0; c < 3; ++c) {
+      all.max[c] = std::max(all.max[c], part.max[c]);
+      all.squares[c] += part.squares[c];
+    }
+    all.count += part.count;
+  });
+  double bound = 0;
+  for (int c = 0; c < 3; ++c) {
+    const double rms = all.count ? std::sqrt(all.squares[c] / all.count) : 0.0;
+    if (!(rms > 0)) continue;  // nothing lit in this channel: nothing to reflect
+    const double gain = mode == InterreflectionMode::kLocal ? 1.0 : all.max[c] / rms;
+    bound = std::max(bound, albedo[c] * all.seen * gain);
+  }
+  return bound;
 }
 
 }  // namespace terralux

@@ -20,4 +20,16 @@ void addInterreflection(const LightingGeometry& geometry, InterreflectionMode mo
                         const Rgb& albedo, std::span<Rgb> irradiance, std::vector<float>& scratch,
                         Executor& executor);
 
+// An upper bound on the relative RMS change (per channel, the largest) that
+// addInterreflection would make to `irradiance` (the direct irradiance): with s the largest
+// fraction of a texel's view that is terrain (1 - SVF) and rho the albedo,
+//   neighbourhood: rho s max(E) / rms(E)   (a texel gains rho s_i times a window mean <= max E)
+//   local:         rho s                    (E / (1 - rho s_i) - E <= rho s_i times the result)
+// and the result's RMS is at least the direct one's. 0 for kNone or where nothing is lit.
+// `over` (empty: all): the texels whose change is bounded (s and rms over them; max E over
+// all, since their window means reach beyond them).
+double interreflectionBound(const LightingGeometry& geometry, InterreflectionMode mode,
+                            const Rgb& albedo, std::span<const Rgb> irradiance,
+                            const SampleRect& over, Executor& executor);
+
 }  // namespace terralux

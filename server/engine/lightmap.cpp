@@ -36,6 +36,8 @@ void LightingParams::validate() const {
       throw InvalidInput("lighting: albedo must be in [0, 1) per channel");
   if (interreflection_radius < 1)
     throw InvalidInput("lighting: interreflection radius must be >= 1 texel");
+  if (!(interreflection_tolerance >= 0 && interreflection_tolerance < 1))
+    throw InvalidInput("lighting: interreflection tolerance must be in [0, 1)");
   SkyParams withSun = sky_params;
   withSun.sun_azimuth = sun_azimuth;
   withSun.sun_elevation = sun_elevation;
@@ -141,8 +143,17 @@ void relight(const LightingGeometry& g, const LightingParams& p, Executor& execu
     }
   });
 
-  addInterreflection(g, p.interreflection, p.interreflection_radius, p.albedo, out.irradiance,
-                     out.scratch, executor);
+  out.interreflection_bound = 0;
+  out.interreflection_skipped = false;
+  if (p.interreflection_tolerance > 0 && p.interreflection != InterreflectionMode::kNone) {
+    out.interreflection_bound =
+        interreflectionBound(g, p.interreflection, p.albedo, out.irradiance,
+                             p.interreflection_texels, executor);
+    out.interreflection_skipped = out.interreflection_bound <= p.interreflection_tolerance;
+  }
+  if (!out.interreflection_skipped)
+    addInterreflection(g, p.interreflection, p.interreflection_radius, p.albedo,
+                       out.irradiance, out.scratch, executor);
 }
 
 float linearToSrgb(float x) {

@@ -37,6 +37,11 @@ struct LightingParams {
   SkyParams sky_params;                    // model, turbidity, radiances (its sun is ours)
   InterreflectionMode interreflection = InterreflectionMode::kNeighbourhood;
   int interreflection_radius = 16;         // window half-width (texels) for kNeighbourhood
+  // > 0: leave interreflection out where interreflectionBound says it changes the lightmap
+  // by at most this relative RMS (gentle terrain, dark ground); in [0, 1). The change is
+  // bounded over interreflection_texels (empty: all), e.g. a tile inside its apron.
+  double interreflection_tolerance = 0;
+  SampleRect interreflection_texels;
   Rgb albedo = {0.2f, 0.2f, 0.2f};         // Lambertian reflectance per channel, in [0, 1)
   bool normal_table = false;               // the seed's 256-entry normal table for n . s
   // Throws InvalidInput naming the first bad value.
@@ -50,6 +55,10 @@ struct Lightmap {
   Rgb albedo;
   // Outgoing radiance of the Lambertian surface, albedo / pi * E (W/m^2/sr per channel).
   std::vector<Rgb> radiance() const;
+  // With an interreflection tolerance: the bound on what interreflection changes, and
+  // whether it was left out for being within the tolerance.
+  double interreflection_bound = 0;
+  bool interreflection_skipped = false;
   // Working memory of the interreflection pass, kept for the next relight of this lightmap.
   std::vector<float> scratch;
 };

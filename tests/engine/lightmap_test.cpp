@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "engine/interreflection.h"
 #include "engine/lightmap.h"
 #include "engine/terrain_generator.h"
 #include "scenes.h"
@@ -111,6 +112,71 @@ TEST(Lightmap, NeighbourhoodInterreflectionMatchesTheWindowMean) {
   std::printf("neighbourhood interreflection, radius %d: worst relative error of E_avg %.4f\n",
               r, worst);
   EXPECT_LT(worst, 0.03) << "radius " << r;
+  }
+}
+
+// Relative RMS difference of channel g over the texels in `in`.
+double relativeRmsG(const Lightmap& a, const Lightmap& b, const SampleRect& in) {
+  double d = 0, ref = 0;
+  for (int y = in.y0; y < in.y1; ++y)
+    for (int x = in.x0; x < in.x1; ++x) {
+      const std::size_t i = static_cast<std::size_t>(y) * a.width + x;
+      d += std::pow(a.irradiance[i].g - b.irradiance[i].g, 2);
+      ref += std::pow(b.irradiance[i].g, 2);
+    }
+  return std::sqrt(d / ref);
+}
+
+// interreflectionBound is an upper bound on what interreflection changes, over all texels
+// and over a window inside the apron, on rough and gentle terrain, low sun and high; with a
+// tolerance above it the bounce is left out, below it the lightmap is the full one.
+TEST(Lightmap, InterreflectionBoundHoldsAndDecidesTheSkip) {
+  TerrainSpec gentle;
+  gentle.width = gentle.height = 96;
+  gentle.relief = 60;
+  const Heightfield rough = smallTerrain(), low = generateTerrain(gentle);
+  InlineExecutor ex;
+  for (const Heightfield* f : {&rough, &low}) {
+    const LightingGeometry g = geometryOf(*f);
+    for (const double elevation : {8.0, 50.0})
+      for (const auto mode : {InterreflectionMode::kNeighbourhood, InterreflectionMode::kLocal})
+        for (const SampleRect in : {SampleRect{}, SampleRect{16, 16, 80, 80}}) {
+          LightingParams p;
+          p.sun_elevation = radians(elevation);
+          p.albedo = {0.3f, 0.3f, 0.3f};
+          p.interreflection = InterreflectionMode::kNone;
+          const Lightmap direct = relight(g, p, ex);
+          p.interreflection = mode;
+          p.interreflection_texels = in;
+          const Lightmap full = relight(g, p, ex);
+          const SampleRect all = in.empty() ? SampleRect{0, 0, g.width, g.height} : in;
+          const double change = relativeRmsG(direct, full, all);
+          const double bound = interreflectionBound(g, mode, p.albedo, direct.irradiance, in, ex);
+          EXPECT_GT(change, 0);
+          EXPECT_LE(change, bound);
+          std::printf("  elevation %2.0f, %s, %s: change %.4f, bound %.4f\n", elevation,
+                      mode == InterreflectionMode::kLocal ? "local" : "neighbourhood",
+                      in.empty() ? "all texels" : "inner window", change, bound);
+          if (bound * 1.01 >= 1) continue;  // beyond any tolerance a request may give
+          // A tolerance just above the bound skips the bounce; just below, it does not.
+          p.interreflection_tolerance = bound * 1.01;
+          const Lightmap skipped = relight(g, p, ex);
+          EXPECT_TRUE(skipped.interreflection_skipped);
+          EXPECT_NEAR(skipped.interreflection_bound, bound, 1e-12);
+          EXPECT_LE(relativeRmsG(skipped, full, all), p.interreflection_tolerance);
+          p.interreflection_tolerance = bound * 0.99;
+          const Lightmap kept = relight(g, p, ex);
+          EXPECT_FALSE(kept.interreflection_skipped);
+          EXPECT_EQ(relativeRmsG(kept, full, all), 0);
+        }
+    // What gentle ground saves: its bound is far below the mountains'.
+    LightingParams p;
+    p.interreflection = InterreflectionMode::kNone;
+    const Lightmap direct = relight(g, p, ex);
+    std::printf("relief %4.0f m: neighbourhood bound %.4f\n",
+                f == &rough ? 2200.0 : gentle.relief,
+                interreflectionBound(g, InterreflectionMode::kNeighbourhood, p.albedo,
+                                     direct.irradiance, {}, ex));
   }
 }
 
