@@ -119,7 +119,9 @@ void computeTile(const ServedTerrain& terrain, GeometryCache& cache, const TileJ
   const auto t1 = Clock::now();
   const Window w = terrain.tileWindow(job.tile.level(), job.tile.x(), job.tile.y());
   const Window local{w.x0 - g.x0, w.y0 - g.y0, w.w, w.h};
-  const std::vector<Rgb> values = relightTile(*g.geometry, local, params, request.radiance());
+  InterreflectionSkip skip;
+  const std::vector<Rgb> values =
+      relightTile(*g.geometry, local, params, request.radiance(), &skip);
   *out.mutable_tile() = job.tile;
   out.set_width(w.w);
   out.set_height(w.h);
@@ -140,6 +142,8 @@ void computeTile(const ServedTerrain& terrain, GeometryCache& cache, const TileJ
   quality.set_horizons_skipped(!plan.horizons);
   quality.set_estimate_deg(tolerance > 0 ? plan.estimate_deg : 0);
   quality.set_far_field_skipped(tolerance > 0 && plan.horizons && !plan.far_field);
+  quality.set_interreflection_skipped(skip.skipped);
+  quality.set_interreflection_bound(skip.bound);
   (void)t0;
 }
 
@@ -232,6 +236,9 @@ LightingParams lightingFromRequest(const v1::LightingParameters& r, const Served
   }
   if (r.sun_radius_deg() != 0) p.sun_radius = radians(r.sun_radius_deg());
   p.normal_table = r.normal_table();
+  if (!(r.interreflection_tolerance() >= 0 && r.interreflection_tolerance() < 1))
+    throw InvalidInput("lighting.interreflection_tolerance must be in [0, 1) (0: always)");
+  p.interreflection_tolerance = r.interreflection_tolerance();
   if (r.exposure() < 0 || !std::isfinite(r.exposure()))
     throw InvalidInput("lighting.exposure must be finite and >= 0");
   p.validate();
@@ -239,7 +246,8 @@ LightingParams lightingFromRequest(const v1::LightingParameters& r, const Served
 }
 
 std::vector<Rgb> relightTile(const LightingGeometry& level, const Window& w,
-                             const LightingParams& params, bool radiance) {
+                             const LightingParams& params, bool radiance,
+                             InterreflectionSkip* skip) {
   const int apron =
       params.interreflection == InterreflectionMode::kNeighbourhood ? params.interreflection_radius : 0;
   const int x0 = std::max(0, w.x0 - apron), y0 = std::max(0, w.y0 - apron);
@@ -247,7 +255,10 @@ std::vector<Rgb> relightTile(const LightingGeometry& level, const Window& w,
   const int y1 = std::min(level.height, w.y0 + w.h + apron);
   const LightingGeometry part = level.window(x0, y0, x1 - x0, y1 - y0);
   InlineExecutor inline_;
-  const Lightmap lm = relight(part, params, inline_);
+  LightingParams p = params;
+  p.interreflection_texels = {w.x0 - x0, w.y0 - y0, w.x0 - x0 + w.w, w.y0 - y0 + w.h};
+  const Lightmap lm = relight(part, p, inline_);
+  if (skip) *skip = {lm.interreflection_bound, lm.interreflection_skipped};
   const Rgb k = radiance ? params.albedo * static_cast<float>(1 / kPi) : Rgb{1, 1, 1};
   std::vector<Rgb> out(static_cast<std::size_t>(w.w) * w.h);
   for (int r = 0; r < w.h; ++r)

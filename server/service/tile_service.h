@@ -97,8 +97,15 @@ LightingParams lightingFromRequest(const v1::LightingParameters& request,
 
 // A tile's lightmap from a geometry that covers it (`window` in the geometry's own samples),
 // exactly as the engine computes that window of the whole geometry: it is relit with an
-// apron wide enough for the interreflection box, as far as the geometry reaches.
+// apron wide enough for the interreflection box, as far as the geometry reaches. With an
+// interreflection tolerance the bound is over the window's texels; `skip`, when given, says
+// what became of the interreflection (Lightmap's bound and skipped).
+struct InterreflectionSkip {
+  double bound = 0;
+  bool skipped = false;
+};
 std::vector<Rgb> relightTile(const LightingGeometry& level, const Window& window,
-                             const LightingParams& params, bool radiance);
+                             const LightingParams& params, bool radiance,
+                             InterreflectionSkip* skip = nullptr);
 
 }  // namespace terralux::service

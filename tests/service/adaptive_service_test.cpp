@@ -15,7 +15,8 @@ namespace {
 
 std::map<std::pair<int, int>, v1::LightmapTile> region(TestServer& s, double tolerance,
                                                        grpc::Status* status = nullptr,
-                                                       double sunAzimuthDeg = 250) {
+                                                       double sunAzimuthDeg = 250,
+                                                       double interreflectionTolerance = 0) {
   client::Client c(s.target());
   v1::StreamLightmapsRequest r;
   r.set_terrain("demo");
@@ -25,6 +26,7 @@ std::map<std::pair<int, int>, v1::LightmapTile> region(TestServer& s, double tol
   r.mutable_lighting()->mutable_sun()->set_elevation_deg(40);  // a grazing sun would flip shadows on 0.1 degree
   r.mutable_lighting()->set_encoding(v1::ENCODING_RGB_FLOAT);
   r.mutable_lighting()->set_horizon_tolerance_deg(tolerance);
+  r.mutable_lighting()->set_interreflection_tolerance(interreflectionTolerance);
   std::map<std::pair<int, int>, v1::LightmapTile> out;
   const grpc::Status st = c.streamLightmaps(
       r, [&](const v1::LightmapTile& t) { out[{t.tile().x(), t.tile().y()}] = t; });
@@ -102,12 +104,54 @@ TEST(AdaptiveService, AFlatTerrainGetsNoHorizonWorkAndTheSameLighting) {
   }
 }
 
+// With an interreflection tolerance of 1 %, a terrain of gentle hills (22 m of relief) leaves
+// the bounce out of every tile and the mountains (2.2 km) keep it in every tile; each tile
+// stays within 1 % of the full one. (Plains beside mountains keep it: they see the slopes.)
+TEST(AdaptiveService, InterreflectionIsLeftOutOnlyWhereItChangesLittle) {
+  for (const double scale : {0.01, 1.0}) {
+    TerrainSpec spec;
+    spec.width = spec.height = 200;
+    spec.seed = 11;
+    const Heightfield f = generateTerrain(spec);
+    std::vector<float> heights(f.heights().begin(), f.heights().end());
+    for (float& z : heights) z *= static_cast<float>(scale);
+    geo::Terrain t;
+    t.field = Heightfield(200, 200, f.dx(), f.dy(), std::move(heights));
+    TerrainOptions o;
+    o.tile_size = 64;
+    TestServer s(2, {}, nullptr, std::make_unique<ServedTerrain>("demo", std::move(t), o));
+    const auto full = region(s, 0);
+    const auto lean = region(s, 0, nullptr, 250, 0.01);
+    ASSERT_EQ(lean.size(), 16u);
+    double lo = 1, hi = 0;
+    for (const auto& [key, tile] : lean) {
+      const v1::TileQuality& q = tile.quality();
+      EXPECT_FALSE(full.at(key).quality().interreflection_skipped());
+      EXPECT_EQ(q.interreflection_skipped(), scale < 1) << q.interreflection_bound();
+      EXPECT_GT(q.interreflection_bound(), 0);
+      EXPECT_EQ(q.interreflection_skipped(), q.interreflection_bound() <= 0.01);
+      const double change = relativeRms(tile, full.at(key));
+      EXPECT_LE(change, 0.01);
+      if (q.interreflection_skipped()) {
+        EXPECT_GT(change, 0);  // it did leave something out
+      }
+      lo = std::min(lo, q.interreflection_bound());
+      hi = std::max(hi, q.interreflection_bound());
+    }
+    std::printf("  relief x %.2f: interreflection bounds %.1e to %.1e\n", scale, lo, hi);
+  }
+}
+
 TEST(AdaptiveService, ABadToleranceIsRefused) {
   TestServer s;
   grpc::Status st;
   region(s, -1, &st);
   EXPECT_EQ(st.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
   region(s, NAN, &st);
+  EXPECT_EQ(st.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  region(s, 0, &st, 250, 1.0);
+  EXPECT_EQ(st.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  region(s, 0, &st, 250, -0.1);
   EXPECT_EQ(st.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
 }
 
