@@ -2,7 +2,7 @@
 //   terralux --server ADDR info
 //   terralux --server ADDR lightmap --terrain NAME (--sun AZ,EL | --time ISO8601 [--lat DEG
 //            --lon DEG]) --out DIR [--level L] [--tiles X0,Y0,X1,Y1] [--sky MODEL] [--no-sky]
-//            [--no-sun]
+//            [--no-sun] [--horizon-tolerance DEG] [--interreflection-tolerance F]
 //   terralux --server ADDR timelapse --terrain NAME --time T0 --time-end T1 --steps N --out DIR
 //            (or --sun AZ,EL --to-azimuth AZ instead of the times)
 //   terralux --servers ADDR[,ADDR...] deform --terrain NAME --rect X0,Y0,W,H
@@ -47,7 +47,8 @@ const std::vector<std::string> kValued = {"server", "terrain",    "sun", "out", 
                                           "parallel", "attempts", "servers",
                                           "rect",   "crater",   "set",   "add",
                                           "token-file", "expect-version", "since",
-                                          "count"};
+                                          "count", "horizon-tolerance",
+                                          "interreflection-tolerance"};
 
 Args parse(int argc, char** argv) {
   Args a;
@@ -147,6 +148,12 @@ int lightmap(Client& client, const Args& a, bool timelapse) {
   else throw std::invalid_argument("--sky: uniform, overcast or clear");
   req.mutable_lighting()->set_disable_sky(a.has("no-sky"));
   req.mutable_lighting()->set_disable_sun(a.has("no-sun"));
+  if (a.has("horizon-tolerance"))
+    req.mutable_lighting()->set_horizon_tolerance_deg(
+        numbers("horizon-tolerance", a.get("horizon-tolerance"), 1)[0]);
+  if (a.has("interreflection-tolerance"))
+    req.mutable_lighting()->set_interreflection_tolerance(
+        numbers("interreflection-tolerance", a.get("interreflection-tolerance"), 1)[0]);
   int steps = 0;
   if (timelapse) {
     steps = std::stoi(a.need("steps"));
@@ -161,8 +168,16 @@ int lightmap(Client& client, const Args& a, bool timelapse) {
   for (int s = 0; s <= steps; ++s) mosaics.emplace_back(t.tile_size(), x0, y0, x1, y1, levelW, levelH);
   const int total = (x1 - x0 + 1) * (y1 - y0 + 1) * (steps + 1);
   int received = 0;
+  // What adaptive quality chose, per tile of the first step (directions -> tiles).
+  std::map<int, int> directions;
+  int farSkipped = 0, bounceSkipped = 0;
   auto onTile = [&](const v1::LightmapTile& tile) {
     mosaics[tile.step()].place(tile);
+    if (tile.step() == 0) {
+      ++directions[tile.quality().directions()];
+      farSkipped += tile.quality().far_field_skipped();
+      bounceSkipped += tile.quality().interreflection_skipped();
+    }
     if (!timelapse) {
       char file[96];
       std::snprintf(file, sizeof file, "tile_L%d_X%d_Y%d.exr", tile.tile().level(), tile.tile().x(),
@@ -191,6 +206,16 @@ int lightmap(Client& client, const Args& a, bool timelapse) {
     const grpc::Status status = client.streamLightmaps(req, onTile);
     std::fprintf(stderr, "\n");
     check(status, "StreamLightmaps");
+  }
+  if (req.lighting().horizon_tolerance_deg() > 0 ||
+      req.lighting().interreflection_tolerance() > 0) {
+    std::string chosen;
+    for (const auto& [d, n] : directions)
+      chosen += (chosen.empty() ? "" : ", ") + std::to_string(n) + "x" + std::to_string(d);
+    std::fprintf(stderr,
+                 "terralux: directions per tile %s (0: no horizon work); far field left out "
+                 "on %d, interreflection on %d\n",
+                 chosen.c_str(), farSkipped, bounceSkipped);
   }
   for (int s = 0; s <= steps; ++s) {
     char file[64];
@@ -318,6 +343,8 @@ int main(int argc, char** argv) {
           "                (--sun AZ,EL | --time ISO8601 [--lat DEG --lon DEG])\n"
           "                [--level L] [--tiles X0,Y0,X1,Y1] [--sky MODEL] [--no-sky] [--no-sun]\n"
           "                [--parallel N [--attempts K]]  (N calls at once over all replicas)\n"
+          "                [--horizon-tolerance DEG] [--interreflection-tolerance F]\n"
+          "                (adaptive quality: per tile, the least work within the tolerance)\n"
           "       terralux --server HOST:PORT timelapse --terrain NAME --out DIR --steps N\n"
           "                (--time T0 --time-end T1 | --sun AZ,EL --to-azimuth AZ)\n"
           "       terralux --servers HOST:PORT[,HOST:PORT...] deform --terrain NAME\n"
