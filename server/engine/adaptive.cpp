@@ -47,6 +47,12 @@ double estimatedError(double e16Deg, int directions) {
   return std::hypot(interpolation, kMethodFloorDeg);
 }
 
+int directionsFor(double e16Deg, double toleranceDeg) {
+  for (int d : kPlanDirections)
+    if (estimatedError(e16Deg, d) * kMargin <= toleranceDeg) return d;
+  return kPlanDirections.back();
+}
+
 TilePlan planTile(const Heightfield& near, int x0, int y0, int w, int h, double toleranceDeg,
                   double terrainMaxHeight, const HorizonOptions& options,
                   const FarFieldSource* far, Executor* executor) {
@@ -129,6 +135,7 @@ TilePlan planTile(const Heightfield& near, int x0, int y0, int w, int h, double 
   // Two thirds of the midpoint error is the mean over all azimuths (a parabola's between
   // its samples); degrees from here on.
   const double e16 = degrees(mean.withFar) * 2.0 / 3.0;
+  plan.e16_deg = e16;
   const double e16Near = degrees(mean.nearOnly) * 2.0 / 3.0;
   const double farChange = degrees(mean.farChange);
   // The cheapest configuration whose estimate meets the tolerance with the margin; cost in

@@ -29,6 +29,7 @@ struct TilePlan {
   int directions = 16;    // one of kPlanDirections
   bool far_field = true;  // false: the near window alone (what lies beyond changes little)
   double estimate_deg = 0;  // expected mean error of max(h, 0) at any azimuth, degrees
+  double e16_deg = 0;       // the pilot's error of 16 directions with the far field
 };
 
 // Where the tile's far field will come from, as nearAndFarHorizons takes it: the near
@@ -60,5 +61,8 @@ TilePlan planTile(const Heightfield& near, int x0, int y0, int w, int h, double 
 
 // The estimate for D directions given the pilot's e16 (exposed for tests).
 double estimatedError(double e16Deg, int directions);
+// The fewest of kPlanDirections whose estimate, with the margin, meets the tolerance (the
+// most there is if none does): the count for exact horizons, as a whole-level sweep gives.
+int directionsFor(double e16Deg, double toleranceDeg);
 
 }  // namespace terralux

@@ -339,30 +339,63 @@ TilePlan GeometryCache::plan(const ServedTerrain& terrain, int level, int x, int
   // under the edit lock as compute reads it.
   std::shared_lock editLock(terrain.editMutex(), std::defer_lock);
   if (!terrain.windowed()) editLock.lock();
-  const Window t = terrain.tileWindow(level, x, y);
-  const auto around = tileSurroundings(terrain, level, geometryRegion(terrain, level, t),
-                                       [&](int m, const Window& w) {
-                                         return m >= terrain.firstHeldLevel()
-                                                    ? crop(terrain.heldLevel(m), w)
-                                                    : terrain.heights(m, w);
-                                       });
-  const FarFieldSource far{&around->levels, double(around->near.x0 * around->factor),
-                           double(around->near.y0 * around->factor), around->factor,
-                           around->far};
-  const TilePlan p = planTile(around->nearField, t.x0 - around->near.x0, t.y0 - around->near.y0,
-                              t.w, t.h, toleranceDeg, terrain.maxHeight(),
-                              horizonOptionsFor(terrain), &far, &executor_);
-  if (editLock.owns_lock()) editLock.unlock();
+  auto planOne = [&](int tx, int ty) {
+    const Window t = terrain.tileWindow(level, tx, ty);
+    const auto around = tileSurroundings(terrain, level, geometryRegion(terrain, level, t),
+                                         [&](int m, const Window& w) {
+                                           return m >= terrain.firstHeldLevel()
+                                                      ? crop(terrain.heldLevel(m), w)
+                                                      : terrain.heights(m, w);
+                                         });
+    const FarFieldSource far{&around->levels, double(around->near.x0 * around->factor),
+                             double(around->near.y0 * around->factor), around->factor,
+                             around->far};
+    return planTile(around->nearField, t.x0 - around->near.x0, t.y0 - around->near.y0, t.w,
+                    t.h, toleranceDeg, terrain.maxHeight(), horizonOptionsFor(terrain), &far,
+                    &executor_);
+  };
+  if (terrain.windowed()) {
+    const TilePlan p = planOne(x, y);
+    std::lock_guard lock(mutex_);
+    plans_[key] = p;
+    return p;
+  }
+  // In memory, one sweep of the whole level serves all its tiles more cheaply than a window
+  // per tile (no aprons: a 256-sample tile's window has 3 times its area), so the level
+  // takes the count its most demanding tile needs, with exact horizons; flat tiles still
+  // skip horizon work.
+  std::vector<TilePlan> plans;
+  int levelDirections = 0;
+  for (int ty = 0; ty < terrain.tilesY(level); ++ty)
+    for (int tx = 0; tx < terrain.tilesX(level); ++tx) {
+      plans.push_back(planOne(tx, ty));
+      if (plans.back().horizons)
+        levelDirections =
+            std::max(levelDirections, directionsFor(plans.back().e16_deg, toleranceDeg));
+    }
+  editLock.unlock();
   std::lock_guard lock(mutex_);
-  plans_[key] = p;
-  return p;
+  for (int ty = 0, i = 0; ty < terrain.tilesY(level); ++ty)
+    for (int tx = 0; tx < terrain.tilesX(level); ++tx, ++i) {
+      TilePlan& p = plans[i];
+      if (p.horizons) {
+        p.directions = levelDirections;
+        p.far_field = true;
+        p.estimate_deg = estimatedError(p.e16_deg, levelDirections);
+      }
+      plans_[std::make_tuple(terrain.name(), level, tx, ty, toleranceDeg)] = p;
+    }
+  return plans_.at(key);
 }
 
 GeometryCache::Result GeometryCache::get(const ServedTerrain& terrain, int level, int x, int y,
                                          int directions, bool farField) {
-  Key key{terrain.name(), level, -1, -1, directions, farField || directions <= 0};
+  Key key{terrain.name(), level, -1, -1, directions,
+          farField || directions <= 0 || !terrain.windowed()};
   Window region{0, 0, terrain.shape(level).width, terrain.shape(level).height};
-  if (terrain.windowed() || directions != 0) {
+  // Per tile: windowed terrains, and flat tiles; in memory, a count of directions is a
+  // whole-level geometry of its own.
+  if (terrain.windowed() || directions < 0) {
     key.x = x;
     key.y = y;
     region = geometryRegion(terrain, level, terrain.tileWindow(level, x, y));

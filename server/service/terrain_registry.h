@@ -137,13 +137,16 @@ class GeometryCache {
     std::uint64_t version = 0;  // the terrain version it was computed from
   };
   // The geometry that covers tile (x, y) of a level, and a margin around it where it has one.
-  // directions > 0: the tile's own geometry with that many horizon directions (adaptive
-  // quality), from a near window and the far field as for windowed terrains; -1: the same
-  // without horizon work (a flat tile that nothing rises above). farField = false (with
-  // directions > 0): the near window alone, as a plan may choose.
+  // directions > 0 (adaptive quality): that many horizon directions, for an in-memory
+  // terrain as a whole-level geometry, for a windowed one the tile's own from a near window
+  // and the far field; -1: the tile without horizon work (a flat tile that nothing rises
+  // above). farField = false (windowed, directions > 0): the near window alone, as a plan
+  // may choose.
   Result get(const ServedTerrain& terrain, int level, int x, int y, int directions = 0,
              bool farField = true);
-  // The plan of a tile for a horizon tolerance (degrees), made once and kept.
+  // The plan of a tile for a horizon tolerance (degrees), made once and kept. In memory,
+  // every tile of the level is planned at once and all that need horizons get the count
+  // the most demanding one needs (they share one whole-level sweep).
   TilePlan plan(const ServedTerrain& terrain, int level, int x, int y, double toleranceDeg);
   std::size_t bytes() const;
   int computations() const;  // entries built (from disk or from scratch)

@@ -47,8 +47,9 @@ double relativeRms(const v1::LightmapTile& a, const v1::LightmapTile& b) {
   return std::sqrt(d / ref);
 }
 
-// Against lightmaps from 128 directions, a tolerance of 1 degree (where the plans choose
-// about 16 directions) lights about as well as the fixed 16 directions. Averaged over sun
+// Against lightmaps from 128 directions, a tolerance of 1 degree lights at least about as
+// well as the fixed 16 directions. In memory every tile of the level gets one count (they
+// share a whole-level sweep) and keeps the whole level's exact horizons (no far field cut). Averaged over sun
 // azimuths: a shadow's error depends on where the sun falls between two directions.
 TEST(AdaptiveService, TilesSayWhatWasChosenAndLightAsWellAsTheFixedConfiguration) {
   TestServer s;
@@ -81,6 +82,8 @@ TEST(AdaptiveService, TilesSayWhatWasChosenAndLightAsWellAsTheFixedConfiguration
       fixedError += relativeRms(fixed.at(key), truth.at(key)) / (16 * std::size(azimuths));
     }
   }
+  EXPECT_EQ(chosen.size(), 1u);
+  EXPECT_EQ(farSkipped, 0);
   std::printf("  directions chosen:");
   for (const auto& [d, n] : chosen) std::printf(" %dx%d", n, d);
   std::printf("; far field skipped on %d of 16; lightmaps against 128 directions: adaptive "

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <set>
 
 #include "engine/lightmap.h"
 #include "engine/terrain_generator.h"
@@ -106,6 +107,43 @@ TEST(WindowedTerrain, TilesMatchTheWholeLevel) {
     EXPECT_LT(p99, 1.0);
     EXPECT_LT(rms, 0.02);
   }
+}
+
+// Adaptive plans: a windowed terrain plans each tile for its own window; in memory the
+// pilots see the same heights, and every tile of the level takes the count the most
+// demanding needs, served from one whole-level geometry.
+TEST(WindowedTerrain, AdaptivePlansPerTileWindowedAndPerLevelInMemory) {
+  BothWays b;
+  const int level = 1;
+  const double tolerance = 1.0;
+  int levelDirections = 0;
+  std::set<int> windowedCounts;
+  for (int ty = 0; ty < b.memory->tilesY(level); ++ty)
+    for (int tx = 0; tx < b.memory->tilesX(level); ++tx) {
+      const TilePlan w = b.windowedCache.plan(*b.windowed, level, tx, ty, tolerance);
+      ASSERT_TRUE(w.horizons);
+      EXPECT_LE(w.estimate_deg * 1.15, tolerance + 1e-9);
+      windowedCounts.insert(w.directions);
+      levelDirections = std::max(levelDirections, directionsFor(w.e16_deg, tolerance));
+    }
+  for (int ty = 0; ty < b.memory->tilesY(level); ++ty)
+    for (int tx = 0; tx < b.memory->tilesX(level); ++tx) {
+      const TilePlan w = b.windowedCache.plan(*b.windowed, level, tx, ty, tolerance);
+      const TilePlan m = b.memoryCache.plan(*b.memory, level, tx, ty, tolerance);
+      EXPECT_NEAR(m.e16_deg, w.e16_deg, 1e-9);
+      EXPECT_EQ(m.directions, levelDirections);
+      EXPECT_TRUE(m.far_field);
+      EXPECT_LE(m.estimate_deg, w.estimate_deg + 1e-9);  // at least as many directions
+    }
+  std::printf("  windowed tiles chose %zu different counts; the level in memory %d\n",
+              windowedCounts.size(), levelDirections);
+  const auto whole = b.memoryCache.get(*b.memory, level, 1, 1, levelDirections);
+  EXPECT_EQ(whole.geometry->directions, levelDirections);
+  EXPECT_EQ(whole.geometry->width, b.memory->shape(level).width);
+  const TilePlan w = b.windowedCache.plan(*b.windowed, level, 1, 1, tolerance);
+  const auto tile = b.windowedCache.get(*b.windowed, level, 1, 1, w.directions, w.far_field);
+  EXPECT_EQ(tile.geometry->directions, w.directions);
+  EXPECT_LE(tile.geometry->width, 64 + 1 + 2 * GeometryCache::kTileMargin);
 }
 
 }  // namespace
