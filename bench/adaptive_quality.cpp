@@ -6,7 +6,9 @@
 // the sweep at 128 directions over the whole crop (0.025 degrees from reference). Error of
 // a tile, the tolerance's quantity: mean over every 4th texel and 128 azimuths of
 // |max(interpolated, 0) - max(truth, 0)|.
-// Fixed: every tile at the smallest direction count that met the tolerance on all tiles.
+// Fixed as served: every tile at the smallest direction count, with the far field, that met
+// the tolerance on all tiles (what a request without a tolerance gets); best fixed: the
+// cheaper of that and the same for the near window alone. Ratios: fixed time / adaptive.
 // Times: adaptive (planning included) and fixed in turn per tile, median of 5 runs.
 // --check: the estimate against the measured error only (no oracle, no timing); exits 1
 // unless at least 95 % of tiles meet each tolerance (the ctest adaptive_estimate).
@@ -65,8 +67,8 @@ int main(int argc, char** argv) {
   ThreadPool pool(2);
   bool ok = true;
   int found = 0;
-  std::printf("| DEM | tolerance | tiles within | estimate / measured (median) | directions chosen | far field skipped | adaptive s | fixed | fixed s | fixed / adaptive |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
+  std::printf("| DEM | tolerance | tiles within | estimate / measured (median) | directions chosen | far field skipped | adaptive s | fixed as served | s | ratio | best fixed | s | ratio |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const std::string& name : dems) {
     const auto path = dir / name;
     if (!std::filesystem::exists(path)) continue;
@@ -171,14 +173,17 @@ int main(int argc, char** argv) {
                          plan.far_field ? "" : " near only", plan.estimate_deg, measured,
                          withFar, nearOnly);
         }
-      // The cheaper fixed configuration (the far field costs a quarter of the near sweep).
+      // Two fixed configurations: the service's (a count, with the far field, as a request
+      // without a tolerance gets on a windowed terrain), and the cheaper of it and the near
+      // window alone (the far field costs a quarter of the near sweep).
+      const int servedD = fixedWithFar ? fixedWithFar : kPlanDirections.back();
       const bool fixedFar = !fixedNearOnly || (fixedWithFar && fixedWithFar * 1.25 < fixedNearOnly);
-      const int fixedD = fixedFar ? (fixedWithFar ? fixedWithFar : kPlanDirections.back()) : fixedNearOnly;
+      const int fixedD = fixedFar ? servedD : fixedNearOnly;
       // Timing apart from the error measurement: adaptive (planning included) and fixed
       // tile by tile in turn, so that both see the same warm memory; the median of 5 runs.
-      std::vector<double> adaptiveRuns(5, 0.0), fixedRuns(5, 0.0);
+      std::vector<double> adaptiveRuns(5, 0.0), fixedRuns(5, 0.0), servedRuns(5, 0.0);
       for (int rep = 0; rep < 5 && !check; ++rep) {
-        double a = 0, fx = 0;
+        double a = 0, fx = 0, sv = 0;
         for (int ty = 0; ty < nty; ++ty)
           for (int tx = 0; tx < ntx; ++tx) {
             const TileWindow tile = tileWindow(tx, ty);
@@ -190,14 +195,22 @@ int main(int argc, char** argv) {
             a += s;
             runTile(tx, ty, fixedD, fixedFar, s);
             fx += s;
+            if (fixedFar) {
+              sv += s;  // the same configuration
+            } else {
+              runTile(tx, ty, servedD, true, s);
+              sv += s;
+            }
           }
         adaptiveRuns[rep] = a;
         fixedRuns[rep] = fx;
+        servedRuns[rep] = sv;
       }
       std::sort(adaptiveRuns.begin(), adaptiveRuns.end());
       std::sort(fixedRuns.begin(), fixedRuns.end());
+      std::sort(servedRuns.begin(), servedRuns.end());
       adaptiveSeconds = adaptiveRuns[2];
-      const double fixedSeconds = fixedRuns[2];
+      const double fixedSeconds = fixedRuns[2], servedSeconds = servedRuns[2];
       int within = 0;
       std::vector<double> ratio;
       for (const TileResult& r : results) {
@@ -210,14 +223,15 @@ int main(int argc, char** argv) {
       for (int i = 0; i < kNumChoices; ++i)
         if (chosen[i]) std::snprintf(dist + std::strlen(dist), sizeof dist - std::strlen(dist), "%s%dx%d", *dist ? ", " : "", chosen[i], kPlanDirections[i]);
       if (check)
-        std::printf("| %s (%dx%d) | %.2f deg | %d of %zu (%.0f %%) | %.2f | %s | %d | - | - | - | - |\n",
+        std::printf("| %s (%dx%d) | %.2f deg | %d of %zu (%.0f %%) | %.2f | %s | %d | - | - | - | - | - | - | - |\n",
                     name.c_str(), w, h, tol, within, results.size(), 100 * frac,
                     ratio.empty() ? 0 : ratio[ratio.size() / 2], dist, farSkipped);
       else
-      std::printf("| %s (%dx%d) | %.2f deg | %d of %zu (%.0f %%) | %.2f | %s | %d | %.3f | %d%s | %.3f | %.2fx |\n",
+      std::printf("| %s (%dx%d) | %.2f deg | %d of %zu (%.0f %%) | %.2f | %s | %d | %.3f | %d | %.3f | %.2fx | %d%s | %.3f | %.2fx |\n",
                   name.c_str(), w, h, tol, within, results.size(), 100 * frac,
                   ratio.empty() ? 0 : ratio[ratio.size() / 2], dist, farSkipped,
-                  adaptiveSeconds, fixedD, fixedFar ? "" : ", near only", fixedSeconds,
+                  adaptiveSeconds, servedD, servedSeconds, servedSeconds / adaptiveSeconds,
+                  fixedD, fixedFar ? "" : ", near only", fixedSeconds,
                   fixedSeconds / adaptiveSeconds);
       std::fflush(stdout);
       if (frac < 0.95) ok = false;
