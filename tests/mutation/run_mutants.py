@@ -1,0 +1,142 @@
+#!/usr/bin/env python3
+"""Proves that the test suite can fail: builds deliberately broken variants ("mutants") of
+terralux and runs ctest on each. Every mutant must turn at least one test red; a mutant that
+survives names a property that no test checks.
+
+Slow (one incremental build and one ctest run per mutant), so it is not part of tests/run.sh;
+run it after changing tests or the code a mutant touches:
+
+    python3 tests/mutation/run_mutants.py                 # every mutant
+    python3 tests/mutation/run_mutants.py point-sun       # the named ones
+    python3 tests/mutation/run_mutants.py --list
+
+It works in a detached git worktree of HEAD (so commit first), with ccache when installed.
+"""
+import argparse
+import os
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+from dataclasses import dataclass
+
+
+@dataclass
+class Mutant:
+    name: str
+    path: str   # file relative to the repository root
+    old: str    # text that must occur exactly once in the file
+    new: str
+    why: str    # the property that must be tested for this mutant to die
+    tests: str = ""  # ctest -R regex to run (all tests when empty)
+
+
+MUTANTS = [
+    Mutant("no-curvature", "server/engine/horizon.h",
+           "return curvature ? 0.5 / effectiveRadius() : 0.0;", "return 0.0;",
+           "earth curvature lowers distant terrain by d^2 / 2R_eff"),
+    Mutant("double-curvature", "server/engine/horizon.h",
+           "return curvature ? 0.5 / effectiveRadius() : 0.0;",
+           "return curvature ? 1.0 / effectiveRadius() : 0.0;",
+           "the drop is d^2 / 2R_eff, not d^2 / R_eff"),
+    Mutant("no-refraction", "server/engine/horizon.h",
+           "return earth_radius / (1.0 - refraction);", "return earth_radius;",
+           "refraction enlarges the radius to R / (1 - k)"),
+    Mutant("point-sun", "server/engine/sun.cpp",
+           "const double x = (sunElevation - horizon) / radius;",
+           "const double x = (sunElevation - horizon) / (0 * radius + 1e-6);",
+           "the sun is a disc of the requested radius (soft shadows)"),
+]
+
+
+def run(cmd, cwd, log=None, check=True):
+    out = subprocess.run(cmd, cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    if log is not None:
+        log.write(out.stdout)
+    if check and out.returncode != 0:
+        sys.exit(f"error: {' '.join(cmd)} failed (rc {out.returncode}):\n{out.stdout[-3000:]}")
+    return out
+
+
+def failed_tests(ctest_output):
+    """Names under ctest's 'The following tests FAILED:' list."""
+    names, listing = [], False
+    for line in ctest_output.splitlines():
+        if "The following tests FAILED" in line:
+            listing = True
+            continue
+        m = re.match(r"\s*\d+ - (\S+) \(", line) if listing else None
+        if m:
+            names.append(m.group(1))
+    return names
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("names", nargs="*", help="mutants to run (default: all)")
+    ap.add_argument("--list", action="store_true", help="list the mutants and exit")
+    ap.add_argument("--keep", metavar="DIR", help="worktree folder to use and keep (default: a temporary one)")
+    args = ap.parse_args()
+    if args.list:
+        for m in MUTANTS:
+            print(f"{m.name:20} {m.path}: {m.why}")
+        return 0
+    chosen = [m for m in MUTANTS if not args.names or m.name in args.names]
+    unknown = set(args.names) - {m.name for m in MUTANTS}
+    if unknown:
+        sys.exit(f"error: unknown mutant(s) {', '.join(sorted(unknown))}; --list names them")
+
+    repo = run(["git", "rev-parse", "--show-toplevel"], os.getcwd()).stdout.strip()
+    tree = args.keep or tempfile.mkdtemp(prefix="terralux-mutants-")
+    if not os.path.exists(os.path.join(tree, ".git")):
+        if os.path.isdir(tree):
+            os.rmdir(tree)
+        run(["git", "worktree", "add", "--detach", tree, "HEAD"], repo)
+    build = os.path.join(tree, "build")
+    configure = ["cmake", "-S", ".", "-B", "build", "-G", "Ninja", "-DCMAKE_BUILD_TYPE=RelWithDebInfo",
+                 "-DTERRALUX_BUILD_BENCH=OFF"]
+    if shutil.which("ccache"):
+        configure.append("-DCMAKE_CXX_COMPILER_LAUNCHER=ccache")
+    logpath = os.path.join(tempfile.gettempdir(), "terralux-mutants.log")
+    jobs = str(os.cpu_count() or 2)
+    survivors, rows = [], []
+    with open(logpath, "w") as log:
+        run(configure, tree, log)
+        for m in chosen:
+            path = os.path.join(tree, m.path)
+            text = open(path).read()
+            if text.count(m.old) != 1:
+                sys.exit(f"error: mutant {m.name}: '{m.old}' occurs {text.count(m.old)} times in {m.path}; "
+                         "update the mutant to today's code")
+            open(path, "w").write(text.replace(m.old, m.new))
+            try:
+                print(f"== {m.name}: {m.why}", flush=True)
+                run(["cmake", "--build", "build", "-j", jobs], tree, log)
+                ctest = ["ctest", "--test-dir", build, "-j", jobs, "--timeout", "300", "-E", "^fuzz"]
+                if m.tests:
+                    ctest += ["-R", m.tests]
+                out = run(ctest, tree, log, check=False)
+            finally:
+                open(path, "w").write(text)
+            red = failed_tests(out.stdout)
+            rows.append((m, red))
+            print(f"   {len(red)} red: {', '.join(red) if red else 'NONE (the mutant survives)'}", flush=True)
+            if not red:
+                survivors.append(m.name)
+        run(["cmake", "--build", "build", "-j", jobs], tree, log)  # leave the worktree built and clean
+
+    print("\n| mutant | what it breaks | tests that catch it |\n|---|---|---|")
+    for m, red in rows:
+        print(f"| {m.name} | {m.why} | {', '.join(red) if red else '**none**'} |")
+    print(f"\nlog: {logpath}")
+    if not args.keep:
+        run(["git", "worktree", "remove", "--force", tree], repo)
+    if survivors:
+        print(f"survivors: {', '.join(survivors)}")
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
