@@ -19,14 +19,6 @@
 namespace terralux::service {
 namespace {
 
-v1::LightingParameters lighting(double az = 135, double el = 30) {
-  v1::LightingParameters l;
-  l.mutable_sun()->set_azimuth_deg(az);
-  l.mutable_sun()->set_elevation_deg(el);
-  l.set_encoding(v1::ENCODING_RGB_FLOAT);
-  return l;
-}
-
 v1::StreamLightmapsRequest region(int x0, int y0, int x1, int y1) {
   v1::StreamLightmapsRequest r;
   r.set_terrain("demo");
@@ -46,13 +38,25 @@ v1::StreamLightmapsRequest longSeries() {
   return r;
 }
 
-// The whole level lit at once by the engine.
-Lightmap wholeLevel(const TestServer& s, const v1::LightingParameters& l) {
+// The whole level lit at once by the engine, with the parameters lighting() stands for.
+Lightmap wholeLevel(const TestServer& s) {
   InlineExecutor ex;
-  HorizonOptions o;
-  const Heightfield& f = s.terrain().heldLevel(0);
-  const LightingGeometry g(f, makeHorizonMethod("sweep")->compute(f, o, ex), ex);
-  return relight(g, lightingFromRequest(l), ex);
+  return relight(levelGeometry(s.terrain().heldLevel(0)), protoDefaultLighting(135, 30), ex);
+}
+
+// A window of a level as the engine lights it on its own (tile_service.h: relit with an apron
+// of the interreflection radius, as far as the level reaches, the interreflection bounded
+// over the window's texels), from the engine's public API.
+std::vector<Rgb> engineWindow(const LightingGeometry& level, const Window& w, LightingParams p) {
+  const int apron =
+      p.interreflection == InterreflectionMode::kNeighbourhood ? p.interreflection_radius : 0;
+  const int x0 = std::max(0, w.x0 - apron), y0 = std::max(0, w.y0 - apron);
+  const int x1 = std::min(level.width, w.x0 + w.w + apron);
+  const int y1 = std::min(level.height, w.y0 + w.h + apron);
+  const LightingGeometry part = level.window(x0, y0, x1 - x0, y1 - y0);
+  p.interreflection_texels = {w.x0 - x0, w.y0 - y0, w.x0 - x0 + w.w, w.y0 - y0 + w.h};
+  InlineExecutor ex;
+  return cut(relight(part, p, ex).irradiance, part.width, {w.x0 - x0, w.y0 - y0, w.w, w.h});
 }
 
 TEST(Service, ListAndGetTerrain) {
@@ -76,17 +80,17 @@ TEST(Service, StreamedTilesEqualTheEngine) {
   TestServer s;
   client::Client c(s.target());
   const auto req = region(0, 0, 3, 3);
-  const LightingParams params = lightingFromRequest(req.lighting());
+  const LightingParams params = protoDefaultLighting(135, 30);
   InlineExecutor ex;
-  HorizonOptions o;
-  const Heightfield& f = s.terrain().heldLevel(0);
-  const LightingGeometry g(f, makeHorizonMethod("sweep")->compute(f, o, ex), ex);
+  const LightingGeometry g = levelGeometry(s.terrain().heldLevel(0));
   client::Mosaic mosaic(64, 0, 0, 3, 3, 200, 200);
   int tiles = 0;
   const grpc::Status st = c.streamLightmaps(req, [&](const v1::LightmapTile& tile) {
     ++tiles;
-    const Window w = s.terrain().tileWindow(0, tile.tile().x(), tile.tile().y());
-    const auto expected = relightTile(g, w, params, false);
+    // Tiles of 64 texels, 65 samples, fewer at the east and south edges of the 200 x 200 level.
+    const int x0 = 64 * tile.tile().x(), y0 = 64 * tile.tile().y();
+    const Window w{x0, y0, std::min(65, 200 - x0), std::min(65, 200 - y0)};
+    const auto expected = engineWindow(g, w, params);
     const auto got = client::decodeRgb(tile);
     ASSERT_EQ(got.size(), expected.size() * 3);
     EXPECT_EQ(std::memcmp(got.data(), expected.data(), got.size() * 4), 0)
@@ -153,6 +157,82 @@ TEST(Service, GetLightmapAndHorizonTile) {
   EXPECT_EQ(ht.normals().size(), 65u * 65 * 12);
 }
 
+// GetHorizonTile's contents, decoded as the proto documents them, on an inner tile: plane k
+// holds the engine's horizons at azimuth k * 360 / D on the same window of the level (bytes
+// round((deg + 90) * 255 / 180), within half a step; half floats in radians, within 2^-11
+// relative), rays marched here at that azimuth (referenceHorizon) agree with each plane, and
+// the normals are Horn's of the heights (heightfield.h: weights 1, 2, 1 over the 3 x 3).
+TEST(Service, HorizonTileHoldsTheEngineHorizonsAndNormals) {
+  TestServer s;
+  client::Client c(s.target());
+  const Heightfield& f = s.terrain().heldLevel(0);
+  InlineExecutor ex;
+  const HorizonField truth = makeHorizonMethod("sweep")->compute(f, HorizonOptions{}, ex);
+  const int x0 = 64, y0 = 64, size = 65;  // tile (1, 1) of tiles of 64
+  const std::size_t n = size * size;
+  v1::GetHorizonTileRequest h;
+  h.set_terrain("demo");
+  h.mutable_tile()->set_x(1);
+  h.mutable_tile()->set_y(1);
+  for (const bool half : {false, true}) {
+    SCOPED_TRACE(half ? "half floats" : "bytes");
+    h.set_half_float(half);
+    v1::HorizonTile ht;
+    ASSERT_TRUE(c.getHorizonTile(h, ht).ok());
+    ASSERT_EQ(ht.directions(), 16);
+    ASSERT_EQ(ht.width(), size);
+    ASSERT_EQ(ht.angles().size(), n * 16 * (half ? 2 : 1));
+    // The tile's angle (degrees) of direction k at sample (col, row) of the tile.
+    auto angle = [&](int k, int col, int row) {
+      const std::size_t i = k * n + static_cast<std::size_t>(row) * size + col;
+      if (!half) return static_cast<std::uint8_t>(ht.angles()[i]) * 180.0 / 255 - 90;
+      std::uint16_t bits;
+      std::memcpy(&bits, ht.angles().data() + 2 * i, 2);
+      return degrees(fromHalf(bits));
+    };
+    double worst = 0, worstRay = 0;
+    for (int k = 0; k < 16; ++k) {
+      const double azimuth = radians(k * 360.0 / 16);
+      EXPECT_NEAR(truth.azimuth(k), azimuth, 1e-12);
+      for (int row = 0; row < size; ++row)
+        for (int col = 0; col < size; ++col) {
+          const double want = degrees(truth.at(k, x0 + col, y0 + row));
+          const double allowed = half ? std::fabs(want) * std::ldexp(1.0, -11) : 90.0 / 255;
+          worst = std::max(worst, std::fabs(angle(k, col, row) - want) / (allowed + 1e-4));
+        }
+      // A ray marched here through every eighth sample: the mean over the plane's 9 x 9.
+      double mean = 0;
+      for (int row = 0; row < size; row += 8)
+        for (int col = 0; col < size; col += 8)
+          mean += std::fabs(angle(k, col, row) -
+                            degrees(referenceHorizon(f, x0 + col, y0 + row, azimuth, {}))) / 81;
+      worstRay = std::max(worstRay, mean);
+    }
+    std::printf("  %s: worst error / allowed %.2f; mean against marched rays %.3f degrees\n",
+                half ? "half floats" : "bytes", worst, worstRay);
+    EXPECT_LE(worst, 1.0);
+    EXPECT_LT(worstRay, 0.5);
+  }
+  v1::HorizonTile ht;
+  ASSERT_TRUE(c.getHorizonTile(h, ht).ok());
+  ASSERT_EQ(ht.normals().size(), n * 12);
+  double worst = 0;
+  for (int row = 0; row < size; ++row)
+    for (int col = 0; col < size; ++col) {
+      auto z = [&](int dc, int dr) { return double{f.at(x0 + col + dc, y0 + row + dr)}; };
+      const double dzdx =
+          (z(1, -1) - z(-1, -1) + 2 * (z(1, 0) - z(-1, 0)) + z(1, 1) - z(-1, 1)) / (8 * f.dx());
+      const double dzdy =  // rows run south
+          -(z(-1, 1) - z(-1, -1) + 2 * (z(0, 1) - z(0, -1)) + z(1, 1) - z(1, -1)) / (8 * f.dy());
+      const double norm = std::sqrt(dzdx * dzdx + dzdy * dzdy + 1);
+      const double want[3] = {-dzdx / norm, -dzdy / norm, 1 / norm};
+      float got[3];
+      std::memcpy(got, ht.normals().data() + (static_cast<std::size_t>(row) * size + col) * 12, 12);
+      for (int i = 0; i < 3; ++i) worst = std::max(worst, std::fabs(got[i] - want[i]));
+    }
+  EXPECT_LT(worst, 1e-6);
+}
+
 TEST(Service, BadRequestsGetTheRightStatus) {
   ServiceLimits limits;
   limits.max_stream_tiles = 20;
@@ -199,7 +279,7 @@ TEST(Service, BadRequestsGetTheRightStatus) {
 // are computed once.
 TEST(Service, ConcurrentStreamsShareOneComputation) {
   TestServer s;
-  const Lightmap whole = wholeLevel(s, lighting());
+  const Lightmap whole = wholeLevel(s);
   std::vector<std::thread> clients;
   std::atomic<int> complete{0};
   for (int i = 0; i < 8; ++i)
