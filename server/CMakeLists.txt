@@ -4,9 +4,9 @@ if(TERRALUX_BUILD_TOOLS)
   add_subdirectory(tools)
   add_subdirectory(service)
   find_package(gRPC CONFIG REQUIRED)
-  add_executable(terralux-server main.cpp tools/options.cpp)
+  add_executable(terralux-server main.cpp)
   target_include_directories(terralux-server PRIVATE ${PROJECT_SOURCE_DIR}/server)
-  target_link_libraries(terralux-server PRIVATE terralux_service gRPC::grpc++_reflection
+  target_link_libraries(terralux-server PRIVATE terralux_service terralux_options gRPC::grpc++_reflection
     terralux_warnings)
   install(TARGETS terralux-server RUNTIME DESTINATION bin)
 endif()

@@ -16,35 +16,46 @@
 
 #include "engine/terrain_generator.h"
 #include "service/tile_service.h"
-#include "tools/options.h"
+#include "options.h"
 
 namespace {
 
 using namespace terralux;
-using namespace terralux::tools;
+using options::Option;
+using options::Options;
+using options::UsageError;
+using options::maxThreads;
 
-const std::vector<OptionSpec>& specs() {
-  static const std::vector<OptionSpec> s = {
-      {"listen", "HOST:PORT", "address to listen on (default 127.0.0.1:50051; port 0 picks one)"},
-      {"terrain", "NAME=PATH", "serve a GDAL raster under NAME (repeatable); none: the demo"},
-      {"workers", "N", "worker threads for tiles (default: all cores)"},
-      {"cache-mb", "M", "budget of the horizon cache in MiB (default 1024)"},
-      {"cache-dir", "DIR", "keep horizons on disk here, across restarts (default: none)"},
-      {"tile-size", "T", "texels per tile side (default 256)"},
-      {"directions", "D", "horizon directions (default 16)"},
-      {"in-memory-mb", "M", "rasters with more heights than this (MiB) are served windowed: read "
-                            "a tile at a time, far field from coarse levels (default 512)"},
-      {"apron", "N", "windowed terrains: near-field samples around a tile (default 80)"},
-      {"auth-token-file", "FILE", "mutating calls (ClearCache, DeformTerrain) need this bearer "
-                                  "token"},
-      {"tls-cert", "FILE", "serve TLS with this PEM certificate chain (with --tls-key)"},
-      {"tls-key", "FILE", "the PEM private key of --tls-cert"},
-      {"tls-client-ca", "FILE", "with TLS, require client certificates signed by this CA"},
-      {"replica-name", "NAME", "this server's name in every tile's stats (default: host name)"},
-      {"max-stream-tiles", "N", "tiles (region x steps) per StreamLightmaps call (default 4096)"},
-      {"max-streams-per-client", "N", "streams one client (peer address) may have open at "
-                                      "once (default 16)"},
-      {"help", "", "show this help"},
+// Every option, with its range: all are checked before a terrain is read or a thread started.
+const std::vector<Option>& specs() {
+  static const std::vector<Option> s = {
+      Option("listen", "HOST:PORT", "address to listen on (port 0 picks one)")
+          .byDefault("127.0.0.1:50051"),
+      Option("terrain", "NAME=PATH", "serve a GDAL raster under NAME; none: the demo").repeatable(),
+      Option("workers", "N", "worker threads for tiles, 0 = all cores")
+          .integer(0, maxThreads()).byDefault(0),
+      Option("cache-mb", "M", "budget of the horizon cache in MiB").integer(1, 1 << 22).byDefault(1024),
+      Option("cache-dir", "DIR", "keep horizons on disk here, across restarts (default: none)"),
+      Option("tile-size", "T", "texels per tile side").integer(16, 4096).byDefault(service::TerrainOptions{}.tile_size),
+      Option("directions", "D", "horizon directions")
+          .integer(4, 1024).byDefault(service::TerrainOptions{}.directions)
+          .note("at least 4 directions"),
+      Option("in-memory-mb", "M", "rasters with more heights than this (MiB) are served windowed: "
+                                  "read a tile at a time, far field from coarse levels")
+          .integer(0, 1 << 22).byDefault(512),
+      Option("apron", "N", "windowed terrains: near-field samples around a tile")
+          .integer(17, 4096).byDefault(service::TerrainOptions{}.apron),
+      Option("auth-token-file", "FILE", "mutating calls (ClearCache, DeformTerrain) need this "
+                                        "bearer token (at least 16 characters)"),
+      Option("tls-cert", "FILE", "serve TLS with this PEM certificate chain (with --tls-key)"),
+      Option("tls-key", "FILE", "the PEM private key of --tls-cert"),
+      Option("tls-client-ca", "FILE", "with TLS, require client certificates signed by this CA"),
+      Option("replica-name", "NAME", "this server's name in every tile's stats (default: host name)"),
+      Option("max-stream-tiles", "N", "tiles (region x steps) per StreamLightmaps call")
+          .integer(1, 1 << 20).byDefault(service::ServiceLimits{}.max_stream_tiles),
+      Option("max-streams-per-client", "N", "streams one client (peer address) may have open at once")
+          .integer(1, 1 << 16).byDefault(service::ServiceLimits{}.max_streams_per_client),
+      Option("help", "", "show this help"),
   };
   return s;
 }
@@ -98,27 +109,17 @@ std::unique_ptr<service::ServedTerrain> loadTerrain(const std::string& spec,
 }
 
 int run(const Options& o) {
-  const std::string listen = o.text("listen", "127.0.0.1:50051");
+  const std::string listen = o.text("listen");
   service::TerrainOptions terrainOptions;
-  terrainOptions.tile_size = o.integer("tile-size", 256);
-  terrainOptions.directions = o.integer("directions", 16);
-  if (terrainOptions.tile_size < 16 || terrainOptions.tile_size > 4096)
-    throw UsageError("--tile-size must be in [16, 4096]");
-  if (terrainOptions.directions < 4) throw UsageError("--directions must be >= 4");
-  terrainOptions.apron = o.integer("apron", terrainOptions.apron);
-  if (terrainOptions.apron < 17 || terrainOptions.apron > 4096)
-    throw UsageError("--apron must be in [17, 4096]");
-  const int inMemoryMb = o.integer("in-memory-mb", 512);
-  if (inMemoryMb < 0) throw UsageError("--in-memory-mb must be >= 0");
-  const int workers = o.integer("workers", 0);
-  const int cacheMb = o.integer("cache-mb", 1024);
-  if (workers < 0 || cacheMb < 1) throw UsageError("--workers >= 0 and --cache-mb >= 1");
+  terrainOptions.tile_size = static_cast<int>(o.integer("tile-size"));
+  terrainOptions.directions = static_cast<int>(o.integer("directions"));
+  terrainOptions.apron = static_cast<int>(o.integer("apron"));
+  const std::size_t inMemoryMb = static_cast<std::size_t>(o.integer("in-memory-mb"));
+  const int workers = static_cast<int>(o.integer("workers"));
+  const std::size_t cacheMb = static_cast<std::size_t>(o.integer("cache-mb"));
   service::ServiceLimits limits;
-  limits.max_stream_tiles = o.integer("max-stream-tiles", limits.max_stream_tiles);
-  limits.max_streams_per_client =
-      o.integer("max-streams-per-client", limits.max_streams_per_client);
-  if (limits.max_stream_tiles < 1 || limits.max_streams_per_client < 1)
-    throw UsageError("--max-stream-tiles and --max-streams-per-client must be >= 1");
+  limits.max_stream_tiles = static_cast<int>(o.integer("max-stream-tiles"));
+  limits.max_streams_per_client = static_cast<int>(o.integer("max-streams-per-client"));
   char hostName[256] = "terralux";
   gethostname(hostName, sizeof hostName - 1);
   limits.replica = o.text("replica-name", hostName);
@@ -136,7 +137,7 @@ int run(const Options& o) {
   for (const auto& spec : o.all("terrain")) {
     std::unique_ptr<service::ServedTerrain> t;
     try {
-      t = loadTerrain(spec, terrainOptions, static_cast<std::size_t>(inMemoryMb) << 20);
+      t = loadTerrain(spec, terrainOptions, inMemoryMb << 20);
     } catch (const geo::RasterError& e) {
       std::fprintf(stderr, "terralux-server: error: terrain %s left out: %s\n", spec.c_str(), e.what());
       ++failed;
@@ -159,7 +160,7 @@ int run(const Options& o) {
   ThreadPool compute(workers);
   std::unique_ptr<service::DiskCache> disk;
   if (o.has("cache-dir")) disk = std::make_unique<service::DiskCache>(o.required("cache-dir"));
-  service::GeometryCache cache(static_cast<std::size_t>(cacheMb) << 20, compute, disk.get());
+  service::GeometryCache cache(cacheMb << 20, compute, disk.get());
   service::WorkerPool pool(workers, 1024);
   service::TileService tiles(registry, cache, pool, limits);
 
@@ -176,7 +177,7 @@ int run(const Options& o) {
     return 1;
   }
   const std::string host = listen.substr(0, listen.rfind(':'));
-  std::fprintf(stderr, "terralux-server: listening on %s:%d, %d workers, cache %d MiB\n",
+  std::fprintf(stderr, "terralux-server: listening on %s:%d, %d workers, cache %zu MiB\n",
                host.c_str(), port, pool.workers(), cacheMb);
 
   // SIGTERM / SIGINT: stop accepting calls, let streams in flight finish for up to 8 s
@@ -219,10 +220,8 @@ int main(int argc, char** argv) {
     pthread_sigmask(SIG_BLOCK, &signals, nullptr);
     return run(o);
   } catch (const UsageError& e) {
-    std::fprintf(stderr, "terralux-server: error: %s\n", e.what());
-    return 2;
+    return options::fail("terralux-server", e.what(), 2);
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "terralux-server: error: %s\n", e.what());
-    return 1;
+    return options::fail("terralux-server", e.what(), 1);
   }
 }

@@ -20,74 +20,71 @@
 #include <vector>
 
 #include "client.h"
+#include "lighting_names.h"
+#include "options.h"
 
 namespace {
 
 using terralux::client::Client;
 namespace v1 = terralux::v1;
 
-struct Args {
-  std::string command;
-  std::map<std::string, std::string> values;
-  bool has(const std::string& k) const { return values.count(k) > 0; }
-  std::string get(const std::string& k, const std::string& fallback = "") const {
-    auto it = values.find(k);
-    return it == values.end() ? fallback : it->second;
-  }
-  std::string need(const std::string& k) const {
-    if (!has(k)) throw std::invalid_argument("--" + k + " is required");
-    return get(k);
-  }
-};
+using terralux::options::Option;
+using terralux::options::Options;
+using terralux::options::UsageError;
+using Args = Options;
 
-const std::vector<std::string> kFlags = {"no-sky", "no-sun", "help"};
-const std::vector<std::string> kValued = {"server", "terrain",    "sun", "out", "level",
-                                          "tiles",  "sky",        "steps", "to-azimuth",
-                                          "time",   "time-end",   "lat",   "lon",
-                                          "parallel", "attempts", "servers",
-                                          "rect",   "crater",   "set",   "add",
-                                          "token-file", "expect-version", "since",
-                                          "count", "horizon-tolerance",
-                                          "interreflection-tolerance"};
+constexpr double kMaxIndex = 1 << 24;  // tile and sample indices
+constexpr double kMaxHeight = 20000;   // metres, either way: more than any terrain on earth
+constexpr long long kMaxVersion = 1LL << 62;
 
-Args parse(int argc, char** argv) {
-  Args a;
-  for (int i = 1; i < argc; ++i) {
-    std::string s = argv[i];
-    if (s.rfind("--", 0) != 0) {
-      if (!a.command.empty()) throw std::invalid_argument("unexpected argument '" + s + "'");
-      a.command = s;
-      continue;
-    }
-    s = s.substr(2);
-    if (std::find(kFlags.begin(), kFlags.end(), s) != kFlags.end()) {
-      a.values[s] = "";
-    } else if (std::find(kValued.begin(), kValued.end(), s) != kValued.end()) {
-      if (i + 1 >= argc) throw std::invalid_argument("--" + s + " needs a value");
-      a.values[s] = argv[++i];
-    } else {
-      throw std::invalid_argument("unknown option --" + s);
-    }
-  }
-  return a;
-}
-
-std::vector<double> numbers(const std::string& option, const std::string& text, std::size_t n) {
-  std::vector<double> out;
-  std::stringstream ss(text);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
-    try {
-      std::size_t used = 0;
-      out.push_back(std::stod(item, &used));
-      if (used != item.size()) throw std::invalid_argument(item);
-    } catch (const std::exception&) {
-      throw std::invalid_argument("--" + option + ": '" + item + "' is not a number");
-    }
-  }
-  if (out.size() != n)
-    throw std::invalid_argument("--" + option + " needs " + std::to_string(n) + " numbers");
-  return out;
+// Every option of every command, with its range: all are checked before the first call.
+const std::vector<Option>& specs() {
+  static const std::vector<Option> s = {
+      Option("server", "HOST:PORT", "the server (any gRPC target)"),
+      Option("servers", "HOST:PORT,...", "deform: every replica, in turn"),
+      Option("terrain", "NAME", "terrain to light or edit"),
+      Option("out", "DIR", "lightmap, timelapse: write the EXR tiles and mosaic here"),
+      Option("sun", "AZ,EL", "sun azimuth (from true north) and elevation in degrees")
+          .list({{"azimuth", -360, 360}, {"elevation", -90, 90}}),
+      Option("time", "ISO8601", "UTC time for the sun (e.g. 2024-06-21T10:00:00Z)"),
+      Option("time-end", "ISO8601", "timelapse: the last step's time"),
+      Option("lat", "DEG", "latitude for --time on terrains without a CRS").number(-90, 90),
+      Option("lon", "DEG", "longitude for --time on terrains without a CRS, east positive")
+          .number(-180, 360, false, true),
+      Option("level", "L", "pyramid level").integer(0, 30).byDefault(0),
+      Option("tiles", "X0,Y0,X1,Y1", "tiles [X0, X1] x [Y0, Y1] of the level (default: all)")
+          .list({{"x0", 0, kMaxIndex}, {"y0", 0, kMaxIndex}, {"x1", 0, kMaxIndex},
+                 {"y1", 0, kMaxIndex}}),
+      Option("sky", "MODEL", "sky model").choice("sky model", terralux::client::skyNames())
+          .byDefault("clear"),
+      Option("no-sky", "", "no sky light"),
+      Option("no-sun", "", "no direct sun"),
+      Option("horizon-tolerance", "DEG", "adaptive quality: per tile, the fewest directions "
+                                         "within this many degrees of horizon, 0 = fixed")
+          .number(0, 45),
+      Option("interreflection-tolerance", "F", "adaptive quality: leave the bounce out where it "
+                                               "changes the light by less than this fraction")
+          .number(0, 1, false, true),
+      Option("parallel", "N", "lightmap: N GetLightmap calls at once over all replicas")
+          .integer(1, 256),
+      Option("attempts", "K", "with --parallel: tries per tile").integer(1, 100).byDefault(5),
+      Option("steps", "N", "timelapse: steps after the first").integer(1, 100000),
+      Option("to-azimuth", "AZ", "timelapse with --sun: the last step's sun azimuth")
+          .number(-360, 360),
+      Option("rect", "X0,Y0,W,H", "deform: the samples to edit at level 0")
+          .list({{"x0", 0, kMaxIndex}, {"y0", 0, kMaxIndex}, {"width", 1, kMaxIndex},
+                 {"height", 1, kMaxIndex}}),
+      Option("crater", "DEPTH", "deform: a bowl this many metres deep").number(0, kMaxHeight, true),
+      Option("set", "H", "deform: set the heights to H metres").number(-kMaxHeight, kMaxHeight),
+      Option("add", "H", "deform: add H metres").number(-kMaxHeight, kMaxHeight),
+      Option("token-file", "FILE", "deform: the server's bearer token"),
+      Option("expect-version", "V", "deform: only if the terrain is at version V")
+          .integer(0, kMaxVersion),
+      Option("since", "V", "watch: changes after version V").integer(0, kMaxVersion),
+      Option("count", "N", "watch: stop after N changes (default: never)").integer(1, 1 << 30),
+      Option("help", "", "show this help"),
+  };
+  return s;
 }
 
 void check(const grpc::Status& s, const std::string& what) {
@@ -111,20 +108,21 @@ int info(Client& client) {
 }
 
 int lightmap(Client& client, const Args& a, bool timelapse) {
-  const std::string name = a.need("terrain"), out = a.need("out");
+  const std::string name = a.required("terrain"), out = a.required("out");
   v1::TerrainInfo t;
   check(client.getTerrain(name, t), "GetTerrain");
   v1::StreamLightmapsRequest req;
   req.set_terrain(name);
-  const int level = a.has("level") ? std::stoi(a.get("level")) : 0;
+  const int level = static_cast<int>(a.integer("level"));
   req.set_level(level);
-  const int scale = 1 << level;
-  const int levelW = (t.width() - 1) / scale + 1, levelH = (t.height() - 1) / scale + 1;
-  const int tilesX = std::max(1, (levelW - 1 + t.tile_size() - 1) / t.tile_size());
-  const int tilesY = std::max(1, (levelH - 1 + t.tile_size() - 1) / t.tile_size());
-  int x0 = 0, y0 = 0, x1 = tilesX - 1, y1 = tilesY - 1;
+  if (level >= t.level_tiling_size())
+    throw UsageError("--level: " + std::to_string(level) + " is out of range [0, " +
+                     std::to_string(t.level_tiling_size() - 1) + "] for " + name);
+  const v1::LevelTiling& tiling = t.level_tiling(level);
+  const int levelW = tiling.width(), levelH = tiling.height();
+  int x0 = 0, y0 = 0, x1 = tiling.tiles_x() - 1, y1 = tiling.tiles_y() - 1;
   if (a.has("tiles")) {
-    const auto v = numbers("tiles", a.get("tiles"), 4);
+    const auto v = a.numbers("tiles");
     x0 = static_cast<int>(v[0]), y0 = static_cast<int>(v[1]);
     x1 = static_cast<int>(v[2]), y1 = static_cast<int>(v[3]);
   }
@@ -133,35 +131,30 @@ int lightmap(Client& client, const Args& a, bool timelapse) {
   req.set_x1(x1);
   req.set_y1(y1);
   if (a.has("time")) {
-    req.mutable_lighting()->set_time(a.get("time"));
-    if (a.has("lat")) req.mutable_lighting()->set_latitude_deg(numbers("lat", a.get("lat"), 1)[0]);
-    if (a.has("lon")) req.mutable_lighting()->set_longitude_deg(numbers("lon", a.get("lon"), 1)[0]);
+    req.mutable_lighting()->set_time(a.text("time"));
+    if (a.has("lat")) req.mutable_lighting()->set_latitude_deg(a.number("lat"));
+    if (a.has("lon")) req.mutable_lighting()->set_longitude_deg(a.number("lon"));
   } else {
-    const auto sun = numbers("sun", a.need("sun"), 2);
+    const auto sun = a.numbers("sun");
     req.mutable_lighting()->mutable_sun()->set_azimuth_deg(sun[0]);
     req.mutable_lighting()->mutable_sun()->set_elevation_deg(sun[1]);
   }
-  const std::string sky = a.get("sky", "clear");
-  if (sky == "uniform") req.mutable_lighting()->set_sky(v1::SKY_MODEL_UNIFORM);
-  else if (sky == "overcast") req.mutable_lighting()->set_sky(v1::SKY_MODEL_OVERCAST);
-  else if (sky == "clear") req.mutable_lighting()->set_sky(v1::SKY_MODEL_CLEAR);
-  else throw std::invalid_argument("--sky: uniform, overcast or clear");
+  req.mutable_lighting()->set_sky(terralux::client::skyFromName(a.text("sky")));
   req.mutable_lighting()->set_disable_sky(a.has("no-sky"));
   req.mutable_lighting()->set_disable_sun(a.has("no-sun"));
   if (a.has("horizon-tolerance"))
-    req.mutable_lighting()->set_horizon_tolerance_deg(
-        numbers("horizon-tolerance", a.get("horizon-tolerance"), 1)[0]);
+    req.mutable_lighting()->set_horizon_tolerance_deg(a.number("horizon-tolerance"));
   if (a.has("interreflection-tolerance"))
-    req.mutable_lighting()->set_interreflection_tolerance(
-        numbers("interreflection-tolerance", a.get("interreflection-tolerance"), 1)[0]);
+    req.mutable_lighting()->set_interreflection_tolerance(a.number("interreflection-tolerance"));
   int steps = 0;
   if (timelapse) {
-    steps = std::stoi(a.need("steps"));
+    a.required("steps");
+    steps = static_cast<int>(a.integer("steps"));
     req.set_steps(steps);
     if (a.has("time"))
-      req.set_time_end(a.need("time-end"));
-    else
-      req.set_azimuth_end_deg(numbers("to-azimuth", a.need("to-azimuth"), 1)[0]);
+      req.set_time_end(a.required("time-end"));
+    else if (!a.required("to-azimuth").empty())
+      req.set_azimuth_end_deg(a.number("to-azimuth"));
   }
   std::filesystem::create_directories(out);
   std::vector<terralux::client::Mosaic> mosaics;
@@ -193,8 +186,9 @@ int lightmap(Client& client, const Args& a, bool timelapse) {
     // another when one fails; each tile delivered once.
     Client::RegionStats stats;
     const grpc::Status status =
-        client.fetchRegion(name, level, x0, y0, x1, y1, req.lighting(), std::stoi(a.get("parallel")),
-                           a.has("attempts") ? std::stoi(a.get("attempts")) : 5, onTile, &stats);
+        client.fetchRegion(name, level, x0, y0, x1, y1, req.lighting(),
+                           static_cast<int>(a.integer("parallel")),
+                           static_cast<int>(a.integer("attempts")), onTile, &stats);
     std::fprintf(stderr, "\n");
     check(status, "GetLightmap");
     std::string replicas;
@@ -233,8 +227,8 @@ int lightmap(Client& client, const Args& a, bool timelapse) {
 
 std::string readToken(const Args& a) {
   if (!a.has("token-file")) return "";
-  std::ifstream in(a.get("token-file"));
-  if (!in) throw std::invalid_argument("--token-file: cannot read " + a.get("token-file"));
+  std::ifstream in(a.text("token-file"));
+  if (!in) throw UsageError("--token-file: cannot read " + a.text("token-file"));
   std::string token;
   std::getline(in, token);
   while (!token.empty() && std::isspace(static_cast<unsigned char>(token.back()))) token.pop_back();
@@ -269,22 +263,23 @@ std::string changeJson(const v1::TerrainChange& c) {
 // end at the same version and digest, or the command fails naming them.
 int deform(const Args& a) {
   std::vector<std::string> servers;
-  std::stringstream list(a.has("servers") ? a.get("servers") : a.need("server"));
+  std::stringstream list(a.has("servers") ? a.text("servers") : a.required("server"));
   for (std::string s; std::getline(list, s, ',');)
     if (!s.empty()) servers.push_back(s);
-  const auto r = numbers("rect", a.need("rect"), 4);
+  const auto r = a.numbers("rect");
   v1::DeformTerrainRequest req;
-  req.set_terrain(a.need("terrain"));
+  req.set_terrain(a.required("terrain"));
   req.set_x0(static_cast<int>(r[0]));
   req.set_y0(static_cast<int>(r[1]));
   req.set_width(static_cast<int>(r[2]));
   req.set_height(static_cast<int>(r[3]));
-  if (a.has("expect-version")) req.set_expected_version(std::stoull(a.get("expect-version")));
+  if (a.has("expect-version"))
+    req.set_expected_version(static_cast<std::uint64_t>(a.integer("expect-version")));
   const int kinds = a.has("crater") + a.has("set") + a.has("add");
-  if (kinds != 1) throw std::invalid_argument("give one of --crater, --set and --add");
+  if (kinds != 1) throw UsageError("give one of --crater, --set and --add");
   if (a.has("crater")) {
     // A bowl inscribed in the rectangle, `depth` deep, with a rim raised 0.3 depth.
-    const double depth = numbers("crater", a.get("crater"), 1)[0];
+    const double depth = a.number("crater");
     req.set_mode(v1::DEFORM_MODE_ADD);
     const double rx = r[2] / 2, ry = r[3] / 2;
     for (int y = 0; y < req.height(); ++y)
@@ -295,8 +290,7 @@ int deform(const Args& a) {
       }
   } else {
     req.set_mode(a.has("set") ? v1::DEFORM_MODE_SET : v1::DEFORM_MODE_ADD);
-    req.add_heights(static_cast<float>(numbers(a.has("set") ? "set" : "add",
-                                               a.get(a.has("set") ? "set" : "add"), 1)[0]));
+    req.add_heights(static_cast<float>(a.number(a.has("set") ? "set" : "add")));
   }
   const std::string token = readToken(a);
   std::vector<std::pair<std::string, v1::TerrainChange>> done;
@@ -318,10 +312,10 @@ int deform(const Args& a) {
 
 int watch(Client& client, const Args& a) {
   v1::WatchTerrainRequest req;
-  req.set_terrain(a.need("terrain"));
-  if (a.has("since")) req.set_since_version(std::stoull(a.get("since")));
-  const long count = a.has("count") ? std::stol(a.get("count")) : -1;
-  long seen = 0;
+  req.set_terrain(a.required("terrain"));
+  if (a.has("since")) req.set_since_version(static_cast<std::uint64_t>(a.integer("since")));
+  const long long count = a.has("count") ? a.integer("count") : -1;
+  long long seen = 0;
   const grpc::Status s = client.watchTerrain(req, [&](const v1::TerrainChange& c) {
     std::printf("%s\n", changeJson(c).c_str());
     std::fflush(stdout);
@@ -335,8 +329,9 @@ int watch(Client& client, const Args& a) {
 
 int main(int argc, char** argv) {
   try {
-    const Args a = parse(argc, argv);
-    if (a.has("help") || a.command.empty()) {
+    const Args a(specs(), argc, argv, 1, 1);
+    const std::string command = a.positional().empty() ? "" : a.positional().front();
+    if (a.has("help") || command.empty()) {
       std::fputs(
           "usage: terralux --server HOST:PORT info\n"
           "       terralux --server HOST:PORT lightmap --terrain NAME --out DIR\n"
@@ -351,23 +346,22 @@ int main(int argc, char** argv) {
           "                --rect X0,Y0,W,H (--crater DEPTH | --set H | --add H)\n"
           "                [--token-file FILE] [--expect-version V]  (every replica in turn)\n"
           "       terralux --server HOST:PORT watch --terrain NAME [--since V] [--count N]\n",
-          a.command.empty() && !a.has("help") ? stderr : stdout);
+          a.has("help") ? stdout : stderr);
+      std::fputs(Options::help(specs()).c_str(), a.has("help") ? stdout : stderr);
       return a.has("help") ? 0 : 2;
     }
-    if (a.command == "deform") return deform(a);
-    Client client(a.need("server"), a.command == "watch" ? std::chrono::seconds(24 * 3600)
+    if (command == "deform") return deform(a);
+    Client client(a.required("server"), command == "watch" ? std::chrono::seconds(24 * 3600)
                                                          : std::chrono::seconds(600));
-    if (a.command == "watch") return watch(client, a);
-    if (a.command == "info") return info(client);
-    if (a.command == "lightmap") return lightmap(client, a, false);
-    if (a.command == "timelapse") return lightmap(client, a, true);
-    throw std::invalid_argument("unknown command '" + a.command +
+    if (command == "watch") return watch(client, a);
+    if (command == "info") return info(client);
+    if (command == "lightmap") return lightmap(client, a, false);
+    if (command == "timelapse") return lightmap(client, a, true);
+    throw std::invalid_argument("unknown command '" + command +
                                 "' (known: info, lightmap, timelapse, deform, watch)");
   } catch (const std::invalid_argument& e) {
-    std::fprintf(stderr, "terralux: error: %s\n", e.what());
-    return 2;
+    return terralux::options::fail("terralux", e.what(), 2);
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "terralux: error: %s\n", e.what());
-    return 1;
+    return terralux::options::fail("terralux", e.what(), 1);
   }
 }

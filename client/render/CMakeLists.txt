@@ -18,7 +18,7 @@ target_include_directories(terralux_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(terralux_render PUBLIC PkgConfig::EPOXY glfw terralux_client PNG::PNG
   PRIVATE GDAL::GDAL terralux_warnings)
 
-add_executable(terralux-view view_main.cpp ${PROJECT_SOURCE_DIR}/server/tools/options.cpp)
-target_include_directories(terralux-view PRIVATE ${PROJECT_SOURCE_DIR}/server)
+# The client library and the API only: nothing from server/.
+add_executable(terralux-view view_main.cpp)
 target_link_libraries(terralux-view PRIVATE terralux_render terralux_warnings)
 install(TARGETS terralux-view RUNTIME DESTINATION bin)

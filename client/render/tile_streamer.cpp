@@ -155,11 +155,10 @@ std::vector<TileKey> selectTiles(const v1::TerrainInfo& t, const FlyCamera& cam,
     TileKey key;
     double distance;
   };
+  // The server's tiling of each level (TerrainInfo.level_tiling), not a formula of our own.
   auto tilesAt = [&](int level, int& nx, int& ny) {
-    const int f = 1 << level;
-    const int w = (t.width() - 1 + f - 1) / f + 1, h = (t.height() - 1 + f - 1) / f + 1;
-    nx = std::max(1, (w - 1 + t.tile_size() - 1) / t.tile_size());
-    ny = std::max(1, (h - 1 + t.tile_size() - 1) / t.tile_size());
+    nx = level < t.level_tiling_size() ? t.level_tiling(level).tiles_x() : 0;
+    ny = level < t.level_tiling_size() ? t.level_tiling(level).tiles_y() : 0;
   };
   auto distance = [&](const TileKey& k) {
     double ox, oy, dx, dy;

@@ -13,49 +13,66 @@
 #include "png_writer.h"
 #include "renderer.h"
 #include "tile_streamer.h"
-#include "tools/options.h"
+#include "lighting_names.h"
+#include "options.h"
 
 namespace {
 
 using namespace terralux;
 using namespace terralux::render;
-using terralux::tools::Options;
-using terralux::tools::OptionSpec;
-using terralux::tools::UsageError;
+using terralux::options::Option;
+using terralux::options::Options;
+using terralux::options::UsageError;
 using Clock = std::chrono::steady_clock;
 
 constexpr double kDeg = M_PI / 180;
 
-const std::vector<OptionSpec>& specs() {
-  static const std::vector<OptionSpec> s = {
-      {"server", "HOST:PORT", "terralux-server to fetch from (any gRPC target)"},
-      {"terrain", "NAME", "terrain to view (default: the server's first)"},
-      {"snapshot", "FILE.png", "headless: render one frame once all visible tiles arrived"},
-      {"size", "WxH", "picture or window size in pixels (default 1024x640)"},
-      {"camera", "X,Y,Z,YAW,PITCH", "eye in world metres (x east, y north from the terrain's "
-                                    "north-west corner), yaw from north and pitch in degrees"},
-      {"time", "ISO8601", "UTC time of day for the sun (default: --sun)"},
-      {"lat", "DEG", "latitude for --time on terrains without a CRS"},
-      {"lon", "DEG", "longitude for --time on terrains without a CRS"},
-      {"sun", "AZ,EL", "sun azimuth and elevation in degrees (default 135,30)"},
-      {"no-sun", "", "sky light only (an overcast look)"},
-      {"no-sky", "", "sun only: shadows are black"},
-      {"no-shadows", "", "the sun lights every texel facing it"},
-      {"sky", "MODEL", "clear (default), overcast or uniform"},
-      {"interreflection", "MODE", "neighbourhood (default), local or none"},
-      {"colour", "IMAGE", "colour from an image covering the terrain (orthophoto, any GDAL "
-                          "raster; default: a hypsometric palette)"},
-      {"fixed-function", "", "the seed's fixed-function multitexture path (compatibility GL)"},
-      {"exposure", "E", "multiplies irradiance before tone mapping (default 1/400)"},
-      {"detail", "S", "detail texture strength in [0, 1] (default 0.35; 0 = off)"},
-      {"lod", "F", "refine tiles nearer than F times their size (default 1.5)"},
-      {"max-tiles", "N", "at most N tiles in view (default 256)"},
-      {"frames", "N", "snapshot: draw N frames and print the frame rate (default 1)"},
-      {"measure-relight", "", "snapshot: advance the time 1 h (or the sun 15 degrees) and "
-                              "print how long the relit picture took"},
-      {"speed", "F", "window: simulated seconds per second for the time of day (default 600)"},
-      {"timeout", "S", "give up waiting for tiles after S seconds (default 300)"},
-      {"help", "", "show this help"},
+// Every option, with its range: all are checked before the server is called.
+const std::vector<Option>& specs() {
+  static const std::vector<Option> s = {
+      Option("server", "HOST:PORT", "terralux-server to fetch from (any gRPC target)"),
+      Option("terrain", "NAME", "terrain to view (default: the server's first)"),
+      Option("snapshot", "FILE.png", "headless: render one frame once all visible tiles arrived"),
+      Option("size", "WxH", "picture or window size in pixels, each in [16, 8192]")
+          .byDefault("1024x640"),
+      Option("camera", "X,Y,Z,YAW,PITCH", "eye in world metres (x east, y north from the "
+                                          "terrain's north-west corner), yaw from north and "
+                                          "pitch in degrees")
+          .list({{"x"}, {"y"}, {"z"}, {"yaw", -360, 360}, {"pitch", -90, 90}}),
+      Option("time", "ISO8601", "UTC time of day for the sun (default: --sun)"),
+      Option("lat", "DEG", "latitude for --time on terrains without a CRS").number(-90, 90)
+          .byDefault(0),
+      Option("lon", "DEG", "longitude for --time on terrains without a CRS")
+          .number(-180, 360, false, true)
+          .byDefault(0),
+      Option("sun", "AZ,EL", "sun azimuth and elevation in degrees (default 135,30)")
+          .list({{"azimuth", -360, 360}, {"elevation", -90, 90}}),
+      Option("no-sun", "", "sky light only (an overcast look)"),
+      Option("no-sky", "", "sun only: shadows are black"),
+      Option("no-shadows", "", "the sun lights every texel facing it"),
+      Option("sky", "MODEL", "sky model").choice("sky model", client::skyNames())
+          .byDefault("clear"),
+      Option("interreflection", "MODE", "interreflection")
+          .choice("interreflection", client::interreflectionNames()).byDefault("neighbourhood"),
+      Option("colour", "IMAGE", "colour from an image covering the terrain (orthophoto, any GDAL "
+                                "raster; default: a hypsometric palette)"),
+      Option("fixed-function", "", "the seed's fixed-function multitexture path (compatibility GL)"),
+      Option("exposure", "E", "multiplies irradiance before tone mapping")
+          .number(0, 1e6, true).byDefault(client::kDefaultExposure),
+      Option("detail", "S", "detail texture strength, 0 = off").number(0, 1).byDefault(0.35),
+      Option("lod", "F", "refine tiles nearer than F times their size")
+          .number(0, 1000, true).byDefault(1.5),
+      Option("max-tiles", "N", "at most N tiles in view").integer(1, 1 << 16).byDefault(256),
+      Option("frames", "N", "snapshot: draw N frames and print the frame rate (default 1); "
+                            "window: stop after N (default: when closed)")
+          .integer(0, 1 << 24),
+      Option("measure-relight", "", "snapshot: advance the time 1 h (or the sun 15 degrees) and "
+                                    "print how long the relit picture took"),
+      Option("speed", "F", "window: simulated seconds per second for the time of day")
+          .number(0, 1e7).byDefault(600),
+      Option("timeout", "S", "give up waiting for tiles after S seconds")
+          .number(0, 86400, true).byDefault(300),
+      Option("help", "", "show this help"),
   };
   return s;
 }
@@ -113,26 +130,18 @@ Lighting lightingFrom(const Options& o) {
   if (o.has("time")) {
     l.byTime = true;
     l.unixSeconds = parseIso(o.required("time"));
-    l.params.set_latitude_deg(o.number("lat", 0));
-    l.params.set_longitude_deg(o.number("lon", 0));
+    l.params.set_latitude_deg(o.number("lat"));
+    l.params.set_longitude_deg(o.number("lon"));
   } else if (o.has("sun")) {
-    const auto s = o.numbers("sun", 2, false);
+    const auto s = o.numbers("sun");
     l.azimuth = s[0];
     l.elevation = s[1];
   }
   l.params.set_disable_sun(o.has("no-sun"));
   l.params.set_disable_sky(o.has("no-sky"));
   l.params.set_disable_shadows(o.has("no-shadows"));
-  const std::string sky = o.text("sky", "clear");
-  if (sky == "clear") l.params.set_sky(v1::SKY_MODEL_CLEAR);
-  else if (sky == "overcast") l.params.set_sky(v1::SKY_MODEL_OVERCAST);
-  else if (sky == "uniform") l.params.set_sky(v1::SKY_MODEL_UNIFORM);
-  else throw UsageError("--sky: clear, overcast or uniform");
-  const std::string ir = o.text("interreflection", "neighbourhood");
-  if (ir == "neighbourhood") l.params.set_interreflection(v1::INTERREFLECTION_NEIGHBOURHOOD);
-  else if (ir == "local") l.params.set_interreflection(v1::INTERREFLECTION_LOCAL);
-  else if (ir == "none") l.params.set_interreflection(v1::INTERREFLECTION_NONE);
-  else throw UsageError("--interreflection: neighbourhood, local or none");
+  l.params.set_sky(client::skyFromName(o.text("sky")));
+  l.params.set_interreflection(client::interreflectionFromName(o.text("interreflection")));
   applyLighting(l);
   return l;
 }
@@ -153,6 +162,11 @@ Mat4 viewProjection(const FlyCamera& c, int width, int height, double& refX, dou
   refX = std::round(c.x);
   refY = std::round(c.y);
   return multiply(perspective(c.fovy, double(width) / height, 5.0, 2e6), c.view(refX, refY));
+}
+
+std::vector<TileKey> tilesInView(const Options& o, const v1::TerrainInfo& info,
+                                 const FlyCamera& camera) {
+  return selectTiles(info, camera, o.number("lod"), static_cast<std::size_t>(o.integer("max-tiles")));
 }
 
 const ColourImage* gColour = nullptr;  // --colour, when given
@@ -185,14 +199,14 @@ void waitSettled(TileStreamer& streamer, Renderer& renderer, double timeout) {
 int runSnapshot(const Options& o, const v1::TerrainInfo& info, int width, int height,
                 RenderSettings settings, Lighting lighting, FlyCamera camera) {
   const std::string out = o.required("snapshot");
-  const double timeout = o.number("timeout", 300);
+  const double timeout = o.number("timeout");
   auto ctx = makeHeadlessContext(width, height, settings.fixed_function
                                                     ? GlProfile::kCompatibility
                                                     : GlProfile::kCore33);
   std::fprintf(stderr, "terralux-view: %s\n", GlContext::describe().c_str());
   Renderer renderer(settings);
   TileStreamer streamer(o.required("server"), info);
-  const auto tiles = selectTiles(info, camera, o.number("lod", 1.5), o.integer("max-tiles", 256));
+  const auto tiles = tilesInView(o, info, camera);
   streamer.want(tiles);
   streamer.setLighting(lighting.params);
   const auto t0 = Clock::now();
@@ -201,7 +215,7 @@ int runSnapshot(const Options& o, const v1::TerrainInfo& info, int width, int he
                std::chrono::duration<double>(Clock::now() - t0).count());
   double refX, refY;
   const Mat4 vp = viewProjection(camera, width, height, refX, refY);
-  const int frames = std::max(1, o.integer("frames", 1));
+  const int frames = static_cast<int>(std::max(1LL, o.integer("frames", 1)));
   const auto f0 = Clock::now();
   for (int i = 0; i < frames; ++i) {
     ctx->bindFramebuffer();
@@ -242,8 +256,8 @@ int runWindow(const Options& o, const v1::TerrainInfo& info, int width, int heig
   TileStreamer streamer(o.required("server"), info);
   streamer.setLighting(lighting.params);
   GLFWwindow* win = ctx->window();
-  const double speed = o.number("speed", 600);
-  const int maxFrames = o.integer("frames", 0);  // 0: until closed (tests give a count)
+  const double speed = o.number("speed");
+  const long long maxFrames = o.integer("frames", 0);  // 0: until closed (tests give a count)
   bool paused = !lighting.byTime;
   auto last = Clock::now();
   double sinceRelight = 0;
@@ -299,12 +313,12 @@ int runWindow(const Options& o, const v1::TerrainInfo& info, int width, int heig
       applyLighting(lighting);
       streamer.setLighting(lighting.params);
     }
-    streamer.want(selectTiles(info, camera, o.number("lod", 1.5), o.integer("max-tiles", 256)));
+    streamer.want(tilesInView(o, info, camera));
     upload(streamer, renderer);
     double refX, refY;
     const Mat4 vp = viewProjection(camera, ctx->width(), ctx->height(), refX, refY);
     ctx->bindFramebuffer();
-    renderer.draw(vp, refX, refY, selectTiles(info, camera, o.number("lod", 1.5), o.integer("max-tiles", 256)));
+    renderer.draw(vp, refX, refY, tilesInView(o, info, camera));
     ctx->present();
     ++frames;
     (void)terrainSize;
@@ -314,7 +328,7 @@ int runWindow(const Options& o, const v1::TerrainInfo& info, int width, int heig
 }
 
 int run(const Options& o) {
-  const std::string size = o.text("size", "1024x640");
+  const std::string size = o.text("size");
   int width = 0, height = 0;
   if (std::sscanf(size.c_str(), "%dx%d", &width, &height) != 2 || width < 16 || height < 16 ||
       width > 8192 || height > 8192)
@@ -333,16 +347,13 @@ int run(const Options& o) {
   }
   RenderSettings settings;
   settings.fixed_function = o.has("fixed-function");
-  settings.exposure = static_cast<float>(o.number("exposure", 1.0 / 400));
-  settings.detail_strength = static_cast<float>(o.number("detail", 0.35));
+  settings.exposure = static_cast<float>(o.number("exposure"));
+  settings.detail_strength = static_cast<float>(o.number("detail"));
   settings.min_height = info.min_height();
   settings.max_height = info.max_height();
-  if (!(settings.exposure > 0)) throw UsageError("--exposure must be > 0");
-  if (settings.detail_strength < 0 || settings.detail_strength > 1)
-    throw UsageError("--detail must be in [0, 1]");
   FlyCamera camera = defaultCamera(info);
   if (o.has("camera")) {
-    const auto v = o.numbers("camera", 5, false);
+    const auto v = o.numbers("camera");
     camera.x = v[0];
     camera.y = v[1];
     camera.z = v[2];
@@ -370,10 +381,8 @@ int main(int argc, char** argv) {
     }
     return run(o);
   } catch (const UsageError& e) {
-    std::fprintf(stderr, "terralux-view: %s\n%s", e.what(), kUsage);
-    return 2;
+    return options::fail("terralux-view", e.what(), 2);
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "terralux-view: error: %s\n", e.what());
-    return 1;
+    return options::fail("terralux-view", e.what(), 1);
   }
 }

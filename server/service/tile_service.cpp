@@ -89,6 +89,13 @@ void fillInfo(const ServedTerrain& t, v1::TerrainInfo* info) {
   info->set_max_height(t.maxHeight());
   info->set_convergence_deg(t.convergenceDeg());
   info->set_edit_digest(t.editDigest());
+  for (int level = 0; level < t.levels(); ++level) {
+    v1::LevelTiling* l = info->add_level_tiling();
+    l->set_width(t.shape(level).width);
+    l->set_height(t.shape(level).height);
+    l->set_tiles_x(t.tilesX(level));
+    l->set_tiles_y(t.tilesY(level));
+  }
 }
 
 struct TileJob {

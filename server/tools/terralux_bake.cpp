@@ -14,48 +14,85 @@
 #include "geo/exr_io.h"
 #include "geo/raster_io.h"
 #include "geo/sun_position.h"
-#include "tools/options.h"
+#include "options.h"
 
 namespace terralux::tools {
 namespace {
 
-const std::vector<OptionSpec>& optionSpecs() {
-  static const std::vector<OptionSpec> specs = {
-      {"dem", "PATH", "input raster (any GDAL format), or demo[:SIZE[:SEED]] for the embedded "
-                      "procedural terrain (default size 512, 30 m cells)"},
-      {"out", "PATH", "output: .tif (GeoTIFF), .png (8-bit preview), .exr (lightmap only)"},
-      {"preview", "PATH", "also write an 8-bit PNG preview here"},
-      {"method", "NAME", "horizon method: reference, sweep (default), scan, seed"},
-      {"directions", "D", "horizon directions, >= 4 (default 16; seed always uses 8)"},
-      {"max-distance", "METRES", "search distance (default: the whole raster; not for sweep)"},
-      {"no-curvature", "", "ignore earth curvature (default: on for rasters with a CRS)"},
-      {"curvature", "", "account for earth curvature even without a CRS"},
-      {"refraction", "K", "refraction coefficient for curvature, in [0, 1) (default 0.13)"},
-      {"threads", "N", "worker threads (default: all cores)"},
-      {"sun", "AZ,EL", "sun azimuth (from true north) and elevation in degrees (shadow, lightmap; "
-                       "default for lightmap 135,35)"},
-      {"time", "ISO8601", "UTC time (e.g. 2024-06-21T10:00Z): the sun's position at the "
-                          "raster's centre (georeferenced rasters), or for `sun`"},
-      {"lat", "DEG", "sun: latitude, [-90, 90]"},
-      {"lon", "DEG", "sun: longitude, east positive"},
-      {"height", "M", "sun: height above the ellipsoid (default 0)"},
-      {"pressure", "HPA", "sun: air pressure for refraction (default 1013.25; 0 = none)"},
-      {"temperature", "C", "sun: air temperature for refraction (default 15)"},
-      {"delta-t", "S", "sun: TT - UT1 in seconds (default: from the leap seconds)"},
-      {"sun-radius", "DEG", "angular radius of the sun's disc (default 0.2666)"},
-      {"sky", "MODEL", "uniform, overcast or clear (default clear)"},
-      {"turbidity", "T", "clear-sky turbidity in [1.7, 10] (default 3)"},
-      {"sky-radiance", "L", "uniform sky radiance W/m^2/sr, or overcast zenith radiance "
-                            "(defaults 30 and 40)"},
-      {"no-sun", "", "lightmap without direct sun"},
-      {"no-sky", "", "lightmap without sky light"},
-      {"interreflection", "FORM", "none, neighbourhood (default) or local"},
-      {"albedo", "R[,G,B]", "surface albedo in [0, 1) (default 0.2)"},
-      {"normal-table", "", "the seed's 256-entry normal table for the sun term"},
-      {"quantity", "Q", "lightmap quantity: irradiance (W/m^2, default) or radiance (W/m^2/sr)"},
-      {"exposure", "X", "multiplier before 8-bit sRGB encoding (default 1/1500 for irradiance)"},
-      {"exr-pixel", "TYPE", "half (default) or float"},
-      {"help", "", "show this help"},
+using options::Option;
+using options::Options;
+using options::UsageError;
+using options::maxThreads;
+
+
+template <class Kind>
+std::vector<std::string> namesOf(std::initializer_list<Kind> kinds, std::string_view (*name)(Kind)) {
+  std::vector<std::string> out;
+  for (Kind k : kinds) out.emplace_back(name(k));
+  return out;
+}
+
+// Every option of every command, with its range: all are checked before any work.
+const std::vector<Option>& optionSpecs() {
+  using IM = InterreflectionMode;
+  static const std::vector<Option> specs = {
+      Option("dem", "PATH", "input raster (any GDAL format), or demo[:SIZE[:SEED]] for the "
+                            "embedded procedural terrain (size in [2, 16384], default 512, 30 m cells)"),
+      Option("out", "PATH", "output: .tif (GeoTIFF), .png (8-bit preview), .exr (lightmap only)"),
+      Option("preview", "PATH", "also write an 8-bit PNG preview here"),
+      Option("method", "NAME", "horizon method")
+          .choice("horizon method", horizonMethodNames()).byDefault("sweep"),
+      Option("directions", "D", "horizon directions (seed always uses 8)")
+          .integer(4, 1024).byDefault(HorizonOptions{}.directions).note("at least 4 directions"),
+      Option("max-distance", "METRES", "search distance (default: the whole raster; not for sweep)")
+          .number(0, 1e8, true).note("max distance in metres"),
+      Option("no-curvature", "", "ignore earth curvature (default: on for rasters with a CRS)"),
+      Option("curvature", "", "account for earth curvature even without a CRS"),
+      Option("refraction", "K", "refraction coefficient for curvature")
+          .number(0, 1, false, true).byDefault(HorizonOptions{}.refraction),
+      Option("threads", "N", "worker threads, 0 = all cores")
+          .integer(0, maxThreads()).byDefault(0),
+      Option("sun", "AZ,EL", "sun azimuth (from true north) and elevation in degrees (shadow, "
+                             "lightmap; default for lightmap 135,35)")
+          .list({{"azimuth", -360, 360}, {"elevation", -90, 90}}),
+      Option("time", "ISO8601", "UTC time (e.g. 2024-06-21T10:00Z): the sun's position at the "
+                                "raster's centre (georeferenced rasters), or for `sun`"),
+      Option("lat", "DEG", "sun: latitude").number(-90, 90).note("latitude in degrees"),
+      Option("lon", "DEG", "sun: longitude, east positive").number(-180, 360, false, true),
+      Option("height", "M", "sun: height above the ellipsoid").number(-1000, 1e5).byDefault(geo::Observer{}.height_m),
+      Option("pressure", "HPA", "sun: air pressure for refraction, 0 = none")
+          .number(0, 2000).byDefault(geo::Observer{}.pressure_hpa),
+      Option("temperature", "C", "sun: air temperature for refraction")
+          .number(-100, 100).byDefault(geo::Observer{}.temperature_c),
+      Option("delta-t", "S", "sun: TT - UT1 in seconds (default: from the leap seconds)")
+          .number(-86400, 86400),
+      Option("sun-radius", "DEG", "angular radius of the sun's disc")
+          .number(0, 45, true, true).byDefault(degrees(kSunAngularRadius)),
+      Option("sky", "MODEL", "sky model")
+          .choice("sky model", namesOf({SkyModelKind::kUniform, SkyModelKind::kOvercast,
+                                        SkyModelKind::kClear}, &skyModelName))
+          .byDefault("clear"),
+      Option("turbidity", "T", "clear-sky turbidity").number(1.7, 10).byDefault(SkyParams{}.turbidity),
+      Option("sky-radiance", "L", "uniform sky radiance W/m^2/sr, or overcast zenith radiance "
+                                  "(defaults 30 and 40)")
+          .number(0, 1e6, true),
+      Option("no-sun", "", "lightmap without direct sun"),
+      Option("no-sky", "", "lightmap without sky light"),
+      Option("interreflection", "FORM", "interreflection form")
+          .choice("interreflection form",
+                  namesOf({IM::kNone, IM::kNeighbourhood, IM::kLocal}, &interreflectionName))
+          .byDefault("neighbourhood"),
+      Option("albedo", "R[,G,B]", "surface albedo (default 0.2)")
+          .list({{"red", 0, 1, true}, {"green", 0, 1, true}, {"blue", 0, 1, true}}, true),
+      Option("normal-table", "", "the seed's 256-entry normal table for the sun term"),
+      Option("quantity", "Q", "lightmap quantity: irradiance (W/m^2) or radiance (W/m^2/sr)")
+          .choice("lightmap quantity", {"irradiance", "radiance"}).byDefault("irradiance"),
+      Option("exposure", "X", "multiplier before 8-bit sRGB encoding (default 1/1500 for "
+                              "irradiance)")
+          .number(0, 1e6, true),
+      Option("exr-pixel", "TYPE", "EXR pixel type").choice("EXR pixel type", {"half", "float"})
+          .byDefault("half"),
+      Option("help", "", "show this help"),
   };
   return specs;
 }
@@ -107,16 +144,16 @@ geo::Terrain loadTerrain(const std::string& dem) {
 
 HorizonOptions horizonOptions(const Options& o, const geo::Terrain& t) {
   HorizonOptions h;
-  h.directions = o.integer("directions", 16);
+  h.directions = static_cast<int>(o.integer("directions"));
   h.max_distance = o.number("max-distance", h.max_distance);
   h.curvature = t.georef.hasCrs();
   if (o.has("curvature")) h.curvature = true;
   if (o.has("no-curvature")) h.curvature = false;
   if (o.has("curvature") && o.has("no-curvature"))
     throw UsageError("--curvature and --no-curvature contradict each other");
-  h.refraction = o.number("refraction", h.refraction);
+  h.refraction = o.number("refraction");
   h.validate();
-  const std::string method = o.text("method", "sweep");
+  const std::string method = o.text("method");
   if (method == "sweep" && o.has("max-distance"))
     progress("warning: sweep always searches the full distance; --max-distance is unused");
   if (method == "seed" && o.has("directions"))
@@ -139,7 +176,7 @@ std::vector<double> sunAngles(const Options& o, const geo::Terrain& t, bool requ
   if (o.has("sun") && o.has("time")) throw UsageError("give --sun or --time, not both");
   if (required && !o.has("sun") && !o.has("time"))
     throw UsageError("--sun AZ,EL (or --time) is required");
-  std::vector<double> sun = o.has("sun") ? o.numbers("sun", 2, false) : std::vector<double>{135, 35};
+  std::vector<double> sun = o.has("sun") ? o.numbers("sun") : std::vector<double>{135, 35};
   if (o.has("time")) {
     const auto centre = centreLatLon(t.georef, t.field.width(), t.field.height());
     if (!centre)
@@ -148,7 +185,7 @@ std::vector<double> sunAngles(const Options& o, const geo::Terrain& t, bool requ
     where.latitude_deg = centre->first;
     where.longitude_deg = centre->second;
     const geo::SunPosition p = geo::sunPosition(parseTime(o), where);
-    progress("sun at " + o.text("time", "") + " over " + std::to_string(where.latitude_deg) +
+    progress("sun at " + o.text("time") + " over " + std::to_string(where.latitude_deg) +
              ", " + std::to_string(where.longitude_deg) + ": azimuth " +
              std::to_string(p.azimuth_deg) + ", elevation " + std::to_string(p.elevation_deg));
     sun = {p.azimuth_deg, p.elevation_deg};
@@ -165,19 +202,19 @@ LightingParams lightingParams(const Options& o, const std::vector<double>& sun) 
   LightingParams p;
   p.sun_azimuth = radians(sun[0]);
   p.sun_elevation = radians(sun[1]);
-  p.sun_radius = radians(o.number("sun-radius", degrees(kSunAngularRadius)));
+  p.sun_radius = radians(o.number("sun-radius"));
   p.sun = !o.has("no-sun");
   p.sky = !o.has("no-sky");
-  p.sky_params.model = skyModelFromName(o.text("sky", "clear"));
-  p.sky_params.turbidity = o.number("turbidity", p.sky_params.turbidity);
+  p.sky_params.model = skyModelFromName(o.text("sky"));
+  p.sky_params.turbidity = o.number("turbidity");
   if (o.has("sky-radiance")) {
     const float l = static_cast<float>(o.number("sky-radiance", 0));
     p.sky_params.uniform_radiance = {l, l, l};
     p.sky_params.overcast_zenith_radiance = l;
   }
-  p.interreflection = interreflectionFromName(o.text("interreflection", "neighbourhood"));
+  p.interreflection = interreflectionFromName(o.text("interreflection"));
   if (o.has("albedo")) {
-    const auto a = o.numbers("albedo", 3, true);
+    const auto a = o.numbers("albedo");
     p.albedo = {static_cast<float>(a[0]), static_cast<float>(a[1]), static_cast<float>(a[2])};
   }
   p.normal_table = o.has("normal-table");
@@ -206,19 +243,19 @@ void writeScalar(const Options& o, const geo::Terrain& t, std::span<const float>
     geo::writePng(out, w, h, 1, grey8(values, lo, hi));
   else
     throw UsageError("--out: " + out + ": write .tif or .png");
-  if (o.has("preview")) geo::writePng(o.text("preview", ""), w, h, 1, grey8(values, lo, hi));
+  if (o.has("preview")) geo::writePng(o.text("preview"), w, h, 1, grey8(values, lo, hi));
 }
 
 // terralux-bake sun: one JSON object with the sun's position, sunrise and sunset.
 int runSun(const Options& o) {
   geo::Observer where;
   if (!o.has("lat") || !o.has("lon")) throw UsageError("sun needs --lat and --lon");
-  where.latitude_deg = o.number("lat", 0);
-  where.longitude_deg = o.number("lon", 0);
-  where.height_m = o.number("height", 0);
-  where.pressure_hpa = o.number("pressure", where.pressure_hpa);
-  where.temperature_c = o.number("temperature", where.temperature_c);
-  if (o.has("delta-t")) where.delta_t_s = o.number("delta-t", 0);
+  where.latitude_deg = o.number("lat");
+  where.longitude_deg = o.number("lon");
+  where.height_m = o.number("height");
+  where.pressure_hpa = o.number("pressure");
+  where.temperature_c = o.number("temperature");
+  if (o.has("delta-t")) where.delta_t_s = o.number("delta-t");
   const geo::UtcTime t = parseTime(o);
   geo::SunPosition p;
   geo::SunTimes times;
@@ -257,20 +294,16 @@ int run(const std::string& command, const Options& o) {
                      "' (known: horizon, svf, shadow, lightmap, sun, dem)");
   const std::string out = o.required("out");
   const std::string dem = o.required("dem");
-  const auto method = makeHorizonMethod(o.text("method", "sweep"));
-  const int threads = o.integer("threads", 0);
-  if (threads < 0) throw UsageError("--threads must be >= 0");
+  const auto method = makeHorizonMethod(o.text("method"));
+  const int threads = static_cast<int>(o.integer("threads"));
   const bool lightmap = command == "lightmap";
   if (lightmap) {
     const std::string ext = extensionOf(out);
     if (ext != ".exr" && ext != ".tif" && ext != ".tiff" && ext != ".png")
       throw UsageError("--out: " + out + ": write .exr, .tif or .png");
   }
-  const std::string quantity = o.text("quantity", "irradiance");
-  if (quantity != "irradiance" && quantity != "radiance")
-    throw UsageError("--quantity must be irradiance or radiance");
-  const std::string exrPixel = o.text("exr-pixel", "half");
-  if (exrPixel != "half" && exrPixel != "float") throw UsageError("--exr-pixel: half or float");
+  const std::string quantity = o.text("quantity");
+  const std::string exrPixel = o.text("exr-pixel");
 
   auto t0 = std::chrono::steady_clock::now();
   const geo::Terrain terrain = loadTerrain(dem);
@@ -314,7 +347,7 @@ int run(const std::string& command, const Options& o) {
       std::vector<float> highest(horizons.texels(), -90.0f);
       for (const auto& d : deg)
         for (std::size_t i = 0; i < d.size(); ++i) highest[i] = std::max(highest[i], d[i]);
-      geo::writePng(o.text("preview", ""), w, h, 1, grey8(highest, 0, 45));
+      geo::writePng(o.text("preview"), w, h, 1, grey8(highest, 0, 45));
     }
     progress("wrote " + out);
     return 0;
@@ -355,7 +388,7 @@ int run(const std::string& command, const Options& o) {
                         terrain.georef);
     }
     if (o.has("preview"))
-      geo::writePng(o.text("preview", ""), w, h, 3, encodeSrgb8(values, exposure));
+      geo::writePng(o.text("preview"), w, h, 3, encodeSrgb8(values, exposure));
   }
   progress("wrote " + out);
   return 0;
@@ -373,6 +406,7 @@ int main(int argc, char** argv) {
     return argc < 2 ? 2 : 0;
   }
   const std::string command = argv[1];
+  // Usage and input errors exit 2, failures reading or writing 1; nothing escapes main.
   try {
     const Options options(optionSpecs(), argc, argv, 2);
     if (options.has("help")) {
@@ -382,16 +416,14 @@ int main(int argc, char** argv) {
     }
     return run(command, options);
   } catch (const UsageError& e) {
-    std::fprintf(stderr, "terralux-bake: error: %s\n", e.what());
-    return 2;
+    return options::fail("terralux-bake", e.what(), 2);
   } catch (const InvalidInput& e) {
-    std::fprintf(stderr, "terralux-bake: error: %s\n", e.what());
-    return 2;
-  } catch (const geo::RasterError& e) {
-    std::fprintf(stderr, "terralux-bake: error: %s\n", e.what());
-    return 1;
+    return options::fail("terralux-bake", e.what(), 2);
   } catch (const std::bad_alloc&) {
-    std::fprintf(stderr, "terralux-bake: error: out of memory\n");
-    return 1;
+    return options::fail("terralux-bake", "out of memory", 1);
+  } catch (const std::exception& e) {
+    return options::fail("terralux-bake", e.what(), 1);
+  } catch (...) {
+    return options::fail("terralux-bake", "unexpected failure", 1);
   }
 }

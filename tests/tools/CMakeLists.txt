@@ -51,3 +51,8 @@ add_test(NAME deform
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/deform_test.sh $<TARGET_FILE:terralux-server>
           $<TARGET_FILE:terralux> $<TARGET_FILE:terralux-bake>)
 set_tests_properties(deform PROPERTIES LABELS tools TIMEOUT 180)
+
+add_test(NAME options
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/options_test.sh $<TARGET_FILE:terralux-bake>
+          $<TARGET_FILE:terralux-server> $<TARGET_FILE:terralux> $<TARGET_FILE:terralux-view>)
+set_tests_properties(options PROPERTIES LABELS tools TIMEOUT 120)

@@ -1,0 +1,24 @@
+// The names the client programs give the API's lighting enums (--sky, --interreflection) and
+// the lighting defaults they share: one map each, used by terralux and terralux-view.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "terralux/v1/terralux.pb.h"
+
+namespace terralux::client {
+
+// LightingParameters.exposure 0 means this (see the proto): what 8-bit sRGB tiles get, and the
+// viewer's default before its tone mapping.
+inline constexpr double kDefaultExposure = 1.0 / 1500;
+
+// The names, in the order --help lists them.
+const std::vector<std::string>& skyNames();              // uniform, overcast, clear
+const std::vector<std::string>& interreflectionNames();  // none, neighbourhood, local
+
+// Name to enum; std::invalid_argument for a name not in the lists above.
+v1::SkyModel skyFromName(const std::string& name);
+v1::Interreflection interreflectionFromName(const std::string& name);
+
+}  // namespace terralux::client

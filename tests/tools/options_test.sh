@@ -1,0 +1,63 @@
+#!/usr/bin/env bash
+# Command-line options of all four programs, from one table: a malformed number, a value out
+# of its declared range and an unknown option each end the program before any work with
+# exit code 2 (the usage-error code of every program) and ONE line on stderr that names the
+# option. Every option the table names is listed by --help.
+#   options_test.sh TERRALUX_BAKE TERRALUX_SERVER TERRALUX TERRALUX_VIEW
+set -uo pipefail
+declare -A prog=([bake]=$1 [server]=$2 [cli]=$3 [view]=$4)
+out=$(mktemp -d)
+trap 'rm -rf "$out"' EXIT
+failures=0
+
+# program | option the line must name | arguments (no server is ever reached: the values are
+# refused first; the timeout catches a program that went on to work instead)
+table=$(cat <<'TABLE'
+bake   | --directions | svf --dem demo:32 --out OUT/a.tif --directions 1x
+bake   | --threads    | svf --dem demo:32 --out OUT/a.tif --threads 100000
+bake   | --sun        | shadow --dem demo:32 --out OUT/a.tif --sun 180,abc
+bake   | --lat        | sun --time 2024-06-21T10:00Z --lat 91 --lon 8
+bake   | --bogus      | svf --dem demo:32 --out OUT/a.tif --bogus 3
+server | --workers    | --listen 127.0.0.1:0 --workers 12abc
+server | --workers    | --listen 127.0.0.1:0 --workers 100000
+server | --tile-size  | --listen 127.0.0.1:0 --tile-size 8
+server | --cache-mb   | --listen 127.0.0.1:0 --cache-mb 0
+server | --bogus      | --listen 127.0.0.1:0 --bogus
+cli    | --level      | --server 127.0.0.1:1 lightmap --terrain demo --out OUT --sun 1,2 --level 1.5
+cli    | --parallel   | --server 127.0.0.1:1 lightmap --terrain demo --out OUT --sun 1,2 --parallel 100000
+cli    | --steps      | --server 127.0.0.1:1 timelapse --terrain demo --out OUT --sun 1,2 --steps 0 --to-azimuth 9
+cli    | --rect       | --server 127.0.0.1:1 deform --terrain demo --rect 0,0,-4,4 --add 1
+cli    | --bogus      | --server 127.0.0.1:1 info --bogus
+view   | --max-tiles  | --server 127.0.0.1:1 --snapshot OUT/a.png --max-tiles many
+view   | --detail     | --server 127.0.0.1:1 --snapshot OUT/a.png --detail 2
+view   | --camera     | --server 127.0.0.1:1 --snapshot OUT/a.png --camera 0,0,100,0,95
+view   | --bogus      | --server 127.0.0.1:1 --snapshot OUT/a.png --bogus
+TABLE
+)
+
+while IFS='|' read -r name option args; do
+  name=${name// /} option=${option// /}
+  args=${args//OUT/$out}
+  # shellcheck disable=SC2086  # the arguments are split on purpose
+  timeout 20 "${prog[$name]}" $args > "$out/stdout" 2> "$out/stderr"
+  rc=$?
+  lines=$(wc -l < "$out/stderr")
+  if [[ $rc -ne 2 || $lines -ne 1 ]] || ! grep -q -- "$option" "$out/stderr"; then
+    echo "FAIL: $name $args: rc $rc (want 2), $lines stderr lines (want 1), naming $option?"
+    sed 's/^/    /' "$out/stderr" | head -5
+    failures=$((failures + 1))
+  else
+    echo "ok   $name $option: $(cat "$out/stderr")"
+  fi
+  # The option is declared, so --help lists it (unless it is the unknown one).
+  if [[ $option != --bogus ]]; then
+    help=$("${prog[$name]}" $([[ $name == bake ]] && echo svf) --help 2>&1)
+    grep -q -- "^  $option " <<< "$help" || {
+      echo "FAIL: $name --help does not list $option"
+      failures=$((failures + 1))
+    }
+  fi
+done <<< "$table"
+
+[[ $failures -eq 0 ]] || { echo "$failures failures"; exit 1; }
+echo "all $(wc -l <<< "$table") rows refused with one line naming the option"
