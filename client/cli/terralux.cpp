@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <algorithm>
 #include <fstream>
+#include <limits>
 #include <filesystem>
 #include <map>
 #include <sstream>
@@ -36,6 +37,7 @@ using Args = Options;
 constexpr double kMaxIndex = 1 << 24;  // tile and sample indices
 constexpr double kMaxHeight = 20000;   // metres, either way: more than any terrain on earth
 constexpr long long kMaxVersion = 1LL << 62;
+constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // Every option of every command, with its range: all are checked before the first call.
 const std::vector<Option>& specs() {
@@ -59,12 +61,16 @@ const std::vector<Option>& specs() {
           .byDefault("clear"),
       Option("no-sky", "", "no sky light"),
       Option("no-sun", "", "no direct sun"),
+      // The tolerances' ranges are the service's to check (its message comes back), so that
+      // the end-to-end test sees the service refuse them.
       Option("horizon-tolerance", "DEG", "adaptive quality: per tile, the fewest directions "
-                                         "within this many degrees of horizon, 0 = fixed")
-          .number(0, 45),
+                                         "within this many degrees of horizon, in [0, 45], "
+                                         "0 = fixed")
+          .number(-kInf, kInf),
       Option("interreflection-tolerance", "F", "adaptive quality: leave the bounce out where it "
-                                               "changes the light by less than this fraction")
-          .number(0, 1, false, true),
+                                               "changes the light by less than this fraction, "
+                                               "in [0, 1)")
+          .number(-kInf, kInf),
       Option("parallel", "N", "lightmap: N GetLightmap calls at once over all replicas")
           .integer(1, 256),
       Option("attempts", "K", "with --parallel: tries per tile").integer(1, 100).byDefault(5),

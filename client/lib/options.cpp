@@ -101,7 +101,8 @@ Option& Option::repeatable() {
 std::string Option::rangeText() const {
   switch (kind_) {
     case Kind::kInteger:
-    case Kind::kNumber: return interval(lo_, hi_, loOpen_, hiOpen_);
+    case Kind::kNumber:
+      return std::isinf(lo_) && std::isinf(hi_) ? "" : interval(lo_, hi_, loOpen_, hiOpen_);
     case Kind::kChoice: {
       std::string known;
       for (const auto& c : choices_) known += (known.empty() ? "" : ", ") + c;

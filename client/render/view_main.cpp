@@ -13,6 +13,7 @@
 #include "png_writer.h"
 #include "renderer.h"
 #include "tile_streamer.h"
+#include "iso8601.h"
 #include "lighting_names.h"
 #include "options.h"
 
@@ -99,19 +100,11 @@ std::string iso(double unixSeconds) {
 }
 
 double parseIso(const std::string& text) {
-  std::tm tm{};
-  int y, mo, d, h, mi;
-  double s = 0;
-  char z = 0;
-  if (std::sscanf(text.c_str(), "%d-%d-%dT%d:%d:%lf%c", &y, &mo, &d, &h, &mi, &s, &z) < 6 ||
-      z != 'Z')
-    throw UsageError("--time: give YYYY-MM-DDTHH:MM:SSZ (UTC), got '" + text + "'");
-  tm.tm_year = y - 1900;
-  tm.tm_mon = mo - 1;
-  tm.tm_mday = d;
-  tm.tm_hour = h;
-  tm.tm_min = mi;
-  return static_cast<double>(timegm(&tm)) + s;
+  try {
+    return options::parseIso8601(text);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(std::string("--time: ") + e.what());
+  }
 }
 
 void applyLighting(Lighting& l) {
