@@ -326,6 +326,7 @@ int run(const Options& o) {
   if (std::sscanf(size.c_str(), "%dx%d", &width, &height) != 2 || width < 16 || height < 16 ||
       width > 8192 || height > 8192)
     throw UsageError("--size: WxH, each in [16, 8192]");
+  const Lighting lighting = lightingFrom(o);  // --time parsed before the server is called
   client::Client c(o.required("server"), std::chrono::seconds(60));
   std::vector<v1::TerrainInfo> terrains;
   const grpc::Status s = c.listTerrains(terrains);
@@ -353,7 +354,6 @@ int run(const Options& o) {
     camera.yaw = v[3] * kDeg;
     camera.pitch = v[4] * kDeg;
   }
-  const Lighting lighting = lightingFrom(o);
   std::unique_ptr<ColourImage> colour;
   if (o.has("colour")) {
     colour = std::make_unique<ColourImage>(o.required("colour"), info);

@@ -31,6 +31,7 @@ cli    | --bogus      | --server 127.0.0.1:1 info --bogus
 view   | --max-tiles  | --server 127.0.0.1:1 --snapshot OUT/a.png --max-tiles many
 view   | --detail     | --server 127.0.0.1:1 --snapshot OUT/a.png --detail 2
 view   | --camera     | --server 127.0.0.1:1 --snapshot OUT/a.png --camera 0,0,100,0,95
+view   | --time       | --server 127.0.0.1:1 --snapshot OUT/a.png --time 2024-06-21T10:00
 view   | --bogus      | --server 127.0.0.1:1 --snapshot OUT/a.png --bogus
 TABLE
 )
