@@ -8,6 +8,7 @@ add_library(terralux_service
   tile_service.cpp
   terrain_edits.cpp
   change_feed.cpp
+  request_log.cpp
 )
 target_include_directories(terralux_service PUBLIC ${PROJECT_SOURCE_DIR}/server)
 target_link_libraries(terralux_service PUBLIC terralux_geo terralux_proto

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstring>
 #include <future>
+#include <span>
+#include <stdexcept>
 #include <condition_variable>
 #include <cstdio>
 #include <deque>
@@ -29,35 +31,60 @@ double since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-// One line of JSON per request on stderr: what was asked, how it ended, how long it took.
-void logRequest(const char* rpc, const std::string& terrain, int tiles, const grpc::Status& s,
-                double seconds) {
-  static std::mutex mutex;
-  std::lock_guard lock(mutex);
-  std::fprintf(stderr,
-               "{\"rpc\":\"%s\",\"terrain\":\"%s\",\"tiles\":%d,\"code\":%d,\"seconds\":%.4f%s%s%s}\n",
-               rpc, terrain.c_str(), tiles, static_cast<int>(s.error_code()), seconds,
-               s.ok() ? "" : ",\"error\":\"", s.ok() ? "" : s.error_message().c_str(),
-               s.ok() ? "" : "\"");
-}
-
 grpc::Status invalid(const std::string& msg) {
   return {grpc::StatusCode::INVALID_ARGUMENT, msg};
 }
 
+grpc::Status unknownTerrain(const std::string& name) {
+  return {grpc::StatusCode::NOT_FOUND, "unknown terrain '" + shownName(name) + "'"};
+}
+
+// A result that is not a number anywhere: an error, never an OK tile of NaN. Its message
+// holds no server detail, so the client sees it as it is.
+struct NonFiniteResult : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
 // A tile that could not be made: DATA_LOSS when the terrain's raster cannot be read there (a
-// damaged file), INTERNAL otherwise. The server goes on serving everything else.
-grpc::Status failedTile(const std::exception& e) {
+// damaged file), INTERNAL otherwise. The client's message names the request; what went wrong
+// (paths, library messages) goes to the log only, as `detail`. The server goes on serving.
+grpc::Status failedTile(const std::exception& e, std::uint64_t id, std::string& detail) {
+  detail = e.what();
+  const std::string ref = " (request " + std::to_string(id) + "; the server's log has the details)";
   if (dynamic_cast<const geo::RasterError*>(&e))
-    return {grpc::StatusCode::DATA_LOSS, std::string("terrain unreadable here: ") + e.what()};
-  return {grpc::StatusCode::INTERNAL, std::string("tile failed: ") + e.what()};
+    return {grpc::StatusCode::DATA_LOSS, "the terrain's raster could not be read here" + ref};
+  if (dynamic_cast<const NonFiniteResult*>(&e))
+    return {grpc::StatusCode::INTERNAL, std::string(e.what()) + ref};
+  return {grpc::StatusCode::INTERNAL, "the tile could not be computed" + ref};
+}
+
+// RESOURCE_EXHAUSTED when a reply would not fit in one message: said to the client and logged
+// as what it is, rather than failing inside gRPC after the handler returned OK.
+grpc::Status checkSize(const google::protobuf::Message& reply, std::size_t limit) {
+  const std::size_t bytes = reply.ByteSizeLong();
+  if (bytes <= limit) return grpc::Status::OK;
+  return {grpc::StatusCode::RESOURCE_EXHAUSTED,
+          "the reply would be " + std::to_string(bytes) + " bytes, over the message limit of " +
+              std::to_string(limit) + "; ask for a smaller tile or half floats"};
+}
+
+// Every value of `window` finite except on voids (which are NaN by design), or NonFiniteResult.
+void requireFinite(std::span<const Rgb> values, const LightingGeometry& g, const Window& window) {
+  for (int r = 0; r < window.h; ++r)
+    for (int c = 0; c < window.w; ++c) {
+      const Rgb& v = values[static_cast<std::size_t>(r) * window.w + c];
+      const std::size_t i = static_cast<std::size_t>(window.y0 + r) * g.width + window.x0 + c;
+      if (!g.voids[i] && !(std::isfinite(v.r) && std::isfinite(v.g) && std::isfinite(v.b)))
+        throw NonFiniteResult(
+            "the lightmap has non-finite values: the terrain's heights are out of range here");
+    }
 }
 
 // Looks up the terrain and checks the tile; a non-OK status names the problem.
 grpc::Status checkTile(const TerrainRegistry& terrains, const std::string& name,
                        const v1::TileId& tile, const ServedTerrain** out) {
   *out = terrains.find(name);
-  if (!*out) return {grpc::StatusCode::NOT_FOUND, "unknown terrain '" + name + "'"};
+  if (!*out) return unknownTerrain(name);
   const ServedTerrain& t = **out;
   if (tile.level() < 0 || tile.level() >= t.levels())
     return invalid("level " + std::to_string(tile.level()) + " out of range [0, " +
@@ -122,6 +149,7 @@ void computeTile(const ServedTerrain& terrain, GeometryCache& cache, const TileJ
   InterreflectionSkip skip;
   const std::vector<Rgb> values =
       relightTile(*g.geometry, local, params, request.radiance(), &skip);
+  requireFinite(values, *g.geometry, local);
   *out.mutable_tile() = job.tile;
   out.set_width(w.w);
   out.set_height(w.h);
@@ -239,6 +267,8 @@ LightingParams lightingFromRequest(const v1::LightingParameters& r, const Served
   if (!(r.interreflection_tolerance() >= 0 && r.interreflection_tolerance() < 1))
     throw InvalidInput("lighting.interreflection_tolerance must be in [0, 1) (0: always)");
   p.interreflection_tolerance = r.interreflection_tolerance();
+  if (!v1::Encoding_IsValid(r.encoding()))
+    throw InvalidInput("lighting.encoding: unknown encoding " + std::to_string(r.encoding()));
   if (r.exposure() < 0 || !std::isfinite(r.exposure()))
     throw InvalidInput("lighting.exposure must be finite and >= 0");
   p.validate();
@@ -274,25 +304,30 @@ void TileService::beginShutdown(std::chrono::milliseconds grace) {
 }
 
 TileService::TileService(TerrainRegistry& terrains, GeometryCache& cache,
-                         WorkerPool& workers, ServiceLimits limits)
-    : terrains_(terrains), cache_(cache), workers_(workers), limits_(limits) {}
+                         WorkerPool& workers, ServiceLimits limits, RequestLog::Sink log)
+    : terrains_(terrains), cache_(cache), workers_(workers), limits_(limits),
+      log_(std::move(log)) {}
 
 grpc::Status TileService::ListTerrains(grpc::ServerContext*, const v1::ListTerrainsRequest*,
                                        v1::ListTerrainsResponse* response) {
+  const std::uint64_t requestId = log_.nextId();
+  std::string detail;
   for (const ServedTerrain* t : terrains_.all()) fillInfo(*t, response->add_terrains());
-  logRequest("ListTerrains", "", 0, grpc::Status::OK, 0);
+  log_.write({"ListTerrains", "", 0, grpc::Status::OK, 0, requestId, detail});
   return grpc::Status::OK;
 }
 
 grpc::Status TileService::GetTerrain(grpc::ServerContext*, const v1::GetTerrainRequest* request,
                                      v1::TerrainInfo* response) {
+  const std::uint64_t requestId = log_.nextId();
+  std::string detail;
   const ServedTerrain* t = terrains_.find(request->terrain());
   grpc::Status s = grpc::Status::OK;
   if (!t)
-    s = {grpc::StatusCode::NOT_FOUND, "unknown terrain '" + request->terrain() + "'"};
+    s = unknownTerrain(request->terrain());
   else
     fillInfo(*t, response);
-  logRequest("GetTerrain", request->terrain(), 0, s, 0);
+  log_.write({"GetTerrain", request->terrain(), 0, s, 0, requestId, detail});
   return s;
 }
 
@@ -303,6 +338,7 @@ struct StreamState {
   std::condition_variable ready;
   std::deque<v1::LightmapTile> done;  // guarded by mutex
   grpc::Status error = grpc::Status::OK;  // guarded by mutex: the first failure
+  std::string errorDetail;                // guarded by mutex: the failure's detail, for the log
   int outstanding = 0;                // guarded by mutex: jobs queued or running
   std::atomic<bool> cancelled{false};
 };
@@ -311,6 +347,8 @@ struct StreamState {
 grpc::Status TileService::StreamLightmaps(grpc::ServerContext* context,
                                           const v1::StreamLightmapsRequest* request,
                                           grpc::ServerWriter<v1::LightmapTile>* writer) {
+  const std::uint64_t requestId = log_.nextId();
+  std::string detail;
   const auto t0 = Clock::now();
   std::vector<TileJob> jobs;
   LightingParams params;
@@ -335,6 +373,9 @@ grpc::Status TileService::StreamLightmaps(grpc::ServerContext* context,
       return invalid(e.what());
     }
     if (request->steps() < 0) return invalid("steps must be >= 0");
+    if (request->steps() > 0 && request->lighting().time().empty() &&
+        !std::isfinite(request->azimuth_end_deg()))
+      return invalid("azimuth_end_deg must be finite");
     if (!request->time_end().empty() && request->lighting().time().empty())
       return invalid("time_end needs lighting.time");
     if (request->steps() > limits_.max_steps)
@@ -398,7 +439,7 @@ grpc::Status TileService::StreamLightmaps(grpc::ServerContext* context,
   std::optional<StreamSlot> slot;
   if (status.ok()) status = openStream(*context, slot);
   if (!status.ok()) {
-    logRequest("StreamLightmaps", request->terrain(), 0, status, since(t0));
+    log_.write({"StreamLightmaps", request->terrain(), 0, status, since(t0), requestId, detail});
     return status;
   }
 
@@ -427,7 +468,7 @@ grpc::Status TileService::StreamLightmaps(grpc::ServerContext* context,
         ++state->outstanding;
       }
       const TileJob job = jobs[next];
-      const bool queued = workers_.trySubmit([this, state, terrain, job, params, lighting] {
+      const bool queued = workers_.trySubmit([this, state, terrain, job, params, lighting, requestId] {
         if (state->cancelled) {
           ++dropped_;
         } else {
@@ -439,7 +480,7 @@ grpc::Status TileService::StreamLightmaps(grpc::ServerContext* context,
             state->done.push_back(std::move(tile));
           } catch (const std::exception& e) {
             std::lock_guard lock(state->mutex);
-            if (state->error.ok()) state->error = failedTile(e);
+            if (state->error.ok()) state->error = failedTile(e, requestId, state->errorDetail);
           }
         }
         std::lock_guard lock(state->mutex);
@@ -460,12 +501,17 @@ grpc::Status TileService::StreamLightmaps(grpc::ServerContext* context,
                             [&] { return !state->done.empty() || !state->error.ok(); });
       if (!state->error.ok()) {
         status = state->error;
+        detail = state->errorDetail;
         state->cancelled = true;
         break;
       }
       batch.swap(state->done);
     }
     for (auto& tile : batch) {
+      if (status = checkSize(tile, limits_.max_message_bytes); !status.ok()) {
+        state->cancelled = true;
+        break;
+      }
       if (!writer->Write(tile)) {
         state->cancelled = true;
         status = {grpc::StatusCode::CANCELLED, "the client went away"};
@@ -480,13 +526,15 @@ grpc::Status TileService::StreamLightmaps(grpc::ServerContext* context,
     std::unique_lock lock(state->mutex);
     state->ready.wait(lock, [&] { return state->outstanding == 0; });
   }
-  logRequest("StreamLightmaps", request->terrain(), written, status, since(t0));
+  log_.write({"StreamLightmaps", request->terrain(), written, status, since(t0), requestId, detail});
   return status;
 }
 
 grpc::Status TileService::GetLightmap(grpc::ServerContext* context,
                                       const v1::GetLightmapRequest* request,
                                       v1::LightmapTile* response) {
+  const std::uint64_t requestId = log_.nextId();
+  std::string detail;
   const ServedTerrain* terrain = nullptr;
   const auto t0 = Clock::now();
   grpc::Status s = checkTile(terrains_, request->terrain(), request->tile(), &terrain);
@@ -499,7 +547,7 @@ grpc::Status TileService::GetLightmap(grpc::ServerContext* context,
     }
   }
   if (!s.ok()) {
-    logRequest("GetLightmap", request->terrain(), 0, s, since(t0));
+    log_.write({"GetLightmap", request->terrain(), 0, s, since(t0), requestId, detail});
     return s;
   }
   std::promise<void> done;
@@ -519,7 +567,7 @@ grpc::Status TileService::GetLightmap(grpc::ServerContext* context,
   while (!workers_.trySubmit(work)) {
     if (context->IsCancelled()) {
       s = {grpc::StatusCode::CANCELLED, "cancelled while waiting for a worker"};
-      logRequest("GetLightmap", request->terrain(), 0, s, since(t0));
+      log_.write({"GetLightmap", request->terrain(), 0, s, since(t0), requestId, detail});
       return s;
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
@@ -529,16 +577,19 @@ grpc::Status TileService::GetLightmap(grpc::ServerContext* context,
     try {
       std::rethrow_exception(failure);
     } catch (const std::exception& e) {
-      s = failedTile(e);
+      s = failedTile(e, requestId, detail);
     }
   }
-  logRequest("GetLightmap", request->terrain(), s.ok() ? 1 : 0, s, since(t0));
+  if (s.ok()) s = checkSize(*response, limits_.max_message_bytes);
+  log_.write({"GetLightmap", request->terrain(), s.ok() ? 1 : 0, s, since(t0), requestId, detail});
   return s;
 }
 
 grpc::Status TileService::GetHorizonTile(grpc::ServerContext*,
                                          const v1::GetHorizonTileRequest* request,
                                          v1::HorizonTile* response) {
+  const std::uint64_t requestId = log_.nextId();
+  std::string detail;
   const auto t0 = Clock::now();
   const ServedTerrain* terrain = nullptr;
   grpc::Status s = checkTile(terrains_, request->terrain(), request->tile(), &terrain);
@@ -574,15 +625,18 @@ grpc::Status TileService::GetHorizonTile(grpc::ServerContext*,
           if (k == 0) std::memcpy(&normals[dst * 12], &g->normals[src], 12);
         }
   } catch (const std::exception& e) {
-    s = failedTile(e);
+    s = failedTile(e, requestId, detail);
   }
-  logRequest("GetHorizonTile", request->terrain(), s.ok() ? 1 : 0, s, since(t0));
+  if (s.ok()) s = checkSize(*response, limits_.max_message_bytes);
+  log_.write({"GetHorizonTile", request->terrain(), s.ok() ? 1 : 0, s, since(t0), requestId, detail});
   return s;
 }
 
 grpc::Status TileService::GetElevationTile(grpc::ServerContext*,
                                            const v1::GetElevationTileRequest* request,
                                            v1::ElevationTile* response) {
+  const std::uint64_t requestId = log_.nextId();
+  std::string detail;
   const ServedTerrain* terrain = nullptr;
   grpc::Status s = checkTile(terrains_, request->terrain(), request->tile(), &terrain);
   if (s.ok()) try {
@@ -600,9 +654,10 @@ grpc::Status TileService::GetElevationTile(grpc::ServerContext*,
       for (int c = 0; c < w.w; ++c)
         response->add_heights(f.isVoid(c, r) ? NAN : f.at(c, r));
   } catch (const std::exception& e) {
-    s = failedTile(e);
+    s = failedTile(e, requestId, detail);
   }
-  logRequest("GetElevationTile", request->terrain(), s.ok() ? 1 : 0, s, 0);
+  if (s.ok()) s = checkSize(*response, limits_.max_message_bytes);
+  log_.write({"GetElevationTile", request->terrain(), s.ok() ? 1 : 0, s, 0, requestId, detail});
   return s;
 }
 
@@ -624,11 +679,13 @@ grpc::Status TileService::authorise(const grpc::ServerContext& context) const {
 grpc::Status TileService::ClearCache(grpc::ServerContext* context,
                                      const v1::ClearCacheRequest* request,
                                      v1::ClearCacheResponse* response) {
+  const std::uint64_t requestId = log_.nextId();
+  std::string detail;
   grpc::Status s = authorise(*context);
   if (s.ok() && !request->terrain().empty() && !terrains_.find(request->terrain()))
-    s = {grpc::StatusCode::NOT_FOUND, "unknown terrain '" + request->terrain() + "'"};
+    s = unknownTerrain(request->terrain());
   if (s.ok()) response->set_entries_dropped(cache_.clear(request->terrain()));
-  logRequest("ClearCache", request->terrain(), 0, s, 0);
+  log_.write({"ClearCache", request->terrain(), 0, s, 0, requestId, detail});
   return s;
 }
 
@@ -667,14 +724,18 @@ TileService::StreamSlot::~StreamSlot() {
 grpc::Status TileService::DeformTerrain(grpc::ServerContext* context,
                                         const v1::DeformTerrainRequest* request,
                                         v1::TerrainChange* response) {
+  const std::uint64_t requestId = log_.nextId();
+  std::string detail;
   const auto t0 = Clock::now();
   grpc::Status s = authorise(*context);
+  if (s.ok() && !v1::DeformMode_IsValid(request->mode()))
+    s = invalid("mode: unknown deform mode " + std::to_string(request->mode()));
   ServedTerrain* terrain = s.ok() ? terrains_.find(request->terrain()) : nullptr;
   if (s.ok() && !terrain)
-    s = {grpc::StatusCode::NOT_FOUND, "unknown terrain '" + request->terrain() + "'"};
+    s = unknownTerrain(request->terrain());
   if (s.ok() && terrain->windowed())
     s = {grpc::StatusCode::FAILED_PRECONDITION,
-         "terrain '" + request->terrain() +
+         "terrain '" + shownName(request->terrain()) +
              "' is served windowed from its raster and cannot be edited; edit the raster"};
   const long samples = static_cast<long>(request->width()) * request->height();
   if (s.ok() && (request->width() <= 0 || request->height() <= 0))
@@ -693,7 +754,7 @@ grpc::Status TileService::DeformTerrain(grpc::ServerContext* context,
          std::to_string(samples) + " samples in one edit, over the limit of " +
              std::to_string(limits_.max_edit_samples)};
   if (!s.ok()) {
-    logRequest("DeformTerrain", request->terrain(), 0, s, since(t0));
+    log_.write({"DeformTerrain", request->terrain(), 0, s, since(t0), requestId, detail});
     return s;
   }
   HeightEdit edit;
@@ -708,7 +769,7 @@ grpc::Status TileService::DeformTerrain(grpc::ServerContext* context,
     std::lock_guard lock(editMutex_);
     if (request->expected_version() != 0 && request->expected_version() != terrain->version()) {
       s = {grpc::StatusCode::FAILED_PRECONDITION,
-           "terrain '" + request->terrain() + "' is at version " +
+           "terrain '" + shownName(request->terrain()) + "' is at version " +
                std::to_string(terrain->version()) + ", not " +
                std::to_string(request->expected_version())};
     } else {
@@ -736,24 +797,26 @@ grpc::Status TileService::DeformTerrain(grpc::ServerContext* context,
       changes_.publish(*response);
     }
   }
-  logRequest("DeformTerrain", request->terrain(), response->invalidated_size(), s, since(t0));
+  log_.write({"DeformTerrain", request->terrain(), response->invalidated_size(), s, since(t0), requestId, detail});
   return s;
 }
 
 grpc::Status TileService::WatchTerrain(grpc::ServerContext* context,
                                        const v1::WatchTerrainRequest* request,
                                        grpc::ServerWriter<v1::TerrainChange>* writer) {
+  const std::uint64_t requestId = log_.nextId();
+  std::string detail;
   const auto t0 = Clock::now();
   const ServedTerrain* terrain = terrains_.find(request->terrain());
   grpc::Status s = grpc::Status::OK;
-  if (!terrain) s = {grpc::StatusCode::NOT_FOUND, "unknown terrain '" + request->terrain() + "'"};
+  if (!terrain) s = unknownTerrain(request->terrain());
   if (s.ok() && request->since_version() > terrain->version())
     s = invalid("since_version " + std::to_string(request->since_version()) +
                 " is ahead of the terrain's version " + std::to_string(terrain->version()));
   std::optional<StreamSlot> slot;
   if (s.ok()) s = openStream(*context, slot);
   if (!s.ok()) {
-    logRequest("WatchTerrain", request->terrain(), 0, s, since(t0));
+    log_.write({"WatchTerrain", request->terrain(), 0, s, since(t0), requestId, detail});
     return s;
   }
   std::uint64_t seen = request->since_version() != 0 ? request->since_version()
@@ -782,7 +845,7 @@ grpc::Status TileService::WatchTerrain(grpc::ServerContext* context,
     }
     if (!ok) break;
   }
-  logRequest("WatchTerrain", request->terrain(), sent, s, since(t0));
+  log_.write({"WatchTerrain", request->terrain(), sent, s, since(t0), requestId, detail});
   return s;
 }
 

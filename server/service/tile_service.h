@@ -8,6 +8,7 @@
 
 #include "engine/lightmap.h"
 #include "service/change_feed.h"
+#include "service/request_log.h"
 #include "service/terrain_registry.h"
 #include "service/worker_pool.h"
 #include "terralux/v1/terralux.grpc.pb.h"
@@ -24,12 +25,16 @@ struct ServiceLimits {
   // its peer address without the port.
   int max_streams_per_client = 16;
   std::size_t max_edit_samples = std::size_t{1} << 22;  // samples of one DeformTerrain
+  // The largest reply the server sends (its gRPC max send size); a larger one is refused with
+  // RESOURCE_EXHAUSTED by the service itself, so that the log says what the client got.
+  std::size_t max_message_bytes = std::size_t{64} << 20;
 };
 
 class TileService final : public v1::Terralux::Service {
  public:
+  // `log` receives one JSON line per request (default: stderr).
   TileService(TerrainRegistry& terrains, GeometryCache& cache, WorkerPool& workers,
-              ServiceLimits limits = {});
+              ServiceLimits limits = {}, RequestLog::Sink log = {});
 
   grpc::Status ListTerrains(grpc::ServerContext*, const v1::ListTerrainsRequest*,
                             v1::ListTerrainsResponse*) override;
@@ -85,6 +90,7 @@ class TileService final : public v1::Terralux::Service {
   std::atomic<std::int64_t> shutdownAt_{0};
   std::atomic<bool> shuttingDown_{false};
   ChangeFeed changes_;
+  RequestLog log_;
   std::mutex streamsMutex_;
   std::map<std::string, int> streams_;  // open streams per client; guarded by streamsMutex_
   std::mutex editMutex_;                // one edit at a time, in version order for the feed

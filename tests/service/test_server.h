@@ -27,9 +27,10 @@ inline std::unique_ptr<ServedTerrain> testTerrain(int size = 200, int tileSize =
 
 struct TestServer {
   explicit TestServer(int workers = 2, ServiceLimits limits = {}, DiskCache* disk = nullptr,
-                      std::unique_ptr<ServedTerrain> terrain = testTerrain())
+                      std::unique_ptr<ServedTerrain> terrain = testTerrain(),
+                      RequestLog::Sink log = {})
       : compute(2), cache(256u << 20, compute, disk), pool(workers, 64),
-        service(registry, cache, pool, limits) {
+        service(registry, cache, pool, limits, std::move(log)) {
     registry.add(std::move(terrain));
     grpc::ServerBuilder builder;
     builder.AddListeningPort("127.0.0.1:0", grpc::InsecureServerCredentials(), &port);

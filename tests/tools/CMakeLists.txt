@@ -51,3 +51,8 @@ add_test(NAME deform
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/deform_test.sh $<TARGET_FILE:terralux-server>
           $<TARGET_FILE:terralux> $<TARGET_FILE:terralux-bake>)
 set_tests_properties(deform PROPERTIES LABELS tools TIMEOUT 180)
+
+add_test(NAME hostile_requests
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/hostile_requests_test.sh $<TARGET_FILE:terralux-server>
+          $<TARGET_FILE:terralux-bake> ${PROJECT_BINARY_DIR}/client/python)
+set_tests_properties(hostile_requests PROPERTIES LABELS tools TIMEOUT 120)
