@@ -56,3 +56,8 @@ add_test(NAME options
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/options_test.sh $<TARGET_FILE:terralux-bake>
           $<TARGET_FILE:terralux-server> $<TARGET_FILE:terralux> $<TARGET_FILE:terralux-view>)
 set_tests_properties(options PROPERTIES LABELS tools TIMEOUT 120)
+
+add_test(NAME hostile_requests
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/hostile_requests_test.sh $<TARGET_FILE:terralux-server>
+          $<TARGET_FILE:terralux-bake> ${PROJECT_BINARY_DIR}/client/python)
+set_tests_properties(hostile_requests PROPERTIES LABELS tools TIMEOUT 120)
