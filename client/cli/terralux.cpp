@@ -47,7 +47,7 @@ const std::vector<Option>& specs() {
       Option("terrain", "NAME", "terrain to light or edit"),
       Option("out", "DIR", "lightmap, timelapse: write the EXR tiles and mosaic here"),
       Option("sun", "AZ,EL", "sun azimuth (from true north) and elevation in degrees")
-          .list({{"azimuth", -360, 360}, {"elevation", -90, 90}}),
+          .list({{"azimuth"}, {"elevation", -90, 90}}),
       Option("time", "ISO8601", "UTC time for the sun (e.g. 2024-06-21T10:00:00Z)"),
       Option("time-end", "ISO8601", "timelapse: the last step's time"),
       Option("lat", "DEG", "latitude for --time on terrains without a CRS").number(-90, 90),
@@ -76,7 +76,7 @@ const std::vector<Option>& specs() {
       Option("attempts", "K", "with --parallel: tries per tile").integer(1, 100).byDefault(5),
       Option("steps", "N", "timelapse: steps after the first").integer(1, 100000),
       Option("to-azimuth", "AZ", "timelapse with --sun: the last step's sun azimuth")
-          .number(-360, 360),
+          .number(-kInf, kInf),
       Option("rect", "X0,Y0,W,H", "deform: the samples to edit at level 0")
           .list({{"x0", 0, kMaxIndex}, {"y0", 0, kMaxIndex}, {"width", 1, kMaxIndex},
                  {"height", 1, kMaxIndex}}),

@@ -47,7 +47,7 @@ const std::vector<Option>& specs() {
           .number(-180, 360, false, true)
           .byDefault(0),
       Option("sun", "AZ,EL", "sun azimuth and elevation in degrees (default 135,30)")
-          .list({{"azimuth", -360, 360}, {"elevation", -90, 90}}),
+          .list({{"azimuth"}, {"elevation", -90, 90}}),
       Option("no-sun", "", "sky light only (an overcast look)"),
       Option("no-sky", "", "sun only: shadows are black"),
       Option("no-shadows", "", "the sun lights every texel facing it"),

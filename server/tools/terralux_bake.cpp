@@ -54,7 +54,7 @@ const std::vector<Option>& optionSpecs() {
           .integer(0, maxThreads()).byDefault(0),
       Option("sun", "AZ,EL", "sun azimuth (from true north) and elevation in degrees (shadow, "
                              "lightmap; default for lightmap 135,35)")
-          .list({{"azimuth", -360, 360}, {"elevation", -90, 90}}),
+          .list({{"azimuth"}, {"elevation", -90, 90}}),
       Option("time", "ISO8601", "UTC time (e.g. 2024-06-21T10:00Z): the sun's position at the "
                                 "raster's centre (georeferenced rasters), or for `sun`"),
       Option("lat", "DEG", "sun: latitude").number(-90, 90).note("latitude in degrees"),
