@@ -125,5 +125,28 @@ TEST(FarField, SeesADistantRidgeOutsideTheWindow) {
   }
 }
 
+// Curvature and refraction in the far field, against the closed form of curvedEarthSlope
+// (R_eff = R / (1 - k) computed here, not by HorizonOptions): the slope 60 to 100 km away
+// lies at atan(0.01), seen through levels of 0.2 to 1.6 km cells. Wrong drops move it by
+// >= 4.7e-3 rad, refraction ignored by 6.1e-4 rad; the levels' smoothing and sampling of the
+// slope err by 3e-7 (measured); allow 3e-5 rad.
+TEST(FarField, CurvatureAndRefractionOnADistantSlope) {
+  const double earthR = 6371000, cell = 100, tanA = 0.01, nearD = 60e3, farD = 100e3;
+  for (double k : {0.0, 0.13}) {
+    const double rEff = earthR / (1 - k);
+    const Heightfield f = curvedEarthSlope(5, cell, tanA, nearD, farD, rEff);
+    const HeightPyramid p(f);
+    HorizonOptions o;
+    o.curvature = true;
+    o.refraction = k;
+    o.earth_radius = earthR;
+    FarFieldOptions far;
+    far.near_distance = 30e3;
+    // Column 0: every level, down to one column wide, still holds the observer's ray north.
+    const double h = farHorizon(p.levels, 0, f.height() - 1, 0, 0, cell, cell, 1, far, o);
+    EXPECT_NEAR(h, std::atan(tanA), 3e-5) << "k=" << k;
+  }
+}
+
 }  // namespace
 }  // namespace terralux::test

@@ -111,6 +111,32 @@ TEST(HorizonScenes, CurvedEarthWall) {
     EXPECT_NEAR(horizonsAt(m, f, 20, 150, o)[0], std::atan(0.2), 1e-4) << m;
 }
 
+// Curvature and refraction against a closed form computed here (R_eff = R / (1 - k), drop
+// d^2 / 2 R_eff; DESIGN.md), not from HorizonOptions: from 60 to 100 km north the slope of
+// curvedEarthSlope lies at atan(0.01) exactly. Without curvature its far end shows,
+// atan(0.01 + farD / 2 R_eff) (+6.8e-3 rad at k = 0). Wrong drops: none or doubled or with
+// the wrong sign move the angle by >= 4.7e-3 rad; refraction ignored (R_eff = R) by
+// k nearD / 2R = 6.1e-4 rad. Allow 3e-5 rad (measured: reference 3e-9, sweep 2.4e-6).
+TEST(HorizonScenes, CurvatureAndRefractionOnADistantSlope) {
+  const double earthR = 6371000, cell = 100, tanA = 0.01, nearD = 60e3, farD = 100e3;
+  for (double k : {0.0, 0.13}) {
+    const double rEff = earthR / (1 - k);
+    const Heightfield f = curvedEarthSlope(5, cell, tanA, nearD, farD, rEff);
+    HorizonOptions o;
+    o.curvature = true;
+    o.refraction = k;
+    o.earth_radius = earthR;
+    for (const auto& m : exactMethods())
+      EXPECT_NEAR(horizonsAt(m, f, 2, f.height() - 1, o)[0], std::atan(tanA), 3e-5)
+          << m << " k=" << k;
+    o.curvature = false;
+    for (const auto& m : exactMethods())
+      EXPECT_NEAR(horizonsAt(m, f, 2, f.height() - 1, o)[0],
+                  std::atan(tanA + farD / (2 * rEff)), 3e-5)
+          << m << " k=" << k << " without curvature";
+  }
+}
+
 // The number of consecutive shadowed texels (V < 1/2) north of a wall of height H with the
 // sun from the south at elevation e, azimuth offset delta: H cot(e) cos(delta) / cell.
 int shadowLength(const std::string& method, const Heightfield& f, int col, int wallRow,

@@ -31,6 +31,22 @@ inline Heightfield plane(int size, double cell, double slope, double upslope) {
   });
 }
 
+// Earth curvature without dropCoefficient(): a long thin grid, `width` columns of `cell`
+// metres, observed from its last (southern) row at height 0. Flat ground out to `nearD`
+// metres north, then a cliff up to a slope that follows an earth of radius rEff at a constant
+// elevation angle atan(tanA) as seen from the observer, out to `farD`: z = tanA d + d^2 /
+// (2 rEff), so (z - d^2 / 2 rEff) / d = tanA for every d in [nearD, farD]; flat again beyond,
+// for 5 km. The right drop lines the whole slope up at atan(tanA); too little drop shows its
+// far end higher, too much its near edge lower.
+inline Heightfield curvedEarthSlope(int width, double cell, double tanA, double nearD,
+                                    double farD, double rEff) {
+  const int rows = static_cast<int>(std::lround((farD + 5000) / cell)) + 1;
+  return sampled(width, rows, cell, [&](double, double y) {
+    const double d = y + (rows - 1) * cell;  // distance north of the last row
+    return d >= nearD && d <= farD ? tanA * d + d * d / (2 * rEff) : 0.0;
+  });
+}
+
 // The D horizon angles of one sample by a named method (reference: per-texel rays, so that
 // large scenes stay cheap; others: the whole field).
 inline std::vector<float> horizonsAt(const std::string& method, const Heightfield& f, int col,
