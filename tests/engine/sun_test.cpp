@@ -1,7 +1,10 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
+#include "engine/lighting_geometry.h"
+#include "engine/lightmap.h"
 #include "engine/sun.h"
 
 namespace terralux {
@@ -29,6 +32,70 @@ TEST(SunDisc, MonotoneInElevationAndSymmetric) {
     // The area above the edge plus the area below it is the whole disc.
     EXPECT_NEAR(v + sunVisibleFraction(2 * h - e, h, r), 1.0, 1e-12);
     previous = v;
+  }
+}
+
+// The disc's visible fraction, written out here (DESIGN.md, "Sun"): the area of a disc of
+// radius 1 above a chord at height -x, over pi.
+double discFraction(double x) {
+  x = std::clamp(x, -1.0, 1.0);
+  return 0.5 + (x * std::sqrt(1 - x * x) + std::asin(x)) / kPi;
+}
+
+// Flat ground under a horizon of `h` (radians) in every direction, set by hand so that it is
+// known exactly (no horizon method involved).
+LightingGeometry underConstantHorizon(float h) {
+  const Heightfield flat(3, 3, 10, 10);
+  HorizonField horizons(16, 3, 3);
+  for (int k = 0; k < horizons.directions(); ++k)
+    std::fill(horizons.plane(k).begin(), horizons.plane(k).end(), h);
+  InlineExecutor ex;
+  return LightingGeometry(flat, std::move(horizons), ex);
+}
+
+// The sun's visible fraction as relight() applies it: the centre texel's direct irradiance
+// with shadows over the same without them.
+double relitFraction(const LightingGeometry& g, double elevation, double radius) {
+  InlineExecutor ex;
+  LightingParams p;
+  p.sky = false;
+  p.interreflection = InterreflectionMode::kNone;
+  p.sun_azimuth = radians(200);
+  p.sun_elevation = elevation;
+  p.sun_radius = radius;
+  const double shadowed = relight(g, p, ex).irradiance[4].g;
+  p.shadows = false;
+  return shadowed / relight(g, p, ex).irradiance[4].g;
+}
+
+// relight() follows the disc's closed form at e = h - r, h - r/2, h, h + r/2, h + r, for the
+// real sun and a larger artistic one (so that a radius other than the default must reach the
+// shadow). A point sun gives 0 and 1 at h -/+ r/2, where the disc gives 0.1955 and 0.8045.
+// Float irradiance: ratios good to 1e-6; allow 1e-4.
+TEST(SunDisc, RelightFollowsTheDiscBehindAKnownHorizon) {
+  const float h = static_cast<float>(radians(5));
+  const LightingGeometry g = underConstantHorizon(h);
+  for (double r : {kSunAngularRadius, radians(1.5)})
+    for (double x : {-1.0, -0.5, 0.0, 0.5, 1.0})
+      EXPECT_NEAR(relitFraction(g, h + x * r, r), discFraction(x), 1e-4)
+          << "r " << degrees(r) << " deg, x " << x;
+}
+
+// The penumbra, from the first light to the full disc, spans 2 r in the sun's elevation
+// (steps of r / 100; allow two of them). A point sun has none; a lightmap that ignored the
+// requested radius would span the default 0.53 degrees, not 3.
+TEST(SunDisc, PenumbraIsTwiceTheRadiusWide) {
+  const float h = static_cast<float>(radians(5));
+  const LightingGeometry g = underConstantHorizon(h);
+  for (double r : {kSunAngularRadius, radians(1.5)}) {
+    const double step = r / 100;
+    double firstLight = NAN, fullDisc = NAN;
+    for (int i = -150; i <= 150; ++i) {
+      const double e = h + i * step, v = relitFraction(g, e, r);
+      if (std::isnan(firstLight) && v > 0) firstLight = e;
+      if (std::isnan(fullDisc) && v >= 1) fullDisc = e;
+    }
+    EXPECT_NEAR(fullDisc - firstLight, 2 * r, 2 * step) << "r " << degrees(r) << " deg";
   }
 }
 
