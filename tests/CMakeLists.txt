@@ -35,8 +35,8 @@ if(TERRALUX_BUILD_TOOLS)
   target_include_directories(geo_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   gtest_discover_tests(geo_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS geo)
   add_executable(stability_tests stability/stability_test.cpp)
-  target_link_libraries(stability_tests PRIVATE terralux_geo GDAL::GDAL terralux_warnings
-    GTest::gtest_main)
+  target_link_libraries(stability_tests PRIVATE terralux_geo GDAL::GDAL
+    ${GeographicLib_LIBRARIES} terralux_warnings GTest::gtest_main)
   gtest_discover_tests(stability_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS stability)
   add_executable(service_tests service/service_test.cpp service/windowed_terrain_test.cpp
     service/deform_test.cpp service/adaptive_service_test.cpp

@@ -8,9 +8,11 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <tuple>
 
+#include <GeographicLib/Geodesic.hpp>
 #include <gdal_priv.h>
 #include <ogr_spatialref.h>
 #include <unistd.h>
@@ -38,7 +40,30 @@ Heightfield scene(int n, double cell, F&& height) {
 
 struct Check {
   double horizonMeanDeg = 0, horizonMaxDeg = 0;  // against reference
+  // Against the reference searching as far as the method does (scan and seed: their short
+  // directions to kScanCells); the same as horizonMeanDeg for the full-distance methods.
+  double inRangeMeanDeg = 0;
 };
+
+// How far scan, and the short directions of seed, search: HorizonOptions::scan_cells cells,
+// written out here so that a change to the methods' reach shows as an error.
+constexpr double kScanCells = 32;
+
+// Mean and largest |a - b| in degrees over the non-void texels of every direction.
+std::pair<double, double> horizonError(const Heightfield& f, const HorizonField& a,
+                                       const HorizonField& b) {
+  double mean = 0, worst = 0;
+  std::size_t n = 0;
+  for (int k = 0; k < a.directions(); ++k)
+    for (std::size_t i = 0; i < f.size(); ++i) {
+      if (f.voidMask()[i]) continue;
+      const double e = degrees(std::fabs(a.plane(k)[i] - b.plane(k)[i]));
+      mean += e;
+      worst = std::max(worst, e);
+      ++n;
+    }
+  return {mean / static_cast<double>(n), worst};
+}
 
 // Every output of `method` on `f` finite and in range; returns its error against reference.
 Check checkMethod(const std::string& name, const Heightfield& f, const std::string& method,
@@ -64,18 +89,9 @@ Check checkMethod(const std::string& name, const Heightfield& f, const std::stri
       }
     }
   Check c;
-  if (reference && h.directions() == reference->directions()) {
-    std::size_t n = 0;
-    for (int k = 0; k < h.directions(); ++k)
-      for (std::size_t i = 0; i < f.size(); ++i) {
-        if (f.voidMask()[i]) continue;
-        const double e = degrees(std::fabs(h.plane(k)[i] - reference->plane(k)[i]));
-        c.horizonMeanDeg += e;
-        c.horizonMaxDeg = std::max(c.horizonMaxDeg, e);
-        ++n;
-      }
-    c.horizonMeanDeg /= static_cast<double>(n);
-  }
+  if (reference && h.directions() == reference->directions())
+    std::tie(c.horizonMeanDeg, c.horizonMaxDeg) = horizonError(f, h, *reference);
+  c.inRangeMeanDeg = c.horizonMeanDeg;
   const LightingGeometry g(f, h, pool);
   for (std::size_t i = 0; i < f.size(); ++i) {
     if (f.voidMask()[i]) continue;
@@ -108,28 +124,56 @@ Check checkMethod(const std::string& name, const Heightfield& f, const std::stri
   return c;
 }
 
+// The reference over D directions, searching to maxDistance metres.
+HorizonField referenceTo(const Heightfield& f, int directions, double maxDistance) {
+  ThreadPool pool(2);
+  HorizonOptions o;
+  o.directions = directions;
+  o.max_distance = maxDistance;
+  return makeHorizonMethod("reference")->compute(f, o, pool);
+}
+
 // All methods on a scene; returns each one's error.
 std::map<std::string, Check> checkAll(const std::string& name, const Heightfield& f) {
   std::map<std::string, Check> out;
-  HorizonField ref, ref8;
+  HorizonField ref;
   out["reference"] = checkMethod(name, f, "reference", nullptr, &ref);
-  {
-    ThreadPool pool(2);
-    HorizonOptions o;
-    o.directions = 8;
-    ref8 = makeHorizonMethod("reference")->compute(f, o, pool);  // for seed's 8 directions
+  const double inf = std::numeric_limits<double>::infinity();
+  const double scanReach = kScanCells * std::max(f.dx(), f.dy());
+  const HorizonField ref8 = referenceTo(f, 8, inf);  // for seed's 8 directions
+  // What scan and seed should find: the reference to their reach, seed's two directions along
+  // the sun's path (azimuths 90 and 270 of its 8) to the full distance.
+  const HorizonField scanRef = referenceTo(f, 16, scanReach);
+  HorizonField seedRef = referenceTo(f, 8, scanReach);
+  for (int k : {2, 6}) std::copy_n(ref8.plane(k).data(), f.size(), seedRef.plane(k).data());
+  for (std::size_t m = 1; m < kMethods.size(); ++m) {
+    const std::string& method = kMethods[m];
+    HorizonField h;
+    out[method] = checkMethod(name, f, method, method == "seed" ? &ref8 : &ref, &h);
+    if (method == "sweep") continue;
+    out[method].inRangeMeanDeg =
+        horizonError(f, h, method == "seed" ? seedRef : scanRef).first;
+    std::printf("%-22s %-9s within its reach vs reference: mean %.4f deg\n", name.c_str(),
+                method.c_str(), out[method].inRangeMeanDeg);
   }
-  for (std::size_t m = 1; m < kMethods.size(); ++m)
-    out[kMethods[m]] = checkMethod(name, f, kMethods[m], kMethods[m] == "seed" ? &ref8 : &ref);
   for (const auto& [m, c] : out) {
     ::testing::Test::RecordProperty(name + "." + m + ".mean_deg", std::to_string(c.horizonMeanDeg));
   }
   return out;
 }
 
+// Mean errors (degrees) of scan and seed against the reference searching as far as they do:
+// bounds about twice what they measure on each scene (printed "within its reach"), so that
+// a method that searches less far than it says, or samples its range worse, fails.
+void expectWithinReach(const std::map<std::string, Check>& e, double scan, double seed) {
+  EXPECT_LT(e.at("scan").inRangeMeanDeg, scan);
+  EXPECT_LT(e.at("seed").inRangeMeanDeg, seed);
+}
+
 TEST(Stability, SingleTexelSpike) {
   const auto e = checkAll("spike", scene(97, 30, [](int c, int r) { return c == 48 && r == 48 ? 500 : 0; }));
   EXPECT_LT(e.at("sweep").horizonMeanDeg, 0.2);
+  expectWithinReach(e, 0.06, 0.09);  // measured 0.031, 0.047
 }
 
 TEST(Stability, KnifeEdgeRidgesOffAxis) {
@@ -144,15 +188,19 @@ TEST(Stability, KnifeEdgeRidgesOffAxis) {
     // The worst case of the sweep (docs/stability.md): a ridge one texel wide, across the
     // sweep's lines, next to the texels it shades. Bounded, not small.
     EXPECT_LT(e.at("sweep").horizonMeanDeg, 1.5);
+    expectWithinReach(e, 1.0, 1.6);  // measured 0.37, 0.54 (22.5); 0.66, 1.04 (33.7)
   }
 }
 
 TEST(Stability, VerticalCliffAndThousandMetreSteps) {
-  checkAll("cliff", scene(97, 30, [](int c, int) { return c < 48 ? 0 : 1000; }));
+  const auto cliff = checkAll("cliff", scene(97, 30, [](int c, int) { return c < 48 ? 0 : 1000; }));
+  EXPECT_LT(cliff.at("sweep").horizonMeanDeg, 0.15);  // measured 0.067
+  expectWithinReach(cliff, 0.15, 0.12);                // measured 0.074, 0.062
   const auto e = checkAll("steps", scene(97, 30, [](int c, int) { return 1000.0 * (c / 12); }));
   // Each step is a cliff within half a cell of the texels at its foot, where the sweep's
   // lines and the reference's ray see different sub-cell slopes (docs/stability.md).
   EXPECT_LT(e.at("sweep").horizonMeanDeg, 0.4);
+  expectWithinReach(e, 0.18, 0.01);  // measured 0.088, 0.0001
 }
 
 TEST(Stability, VoidsNextToPeaks) {
@@ -162,7 +210,9 @@ TEST(Stability, VoidsNextToPeaks) {
   for (int r = 40; r < 56; ++r)
     for (int c = 44; c < 60; ++c) f.setVoid(c, r);
   f.fillVoids();
-  checkAll("voids by a peak", f);
+  const auto e = checkAll("voids by a peak", f);
+  EXPECT_LT(e.at("sweep").horizonMeanDeg, 0.03);  // measured 0.010
+  expectWithinReach(e, 0.1, 0.1);                 // measured 0.047, 0.047
 }
 
 TEST(Stability, PerfectlyFlatTile) {
@@ -201,7 +251,11 @@ TEST(Stability, EightThousandMetresOnOneMetreCells) {
 
 // Continuity in the sun's elevation: from -2 to 10 degrees in 0.05-degree steps over a
 // ridge, the mean sun visibility and irradiance never jump by more than the sun's disc
-// allows (a 0.05-degree step moves at most a tenth of the disc's 0.53 degrees).
+// allows (a 0.05-degree step moves at most a tenth of the disc's 0.53 degrees). Per texel as
+// well, where a point sun would jump from 0 to 1: the disc's V(x) = 1/2 + (x sqrt(1 - x^2) +
+// asin x) / pi, x = (e - h) / r, has slope dV/de = 2 sqrt(1 - x^2) / (pi r) <= 2 / (pi r), so
+// a step of de moves V by at most 2 de / (pi r) = 0.1194, in sunVisibility and in relight()
+// (its shadowed over its unshadowed irradiance). Allow 0.12.
 TEST(Stability, SunGrazingARidgeIsContinuousInElevation) {
   TerrainSpec spec;
   spec.width = spec.height = 129;
@@ -211,7 +265,10 @@ TEST(Stability, SunGrazingARidgeIsContinuousInElevation) {
   HorizonOptions o;
   const LightingGeometry g(f, makeHorizonMethod("sweep")->compute(f, o, pool), pool);
   double prevVis = -1, prevE = -1, worstVis = 0, worstE = 0;
-  for (double el = -2; el <= 10; el += 0.05) {
+  const double stepDeg = 0.05;
+  std::vector<double> prevTexelVis(f.size(), NAN), prevTexelRelit(f.size(), NAN);
+  double worstTexelVis = 0, worstTexelRelit = 0;
+  for (double el = -2; el <= 10; el += stepDeg) {
     LightingParams p;
     p.sun_azimuth = radians(101);
     p.sun_elevation = radians(el);
@@ -221,6 +278,17 @@ TEST(Stability, SunGrazingARidgeIsContinuousInElevation) {
     const Lightmap lm = relight(g, p, pool);
     double v = 0, e = 0;
     for (std::size_t i = 0; i < f.size(); ++i) v += vis[i], e += lm.irradiance[i].g;
+    p.shadows = false;
+    const Lightmap open = relight(g, p, pool);
+    for (std::size_t i = 0; i < f.size(); ++i) {
+      // NaN where the sun does not reach the texel at all (it faces away, or below -1 degree):
+      // fmax then keeps the worst so far.
+      const double relit = open.irradiance[i].g > 0 ? lm.irradiance[i].g / open.irradiance[i].g : NAN;
+      worstTexelVis = std::fmax(worstTexelVis, std::fabs(vis[i] - prevTexelVis[i]));
+      worstTexelRelit = std::fmax(worstTexelRelit, std::fabs(relit - prevTexelRelit[i]));
+      prevTexelVis[i] = vis[i];
+      prevTexelRelit[i] = relit;
+    }
     v /= static_cast<double>(f.size());
     e /= static_cast<double>(f.size());
     if (prevVis >= 0) {
@@ -234,6 +302,10 @@ TEST(Stability, SunGrazingARidgeIsContinuousInElevation) {
               worstVis, worstE);
   EXPECT_LT(worstVis, 0.03);
   EXPECT_LT(worstE, 15.0);
+  std::printf("largest step of one texel: visibility %.4f, relit fraction %.4f (disc: %.4f)\n",
+              worstTexelVis, worstTexelRelit, 2 * radians(stepDeg) / (kPi * kSunAngularRadius));
+  EXPECT_LT(worstTexelVis, 0.12);
+  EXPECT_LT(worstTexelRelit, 0.12);
 }
 
 // A tall mountain just outside a windowed tile's apron: only the far field can see it, and
@@ -282,7 +354,8 @@ TEST(Stability, GeographicNearThePoleAndAcrossTheAntimeridian) {
     for (int r = 0; r < 64; ++r)
       for (int c = 0; c < 64; ++c) z[r * 64 + c] = static_cast<float>(300 * std::sin(c * 0.2) * std::sin(r * 0.15) + 400);
     geo::Georeference g;
-    g.geotransform = {lon0, 0.003125, 0, lat0, 0, -0.0015625};  // ends at 89.85 / 60.0
+    const double cellLon = 0.003125, cellLat = 0.0015625;  // degrees
+    g.geotransform = {lon0, cellLon, 0, lat0, 0, -cellLat};  // ends at 89.85 / 60.0
     OGRSpatialReference srs;
     srs.importFromEPSG(4326);
     char* wkt = nullptr;
@@ -294,7 +367,17 @@ TEST(Stability, GeographicNearThePoleAndAcrossTheAntimeridian) {
     const geo::Terrain t = geo::readTerrain(path);
     std::filesystem::remove(path);
     EXPECT_GT(t.field.dx(), 0.1);  // metric even near the pole
-    std::printf("%-12s cell %.2f x %.2f m\n", name, t.field.dx(), t.field.dy());
+    // The WGS 84 geodesic lengths of one cell east-west and north-south at the raster's
+    // middle latitude (89.9 N: 0.61 m east-west; 60.05 N: 174 m), within 1 %.
+    const double midLat = lat0 - 32 * cellLat, lon = lon0 + 32 * cellLon;
+    double dxTrue, dyTrue;
+    const auto& wgs84 = GeographicLib::Geodesic::WGS84();
+    wgs84.Inverse(midLat, lon, midLat, lon + cellLon, dxTrue);
+    wgs84.Inverse(midLat - cellLat / 2, lon, midLat + cellLat / 2, lon, dyTrue);
+    EXPECT_NEAR(t.field.dx(), dxTrue, 0.01 * dxTrue) << name;
+    EXPECT_NEAR(t.field.dy(), dyTrue, 0.01 * dyTrue) << name;
+    std::printf("%-12s cell %.2f x %.2f m (geodesic %.2f x %.2f m)\n", name, t.field.dx(),
+                t.field.dy(), dxTrue, dyTrue);
     checkMethod(std::string("geographic ") + name, t.field, "sweep", nullptr);
     const auto centre = geo::centreLatLon(t.georef, 64, 64);
     ASSERT_TRUE(centre);
