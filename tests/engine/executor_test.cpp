@@ -1,6 +1,10 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <mutex>
 #include <thread>
 #include <vector>
 
@@ -21,9 +25,47 @@ TEST(ThreadPool, VisitsEveryIndexOnce) {
   }
 }
 
+// True when `parties` chunks of one parallelFor are all running at the same moment: each
+// chunk waits (at most `patience`, so that a serial executor fails instead of hanging) until
+// all have arrived. With n = parties the pool hands out chunks of one index, and a thread takes
+// another only after its first has returned, so they meet only if `parties` threads run them.
+bool chunksMeet(Executor& ex, int parties,
+                std::chrono::milliseconds patience = std::chrono::seconds(10)) {
+  std::mutex m;
+  std::condition_variable arrived;
+  int count = 0, calls = 0;
+  bool met = true;
+  ex.parallelFor(static_cast<std::size_t>(parties), [&](std::size_t, std::size_t) {
+    std::unique_lock lock(m);
+    ++calls;
+    ++count;
+    arrived.notify_all();
+    if (!arrived.wait_for(lock, patience, [&] { return count >= parties; })) {
+      met = false;
+      count = parties;  // the others need not wait out their patience as well
+      arrived.notify_all();
+    }
+  });
+  return met && calls == parties;
+}
+
+// Two chunks of one loop run at once on a 2-thread pool (a serial pool would run them one
+// after the other and never meet); the inline executor, serial by design, does not.
+TEST(ThreadPool, TwoThreadsRunTwoChunksAtOnce) {
+  ThreadPool pool(2);
+  EXPECT_EQ(pool.concurrency(), 2);
+  EXPECT_TRUE(chunksMeet(pool, 2));
+  InlineExecutor serial;
+  EXPECT_FALSE(chunksMeet(serial, 2, std::chrono::milliseconds(100)));
+}
+
+// The default pool has one thread per core (std::thread::hardware_concurrency, 1 when it is
+// unknown) and all of them run one loop's chunks at the same time.
 TEST(ThreadPool, DefaultUsesTheMachinesCores) {
   ThreadPool pool;
-  EXPECT_GE(pool.concurrency(), 1);
+  const int cores = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  EXPECT_EQ(pool.concurrency(), cores);
+  EXPECT_TRUE(chunksMeet(pool, cores));
 }
 
 }  // namespace
