@@ -129,13 +129,18 @@ double relativeRmsG(const Lightmap& a, const Lightmap& b, const SampleRect& in) 
 
 // interreflectionBound is an upper bound on what interreflection changes, over all texels
 // and over a window inside the apron, on rough and gentle terrain, low sun and high; with a
-// tolerance above it the bounce is left out, below it the lightmap is the full one.
+// tolerance above it the bounce is left out, below it the lightmap is the full one. The bound
+// is also tight enough to be worth having: at most 20 times the measured change (measured up
+// to 15, neighbourhood form at low sun, where max E / rms E is large), and below the largest
+// tolerance a request may give in 15 of the 16 cases, so that the skip checks run (a constant
+// bound of 1, or of 1e9, fails both).
 TEST(Lightmap, InterreflectionBoundHoldsAndDecidesTheSkip) {
   TerrainSpec gentle;
   gentle.width = gentle.height = 96;
   gentle.relief = 60;
   const Heightfield rough = smallTerrain(), low = generateTerrain(gentle);
   InlineExecutor ex;
+  int skipChecked = 0;
   for (const Heightfield* f : {&rough, &low}) {
     const LightingGeometry g = geometryOf(*f);
     for (const double elevation : {8.0, 50.0})
@@ -154,10 +159,12 @@ TEST(Lightmap, InterreflectionBoundHoldsAndDecidesTheSkip) {
           const double bound = interreflectionBound(g, mode, p.albedo, direct.irradiance, in, ex);
           EXPECT_GT(change, 0);
           EXPECT_LE(change, bound);
-          std::printf("  elevation %2.0f, %s, %s: change %.4f, bound %.4f\n", elevation,
+          EXPECT_LE(bound, 20 * change);
+          std::printf("  elevation %2.0f, %s, %s: change %.5f, bound %.5f (%.1f x)\n", elevation,
                       mode == InterreflectionMode::kLocal ? "local" : "neighbourhood",
-                      in.empty() ? "all texels" : "inner window", change, bound);
+                      in.empty() ? "all texels" : "inner window", change, bound, bound / change);
           if (bound * 1.01 >= 1) continue;  // beyond any tolerance a request may give
+          ++skipChecked;
           // A tolerance just above the bound skips the bounce; just below, it does not.
           p.interreflection_tolerance = bound * 1.01;
           const Lightmap skipped = relight(g, p, ex);
@@ -178,6 +185,7 @@ TEST(Lightmap, InterreflectionBoundHoldsAndDecidesTheSkip) {
                 interreflectionBound(g, InterreflectionMode::kNeighbourhood, p.albedo,
                                      direct.irradiance, {}, ex));
   }
+  EXPECT_EQ(skipChecked, 15);
 }
 
 // The normal table changes the sun term by at most the cosine error of its worst entry.
@@ -199,7 +207,13 @@ TEST(Lightmap, NormalTableStaysWithinItsBound) {
 }
 
 // Outside the sun's reach nothing turns NaN or negative: sun below the horizon gives a
-// sky-only picture at twilight and darkness at night.
+// sky-only picture at twilight and darkness at night. At -2 degrees the picture is sky light
+// only (the proto: "below the horizon gives a sky-only or dark tile"). The sun's disc (radius
+// 0.27 degrees) lies wholly below the horizontal and the direct beam fades to 0 within 1 degree
+// below it (lighting-model.md), so the map equals the one with the sun switched off; the clear
+// sky fades linearly over the 6 degrees of civil twilight, keeping its shape at sunset
+// (Preetham's sky with the sun on the horizon), so on open ground it is (6 - 2) / 6 of the
+// sky-only light at sunset, and every texel that sees some sky is lit.
 TEST(Lightmap, SunBelowTheHorizonIsDarkNotNan) {
   const LightingGeometry g = geometryOf(smallTerrain());
   InlineExecutor ex;
@@ -215,6 +229,28 @@ TEST(Lightmap, SunBelowTheHorizonIsDarkNotNan) {
   for (const Rgb& e : dusk.irradiance) {
     ASSERT_TRUE(std::isfinite(e.g));
     EXPECT_GE(e.g, 0.0f);
+  }
+  p.sun = false;
+  const Lightmap skyOnly = relight(g, p, ex);
+  int lit = 0;
+  for (std::size_t i = 0; i < g.texels(); ++i) {
+    for (int c = 0; c < 3; ++c) ASSERT_EQ(dusk.irradiance[i][c], skyOnly.irradiance[i][c]) << i;
+    if (g.svf[i] > 0.05f) {
+      EXPECT_GT(dusk.irradiance[i].b, 0.0f) << i;
+      ++lit;
+    }
+  }
+  EXPECT_GT(lit, static_cast<int>(g.texels()) / 2);
+
+  const LightingGeometry flat = geometryOf(Heightfield(32, 32, 10, 10));
+  const Rgb atDusk = relight(flat, p, ex).irradiance[16 * 32 + 16];
+  p.sun_elevation = 0;
+  const Rgb atSunset = relight(flat, p, ex).irradiance[16 * 32 + 16];
+  std::printf("open ground, sky only: sunset %.2f %.2f %.2f, -2 degrees %.2f %.2f %.2f W/m^2\n",
+              atSunset.r, atSunset.g, atSunset.b, atDusk.r, atDusk.g, atDusk.b);
+  for (int c = 0; c < 3; ++c) {
+    EXPECT_GT(atSunset[c], 1.0f) << c;
+    EXPECT_NEAR(atDusk[c], atSunset[c] * 4 / 6, 1e-4 * atSunset[c]) << c;
   }
 }
 
