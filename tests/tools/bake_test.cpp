@@ -7,7 +7,9 @@
 
 #include "scratch_dir.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -53,6 +55,30 @@ std::vector<float> band(GDALDataset* ds, int b) {
   return v;
 }
 
+// A Float32 GeoTIFF DEM of w x h samples, heights from height(col, row); epsg 0 leaves it
+// without a CRS (a local grid in metres).
+template <typename HeightOf>
+void writeDem(const fs::path& path, int w, int h, const double (&gt)[6], int epsg,
+              HeightOf height) {
+  GDALAllRegister();
+  GDALDriver* drv = GetGDALDriverManager()->GetDriverByName("GTiff");
+  std::unique_ptr<GDALDataset, Closer> ds(drv->Create(path.c_str(), w, h, 1, GDT_Float32, nullptr));
+  ASSERT_TRUE(ds);
+  double g[6];
+  std::copy(gt, gt + 6, g);
+  ds->SetGeoTransform(g);
+  if (epsg) {
+    OGRSpatialReference srs;
+    srs.importFromEPSG(epsg);
+    ds->SetSpatialRef(&srs);
+  }
+  std::vector<float> v(static_cast<std::size_t>(w) * h);
+  for (int r = 0; r < h; ++r)
+    for (int c = 0; c < w; ++c) v[static_cast<std::size_t>(r) * w + c] = height(c, r);
+  ASSERT_EQ(ds->GetRasterBand(1)->RasterIO(GF_Write, 0, 0, w, h, v.data(), w, h, GDT_Float32, 0, 0),
+            CE_None);
+}
+
 TEST(Bake, SvfOfTheDemoTerrainIsAGeoTiffInRange) {
   const fs::path out = scratch() / "svf.tif";
   const BakeRun r = bake("svf --dem demo:96 --out " + out.string() + " --threads 2");
@@ -88,6 +114,33 @@ TEST(Bake, HorizonWritesOneBandPerDirectionInDegrees) {
   for (float v : band(ds.get(), 3)) {
     EXPECT_GE(v, -90.0f);
     EXPECT_LE(v, 90.0f);
+  }
+}
+
+// On a plane rising eastwards with slope s (z = s x on a local grid of 10 m cells, no CRS, so
+// no curvature) the terrain seen along azimuth phi rises at s sin(phi) per metre at every
+// distance, so the horizon is atan(s sin phi) exactly (closed form; negative where the plane
+// falls away), in degrees, in band k for azimuth k 360 / D, named "azimuth=<deg>".
+TEST(Bake, HorizonBandsOfAPlaneAreItsSlopeInDegrees) {
+  const fs::path dem = scratch() / "plane.tif", out = scratch() / "plane_horizon.tif";
+  const double slope = 0.6, gt[6] = {0, 10, 0, 410, 0, -10};
+  writeDem(dem, 41, 41, gt, 0, [&](int c, int) { return static_cast<float>(slope * 10 * c); });
+  const BakeRun r = bake("horizon --dem " + dem.string() + " --directions 8 --out " + out.string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  auto ds = open(out);
+  ASSERT_TRUE(ds);
+  ASSERT_EQ(ds->GetRasterCount(), 8);
+  for (int k = 0; k < 8; ++k) {
+    const double az = 45.0 * k;
+    EXPECT_EQ(std::string(ds->GetRasterBand(k + 1)->GetDescription()),
+              "azimuth=" + std::to_string(45 * k));
+    const double expected = std::atan(slope * std::sin(az * M_PI / 180)) * 180 / M_PI;
+    const auto v = band(ds.get(), k + 1);
+    // Texels at least 5 cells from every edge: each ray has terrain to see.
+    for (int row = 5; row < 36; row += 3)
+      for (int col = 5; col < 36; col += 3)
+        ASSERT_NEAR(v[row * 41 + col], expected, 0.05)
+            << "azimuth " << az << " at column " << col << ", row " << row;
   }
 }
 
@@ -192,6 +245,54 @@ TEST(Bake, SunPrintsJson) {
   for (const char* key : {"\"azimuth_deg\": 194.34", "\"zenith_deg\": 50.11", "\"elevation_deg\"",
                           "\"sunrise\": \"2003-10-17T13:12", "\"sunset\": \"2003-10-18T00:1"})
     EXPECT_NE(json.find(key), std::string::npos) << key << " in " << json;
+}
+
+// --time is the sun at the raster's centre at that instant: on a geographic DEM centred on
+// NREL SPA's published example (DESIGN.md: 2003-10-17 12:30:30 UTC-7 at 39.742476 N,
+// 105.1786 W; topocentric azimuth 194.34024, zenith 50.11162 degrees, SPA's stated
+// uncertainty 0.0003 degrees) the shadow map of `--time` is that of `--sun` with SPA's angles.
+// The tool observes at sea level and standard pressure where SPA has 1830 m and 820 mbar:
+// refraction at 40 degrees differs by 0.004 degrees, parallax by less, so the echoed angles
+// are held to 0.01 degrees and the two maps to 0.002 on average (a disc of radius 0.27
+// degrees moves the visible fraction by at most 0.03 for 0.01 degrees).
+TEST(Bake, TimeGivesTheSunOfSpasExample) {
+  const fs::path dem = scratch() / "golden.tif", byTime = scratch() / "golden_time.tif",
+                 bySun = scratch() / "golden_sun.tif";
+  const int n = 81;
+  const double cell = 0.0003;  // degrees: about 33 m north-south, 26 m east-west
+  const double gt[6] = {-105.1786 - cell * n / 2, cell, 0, 39.742476 + cell * n / 2, 0, -cell};
+  writeDem(dem, n, n, gt, 4326, [](int c, int r) {
+    return static_cast<float>(1800 + 300 * std::sin(c * 0.4) * std::cos(r * 0.3));
+  });
+  const BakeRun t = bake("shadow --dem " + dem.string() +
+                         " --time 2003-10-17T12:30:30-07:00 --out " + byTime.string());
+  ASSERT_EQ(t.status, 0) << t.err;
+  double az = 0, el = 0;
+  const auto at = t.err.find(": azimuth ");
+  ASSERT_NE(at, std::string::npos) << t.err;
+  ASSERT_EQ(std::sscanf(t.err.c_str() + at, ": azimuth %lf, elevation %lf", &az, &el), 2) << t.err;
+  EXPECT_NEAR(az, 194.34024, 0.01) << t.err;
+  EXPECT_NEAR(el, 90 - 50.11162, 0.01) << t.err;
+  const BakeRun s =
+      bake("shadow --dem " + dem.string() + " --sun 194.34024,39.88838 --out " + bySun.string());
+  ASSERT_EQ(s.status, 0) << s.err;
+  auto a = open(byTime), b = open(bySun);
+  ASSERT_TRUE(a && b);
+  const auto va = band(a.get(), 1), vb = band(b.get(), 1);
+  double sum = 0, lit = 0, worst = 0;
+  for (std::size_t i = 0; i < va.size(); ++i) {
+    sum += std::fabs(va[i] - vb[i]);
+    worst = std::max<double>(worst, std::fabs(va[i] - vb[i]));
+    lit += vb[i];
+  }
+  std::printf(
+      "SPA's example: azimuth %.5f, elevation %.5f; shadow maps differ by %.5f on "
+      "average, %.4f at most, sunlit fraction %.2f\n",
+      az, el, sum / va.size(), worst, lit / va.size());
+  EXPECT_GT(lit, 0.2 * va.size());  // the scene has sun in it ...
+  EXPECT_LT(lit, 0.9 * va.size());  // ... and shadows
+  EXPECT_LT(sum / va.size(), 0.002);
+  EXPECT_LT(worst, 0.05);
 }
 
 // --time on a georeferenced raster takes the sun at the raster's centre.
