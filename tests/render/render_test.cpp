@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "gl_context.h"
@@ -109,6 +110,88 @@ TEST(Render, FixedFunctionPathIsColourTimesToneMappedLightmap) {
   EXPECT_LT(c.mean, 0.5);
   EXPECT_LE(c.p99, 2.0);
   EXPECT_LE(c.max, 4.0);
+}
+
+// The display curves as docs/viewer.md states them, written out here rather than taken from
+// tone_map.h: the lightmap is tone-mapped by 1 - exp(-E exposure), multiplied by the
+// sRGB-decoded colour and sRGB-encoded (IEC 61966-2-1: 12.92 v up to 0.0031308, else
+// 1.055 v^(1 / 2.4) - 0.055; decoding its inverse, linear up to 0.04045).
+double iecEncode(double v) {
+  v = std::clamp(v, 0.0, 1.0);
+  return v <= 0.0031308 ? 12.92 * v : 1.055 * std::pow(v, 1 / 2.4) - 0.055;
+}
+double iecDecode(double c) { return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4); }
+
+// A flat tile of one colour under one irradiance, drawn top-down; pixel() is its centre pixel
+// (0..255 per channel).
+class FlatTile {
+ public:
+  explicit FlatTile(bool fixedFunction)
+      : ctx_(makeHeadlessContext(kSize, kSize,
+                                 fixedFunction ? GlProfile::kCompatibility : GlProfile::kCore33)),
+        renderer_(settings(fixedFunction)) {}
+
+  std::array<int, 3> pixel(std::array<std::uint8_t, 3> colour, std::array<float, 3> irradiance,
+                           float exposure) {
+    renderer_.settings().exposure = exposure;
+    TileData t;
+    t.width = t.height = 33;
+    t.dx = t.dy = 10;
+    t.heights.assign(33 * 33, 0.0f);
+    for (int i = 0; i < 33 * 33; ++i)
+      for (int c = 0; c < 3; ++c) {
+        t.colour.push_back(colour[c]);
+        t.lightmap.push_back(irradiance[c]);
+      }
+    renderer_.setTile(t);  // replaces the last one; the fixed-function path tone-maps here
+    ctx_->bindFramebuffer();
+    renderer_.draw(orthographic(0, 320, -320, 0, -1000, 1000), 0, 0);
+    ctx_->present();
+    const auto pixels = ctx_->readPixels();
+    const std::size_t centre = (static_cast<std::size_t>(kSize / 2) * kSize + kSize / 2) * 3;
+    return {pixels[centre], pixels[centre + 1], pixels[centre + 2]};
+  }
+
+ private:
+  static constexpr int kSize = 64;
+  static RenderSettings settings(bool fixedFunction) {
+    RenderSettings s;
+    s.fixed_function = fixedFunction;
+    s.detail_strength = 0;
+    return s;
+  }
+  std::unique_ptr<GlContext> ctx_;
+  Renderer renderer_;
+};
+
+// A flat lightmap of known irradiance read back through both paths equals the documented
+// curves within 1 of 255 (8-bit framebuffer; the fixed-function path rounds the tone-mapped
+// lightmap to 8 bits first and modulates, c l / 255). At exposure 1/400 the tone-mapped levels
+// are 0.001, 0.02, 0.5 and 0.95, where a plain gamma 2.2 is off by 8, 4, 1 and 0 levels; the
+// second exposure checks that exposure scales the irradiance.
+TEST(Render, FlatLightmapFollowsTheToneCurveAndSrgb) {
+  for (const bool fixedFunction : {false, true}) {
+    FlatTile tile(fixedFunction);
+    for (const float exposure : {1.0f / 400, 1.0f / 100}) {
+      for (const auto& [colour, levels] :
+           {std::pair{std::array<std::uint8_t, 3>{255, 255, 255}, std::array{0.001, 0.02, 0.5}},
+            std::pair{std::array<std::uint8_t, 3>{60, 128, 200}, std::array{0.95, 0.5, 0.02}}}) {
+        std::array<float, 3> e;
+        for (int c = 0; c < 3; ++c)
+          e[c] = static_cast<float>(-std::log(1 - levels[c]) / (1.0f / 400));
+        const auto got = tile.pixel(colour, e, exposure);
+        for (int c = 0; c < 3; ++c) {
+          const double light = 1 - std::exp(-e[c] * static_cast<double>(exposure));
+          const double expected = fixedFunction
+                                      ? colour[c] * std::round(255 * iecEncode(light)) / 255
+                                      : 255 * iecEncode(iecDecode(colour[c] / 255.0) * light);
+          EXPECT_NEAR(got[c], expected, 1.0)
+              << (fixedFunction ? "fixed function" : "GLSL") << ", exposure " << exposure
+              << ", colour " << int{colour[c]} << ", irradiance " << e[c] << ", channel " << c;
+        }
+      }
+    }
+  }
 }
 
 }  // namespace
