@@ -61,7 +61,10 @@ assert lightmap("damaged", 0, 0) == grpc.StatusCode.NOT_FOUND
 
 # All voids: tiles come back, every sample nodata.
 e = stub.GetElevationTile(pb.GetElevationTileRequest(terrain="voids", tile=pb.TileId(level=0, x=1, y=1)), timeout=60)
-assert all(h != h for h in e.heights), "an all-void raster must give nodata everywhere"
+# An inner tile at tile size 64 covers 65 x 65 samples; all([]) would pass an empty tile.
+assert (e.width, e.height, len(e.heights)) == (65, 65, 65 * 65), (e.width, e.height, len(e.heights))
+voids = sum(h != h for h in e.heights)
+assert voids == 65 * 65, f"an all-void raster must give nodata everywhere: {voids} of {65 * 65} NaN"
 assert lightmap("voids", 1, 1) == grpc.StatusCode.OK
 print(f"voids: {len(e.heights)} samples, all nodata; its lightmap served")
 
