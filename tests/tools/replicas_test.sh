@@ -39,18 +39,27 @@ done
 cmp "$out/single/mosaic.exr" "$out/spread/mosaic.exr" || { echo "FAIL: mosaics differ"; exit 1; }
 [ "$(ls "$out/spread" | grep -c '^tile_')" = 256 ] || { echo "FAIL: tile files"; exit 1; }
 
-# Kill r2 in the middle of a cold fetch (new lighting: nothing cached on r1, r3 either).
+# Kill r2 in the middle of a cold fetch (new lighting: nothing cached on r1, r3 either), once
+# the client has written some tiles (it writes each as it arrives).
+received() { ls "$out/killed" 2>/dev/null | grep -c '^tile_' || true; }
 t0=$(date +%s.%N)
 "$client" --server "$all" lightmap --terrain demo --sun 200,20 --parallel 6 --out "$out/killed" \
   > "$out/killed.json" 2>/dev/null &
 fetcher=$!
-sleep 0.4
+for _ in $(seq 3000); do [ "$(received)" -ge 16 ] && break; sleep 0.02; done
 { kill -9 "$pid2"; wait "$pid2"; } 2>/dev/null || true
+at_kill=$(received)  # counted once r2 is gone: at least what the client had when it died
 wait "$fetcher" || { echo "FAIL: the fetch did not survive a replica's death"; exit 1; }
 t1=$(date +%s.%N)
 killed=$(cat "$out/killed.json")
 echo "r2 killed:      $killed"
 [ "$(tiles "$killed")" = 256 ] || { echo "FAIL: expected 256 tiles once each"; exit 1; }
+# Mid-fetch: r2 had served tiles before it died (it serves none after), and the fetch had not
+# finished, so the tiles still missing then came from r1 and r3.
+victim=$(echo "$killed" | sed -n 's/.*"r2": \([0-9]*\).*/\1/p')
+[ -n "$victim" ] && [ "$victim" -gt 0 ] || { echo "FAIL: r2 served no tile before it died"; exit 1; }
+[ "$at_kill" -lt 256 ] || { echo "FAIL: the fetch had finished before r2 died"; exit 1; }
+echo "r2 served $victim tiles and died with $at_kill of 256 received; r1 and r3 served the rest"
 "$client" --server "127.0.0.1:$p1" lightmap --terrain demo --sun 200,20 --out "$out/ref2" 2>/dev/null
 cmp "$out/ref2/mosaic.exr" "$out/killed/mosaic.exr" || { echo "FAIL: mosaic after the kill differs"; exit 1; }
 awk -v a="$t0" -v b="$t1" 'BEGIN { printf "fetch with a replica killed: %.2f s\n", b - a }'
