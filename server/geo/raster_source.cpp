@@ -29,6 +29,12 @@ RasterSource::RasterSource(const std::string& path) : path_(path) {
   if (dataset_->GetRasterCount() < 1) fail("has no raster band");
   width_ = dataset_->GetRasterXSize();
   height_ = dataset_->GetRasterYSize();
+  // A header can claim any size, and a whole read or the coarse levels of a windowed terrain
+  // would size their buffers from it (std::bad_alloc at 2^31 - 1 a side).
+  if (width_ < 1 || height_ < 1 || width_ > kMaxSide || height_ > kMaxSide ||
+      std::int64_t{width_} * height_ > kMaxCells)
+    fail("its size, " + std::to_string(width_) + " x " + std::to_string(height_) +
+         " cells, is outside what terralux reads (1 to 2^30 a side, 2^40 cells in all)");
   double gt[6];
   if (dataset_->GetGeoTransform(gt) == CE_None)
     std::copy(gt, gt + 6, georef_.geotransform.begin());

@@ -2,6 +2,7 @@
 // never the whole raster, so terrains larger than memory can be served.
 #pragma once
 
+#include <cstdint>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -15,7 +16,15 @@ namespace terralux::geo {
 
 class RasterSource {
  public:
-  // Opens band 1 of any GDAL raster; throws RasterError naming the file and the problem.
+  // The largest raster opened: 2^30 samples a side (window arithmetic stays inside int) and
+  // 2^40 in all (4 TiB of Float32 heights, a 2^20 square; the 40000 x 40000 bench terrain is
+  // 1.6e9). A header may claim up to 2^31 - 1 a side; larger claims are refused at open, before
+  // any buffer is sized from them.
+  static constexpr int kMaxSide = 1 << 30;
+  static constexpr std::int64_t kMaxCells = std::int64_t{1} << 40;
+
+  // Opens band 1 of any GDAL raster; throws RasterError naming the file and the problem (a
+  // size past kMaxSide or kMaxCells among them).
   explicit RasterSource(const std::string& path);
   ~RasterSource();
   RasterSource(const RasterSource&) = delete;

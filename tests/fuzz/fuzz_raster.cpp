@@ -1,6 +1,8 @@
 // libFuzzer target: any bytes as a raster file (GeoTIFF, or anything GDAL recognises),
 // opened and read as a terrain the way terralux-server and terralux-bake do. A malformed
-// file must end as RasterError, never a crash.
+// file must end as RasterError, never a crash. std::bad_alloc is not caught: a size the loader
+// cannot hold must be refused as RasterError before allocating (GDAL's own allocations for
+// absurd headers show as libFuzzer out-of-memory, which run.sh ignores: README.md).
 #include <cpl_vsi.h>
 
 #include <cstddef>
@@ -21,7 +23,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const int w = std::min(source.width(), 256), h = std::min(source.height(), 256);
     if (w > 0 && h > 0) (void)source.read(0, 0, w, h);
   } catch (const terralux::geo::RasterError&) {
-  } catch (const std::bad_alloc&) {
   }
   VSIUnlink(path.c_str());
   return 0;

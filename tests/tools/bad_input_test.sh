@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # Bad input against a running terralux-server: a truncated GeoTIFF, one with damaged
-# compressed blocks and a file that is no raster are each left out at start with a message
-# naming the file and the problem (every block is read once when the coarse levels are
-# built), a raster of nothing but voids serves nodata, and absurd requests get
-# INVALID_ARGUMENT or RESOURCE_EXHAUSTED, while the good terrain is served throughout.
+# compressed blocks, a file that is no raster and a VRT of 2^31 - 1 samples a side are each
+# left out at start with a message naming the file and the problem (every block is read once
+# when the coarse levels are built), a raster of nothing but voids serves nodata, and absurd
+# requests get INVALID_ARGUMENT or RESOURCE_EXHAUSTED, while the good terrain is served
+# throughout.
 #   bad_input_test.sh TERRALUX_SERVER TERRALUX_BAKE PYTHONPATH
 set -euo pipefail
 server=$1 bake=$2 pythonpath=$3
@@ -25,16 +26,23 @@ for i in range(len(data) // 2, len(data) // 2 + 20000):
     data[i] = 0
 open(p, "wb").write(bytes(data))
 PY
+# A header claiming 2^31 - 1 samples a side (the server once died of std::bad_alloc on it).
+cat > "$out/huge.vrt" <<'VRT'
+<VRTDataset rasterXSize="2147483647" rasterYSize="2147483647">
+  <GeoTransform>0, 30, 0, 0, 0, -30</GeoTransform>
+  <VRTRasterBand dataType="Float32" band="1"/>
+</VRTDataset>
+VRT
 # Every sample the declared nodata.
 gdal_translate -q -scale 0 100000 -9999 -9999 -a_nodata -9999 "$out/good.tif" "$out/voids.tif"
 
 source "$(dirname "$0")/server_lib.sh"
 start_server "$out/server.log" --tile-size 64 --in-memory-mb 0 --terrain damaged="$out/damaged.tif" \
   --terrain truncated="$out/truncated.tif" --terrain text="$out/text.tif" \
-  --terrain voids="$out/voids.tif" --terrain good="$out/good.tif"
+  --terrain voids="$out/voids.tif" --terrain huge="$out/huge.vrt" --terrain good="$out/good.tif"
 grep "left out" "$out/server.log"
-for t in text truncated damaged; do
-  grep -q "terrain $t=.*left out: .*$t.tif" "$out/server.log" || { echo "FAIL: no message for $t"; exit 1; }
+for t in text.tif truncated.tif damaged.tif "huge.vrt: its size, 2147483647 x 2147483647 cells"; do
+  grep -q "terrain ${t%%.*}=.*left out: .*$t" "$out/server.log" || { echo "FAIL: no message for $t"; exit 1; }
 done
 
 PYTHONPATH="$pythonpath" /usr/bin/python3 - "$port" <<'PY'
