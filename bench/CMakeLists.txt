@@ -14,7 +14,8 @@ if(TERRALUX_BUILD_TOOLS)
   target_link_libraries(raster_diff PRIVATE GDAL::GDAL terralux_warnings)
 endif()
 
-# Agreement with GRASS r.horizon on the real DEM (ctest; skipped without the DEM or GRASS).
+# Agreement with GRASS r.horizon on the real DEM (ctest; skipped without GRASS, and without the
+# DEM outside CI).
 if(TERRALUX_BUILD_TOOLS AND TERRALUX_BUILD_TESTS)
   add_test(NAME grass_agreement
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/grass_agreement_test.sh
@@ -26,15 +27,18 @@ endif()
 if(TERRALUX_BUILD_TOOLS)
   add_executable(speed_accuracy speed_accuracy.cpp)
   target_link_libraries(speed_accuracy PRIVATE terralux_geo terralux_warnings)
+  target_include_directories(speed_accuracy PRIVATE ${PROJECT_SOURCE_DIR}/tests)  # dem_path.h
 endif()
 
 if(TERRALUX_BUILD_TOOLS)
   add_executable(adaptive_quality adaptive_quality.cpp)
   target_link_libraries(adaptive_quality PRIVATE terralux_geo terralux_warnings)
+  target_include_directories(adaptive_quality PRIVATE ${PROJECT_SOURCE_DIR}/tests)  # dem_path.h
 endif()
 
 # The adaptive planner's estimate against the measured error on the two DEMs where it held
-# least (ctest; skipped without the DEMs; too slow for the sanitizer build).
+# least (ctest; without the DEMs skipped outside CI, failed in CI; too slow for the sanitizer
+# build).
 if(TERRALUX_BUILD_TOOLS AND TERRALUX_BUILD_TESTS AND NOT TERRALUX_SANITIZE)
   add_test(NAME adaptive_estimate
     COMMAND adaptive_quality ${TERRALUX_DEM_DIR} --check --tolerance 1 --tolerance 0.5

@@ -11,7 +11,8 @@
 // cheaper of that and the same for the near window alone. Ratios: fixed time / adaptive.
 // Times: adaptive (planning included) and fixed in turn per tile, median of 5 runs.
 // --check: the estimate against the measured error only (no oracle, no timing); exits 1
-// unless at least 95 % of tiles meet each tolerance (the ctest adaptive_estimate).
+// unless at least 95 % of tiles meet each tolerance (the ctest adaptive_estimate). A missing
+// DEM is skipped, saying which, outside CI and fails the run in CI (the environment's CI set).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -24,6 +25,7 @@
 #include "engine/adaptive.h"
 #include "engine/far_field.h"
 #include "engine/horizon.h"
+#include "dem_path.h"
 #include "geo/raster_io.h"
 
 namespace {
@@ -71,7 +73,12 @@ int main(int argc, char** argv) {
   std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const std::string& name : dems) {
     const auto path = dir / name;
-    if (!std::filesystem::exists(path)) continue;
+    if (!std::filesystem::exists(path)) {
+      // In CI the shared DEMs are always there: a missing one fails the run (dem_path.h).
+      std::printf("%s\n", test::demMissing(path).c_str());
+      if (test::inCi()) return 1;
+      continue;
+    }
     ++found;
     const geo::Terrain t = geo::readTerrain(path.string());
     const int w = std::min(768, t.field.width()), h = std::min(768, t.field.height());

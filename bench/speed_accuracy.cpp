@@ -3,7 +3,7 @@
 // Horizon error: at each of 128 azimuths, the configuration's horizon interpolated between its
 // own directions against the truth there (what a sun at any azimuth sees).
 // Terrains: a 256 x 256 fractal and a 256 x 256 crop of bigtujunga_utm11_30m.tif (when
-// DEM_DIR has it). Ground truth: `reference` at 128 directions and full distance for horizon
+// DEM_DIR is given; missing there, it is left out outside CI and fails in CI). Ground truth: `reference` at 128 directions and full distance for horizon
 // angles, and an independent Monte Carlo ray tracer over the bilinear heightfield (1024
 // stratified cosine-weighted rays per texel) for the sky view factor, the sun's visibility
 // and a lightmap (sun + uniform sky, no interreflection). Times are medians of 3 runs in
@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "dem_path.h"
 #include "engine/far_field.h"
 #include "engine/horizon.h"
 #include "engine/horizon_methods.h"
@@ -259,6 +260,9 @@ int main(int argc, char** argv) {
       const geo::Terrain t = geo::readTerrain(path.string());
       terrains.emplace_back("bigtujunga 256^2 crop (30 m)",
                             t.field.crop((t.field.width() - 256) / 2, (t.field.height() - 256) / 2, 256, 256));
+    } else {
+      std::fprintf(stderr, "speed_accuracy: %s\n", test::demMissing(path).c_str());
+      if (test::inCi()) return 1;
     }
   }
   std::vector<Row> rows;

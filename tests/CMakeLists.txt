@@ -1,7 +1,8 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# Real DEMs live beside the repository; tests that need them say "skipped" when absent.
+# Real DEMs live beside the repository; tests that need one skip, naming it, when it is absent,
+# and fail in CI (CI set), which always has them (dem_path.h; $TERRALUX_DEM_DIR overrides).
 set(TERRALUX_DEM_DIR "${PROJECT_SOURCE_DIR}/../shared/data/dem" CACHE PATH
     "Folder of the real DEMs used by tests and benchmarks")
 

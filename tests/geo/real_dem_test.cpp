@@ -1,11 +1,12 @@
-// The geographic path on the real DEMs of ../shared/data/dem (skipped when absent) and on
-// synthetic geographic rasters.
+// The geographic path on the real DEMs of ../shared/data/dem (skipped when absent outside CI,
+// failed in CI: dem_path.h) and on synthetic geographic rasters.
 #include <GeographicLib/Geodesic.hpp>
 #include <GeographicLib/UTMUPS.hpp>
 #include <gdal_priv.h>
 #include <gdal_utils.h>
 #include <gtest/gtest.h>
 
+#include "dem_path.h"
 #include "scratch_dir.h"
 #include <ogr_spatialref.h>
 
@@ -23,15 +24,16 @@ namespace {
 
 namespace fs = std::filesystem;
 
-fs::path dem(const char* name) { return fs::path(TERRALUX_DEM_DIR) / name; }
+using terralux::test::requireDem;
 
 fs::path scratch() { return terralux::test::scratchDir("terralux-geo-test-"); }
 
 // N46E008 (SRTM without void filling, 92.8 % valid): no NaN outside voids, voids stay nodata,
 // and the texels next to voids get finite, plausible light.
 TEST(RealDem, VoidsStayNodataAndNeighboursArePlausible) {
-  if (!fs::exists(dem("N46E008.tif"))) GTEST_SKIP() << "skipped: shared DEMs not found";
-  const Terrain t = readTerrain(dem("N46E008.tif").string());
+  const fs::path path = requireDem("N46E008.tif");
+  if (path.empty()) return;
+  const Terrain t = readTerrain(path.string());
   const Heightfield& f = t.field;
   ASSERT_TRUE(f.hasVoids());
   std::size_t voids = 0;
@@ -77,11 +79,12 @@ TEST(RealDem, VoidsStayNodataAndNeighboursArePlausible) {
 // N49W123 + N49W124 mosaicked by a VRT: the tile that straddles the seam equals the same
 // tile computed from a merged GeoTIFF.
 TEST(RealDem, VrtMosaicEqualsMergedGeoTiff) {
-  if (!fs::exists(dem("N49W123.tif"))) GTEST_SKIP() << "skipped: shared DEMs not found";
+  const fs::path east = requireDem("N49W123.tif"), west = requireDem("N49W124.tif");
+  if (east.empty() || west.empty()) return;
   GDALAllRegister();
   const std::string vrt = (scratch() / "bc.vrt").string(), tif = (scratch() / "bc.tif").string();
   {
-    const std::string a = dem("N49W124.tif").string(), b = dem("N49W123.tif").string();
+    const std::string a = west.string(), b = east.string();
     const char* inputs[] = {a.c_str(), b.c_str()};
     int err = 0;
     GDALDatasetH v = GDALBuildVRT(vrt.c_str(), 2, nullptr, inputs, nullptr, &err);
@@ -124,14 +127,15 @@ TEST(RealDem, VrtMosaicEqualsMergedGeoTiff) {
 // bilinear, 90 m): the sky view factor agrees where both have data. Resampling moves the
 // heights; measured mean 0.0029, p99 0.022, asserted 0.01 and 0.05.
 TEST(RealDem, GeographicAndProjectedCopiesAgree) {
-  if (!fs::exists(dem("N44W072.hgt"))) GTEST_SKIP() << "skipped: shared DEMs not found";
+  const fs::path whiteMountains = requireDem("N44W072.hgt");
+  if (whiteMountains.empty()) return;
   GDALAllRegister();
   const std::string geo = (scratch() / "wm_geo.tif").string();
   const std::string utm = (scratch() / "wm_utm.tif").string();
   {
     // A 0.25 x 0.25 degree window around Mount Washington (fully valid SRTM).
     int err = 0;
-    const std::string src = dem("N44W072.hgt").string();
+    const std::string src = whiteMountains.string();
     GDALDatasetH in = GDALOpen(src.c_str(), GA_ReadOnly);
     const char* crop[] = {"-projwin", "-71.45", "44.40", "-71.20", "44.15", nullptr};
     GDALTranslateOptions* to = GDALTranslateOptionsNew(const_cast<char**>(crop), nullptr);
@@ -229,17 +233,20 @@ TEST(GeographicPath, CurvedEarthWall) {
   const double expected = std::atan((1000 - d * d / (2 * o.earth_radius)) / d);
   std::printf("geographic wall: d = %.1f m, horizon %.6f rad, expected %.6f\n", d, got, expected);
   EXPECT_NEAR(got, expected, 1e-3);
-  // The 3-arc-second cell size at 46 N against GeographicLib's geodesic.
-  const Terrain alps = fs::exists(dem("N46E008.tif")) ? readTerrain(dem("N46E008.tif").string())
-                                                      : Terrain{};
-  if (alps.field.size() > 0) {
-    double east, north;
-    const auto& geod = GeographicLib::Geodesic::WGS84();
-    geod.Inverse(46.5, 8.5, 46.5, 8.5 + 1.0 / 1200, east);
-    geod.Inverse(46.5 - 1.0 / 2400, 8.5, 46.5 + 1.0 / 2400, 8.5, north);
-    EXPECT_NEAR(alps.field.dx(), east, 0.01);
-    EXPECT_NEAR(alps.field.dy(), north, 0.01);
-  }
+}
+
+// The 3-arc-second cell size of N46E008 at its central latitude (46.5 N) against
+// GeographicLib's geodesic.
+TEST(RealDem, GeographicCellSizeIsTheGeodesic) {
+  const fs::path path = requireDem("N46E008.tif");
+  if (path.empty()) return;
+  const Terrain alps = readTerrain(path.string());
+  double east, north;
+  const auto& geod = GeographicLib::Geodesic::WGS84();
+  geod.Inverse(46.5, 8.5, 46.5, 8.5 + 1.0 / 1200, east);
+  geod.Inverse(46.5 - 1.0 / 2400, 8.5, 46.5 + 1.0 / 2400, 8.5, north);
+  EXPECT_NEAR(alps.field.dx(), east, 0.01);
+  EXPECT_NEAR(alps.field.dy(), north, 0.01);
 }
 
 // Meridian convergence of the UTM 11N DEM at its centre, from GDAL's transforms, against
@@ -247,8 +254,8 @@ TEST(GeographicPath, CurvedEarthWall) {
 // West of the zone's central meridian (117 W) in the north, grid north lies west of true
 // north (gamma < 0, about -0.7 degrees here).
 TEST(RealDem, MeridianConvergenceMatchesGeographicLib) {
-  const fs::path path = dem("bigtujunga_utm11_30m.tif");
-  if (!fs::exists(path)) GTEST_SKIP() << "skipped: " << path << " not found";
+  const fs::path path = requireDem("bigtujunga_utm11_30m.tif");
+  if (path.empty()) return;
   const RasterSource src(path.string());
   const double got = meridianConvergenceDeg(src.georef(), src.width(), src.height());
   const auto centre = centreLatLon(src.georef(), src.width(), src.height());
@@ -261,19 +268,21 @@ TEST(RealDem, MeridianConvergenceMatchesGeographicLib) {
               centre->second, got, gamma);
   EXPECT_LT(gamma, -0.3);
   EXPECT_NEAR(got, gamma, 1e-4);
-  // A geographic raster's grid is north-up: no convergence.
-  const fs::path geo = dem("N46E008.tif");
-  if (fs::exists(geo)) {
-    const RasterSource g(geo.string());
-    EXPECT_EQ(meridianConvergenceDeg(g.georef(), g.width(), g.height()), 0.0);
-  }
+}
+
+// A geographic raster's grid is north-up: no convergence.
+TEST(RealDem, GeographicGridHasNoConvergence) {
+  const fs::path path = requireDem("N46E008.tif");
+  if (path.empty()) return;
+  const RasterSource g(path.string());
+  EXPECT_EQ(meridianConvergenceDeg(g.georef(), g.width(), g.height()), 0.0);
 }
 
 // Windowed reads give the same samples as the whole raster, and a geographic window takes
 // the metric cell size of its own latitude (east-west cells shrink towards the pole).
 TEST(RealDem, WindowedReadsMatchTheWholeRaster) {
-  const fs::path path = dem("N46E008.tif");
-  if (!fs::exists(path)) GTEST_SKIP() << "skipped: " << path << " not found";
+  const fs::path path = requireDem("N46E008.tif");
+  if (path.empty()) return;
   const RasterSource src(path.string());
   const Terrain whole = readTerrain(path.string());
   const Heightfield win = src.read(300, 500, 64, 40);

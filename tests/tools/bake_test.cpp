@@ -5,6 +5,7 @@
 #include <gdal_priv.h>
 #include <gtest/gtest.h>
 
+#include "dem_path.h"
 #include "scratch_dir.h"
 
 #include <cmath>
@@ -162,10 +163,10 @@ TEST(Bake, KeepsGeoreferencingAndVoids) {
   }
 }
 
-// A real DEM (when the shared data are there): the output grid is the input's.
+// A real DEM (skipped outside CI when the shared data are absent): the output grid is the input's.
 TEST(Bake, RealDemKeepsItsGrid) {
-  const fs::path dem = fs::path(TERRALUX_DEM_DIR) / "bigtujunga_utm11_30m.tif";
-  if (!fs::exists(dem)) GTEST_SKIP() << "skipped: " << dem << " not found";
+  const fs::path dem = terralux::test::requireDem("bigtujunga_utm11_30m.tif");
+  if (dem.empty()) return;
   const fs::path out = scratch() / "bigtujunga_svf.tif";
   const BakeRun r = bake("svf --dem " + dem.string() + " --out " + out.string());
   ASSERT_EQ(r.status, 0) << r.err;
@@ -196,8 +197,8 @@ TEST(Bake, SunPrintsJson) {
 
 // --time on a georeferenced raster takes the sun at the raster's centre.
 TEST(Bake, TimeOnARealDem) {
-  const fs::path dem = fs::path(TERRALUX_DEM_DIR) / "bigtujunga_utm11_30m.tif";
-  if (!fs::exists(dem)) GTEST_SKIP() << "skipped: " << dem << " not found";
+  const fs::path dem = terralux::test::requireDem("bigtujunga_utm11_30m.tif");
+  if (dem.empty()) return;
   const fs::path out = scratch() / "tujunga_shadow.tif";
   const BakeRun r = bake("shadow --dem " + dem.string() + " --time 2024-06-21T20:00:00Z --out " +
                          out.string());
