@@ -194,14 +194,17 @@ TEST(RealDem, GeographicAndProjectedCopiesAgree) {
   EXPECT_LT(p99, 0.05);
 }
 
-// A 1000 m wall 5 km north of the observer on a geographic (degrees) raster, read through
+// A 1000 m wall 50 km north of the observer on a geographic (degrees) raster, read through
 // GDAL: the metric cell size from the WGS 84 geodesic and the curvature drop give
-// atan((1000 - d^2 / 2R) / d), d the geodesic distance, within 1e-3 rad.
+// atan((1000 - d^2 / 2 R_eff) / d), R_eff = R / (1 - k), d the geodesic distance, for k = 0
+// and the default 0.13. At 50 km the drop (196 m, 171 m) moves the angle by about
+// d / 2 R_eff = 3.9e-3 and 3.4e-3 rad, hundreds of times the 1e-5 allowed (measured 1e-8): no
+// drop, twice it, or R for R_eff fails.
 TEST(GeographicPath, CurvedEarthWall) {
   GDALAllRegister();
   const std::string path = (scratch() / "wall4326.tif").string();
-  const int w = 21, h = 121;
-  const double cell = 0.0005;  // degrees: about 55 m north-south at 46 N
+  const int w = 21, h = 931;
+  const double cell = 0.0005;  // degrees: about 55.6 m north-south at 46 N
   const double lat0 = 46.0, lon0 = 8.0;
   {
     GDALDriver* drv = GetGDALDriverManager()->GetDriverByName("GTiff");
@@ -220,19 +223,26 @@ TEST(GeographicPath, CurvedEarthWall) {
   }
   const Terrain t = readTerrain(path);
   ASSERT_TRUE(t.georef.geographic);
-  const int row = 110, col = 10;  // 90 rows south of the wall's edge
-  HorizonOptions o;
-  o.curvature = true;
-  o.refraction = 0;
-  const double got = referenceHorizon(t.field, col, row, 0.0, o);
+  const int row = 920, col = 10;  // 900 rows south of the wall's edge
   // Independent distance: the geodesic between the two sample centres.
   const double latObs = lat0 + h * cell - (row + 0.5) * cell;
   const double latWall = lat0 + h * cell - (20 + 0.5) * cell;
   double d;
   GeographicLib::Geodesic::WGS84().Inverse(latObs, lon0, latWall, lon0, d);
-  const double expected = std::atan((1000 - d * d / (2 * o.earth_radius)) / d);
-  std::printf("geographic wall: d = %.1f m, horizon %.6f rad, expected %.6f\n", d, got, expected);
-  EXPECT_NEAR(got, expected, 1e-3);
+  const double radius = 6371008.8, tolerance = 1e-5;  // R: WGS 84 mean radius (metres)
+  for (const double k : {0.0, 0.13}) {
+    HorizonOptions o;
+    o.curvature = true;
+    o.refraction = k;
+    o.earth_radius = radius;
+    const double got = referenceHorizon(t.field, col, row, 0.0, o);
+    const double drop = d * d / (2 * radius / (1 - k));
+    const double expected = std::atan((1000 - drop) / d);
+    std::printf("geographic wall, k = %.2f: d = %.1f m, drop %.1f m, horizon %.8f rad, "
+                "expected %.8f\n", k, d, drop, got, expected);
+    ASSERT_GT(std::atan(1000 / d) - expected, 10 * tolerance);  // the drop is what is measured
+    EXPECT_NEAR(got, expected, tolerance) << "k = " << k;
+  }
 }
 
 // The 3-arc-second cell size of N46E008 at its central latitude (46.5 N) against
