@@ -46,7 +46,7 @@ t0=$(date +%s.%N)
 "$client" --server "$all" lightmap --terrain demo --sun 200,20 --parallel 6 --out "$out/killed" \
   > "$out/killed.json" 2>/dev/null &
 fetcher=$!
-for _ in $(seq 3000); do [ "$(received)" -ge 16 ] && break; sleep 0.02; done
+for _ in $(seq 1200); do [ "$(received)" -ge 16 ] && break; sleep 0.05; done
 { kill -9 "$pid2"; wait "$pid2"; } 2>/dev/null || true
 at_kill=$(received)  # counted once r2 is gone: at least what the client had when it died
 wait "$fetcher" || { echo "FAIL: the fetch did not survive a replica's death"; exit 1; }
