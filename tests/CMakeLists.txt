@@ -1,7 +1,8 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# Real DEMs live beside the repository; tests that need them say "skipped" when absent.
+# Real DEMs live beside the repository; tests that need one skip, naming it, when it is absent,
+# and fail in CI (CI set), which always has them (dem_path.h; $TERRALUX_DEM_DIR overrides).
 set(TERRALUX_DEM_DIR "${PROJECT_SOURCE_DIR}/../shared/data/dem" CACHE PATH
     "Folder of the real DEMs used by tests and benchmarks")
 
@@ -28,7 +29,8 @@ if(TERRALUX_BUILD_TOOLS)
   find_package(GDAL CONFIG REQUIRED)
   list(APPEND CMAKE_MODULE_PATH /usr/share/cmake/geographiclib)
   find_package(GeographicLib REQUIRED)
-  add_executable(geo_tests geo/sun_position_test.cpp geo/real_dem_test.cpp)
+  add_executable(geo_tests geo/sun_position_test.cpp geo/real_dem_test.cpp
+    geo/raster_source_test.cpp)
   target_link_libraries(geo_tests PRIVATE terralux_geo GDAL::GDAL ${GeographicLib_LIBRARIES}
     terralux_warnings GTest::gtest_main)
   target_compile_definitions(geo_tests PRIVATE TERRALUX_DEM_DIR="${TERRALUX_DEM_DIR}")
