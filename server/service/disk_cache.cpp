@@ -32,12 +32,24 @@ std::uint64_t hashBytes(const void* data, std::size_t size, std::uint64_t seed) 
 }
 
 std::string horizonKey(const std::string& terrain, int level, const Heightfield& f,
-                       const HorizonOptions& o) {
-  std::uint64_t h = hashBytes(f.heights().data(), f.size() * sizeof(float));
+                       const HorizonOptions& o, std::string_view method, std::uint64_t context) {
+  std::uint64_t h = hashBytes(kMagic, sizeof kMagic);  // the format's version
+  h = hashBytes(method.data(), method.size(), h);
+  h = hashBytes(f.heights().data(), f.size() * sizeof(float), h);
   h = hashBytes(f.voidMask().data(), f.size(), h);
-  const double params[5] = {f.dx(), f.dy(), static_cast<double>(o.directions),
-                            o.dropCoefficient(), static_cast<double>(f.width())};
+  const double params[11] = {f.dx(),
+                             f.dy(),
+                             static_cast<double>(f.width()),
+                             static_cast<double>(f.height()),
+                             static_cast<double>(o.directions),
+                             o.max_distance,
+                             o.dropCoefficient(),
+                             o.reference_step,
+                             o.scan_cells,
+                             o.seed_far_azimuths[0],
+                             o.seed_far_azimuths[1]};
   h = hashBytes(params, sizeof params, h);
+  h = hashBytes(&context, sizeof context, h);
   std::string safe;
   for (char c : terrain) safe += std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
   char buf[64];

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <string_view>
 
 #include "engine/heightfield.h"
 #include "engine/horizon.h"
@@ -31,8 +32,13 @@ class DiskCache {
 // 64-bit hash of bytes (FNV-1a over 8-byte words), for cache keys and file checksums.
 std::uint64_t hashBytes(const void* data, std::size_t size, std::uint64_t seed = 0);
 
-// A key for a level's horizons: its heights, cell size and the horizon options.
+// A key for horizons computed by `method` on `field`: everything the result depends on, so
+// that no edit, replaced raster or other setting can be served stale. It hashes the heights,
+// voids and cell size, every horizon option, the method's name, the cache format's version,
+// and `context`: a hash of whatever else the caller's computation read (for windowed tiles,
+// the far field's levels and where the window lies in them).
 std::string horizonKey(const std::string& terrain, int level, const Heightfield& field,
-                       const HorizonOptions& options);
+                       const HorizonOptions& options, std::string_view method = "sweep",
+                       std::uint64_t context = 0);
 
 }  // namespace terralux::service

@@ -97,6 +97,12 @@ ServedTerrain::ServedTerrain(std::string name, std::shared_ptr<const geo::Raster
   while (static_cast<int>(held_.size()) + firstHeld_ < levels())
     held_.push_back(halveResolution(held_.back()));
   finish();
+  for (const Heightfield& f : held_) {
+    heldDigest_ = hashBytes(f.heights().data(), f.size() * sizeof(float), heldDigest_);
+    heldDigest_ = hashBytes(f.voidMask().data(), f.size(), heldDigest_);
+    const double cell[2] = {f.dx(), f.dy()};
+    heldDigest_ = hashBytes(cell, sizeof cell, heldDigest_);
+  }
   if (std::isfinite(range.first)) {
     minHeight_ = range.first;
     maxHeight_ = range.second;
@@ -292,7 +298,7 @@ std::shared_ptr<const LightingGeometry> GeometryCache::compute(const ServedTerra
     std::optional<HorizonField> horizons;
     std::string diskKey;
     if (disk_) {
-      diskKey = horizonKey(terrain.name(), key.level, f, o);
+      diskKey = horizonKey(terrain.name(), key.level, f, o, "sweep");
       horizons = disk_->load(diskKey, o.directions, f.width(), f.height());
       if (horizons) ++diskHits_;
     }
@@ -310,9 +316,24 @@ std::shared_ptr<const LightingGeometry> GeometryCache::compute(const ServedTerra
   std::optional<HorizonField> horizons;
   std::string diskKey;
   if (disk_) {
+    // The far field reads the clipmap windows and the held levels, from the window's place.
+    std::uint64_t context = 0;
+    if (key.far) {
+      context = terrain.heldLevelsDigest();
+      for (const Heightfield& w : around->windows) {
+        context = hashBytes(w.heights().data(), w.size() * sizeof(float), context);
+        context = hashBytes(w.voidMask().data(), w.size(), context);
+      }
+      const double where[6] = {static_cast<double>(around->near.x0),
+                               static_cast<double>(around->near.y0),
+                               static_cast<double>(around->factor), around->far.near_distance,
+                               static_cast<double>(around->far.steps_per_octave),
+                               static_cast<double>(around->far.spacing)};
+      context = hashBytes(where, sizeof where, context);
+    }
     diskKey = horizonKey(terrain.name() + "/" + std::to_string(key.x) + "," +
                              std::to_string(key.y) + (key.far ? "" : "/near"),
-                         key.level, around->nearField, o);
+                         key.level, around->nearField, o, "sweep", context);
     horizons = disk_->load(diskKey, o.directions, region.w, region.h);
     if (horizons) ++diskHits_;
   }

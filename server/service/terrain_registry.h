@@ -99,6 +99,10 @@ class ServedTerrain {
   // The caller holds editMutex() exclusively. Throws InvalidInput for a bad edit or a
   // windowed terrain (read-only: it is served from its raster).
   std::vector<SampleRect> applyEdit(const HeightEdit& edit);
+  // A hash of the held levels as loaded (heights, voids, cell sizes): windowed tiles read
+  // their far field from these, so it is part of their cache keys. 0 for in-memory terrains,
+  // whose keys hash the whole level they are computed from.
+  std::uint64_t heldLevelsDigest() const { return heldDigest_; }
   // Meridian convergence at the centre (degrees): grid azimuth = true azimuth - this.
   double convergenceDeg() const { return convergenceDeg_; }
 
@@ -115,6 +119,7 @@ class ServedTerrain {
   std::vector<HeightLevel> farField_;
   std::atomic<double> minHeight_{0}, maxHeight_{0};
   double convergenceDeg_ = 0;
+  std::uint64_t heldDigest_ = 0;
   std::atomic<std::uint64_t> version_{1}, digest_{0};
   mutable WriterFirstMutex editMutex_;
 };

@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <mutex>
 
@@ -12,6 +14,7 @@
 #include "engine/terrain_generator.h"
 #include "geo/raster_io.h"
 #include "geo/raster_source.h"
+#include "service/disk_cache.h"
 #include "service/request_log.h"
 #include "test_server.h"
 
@@ -111,6 +114,53 @@ TEST(Hardening, DamagedRasterIsDataLossWithoutServerPaths) {
   EXPECT_NE(st.error_message().find("request " + id), std::string::npos) << st.error_message() << " / " << line;
   EXPECT_NE(line.find("\"detail\":"), std::string::npos) << line;
   EXPECT_NE(line.find(path), std::string::npos) << line;
+}
+
+
+// The disk cache keyed a windowed tile by its near-field heights only: a raster replaced by
+// one that differs only in a far peak, the server restarted on the same folder, and tile
+// (0, 0) came back with the old horizons (up to 14.5 degrees off). The key now names what
+// the far field reads too.
+TEST(Hardening, ReplacedRasterIsNotServedStaleHorizonsFromTheDiskCache) {
+  TerrainSpec spec;
+  spec.width = spec.height = 600;
+  spec.seed = 3;
+  const Heightfield before = generateTerrain(spec);
+  std::vector<float> peak(before.heights().begin(), before.heights().end());
+  for (int r = 480; r < 500; ++r)  // a 6000 m peak some 20 km from tile (0, 0)
+    for (int c = 480; c < 500; ++c) peak[static_cast<std::size_t>(r) * 600 + c] += 6000;
+  const fs::path dir = fs::temp_directory_path() / ("terralux-stale-" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  const std::string path = (dir / "t.tif").string();
+  geo::Georeference g;
+  g.geotransform = {0, 30, 0, 0, 0, -30};
+  TerrainOptions o;
+  o.tile_size = 64;
+  o.coarse_bytes = 100 << 10;  // levels 0 and 1 windowed
+  ThreadPool pool(2);
+  DiskCache disk(dir / "cache");
+  const auto tileHorizons = [&](DiskCache* d) {
+    const ServedTerrain t("t", std::make_shared<const geo::RasterSource>(path), o);
+    GeometryCache cache(64u << 20, pool, d);
+    const auto r = cache.get(t, 0, 0, 0);
+    const auto& h = r.geometry->horizons;
+    return std::vector<float>(h.plane(0).data(), h.plane(0).data() + h.texels() * h.directions());
+  };
+  geo::writeGeoTiff(path, 600, 600, {before.heights()}, {"height"}, g);
+  const std::vector<float> old = tileHorizons(&disk);  // stored in the disk cache
+  geo::writeGeoTiff(path, 600, 600, {peak}, {"height"}, g);
+  const std::vector<float> served = tileHorizons(&disk), fresh = tileHorizons(nullptr);
+  fs::remove_all(dir);
+  ASSERT_EQ(served.size(), fresh.size());
+  double stale = 0, off = 0;
+  for (std::size_t i = 0; i < fresh.size(); ++i) {
+    stale = std::max(stale, std::fabs(double(old[i]) - fresh[i]));
+    off = std::max(off, std::fabs(double(served[i]) - fresh[i]));
+  }
+  std::printf("the peak moves tile (0, 0)'s horizons by up to %.2f degrees; served off by %.2g\n",
+              stale * 180 / M_PI, off * 180 / M_PI);
+  ASSERT_GT(stale * 180 / M_PI, 1.0) << "the peak must matter for the test to mean anything";
+  EXPECT_EQ(off, 0.0) << "horizons of the old raster served from the disk cache";
 }
 
 }  // namespace
