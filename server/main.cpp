@@ -47,6 +47,8 @@ const std::vector<Option>& specs() {
           .integer(17, 4096).byDefault(service::TerrainOptions{}.apron),
       Option("auth-token-file", "FILE", "mutating calls (ClearCache, DeformTerrain) need this "
                                         "bearer token (at least 16 characters)"),
+      Option("allow-open-mutations", "", "without --auth-token-file, let anyone who reaches the "
+                                         "server call ClearCache and DeformTerrain (refused otherwise)"),
       Option("tls-cert", "FILE", "serve TLS with this PEM certificate chain (with --tls-key)"),
       Option("tls-key", "FILE", "the PEM private key of --tls-cert"),
       Option("tls-client-ca", "FILE", "with TLS, require client certificates signed by this CA"),
@@ -129,6 +131,9 @@ int run(const Options& o) {
     if (token.size() < 16) throw UsageError("--auth-token-file: the token must have at least 16 characters");
     limits.auth_token = token;
   }
+  limits.open_mutations = o.has("allow-open-mutations");
+  if (limits.open_mutations && !limits.auth_token.empty())
+    throw UsageError("--allow-open-mutations and --auth-token-file exclude each other");
 
   service::TerrainRegistry registry;
   // A terrain that cannot be read is reported and left out; the others are served. Only when

@@ -669,7 +669,12 @@ grpc::Status TileService::GetElevationTile(grpc::ServerContext*,
 }
 
 grpc::Status TileService::authorise(const grpc::ServerContext& context) const {
-  if (limits_.auth_token.empty()) return grpc::Status::OK;
+  if (limits_.auth_token.empty()) {
+    if (limits_.open_mutations) return grpc::Status::OK;
+    return {grpc::StatusCode::PERMISSION_DENIED,
+            "this server takes no edits or cache clears: it was started without "
+            "--auth-token-file (or --allow-open-mutations)"};
+  }
   const auto& metadata = context.client_metadata();
   const auto it = metadata.find("authorization");
   const std::string expected = "Bearer " + limits_.auth_token;

@@ -19,8 +19,11 @@ struct ServiceLimits {
   int max_stream_tiles = 4096;  // tiles x steps of one StreamLightmaps call
   int max_steps = 1000;         // time steps of one call
   std::string replica;          // this server's name in every tile's stats
-  // Mutating RPCs need "authorization: Bearer <auth_token>"; empty: no token required.
+  // Mutating RPCs (ClearCache, DeformTerrain) need "authorization: Bearer <auth_token>".
+  // Without a token they are refused (PERMISSION_DENIED) unless open_mutations says that
+  // anyone who reaches the server may call them: secure by default.
   std::string auth_token;
+  bool open_mutations = false;
   // Streams (StreamLightmaps, WatchTerrain) one client may have open at once; a client is
   // its peer address without the port.
   int max_streams_per_client = 16;
@@ -64,7 +67,8 @@ class TileService final : public v1::Terralux::Service {
   long computedTiles() const { return computed_.load(); }
 
  private:
-  // OK when the call carries the bearer token (or none is configured); UNAUTHENTICATED else.
+  // OK when the call carries the bearer token, or no token is configured and mutations are
+  // open; UNAUTHENTICATED for a missing or wrong token, PERMISSION_DENIED when closed.
   grpc::Status authorise(const grpc::ServerContext& context) const;
   // One open stream of a client, counted while it lives.
   class StreamSlot {

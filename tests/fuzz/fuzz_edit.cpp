@@ -29,6 +29,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   service::GeometryCache cache(8u << 20, compute);
   service::ServiceLimits limits;
   limits.max_edit_samples = 4096;
+  limits.open_mutations = true;  // reach the edit itself
   service::TileService service(registry, cache, workers, limits);
   grpc::ServerContext context;
   v1::TerrainChange change;

@@ -17,6 +17,13 @@ namespace {
 using TileKey = std::tuple<int, int, int>;  // level, x, y
 
 // Every tile of every level, lit by one sun, as raw float RGB bytes.
+// These servers take edits without a token (the token has its own test below).
+ServiceLimits openToEdits() {
+  ServiceLimits limits;
+  limits.open_mutations = true;
+  return limits;
+}
+
 std::map<TileKey, v1::LightmapTile> allTiles(TestServer& s) {
   client::Client c(s.target());
   std::map<TileKey, v1::LightmapTile> out;
@@ -70,7 +77,7 @@ std::unique_ptr<ServedTerrain> editedTerrain(int size, int tileSize,
 
 TEST(Deform, InvalidatesExactlyTheTilesThatChangeAndEqualsAFreshServer) {
   constexpr int kSize = 512, kTile = 64;  // 8 x 8 tiles at level 0, 4 levels
-  TestServer s(2, {}, nullptr, testTerrain(kSize, kTile));
+  TestServer s(2, openToEdits(), nullptr, testTerrain(kSize, kTile));
   const auto before = allTiles(s);  // also caches every level's geometry
   client::Client c(s.target());
 
@@ -95,7 +102,7 @@ TEST(Deform, InvalidatesExactlyTheTilesThatChangeAndEqualsAFreshServer) {
   EXPECT_NE(change.edit_digest(), 0u);
 
   const auto after = allTiles(s);
-  TestServer fresh(2, {}, nullptr, editedTerrain(kSize, kTile, edit));
+  TestServer fresh(2, openToEdits(), nullptr, editedTerrain(kSize, kTile, edit));
   const auto expected = allTiles(fresh);
   ASSERT_EQ(after.size(), before.size());
   ASSERT_EQ(expected.size(), before.size());
@@ -166,8 +173,30 @@ TEST(Deform, NeedsTheTokenAndTheExpectedVersionAndChangesNothingWithout) {
   EXPECT_NE(allTiles(s).at({0, 1, 1}).data(), before.at({0, 1, 1}).data());
 }
 
+// Secure by default: with no token configured, the mutating calls are refused unless the
+// operator opened them on purpose.
+TEST(Deform, ClosedWithoutATokenUnlessOpened) {
+  TestServer closed;
+  client::Client c(closed.target());
+  const auto before = allTiles(closed);
+  v1::TerrainChange change;
+  const grpc::Status st = c.deformTerrain(crater(100, 100, 6, 50), change);
+  EXPECT_EQ(st.error_code(), grpc::StatusCode::PERMISSION_DENIED) << st.error_message();
+  EXPECT_NE(st.error_message().find("--auth-token-file"), std::string::npos) << st.error_message();
+  EXPECT_EQ(closed.terrain().version(), 1u);
+  EXPECT_EQ(allTiles(closed).at({0, 1, 1}).data(), before.at({0, 1, 1}).data());
+  auto stub = v1::Terralux::NewStub(grpc::CreateChannel(closed.target(), grpc::InsecureChannelCredentials()));
+  grpc::ClientContext context;
+  v1::ClearCacheResponse cleared;
+  EXPECT_EQ(stub->ClearCache(&context, v1::ClearCacheRequest(), &cleared).error_code(),
+            grpc::StatusCode::PERMISSION_DENIED);
+  TestServer open(2, openToEdits());
+  client::Client o(open.target());
+  EXPECT_TRUE(o.deformTerrain(crater(100, 100, 6, 50), change).ok());
+}
+
 TEST(Deform, SameEditsInTheSameOrderGiveTheSameDigest) {
-  TestServer a, b;
+  TestServer a(2, openToEdits()), b(2, openToEdits());
   client::Client ca(a.target()), cb(b.target());
   v1::TerrainChange x, y;
   ASSERT_TRUE(ca.deformTerrain(crater(50, 50, 5, 30), x).ok());
@@ -180,7 +209,7 @@ TEST(Deform, SameEditsInTheSameOrderGiveTheSameDigest) {
 }
 
 TEST(StreamLimits, AClientGetsNoMoreThanItsStreamsAndOneFreesAPlace) {
-  ServiceLimits limits;
+  ServiceLimits limits = openToEdits();
   limits.max_streams_per_client = 2;
   TestServer s(2, limits);
   auto channel = grpc::CreateChannel(s.target(), grpc::InsecureChannelCredentials());

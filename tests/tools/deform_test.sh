@@ -58,7 +58,7 @@ cmp -s "$out/after_a/mosaic.exr" "$out/after_b/mosaic.exr" ||
   { echo "FAIL: the edit did not change the lightmap"; exit 1; }
 
 "$bake" dem --dem demo:300:2 --out "$out/windowed.tif" 2>/dev/null
-start_server "$out/c.log" --tile-size 128 --in-memory-mb 0 --terrain w="$out/windowed.tif"
+start_server "$out/c.log" --tile-size 128 --in-memory-mb 0 --allow-open-mutations --terrain w="$out/windowed.tif"
 pids+=("$pid")
 if "$client" --servers "127.0.0.1:$port" deform --terrain w --rect 10,10,5,5 --set 100 \
     2> "$out/windowed.txt"; then

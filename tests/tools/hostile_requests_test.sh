@@ -23,7 +23,7 @@ PY
 "$bake" dem --dem demo:300 --out "$out/windowed.tif" 2>/dev/null
 
 source "$(dirname "$0")/server_lib.sh"
-start_server "$out/server.log" --tile-size 64 --in-memory-mb 0 \
+start_server "$out/server.log" --tile-size 64 --in-memory-mb 0 --allow-open-mutations \
   --terrain overflow="$out/overflow.asc" --terrain windowed="$out/windowed.tif"
 
 PYTHONPATH="$pythonpath" /usr/bin/python3 - "$port" "$out" <<'PY'
