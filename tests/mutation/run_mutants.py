@@ -47,6 +47,23 @@ MUTANTS = [
            "const double x = (sunElevation - horizon) / radius;",
            "const double x = (sunElevation - horizon) / (0 * radius + 1e-6);",
            "the sun is a disc of the requested radius (soft shadows)"),
+    Mutant("bands-in-radians", "server/tools/terralux_bake.cpp",
+           "deg[k][i] = static_cast<float>(degrees(p[i]));", "deg[k][i] = static_cast<float>(p[i]);",
+           "horizon bands are written in degrees", "Bake"),
+    Mutant("albedo-dropped", "server/service/tile_service.cpp",
+           "p.albedo = {r.albedo(0), r.albedo(0), r.albedo(0)};", "(void)r;",
+           "the request's albedo reaches the engine", "Service|RequestMapping"),
+    Mutant("constant-bound", "server/engine/interreflection.cpp",
+           "  if (mode == InterreflectionMode::kNone) return 0;\n",
+           "  if (mode == InterreflectionMode::kNone) return 0;\n  if (g.width > 0) return 1.0;\n",
+           "the interreflection bound is measured, not a constant", "Lightmap|Adaptive"),
+    Mutant("srgb-gamma-2.2", "client/render/tone_map.h",
+           "return v <= 0.0031308f ? 12.92f * v : 1.055f * std::pow(v, 1 / 2.4f) - 0.055f;",
+           "return std::pow(v, 1 / 2.2f);",
+           "8-bit output is IEC 61966-2-1 sRGB", "Render"),
+    Mutant("stale-cache-key", "server/service/disk_cache.cpp",
+           "h = hashBytes(&context, sizeof context, h);", "(void)context;",
+           "a windowed tile's cache key names what its far field reads", "Hardening|Disk|Windowed"),
 ]
 
 
