@@ -10,6 +10,8 @@
 #include <fstream>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
+#include <mutex>
 #include <thread>
 
 #include <unistd.h>
@@ -110,7 +112,66 @@ std::unique_ptr<service::ServedTerrain> loadTerrain(const std::string& spec,
   return std::make_unique<service::ServedTerrain>(name, std::move(t), options);
 }
 
+// SIGTERM and SIGINT from the first moment: while terrains load (a huge raster can take
+// minutes) a signal ends the process at once, as nothing is served yet and nothing is
+// half-written (cache files are renamed into place); once serving, it calls the shutdown
+// given to serving(). The signals are blocked in every thread (main() does so before any
+// thread starts), and this one thread takes them with sigwait.
+class SignalWatcher {
+ public:
+  SignalWatcher() : thread_([this] { watch(); }) {}
+  SignalWatcher(const SignalWatcher&) = delete;
+  SignalWatcher& operator=(const SignalWatcher&) = delete;
+  ~SignalWatcher() { join(); }
+
+  void serving(std::function<void(int)> shutdown) {
+    std::lock_guard lock(mutex_);
+    shutdown_ = std::move(shutdown);
+  }
+  // Waits for the shutdown a signal started; without one (an early return), stops watching.
+  void join() {
+    if (!thread_.joinable()) return;
+    {
+      std::lock_guard lock(mutex_);
+      if (!signalled_) {
+        done_ = true;
+        pthread_kill(thread_.native_handle(), SIGTERM);  // wakes sigwait; done_ says why
+      }
+    }
+    thread_.join();
+  }
+
+ private:
+  void watch() {
+    sigset_t set;
+    sigemptyset(&set);
+    sigaddset(&set, SIGTERM);
+    sigaddset(&set, SIGINT);
+    int sig = 0;
+    sigwait(&set, &sig);
+    std::function<void(int)> shutdown;
+    {
+      std::lock_guard lock(mutex_);
+      if (done_) return;
+      signalled_ = true;
+      if (!shutdown_) {
+        std::fprintf(stderr, "terralux-server: signal %d during start-up, exiting\n", sig);
+        std::fflush(stderr);
+        std::_Exit(0);
+      }
+      shutdown = shutdown_;
+    }
+    shutdown(sig);
+  }
+
+  std::mutex mutex_;
+  std::function<void(int)> shutdown_;  // guarded by mutex_
+  bool signalled_ = false, done_ = false;  // guarded by mutex_
+  std::thread thread_;
+};
+
 int run(const Options& o) {
+  SignalWatcher signals;
   const std::string listen = o.text("listen");
   service::TerrainOptions terrainOptions;
   terrainOptions.tile_size = static_cast<int>(o.integer("tile-size"));
@@ -143,11 +204,15 @@ int run(const Options& o) {
     std::unique_ptr<service::ServedTerrain> t;
     try {
       t = loadTerrain(spec, terrainOptions, inMemoryMb << 20);
-    } catch (const geo::RasterError& e) {
-      std::fprintf(stderr, "terralux-server: error: terrain %s left out: %s\n", spec.c_str(), e.what());
+    } catch (const UsageError&) {
+      throw;  // a malformed --terrain is the operator's command line, not the terrain
+    } catch (const std::bad_alloc&) {
+      std::fprintf(stderr, "terralux-server: error: terrain %s left out: not enough memory to "
+                   "load it (serve it windowed: lower --in-memory-mb)\n", spec.c_str());
       ++failed;
       continue;
-    } catch (const InvalidInput& e) {
+    } catch (const std::exception& e) {
+      // Any failure (I/O, a bad raster, an absurd size) leaves this terrain out, not the others.
       std::fprintf(stderr, "terralux-server: error: terrain %s left out: %s\n", spec.c_str(), e.what());
       ++failed;
       continue;
@@ -185,24 +250,16 @@ int run(const Options& o) {
   std::fprintf(stderr, "terralux-server: listening on %s:%d, %d workers, cache %zu MiB\n",
                host.c_str(), port, pool.workers(), cacheMb);
 
-  // SIGTERM / SIGINT: stop accepting calls, let streams in flight finish for up to 8 s
-  // (then they end with UNAVAILABLE), and exit.
-  sigset_t signals;
-  sigemptyset(&signals);
-  sigaddset(&signals, SIGTERM);
-  sigaddset(&signals, SIGINT);
-  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
-  std::thread waiter([&] {
-    int sig = 0;
-    sigwait(&signals, &sig);
+  // From now on SIGTERM / SIGINT stop accepting calls, let streams in flight finish for up
+  // to 8 s (then they end with UNAVAILABLE; clients retry elsewhere), cut unary calls off at
+  // 10 s, and exit.
+  signals.serving([&](int sig) {
     std::fprintf(stderr, "terralux-server: signal %d, shutting down\n", sig);
-    // Streams in flight get 8 s to finish, then end with UNAVAILABLE (clients retry
-    // elsewhere); unary calls are cut off at 10 s.
     tiles.beginShutdown(std::chrono::seconds(8));
     server->Shutdown(std::chrono::system_clock::now() + std::chrono::seconds(10));
   });
   server->Wait();
-  waiter.join();
+  signals.join();
   pool.shutdown();
   std::fprintf(stderr, "terralux-server: stopped\n");
   return 0;

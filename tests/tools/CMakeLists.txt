@@ -61,3 +61,7 @@ add_test(NAME hostile_requests
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/hostile_requests_test.sh $<TARGET_FILE:terralux-server>
           $<TARGET_FILE:terralux-bake> ${PROJECT_BINARY_DIR}/client/python)
 set_tests_properties(hostile_requests PROPERTIES LABELS tools TIMEOUT 120)
+
+add_test(NAME startup_signals
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/startup_signal_test.sh $<TARGET_FILE:terralux-server>)
+set_tests_properties(startup_signals PROPERTIES LABELS tools TIMEOUT 60)
