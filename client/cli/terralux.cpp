@@ -8,6 +8,7 @@
 //   terralux --servers ADDR[,ADDR...] deform --terrain NAME --rect X0,Y0,W,H
 //            (--crater DEPTH | --set H | --add H) [--token-file F] [--expect-version V]
 //   terralux --server ADDR watch --terrain NAME [--since V] [--count N]
+// Any command: [--tls-ca CA [--tls-cert CERT --tls-key KEY]] [--connect-timeout S].
 #include <cmath>
 #include <cstdio>
 #include <algorithm>
@@ -41,7 +42,7 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // Every option of every command, with its range: all are checked before the first call.
 const std::vector<Option>& specs() {
-  static const std::vector<Option> s = {
+  static const std::vector<Option> s = terralux::client::withConnectionOptions({
       Option("server", "HOST:PORT", "the server (any gRPC target)"),
       Option("servers", "HOST:PORT,...", "deform: every replica, in turn"),
       Option("terrain", "NAME", "terrain to light or edit"),
@@ -83,13 +84,12 @@ const std::vector<Option>& specs() {
       Option("crater", "DEPTH", "deform: a bowl this many metres deep").number(0, kMaxHeight, true),
       Option("set", "H", "deform: set the heights to H metres").number(-kMaxHeight, kMaxHeight),
       Option("add", "H", "deform: add H metres").number(-kMaxHeight, kMaxHeight),
-      Option("token-file", "FILE", "deform: the server's bearer token"),
       Option("expect-version", "V", "deform: only if the terrain is at version V")
           .integer(0, kMaxVersion),
       Option("since", "V", "watch: changes after version V").integer(0, kMaxVersion),
       Option("count", "N", "watch: stop after N changes (default: never)").integer(1, 1 << 30),
       Option("help", "", "show this help"),
-  };
+  });
   return s;
 }
 
@@ -231,16 +231,6 @@ int lightmap(Client& client, const Args& a, bool timelapse) {
   return 0;
 }
 
-std::string readToken(const Args& a) {
-  if (!a.has("token-file")) return "";
-  std::ifstream in(a.text("token-file"));
-  if (!in) throw UsageError("--token-file: cannot read " + a.text("token-file"));
-  std::string token;
-  std::getline(in, token);
-  while (!token.empty() && std::isspace(static_cast<unsigned char>(token.back()))) token.pop_back();
-  return token;
-}
-
 std::string tilesJson(const v1::TerrainChange& c) {
   std::string out = "[";
   for (const auto& t : c.invalidated()) {
@@ -298,12 +288,13 @@ int deform(const Args& a) {
     req.set_mode(a.has("set") ? v1::DEFORM_MODE_SET : v1::DEFORM_MODE_ADD);
     req.add_heights(static_cast<float>(a.number(a.has("set") ? "set" : "add")));
   }
-  const std::string token = readToken(a);
+  const terralux::client::Connection connection = terralux::client::connectionFrom(a);
   std::vector<std::pair<std::string, v1::TerrainChange>> done;
   for (const auto& server : servers) {
-    Client client(server, std::chrono::seconds(120));
+    Client client(server, connection, std::chrono::seconds(120));
+    client.connect();
     v1::TerrainChange change;
-    check(client.deformTerrain(req, change, token), "DeformTerrain on " + server);
+    check(client.deformTerrain(req, change), "DeformTerrain on " + server);
     std::printf("{\"server\": \"%s\", \"change\": %s}\n", server.c_str(),
                 changeJson(change).c_str());
     done.emplace_back(server, change);
@@ -351,14 +342,16 @@ int main(int argc, char** argv) {
           "       terralux --servers HOST:PORT[,HOST:PORT...] deform --terrain NAME\n"
           "                --rect X0,Y0,W,H (--crater DEPTH | --set H | --add H)\n"
           "                [--token-file FILE] [--expect-version V]  (every replica in turn)\n"
-          "       terralux --server HOST:PORT watch --terrain NAME [--since V] [--count N]\n",
+          "       terralux --server HOST:PORT watch --terrain NAME [--since V] [--count N]\n"
+          "       any command: [--tls-ca CA [--tls-cert CERT --tls-key KEY]] [--connect-timeout S]\n",
           a.has("help") ? stdout : stderr);
       std::fputs(Options::help(specs()).c_str(), a.has("help") ? stdout : stderr);
       return a.has("help") ? 0 : 2;
     }
     if (command == "deform") return deform(a);
-    Client client(a.required("server"), command == "watch" ? std::chrono::seconds(24 * 3600)
-                                                         : std::chrono::seconds(600));
+    Client client(a.required("server"), terralux::client::connectionFrom(a),
+                  command == "watch" ? std::chrono::seconds(24 * 3600) : std::chrono::seconds(600));
+    client.connect();
     if (command == "watch") return watch(client, a);
     if (command == "info") return info(client);
     if (command == "lightmap") return lightmap(client, a, false);

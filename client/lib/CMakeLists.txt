@@ -6,7 +6,7 @@ target_link_libraries(terralux_options PRIVATE terralux_warnings)
 
 # The C++ client library: depends on the generated API only (and OpenEXR for images).
 find_package(OpenEXR CONFIG REQUIRED)
-add_library(terralux_client client.cpp lighting_names.cpp)
+add_library(terralux_client client.cpp connection.cpp lighting_names.cpp)
 target_include_directories(terralux_client PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(terralux_client PUBLIC terralux_proto terralux_options OpenEXR::OpenEXR
   PRIVATE terralux_warnings)

@@ -2,6 +2,7 @@
 
 #include <ImfRgbaFile.h>
 #include <grpcpp/grpcpp.h>
+#include <grpcpp/security/credentials.h>
 
 #include <atomic>
 #include <cstdio>
@@ -23,7 +24,12 @@ void prepare(grpc::ClientContext& ctx, std::chrono::seconds timeout) {
 }
 }  // namespace
 
-Client::Client(const std::string& target, std::chrono::seconds timeout) : timeout_(timeout) {
+Client::Client(const std::string& target, std::chrono::seconds timeout)
+    : Client(target, Connection(), timeout) {}
+
+Client::Client(const std::string& target, const Connection& connection,
+               std::chrono::seconds timeout)
+    : target_(target), connection_(connection), timeout_(timeout) {
   grpc::ChannelArguments args;
   // Spread calls over every address the target resolves to.
   // and let gRPC itself retry a call that never reached a server (every RPC is idempotent).
@@ -35,8 +41,24 @@ Client::Client(const std::string& target, std::chrono::seconds timeout) : timeou
                       "backoffMultiplier": 2, "retryableStatusCodes": ["UNAVAILABLE"]}
     }]})");
   args.SetMaxReceiveMessageSize(64 << 20);
-  channel_ = grpc::CreateCustomChannel(target, grpc::InsecureChannelCredentials(), args);
+  std::shared_ptr<grpc::ChannelCredentials> credentials = grpc::InsecureChannelCredentials();
+  if (connection.tls()) {
+    grpc::SslCredentialsOptions ssl;
+    ssl.pem_root_certs = connection.caPem;
+    ssl.pem_cert_chain = connection.certPem;
+    ssl.pem_private_key = connection.keyPem;
+    credentials = grpc::SslCredentials(ssl);
+  }
+  channel_ = grpc::CreateCustomChannel(target, credentials, args);
   stub_ = v1::Terralux::NewStub(channel_);
+}
+
+void Client::connect() {
+  const auto within = connection_.connectTimeout;
+  if (channel_->WaitForConnected(std::chrono::system_clock::now() + within)) return;
+  const std::string why = diagnose(target_, connection_.tls());
+  throw std::runtime_error("cannot reach " + target_ + " within " +
+                           std::to_string(within.count()) + " s" + (why.empty() ? "" : ": " + why));
 }
 
 grpc::Status Client::listTerrains(std::vector<v1::TerrainInfo>& out) {
@@ -76,7 +98,8 @@ grpc::Status Client::deformTerrain(const v1::DeformTerrainRequest& request,
                                    v1::TerrainChange& out, const std::string& token) {
   grpc::ClientContext ctx;
   prepare(ctx, timeout_);
-  if (!token.empty()) ctx.AddMetadata("authorization", "Bearer " + token);
+  const std::string& bearer = token.empty() ? connection_.token : token;
+  if (!bearer.empty()) ctx.AddMetadata("authorization", "Bearer " + bearer);
   return stub_->DeformTerrain(&ctx, request, &out);
 }
 

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "connection.h"
 #include "terralux/v1/terralux.grpc.pb.h"
 
 namespace terralux::client {
@@ -18,6 +19,14 @@ class Client {
   // target: "host:port", "dns:///name:port", "ipv4:127.0.0.1:1,127.0.0.1:2", ...
   // Every call waits for the server to be ready and ends after `timeout` (a stream: in all).
   explicit Client(const std::string& target, std::chrono::seconds timeout = std::chrono::seconds(600));
+  // The same over TLS when `connection` has a CA, with its token on mutating calls.
+  Client(const std::string& target, const Connection& connection,
+         std::chrono::seconds timeout = std::chrono::seconds(600));
+
+  // Waits up to the connection's connect timeout for the server; throws std::runtime_error
+  // "cannot reach TARGET within N s" (with what the port answers, when that says why) if it
+  // is not there. Calls themselves wait up to their timeout, so a program calls this first.
+  void connect();
 
   grpc::Status listTerrains(std::vector<v1::TerrainInfo>& out);
   grpc::Status getTerrain(const std::string& name, v1::TerrainInfo& out);
@@ -28,7 +37,7 @@ class Client {
   grpc::Status getElevationTile(const v1::GetElevationTileRequest& request,
                                 v1::ElevationTile& out);
   grpc::Status getHorizonTile(const v1::GetHorizonTileRequest& request, v1::HorizonTile& out);
-  // A terrain edit, with the server's bearer token when it has one.
+  // A terrain edit, with `token` (else the connection's) as the bearer token when there is one.
   grpc::Status deformTerrain(const v1::DeformTerrainRequest& request, v1::TerrainChange& out,
                              const std::string& token = "");
   // Calls onChange for every change as it happens until it returns false (or the timeout).
@@ -54,6 +63,8 @@ class Client {
   v1::Terralux::Stub& stub() { return *stub_; }
 
  private:
+  std::string target_;
+  Connection connection_;
   std::chrono::seconds timeout_;
   std::shared_ptr<grpc::Channel> channel_;
   std::unique_ptr<v1::Terralux::Stub> stub_;

@@ -13,8 +13,9 @@ void tilePlacement(const v1::TerrainInfo& t, const TileKey& key, double& originX
   originY = -key.y * t.tile_size() * dy;
 }
 
-TileStreamer::TileStreamer(const std::string& target, const v1::TerrainInfo& terrain)
-    : client_(target, std::chrono::seconds(120)), terrain_(terrain) {
+TileStreamer::TileStreamer(const std::string& target, const client::Connection& connection,
+                           const v1::TerrainInfo& terrain)
+    : client_(target, connection, std::chrono::seconds(120)), terrain_(terrain) {
   thread_ = std::thread([this] { run(); });
 }
 

@@ -22,7 +22,8 @@ namespace terralux::render {
 
 class TileStreamer {
  public:
-  TileStreamer(const std::string& target, const v1::TerrainInfo& terrain);
+  TileStreamer(const std::string& target, const client::Connection& connection,
+               const v1::TerrainInfo& terrain);
   ~TileStreamer();
   TileStreamer(const TileStreamer&) = delete;
   TileStreamer& operator=(const TileStreamer&) = delete;

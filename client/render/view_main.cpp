@@ -30,7 +30,7 @@ constexpr double kDeg = M_PI / 180;
 
 // Every option, with its range: all are checked before the server is called.
 const std::vector<Option>& specs() {
-  static const std::vector<Option> s = {
+  static const std::vector<Option> s = client::withConnectionOptions({
       Option("server", "HOST:PORT", "terralux-server to fetch from (any gRPC target)"),
       Option("terrain", "NAME", "terrain to view (default: the server's first)"),
       Option("snapshot", "FILE.png", "headless: render one frame once all visible tiles arrived"),
@@ -74,7 +74,7 @@ const std::vector<Option>& specs() {
       Option("timeout", "S", "give up waiting for tiles after S seconds")
           .number(0, 86400, true).byDefault(300),
       Option("help", "", "show this help"),
-  };
+  });
   return s;
 }
 
@@ -198,7 +198,7 @@ int runSnapshot(const Options& o, const v1::TerrainInfo& info, int width, int he
                                                     : GlProfile::kCore33);
   std::fprintf(stderr, "terralux-view: %s\n", GlContext::describe().c_str());
   Renderer renderer(settings);
-  TileStreamer streamer(o.required("server"), info);
+  TileStreamer streamer(o.required("server"), client::connectionFrom(o), info);
   const auto tiles = tilesInView(o, info, camera);
   streamer.want(tiles);
   streamer.setLighting(lighting.params);
@@ -246,7 +246,7 @@ int runWindow(const Options& o, const v1::TerrainInfo& info, int width, int heig
                                "terralux-view: " + info.name());
   std::fprintf(stderr, "terralux-view: %s\n", GlContext::describe().c_str());
   Renderer renderer(settings);
-  TileStreamer streamer(o.required("server"), info);
+  TileStreamer streamer(o.required("server"), client::connectionFrom(o), info);
   streamer.setLighting(lighting.params);
   GLFWwindow* win = ctx->window();
   const double speed = o.number("speed");
@@ -327,7 +327,8 @@ int run(const Options& o) {
       width > 8192 || height > 8192)
     throw UsageError("--size: WxH, each in [16, 8192]");
   const Lighting lighting = lightingFrom(o);  // --time parsed before the server is called
-  client::Client c(o.required("server"), std::chrono::seconds(60));
+  client::Client c(o.required("server"), client::connectionFrom(o), std::chrono::seconds(60));
+  c.connect();
   std::vector<v1::TerrainInfo> terrains;
   const grpc::Status s = c.listTerrains(terrains);
   if (!s.ok()) throw std::runtime_error("cannot list terrains: " + s.error_message());
