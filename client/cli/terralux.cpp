@@ -343,7 +343,8 @@ int main(int argc, char** argv) {
           "                --rect X0,Y0,W,H (--crater DEPTH | --set H | --add H)\n"
           "                [--token-file FILE] [--expect-version V]  (every replica in turn)\n"
           "       terralux --server HOST:PORT watch --terrain NAME [--since V] [--count N]\n"
-          "       any command: [--tls-ca CA [--tls-cert CERT --tls-key KEY]] [--connect-timeout S]\n",
+          "       any command: [--tls-ca CA [--tls-cert CERT --tls-key KEY]]\n"
+          "                [--connect-timeout S]  (default 10 s to reach the server)\n",
           a.has("help") ? stdout : stderr);
       std::fputs(Options::help(specs()).c_str(), a.has("help") ? stdout : stderr);
       return a.has("help") ? 0 : 2;

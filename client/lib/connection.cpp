@@ -56,7 +56,8 @@ std::string clientHello() {
 
 // The HTTP/2 client preface and an empty SETTINGS frame, as a plaintext gRPC client opens.
 std::string http2Preface() {
-  return std::string("PRI * HTTP/2.0\r\n\r\nSM\r\n\r\n") + std::string("\x00\x00\x00\x04\x00\x00\x00\x00\x00", 9);
+  return std::string("PRI * HTTP/2.0\r\n\r\nSM\r\n\r\n") +
+         std::string("\x00\x00\x00\x04\x00\x00\x00\x00\x00", 9);
 }
 
 enum class Probe { kRefused, kSilent, kAnswered };
@@ -127,7 +128,8 @@ std::vector<Option> withConnectionOptions(std::vector<Option> own) {
 Connection connectionFrom(const options::Options& o) {
   Connection c;
   if (o.has("tls-cert") != o.has("tls-key"))
-    throw UsageError(o.has("tls-cert") ? "--tls-cert: needs --tls-key" : "--tls-key: needs --tls-cert");
+    throw UsageError(o.has("tls-cert") ? "--tls-cert: needs --tls-key"
+                                       : "--tls-key: needs --tls-cert");
   if (o.has("tls-cert") && !o.has("tls-ca")) throw UsageError("--tls-cert: needs --tls-ca");
   if (o.has("tls-ca")) c.caPem = readFile(o, "tls-ca");
   if (o.has("tls-cert")) c.certPem = readFile(o, "tls-cert"), c.keyPem = readFile(o, "tls-key");

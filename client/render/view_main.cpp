@@ -189,8 +189,9 @@ void waitSettled(TileStreamer& streamer, Renderer& renderer, double timeout) {
   }
 }
 
-int runSnapshot(const Options& o, const v1::TerrainInfo& info, int width, int height,
-                RenderSettings settings, Lighting lighting, FlyCamera camera) {
+int runSnapshot(const Options& o, const client::Connection& connection,
+                const v1::TerrainInfo& info, int width, int height, RenderSettings settings,
+                Lighting lighting, FlyCamera camera) {
   const std::string out = o.required("snapshot");
   const double timeout = o.number("timeout");
   auto ctx = makeHeadlessContext(width, height, settings.fixed_function
@@ -198,7 +199,7 @@ int runSnapshot(const Options& o, const v1::TerrainInfo& info, int width, int he
                                                     : GlProfile::kCore33);
   std::fprintf(stderr, "terralux-view: %s\n", GlContext::describe().c_str());
   Renderer renderer(settings);
-  TileStreamer streamer(o.required("server"), client::connectionFrom(o), info);
+  TileStreamer streamer(o.required("server"), connection, info);
   const auto tiles = tilesInView(o, info, camera);
   streamer.want(tiles);
   streamer.setLighting(lighting.params);
@@ -239,14 +240,15 @@ int runSnapshot(const Options& o, const v1::TerrainInfo& info, int width, int he
   return 0;
 }
 
-int runWindow(const Options& o, const v1::TerrainInfo& info, int width, int height,
-              RenderSettings settings, Lighting lighting, FlyCamera camera) {
+int runWindow(const Options& o, const client::Connection& connection,
+              const v1::TerrainInfo& info, int width, int height, RenderSettings settings,
+              Lighting lighting, FlyCamera camera) {
   auto ctx = makeWindowContext(width, height, settings.fixed_function ? GlProfile::kCompatibility
                                                                       : GlProfile::kCore33,
                                "terralux-view: " + info.name());
   std::fprintf(stderr, "terralux-view: %s\n", GlContext::describe().c_str());
   Renderer renderer(settings);
-  TileStreamer streamer(o.required("server"), client::connectionFrom(o), info);
+  TileStreamer streamer(o.required("server"), connection, info);
   streamer.setLighting(lighting.params);
   GLFWwindow* win = ctx->window();
   const double speed = o.number("speed");
@@ -327,7 +329,8 @@ int run(const Options& o) {
       width > 8192 || height > 8192)
     throw UsageError("--size: WxH, each in [16, 8192]");
   const Lighting lighting = lightingFrom(o);  // --time parsed before the server is called
-  client::Client c(o.required("server"), client::connectionFrom(o), std::chrono::seconds(60));
+  const client::Connection connection = client::connectionFrom(o);  // its files read once
+  client::Client c(o.required("server"), connection, std::chrono::seconds(60));
   c.connect();
   std::vector<v1::TerrainInfo> terrains;
   const grpc::Status s = c.listTerrains(terrains);
@@ -360,8 +363,9 @@ int run(const Options& o) {
     colour = std::make_unique<ColourImage>(o.required("colour"), info);
     gColour = colour.get();
   }
-  if (o.has("snapshot")) return runSnapshot(o, info, width, height, settings, lighting, camera);
-  return runWindow(o, info, width, height, settings, lighting, camera);
+  if (o.has("snapshot"))
+    return runSnapshot(o, connection, info, width, height, settings, lighting, camera);
+  return runWindow(o, connection, info, width, height, settings, lighting, camera);
 }
 
 }  // namespace
