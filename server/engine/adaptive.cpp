@@ -53,13 +53,24 @@ int directionsFor(double e16Deg, double toleranceDeg) {
   return kPlanDirections.back();
 }
 
+double smallestTolerance(double e16Deg) {
+  return estimatedError(e16Deg, kPlanDirections.back()) * kMargin;
+}
+
 TilePlan planTile(const Heightfield& near, int x0, int y0, int w, int h, double toleranceDeg,
                   double terrainMaxHeight, const HorizonOptions& options,
                   const FarFieldSource* far, Executor* executor) {
   if (!(toleranceDeg > 0)) throw InvalidInput("horizon tolerance must be > 0 degrees");
+  return choosePlan(pilotTile(near, x0, y0, w, h, terrainMaxHeight, options, far, executor),
+                    toleranceDeg);
+}
+
+TilePilot pilotTile(const Heightfield& near, int x0, int y0, int w, int h,
+                    double terrainMaxHeight, const HorizonOptions& options,
+                    const FarFieldSource* far, Executor* executor) {
   if (x0 < 0 || y0 < 0 || w <= 0 || h <= 0 || x0 + w > near.width() || y0 + h > near.height())
     throw InvalidInput("plan: region outside the near window");
-  TilePlan plan;
+  TilePilot pilot;
   // Flat, with nothing anywhere higher than its lowest sample: no horizon rises above any
   // texel's tangent plane, so there is nothing to compute.
   double lo = INFINITY, hi = -INFINITY;
@@ -69,9 +80,8 @@ TilePlan planTile(const Heightfield& near, int x0, int y0, int w, int h, double 
       hi = std::max<double>(hi, near.at(c, r));
     }
   if (terrainMaxHeight <= lo + 1e-3 && hi - lo <= 1e-3) {
-    plan.horizons = false;
-    plan.directions = 0;
-    return plan;
+    pilot.flat = true;
+    return pilot;
   }
   // Pilot: the horizons the tile's geometry will have, at 32 directions on a sparse grid of
   // the region; the odd directions are the midpoints of 16. Cheap rays (one-cell steps)
@@ -134,30 +144,59 @@ TilePlan planTile(const Heightfield& near, int x0, int y0, int w, int h, double 
   }
   // Two thirds of the midpoint error is the mean over all azimuths (a parabola's between
   // its samples); degrees from here on.
-  const double e16 = degrees(mean.withFar) * 2.0 / 3.0;
-  plan.e16_deg = e16;
-  const double e16Near = degrees(mean.nearOnly) * 2.0 / 3.0;
-  const double farChange = degrees(mean.farChange);
+  pilot.e16_deg = degrees(mean.withFar) * 2.0 / 3.0;
+  pilot.e16_near_deg = degrees(mean.nearOnly) * 2.0 / 3.0;
+  pilot.far_change_deg = degrees(mean.farChange);
+  pilot.has_far = hasFar;
+  return pilot;
+}
+
+namespace {
+// The estimate of a configuration: without the far field its whole change is error, on top
+// of the interpolation's.
+double configEstimate(const TilePilot& p, int directions, bool withFar) {
+  return withFar ? estimatedError(p.e16_deg, directions)
+                 : estimatedError(p.e16_near_deg, directions) + p.far_change_deg;
+}
+}  // namespace
+
+double smallestTolerance(const TilePilot& p) {
+  double best = configEstimate(p, kPlanDirections.back(), true);
+  if (p.has_far) best = std::min(best, configEstimate(p, kPlanDirections.back(), false));
+  return best * kMargin;
+}
+
+TilePlan choosePlan(const TilePilot& pilot, double toleranceDeg) {
+  if (!(toleranceDeg > 0)) throw InvalidInput("horizon tolerance must be > 0 degrees");
+  TilePlan plan;
+  if (pilot.flat) {
+    plan.horizons = false;
+    plan.directions = 0;
+    return plan;
+  }
+  plan.e16_deg = pilot.e16_deg;
+  if (const double smallest = smallestTolerance(pilot); toleranceDeg < smallest) {
+    toleranceDeg = smallest;  // the same expression as below: the top configuration meets it
+    plan.clamped_deg = smallest;
+  }
   // The cheapest configuration whose estimate meets the tolerance with the margin; cost in
   // units of one direction of the near sweep (the far field adds kFarCost per direction).
   double bestCost = INFINITY;
   for (int d : kPlanDirections)
     for (bool withFar : {true, false}) {
-      if (!withFar && !hasFar) continue;
-      const double cost = d * (1 + (withFar && hasFar ? kFarCost : 0.0));
-      // Without the far field its whole change is error, on top of the interpolation's.
-      const double estimate =
-          withFar ? estimatedError(e16, d) : estimatedError(e16Near, d) + farChange;
+      if (!withFar && !pilot.has_far) continue;
+      const double cost = d * (1 + (withFar && pilot.has_far ? kFarCost : 0.0));
+      const double estimate = configEstimate(pilot, d, withFar);
       if (estimate * kMargin > toleranceDeg || cost >= bestCost) continue;
       bestCost = cost;
       plan.directions = d;
-      plan.far_field = withFar && hasFar;
+      plan.far_field = withFar && pilot.has_far;
       plan.estimate_deg = estimate;
     }
-  if (!std::isfinite(bestCost)) {  // nothing meets it: the most there is
+  if (!std::isfinite(bestCost)) {  // nothing meets it (not reached after the clamp)
     plan.directions = kPlanDirections.back();
-    plan.far_field = hasFar;
-    plan.estimate_deg = estimatedError(e16, plan.directions);
+    plan.far_field = pilot.has_far;
+    plan.estimate_deg = estimatedError(pilot.e16_deg, plan.directions);
   }
   return plan;
 }

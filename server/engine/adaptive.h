@@ -30,6 +30,19 @@ struct TilePlan {
   bool far_field = true;  // false: the near window alone (what lies beyond changes little)
   double estimate_deg = 0;  // expected mean error of max(h, 0) at any azimuth, degrees
   double e16_deg = 0;       // the pilot's error of 16 directions with the far field
+  // > 0: the tolerance asked for was below what the most directions can give this tile, so
+  // it was planned for this, the smallest it can meet (the method's floor and the ladder's top)
+  double clamped_deg = 0;
+};
+
+// What a plan is chosen from, for any tolerance: the pilot's errors on one tile. Kept per
+// tile, so that requests with different tolerances share one pilot.
+struct TilePilot {
+  bool flat = false;     // flat, and nothing anywhere rises above it
+  bool has_far = false;  // a far field lies beyond the near window
+  double e16_deg = 0;       // midpoint error of 16 directions with the far field
+  double e16_near_deg = 0;  // the same without it
+  double far_change_deg = 0;  // mean change the far field makes
 };
 
 // Where the tile's far field will come from, as nearAndFarHorizons takes it: the near
@@ -58,11 +71,25 @@ struct FarFieldSource {
 TilePlan planTile(const Heightfield& near, int x0, int y0, int w, int h, double toleranceDeg,
                   double terrainMaxHeight, const HorizonOptions& options = {},
                   const FarFieldSource* far = nullptr, Executor* executor = nullptr);
+// planTile in two halves: the pilot (the costly part, independent of the tolerance) and
+// the choice for a tolerance. A tolerance below smallestTolerance(pilot) is clamped to it
+// (TilePlan::clamped_deg says so): no plan can do better, and clamping makes every such
+// request share the one plan at the ladder's top.
+TilePilot pilotTile(const Heightfield& near, int x0, int y0, int w, int h,
+                    double terrainMaxHeight, const HorizonOptions& options = {},
+                    const FarFieldSource* far = nullptr, Executor* executor = nullptr);
+TilePlan choosePlan(const TilePilot& pilot, double toleranceDeg);
+// The smallest tolerance a plan meets for this pilot: its estimate at the most directions,
+// with the margin (at least the method's floor, 0.025 degrees, with the margin).
+double smallestTolerance(const TilePilot& pilot);
 
 // The estimate for D directions given the pilot's e16 (exposed for tests).
 double estimatedError(double e16Deg, int directions);
 // The fewest of kPlanDirections whose estimate, with the margin, meets the tolerance (the
 // most there is if none does): the count for exact horizons, as a whole-level sweep gives.
 int directionsFor(double e16Deg, double toleranceDeg);
+// The smallest tolerance directionsFor meets: the estimate at the most directions, with the
+// margin.
+double smallestTolerance(double e16Deg);
 
 }  // namespace terralux

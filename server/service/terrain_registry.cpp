@@ -351,16 +351,26 @@ std::shared_ptr<const LightingGeometry> GeometryCache::compute(const ServedTerra
 
 TilePlan GeometryCache::plan(const ServedTerrain& terrain, int level, int x, int y,
                             double toleranceDeg) {
-  const auto key = std::make_tuple(terrain.name(), level, x, y, toleranceDeg);
+  // Pilots are kept per tile, not per tolerance: any number of tolerances costs one pilot
+  // per tile, and a tolerance below what a tile can get is clamped (choosePlan), so tiny
+  // ones share the plan, and the geometry, at the ladder's top.
+  const auto key = std::make_tuple(terrain.name(), level, x, y);
+  std::vector<TilePilot> levelPilots;  // in memory: every tile's, row by row
   {
     std::lock_guard lock(mutex_);
-    if (auto it = plans_.find(key); it != plans_.end()) return it->second;
+    if (terrain.windowed()) {
+      if (auto it = pilots_.find(key); it != pilots_.end())
+        return choosePlan(it->second, toleranceDeg);
+    } else if (pilots_.count(std::make_tuple(terrain.name(), level, 0, 0))) {
+      for (int ty = 0; ty < terrain.tilesY(level); ++ty)
+        for (int tx = 0; tx < terrain.tilesX(level); ++tx)
+          levelPilots.push_back(pilots_.at(std::make_tuple(terrain.name(), level, tx, ty)));
+    }
   }
   // The pilot sees what the tile's geometry will (get's region, its apron and far field),
   // under the edit lock as compute reads it.
-  std::shared_lock editLock(terrain.editMutex(), std::defer_lock);
-  if (!terrain.windowed()) editLock.lock();
-  auto planOne = [&](int tx, int ty) {
+  auto pilotOne = [&](int tx, int ty) {
+    ++pilots_run_;
     const Window t = terrain.tileWindow(level, tx, ty);
     const auto around = tileSurroundings(terrain, level, geometryRegion(terrain, level, t),
                                          [&](int m, const Window& w) {
@@ -371,42 +381,43 @@ TilePlan GeometryCache::plan(const ServedTerrain& terrain, int level, int x, int
     const FarFieldSource far{&around->levels, double(around->near.x0 * around->factor),
                              double(around->near.y0 * around->factor), around->factor,
                              around->far};
-    return planTile(around->nearField, t.x0 - around->near.x0, t.y0 - around->near.y0, t.w,
-                    t.h, toleranceDeg, terrain.maxHeight(), horizonOptionsFor(terrain), &far,
-                    &executor_);
+    return pilotTile(around->nearField, t.x0 - around->near.x0, t.y0 - around->near.y0, t.w,
+                     t.h, terrain.maxHeight(), horizonOptionsFor(terrain), &far, &executor_);
   };
   if (terrain.windowed()) {
-    const TilePlan p = planOne(x, y);
+    const TilePilot p = pilotOne(x, y);
     std::lock_guard lock(mutex_);
-    plans_[key] = p;
-    return p;
+    pilots_[key] = p;
+    return choosePlan(p, toleranceDeg);
+  }
+  if (levelPilots.empty()) {
+    std::shared_lock editLock(terrain.editMutex());
+    for (int ty = 0; ty < terrain.tilesY(level); ++ty)
+      for (int tx = 0; tx < terrain.tilesX(level); ++tx) levelPilots.push_back(pilotOne(tx, ty));
+    editLock.unlock();
+    std::lock_guard lock(mutex_);
+    for (int ty = 0, i = 0; ty < terrain.tilesY(level); ++ty)
+      for (int tx = 0; tx < terrain.tilesX(level); ++tx, ++i)
+        pilots_[std::make_tuple(terrain.name(), level, tx, ty)] = levelPilots[i];
   }
   // In memory, one sweep of the whole level serves all its tiles more cheaply than a window
   // per tile (no aprons: a 256-sample tile's window has 3 times its area), so the level
   // takes the count its most demanding tile needs, with exact horizons; flat tiles still
   // skip horizon work.
-  std::vector<TilePlan> plans;
   int levelDirections = 0;
-  for (int ty = 0; ty < terrain.tilesY(level); ++ty)
-    for (int tx = 0; tx < terrain.tilesX(level); ++tx) {
-      plans.push_back(planOne(tx, ty));
-      if (plans.back().horizons)
-        levelDirections =
-            std::max(levelDirections, directionsFor(plans.back().e16_deg, toleranceDeg));
-    }
-  editLock.unlock();
-  std::lock_guard lock(mutex_);
-  for (int ty = 0, i = 0; ty < terrain.tilesY(level); ++ty)
-    for (int tx = 0; tx < terrain.tilesX(level); ++tx, ++i) {
-      TilePlan& p = plans[i];
-      if (p.horizons) {
-        p.directions = levelDirections;
-        p.far_field = true;
-        p.estimate_deg = estimatedError(p.e16_deg, levelDirections);
-      }
-      plans_[std::make_tuple(terrain.name(), level, tx, ty, toleranceDeg)] = p;
-    }
-  return plans_.at(key);
+  for (const TilePilot& p : levelPilots)
+    if (!p.flat) levelDirections = std::max(levelDirections, directionsFor(p.e16_deg, toleranceDeg));
+  const TilePilot& pilot = levelPilots.at(std::size_t(y) * terrain.tilesX(level) + x);
+  TilePlan plan = choosePlan(pilot, toleranceDeg);
+  if (plan.horizons) {
+    plan.directions = levelDirections;
+    plan.far_field = true;
+    plan.estimate_deg = estimatedError(pilot.e16_deg, levelDirections);
+    // What the level's sweep can give this tile decides whether its tolerance was clamped.
+    const double smallest = smallestTolerance(pilot.e16_deg);
+    plan.clamped_deg = toleranceDeg < smallest ? smallest : 0;
+  }
+  return plan;
 }
 
 GeometryCache::Result GeometryCache::get(const ServedTerrain& terrain, int level, int x, int y,
@@ -497,8 +508,8 @@ void GeometryCache::evict() {
 
 int GeometryCache::clear(const std::string& terrain, bool tilesOnly) {
   std::lock_guard lock(mutex_);
-  for (auto it = plans_.begin(); it != plans_.end();)
-    it = terrain.empty() || std::get<0>(it->first) == terrain ? plans_.erase(it) : std::next(it);
+  for (auto it = pilots_.begin(); it != pilots_.end();)
+    it = terrain.empty() || std::get<0>(it->first) == terrain ? pilots_.erase(it) : std::next(it);
   int dropped = 0;
   for (auto it = entries_.begin(); it != entries_.end();) {
     // tilesOnly drops entries still being computed too: one may have read the old heights

@@ -149,12 +149,15 @@ class GeometryCache {
   // may choose.
   Result get(const ServedTerrain& terrain, int level, int x, int y, int directions = 0,
              bool farField = true);
-  // The plan of a tile for a horizon tolerance (degrees), made once and kept. In memory,
-  // every tile of the level is planned at once and all that need horizons get the count
-  // the most demanding one needs (they share one whole-level sweep).
+  // The plan of a tile for a horizon tolerance (degrees), from the tile's pilot, made once
+  // and kept whatever the tolerance; one below what the tile can get is clamped to the
+  // smallest it can (TilePlan::clamped_deg). In memory, every tile of the level is piloted
+  // at once and all that need horizons get the count the most demanding one needs (they
+  // share one whole-level sweep).
   TilePlan plan(const ServedTerrain& terrain, int level, int x, int y, double toleranceDeg);
   std::size_t bytes() const;
   int computations() const;  // entries built (from disk or from scratch)
+  int pilots() const { return pilots_run_.load(); }  // tile pilots run by plan()
   // Drops the finished entries of a terrain (all terrains when empty); returns how many.
   // tilesOnly: only the per-tile geometry of in-memory terrains (adaptive quality), and the
   // plans, which an edit makes stale.
@@ -195,10 +198,11 @@ class GeometryCache {
   std::size_t budget_;
   Executor& executor_;
   DiskCache* disk_;
-  std::atomic<int> diskHits_{0};
+  std::atomic<int> diskHits_{0}, pilots_run_{0};
   mutable std::mutex mutex_;
   std::map<Key, Entry> entries_;  // guarded by mutex_
-  std::map<std::tuple<std::string, int, int, int, double>, TilePlan> plans_;  // guarded by mutex_
+  // The pilot of each tile planned (terrain, level, x, y); guarded by mutex_
+  std::map<std::tuple<std::string, int, int, int>, TilePilot> pilots_;
   std::list<Key> lru_;            // front = most recent; guarded by mutex_
   std::size_t bytes_ = 0;         // guarded by mutex_
   int computations_ = 0;          // guarded by mutex_

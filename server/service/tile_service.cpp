@@ -177,6 +177,7 @@ void computeTile(const ServedTerrain& terrain, GeometryCache& cache, const TileJ
   quality.set_horizons_skipped(!plan.horizons);
   quality.set_estimate_deg(tolerance > 0 ? plan.estimate_deg : 0);
   quality.set_far_field_skipped(tolerance > 0 && plan.horizons && !plan.far_field);
+  quality.set_tolerance_clamped_deg(tolerance > 0 ? plan.clamped_deg : 0);
   quality.set_interreflection_skipped(skip.skipped);
   quality.set_interreflection_bound(skip.bound);
   (void)t0;

@@ -93,5 +93,30 @@ TEST(Adaptive, EstimateFallsWithDirectionsToTheMethodFloor) {
   EXPECT_THROW(planTile(Heightfield(8, 8, 1, 1), 0, 0, 8, 8, 0.0, 0), InvalidInput);
 }
 
+// A tolerance below what 128 directions give a tile is clamped to the smallest it can meet,
+// and said so; every such tolerance gets the same plan. The expected floor is the documented
+// estimate, (16 / 128)^1.22 e16 in quadrature with 0.025 degrees, times the margin 1.15.
+TEST(Adaptive, TolerancesBelowTheFloorAreClampedToOnePlan) {
+  TilePilot pilot;
+  pilot.e16_deg = 1.0;
+  const double floor = std::hypot(std::pow(16.0 / 128, 1.22), 0.025) * 1.15;
+  EXPECT_NEAR(smallestTolerance(pilot), floor, 1e-12);
+  EXPECT_NEAR(smallestTolerance(pilot.e16_deg), floor, 1e-12);
+  for (const double tolerance : {1e-6, 0.001, 0.002, 0.05}) {
+    const TilePlan p = choosePlan(pilot, tolerance);
+    EXPECT_EQ(p.directions, 128) << tolerance;
+    EXPECT_NEAR(p.clamped_deg, floor, 1e-12) << tolerance;
+    EXPECT_LE(p.estimate_deg * 1.15, floor * (1 + 1e-12));
+  }
+  // Met at the floor itself and above it: nothing clamped.
+  EXPECT_EQ(choosePlan(pilot, floor).clamped_deg, 0);
+  EXPECT_EQ(choosePlan(pilot, floor).directions, 128);
+  EXPECT_EQ(choosePlan(pilot, 1.0).clamped_deg, 0);
+  EXPECT_LT(choosePlan(pilot, 1.0).directions, 128);
+  // Smooth ground: the method's floor alone, 0.025 degrees with the margin.
+  TilePilot smooth;
+  EXPECT_NEAR(choosePlan(smooth, 0.001).clamped_deg, 0.025 * 1.15, 1e-12);
+}
+
 }  // namespace
 }  // namespace terralux::test
