@@ -53,8 +53,8 @@ int directionsFor(double e16Deg, double toleranceDeg) {
   return kPlanDirections.back();
 }
 
-double smallestTolerance(double e16Deg) {
-  return estimatedError(e16Deg, kPlanDirections.back()) * kMargin;
+double smallestTolerance(double e16Deg, int directions) {
+  return estimatedError(e16Deg, directions) * kMargin;
 }
 
 TilePlan planTile(const Heightfield& near, int x0, int y0, int w, int h, double toleranceDeg,

@@ -88,8 +88,8 @@ double estimatedError(double e16Deg, int directions);
 // The fewest of kPlanDirections whose estimate, with the margin, meets the tolerance (the
 // most there is if none does): the count for exact horizons, as a whole-level sweep gives.
 int directionsFor(double e16Deg, double toleranceDeg);
-// The smallest tolerance directionsFor meets: the estimate at the most directions, with the
-// margin.
-double smallestTolerance(double e16Deg);
+// The smallest tolerance directionsFor meets with at most `directions` (the most there are
+// by default): the estimate at that count, with the margin.
+double smallestTolerance(double e16Deg, int directions = kPlanDirections.back());
 
 }  // namespace terralux

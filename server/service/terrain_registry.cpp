@@ -188,10 +188,12 @@ std::unique_ptr<ServedTerrain> makeDemoTerrain(const std::string& name, const Te
   return std::make_unique<ServedTerrain>(name, std::move(t), options);
 }
 
-std::size_t footprint(const LightingGeometry& g) {
-  const std::size_t n = g.texels(), d = static_cast<std::size_t>(g.directions);
-  return n * (d * (sizeof(float) + sizeof(std::uint16_t)) + sizeof(Vec3) + sizeof(float) + 2);
+std::size_t footprint(std::size_t texels, int directions) {
+  const auto d = static_cast<std::size_t>(directions);
+  return texels * (d * (sizeof(float) + sizeof(std::uint16_t)) + sizeof(Vec3) + sizeof(float) + 2);
 }
+
+std::size_t footprint(const LightingGeometry& g) { return footprint(g.texels(), g.directions); }
 
 HorizonOptions horizonOptionsFor(const ServedTerrain& terrain) {
   HorizonOptions o;
@@ -404,9 +406,15 @@ TilePlan GeometryCache::plan(const ServedTerrain& terrain, int level, int x, int
   // per tile (no aprons: a 256-sample tile's window has 3 times its area), so the level
   // takes the count its most demanding tile needs, with exact horizons; flat tiles still
   // skip horizon work.
+  const LevelShape& shape = terrain.shape(level);
+  const std::size_t texels = std::size_t(shape.width) * shape.height;
+  int mostDirections = kPlanDirections.front();
+  for (int d : kPlanDirections)
+    if (footprint(texels, d) <= budget_ / 2) mostDirections = d;
   int levelDirections = 0;
   for (const TilePilot& p : levelPilots)
     if (!p.flat) levelDirections = std::max(levelDirections, directionsFor(p.e16_deg, toleranceDeg));
+  levelDirections = std::min(levelDirections, mostDirections);
   const TilePilot& pilot = levelPilots.at(std::size_t(y) * terrain.tilesX(level) + x);
   TilePlan plan = choosePlan(pilot, toleranceDeg);
   if (plan.horizons) {
@@ -414,7 +422,7 @@ TilePlan GeometryCache::plan(const ServedTerrain& terrain, int level, int x, int
     plan.far_field = true;
     plan.estimate_deg = estimatedError(pilot.e16_deg, levelDirections);
     // What the level's sweep can give this tile decides whether its tolerance was clamped.
-    const double smallest = smallestTolerance(pilot.e16_deg);
+    const double smallest = smallestTolerance(pilot.e16_deg, mostDirections);
     plan.clamped_deg = toleranceDeg < smallest ? smallest : 0;
   }
   return plan;

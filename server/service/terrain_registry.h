@@ -153,7 +153,9 @@ class GeometryCache {
   // and kept whatever the tolerance; one below what the tile can get is clamped to the
   // smallest it can (TilePlan::clamped_deg). In memory, every tile of the level is piloted
   // at once and all that need horizons get the count the most demanding one needs (they
-  // share one whole-level sweep).
+  // share one whole-level sweep), at most the count whose level geometry fits in half the
+  // budget: more would be evicted by the level's fixed geometry and computed again on every
+  // alternation (a tolerance it cannot meet is clamped as above).
   TilePlan plan(const ServedTerrain& terrain, int level, int x, int y, double toleranceDeg);
   std::size_t bytes() const;
   int computations() const;  // entries built (from disk or from scratch)
@@ -226,7 +228,9 @@ std::unique_ptr<ServedTerrain> makeDemoTerrain(const std::string& name, const Te
 // The horizon options a terrain's geometry is computed with.
 HorizonOptions horizonOptionsFor(const ServedTerrain& terrain);
 
-// Bytes held by a lighting geometry (for the cache budget).
+// Bytes held by a lighting geometry (for the cache budget), and by one of `texels` texels
+// and `directions` directions.
 std::size_t footprint(const LightingGeometry& g);
+std::size_t footprint(std::size_t texels, int directions);
 
 }  // namespace terralux::service

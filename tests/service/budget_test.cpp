@@ -59,5 +59,30 @@ TEST(Budget, TinyTolerancesShareOneClampedPlanAndGeometry) {
   EXPECT_EQ(s.cache.pilots(), pilots);
 }
 
+// A level whose 128-direction geometry would not fit beside its fixed one in the memory
+// budget gets the most directions that do: else alternating requests evict each other and
+// every tiny tolerance sweeps the level again. 200^2 texels, 6 bytes per direction and 18
+// more each (horizons, sky indices, normal, sky view, flags): within half of 16 MiB, 28.
+TEST(Budget, ALevelPlanFitsTheMemoryBudget) {
+  ThreadPool compute(2);
+  GeometryCache cache(16u << 20, compute);
+  const auto terrain = testTerrain();
+  int most = 0;
+  for (int d : kPlanDirections)
+    if (200 * 200 * (6 * d + 18) <= (8 << 20)) most = d;
+  ASSERT_EQ(most, 28);
+  for (int pass = 0; pass < 3; ++pass)
+    for (const double t : {0.001, 0.0001, 0.02}) {
+      EXPECT_TRUE(cache.get(*terrain, 0, 1, 2).geometry);  // an ordinary request
+      const TilePlan p = cache.plan(*terrain, 0, 1, 2, t);
+      EXPECT_EQ(p.directions, most) << t;
+      EXPECT_NEAR(p.clamped_deg, std::hypot(p.e16_deg * std::pow(16.0 / most, 1.22), 0.025) * 1.15,
+                  1e-9) << t;
+      EXPECT_TRUE(cache.get(*terrain, 0, 1, 2, p.directions).geometry);
+    }
+  EXPECT_EQ(cache.computations(), 2);  // the fixed level and the clamped one, once each
+  EXPECT_LE(cache.bytes(), std::size_t{16} << 20);
+}
+
 }  // namespace
 }  // namespace terralux::service
