@@ -38,6 +38,9 @@ const std::vector<Option>& specs() {
           .integer(0, maxThreads()).byDefault(0),
       Option("cache-mb", "M", "budget of the horizon cache in MiB").integer(1, 1 << 22).byDefault(1024),
       Option("cache-dir", "DIR", "keep horizons on disk here, across restarts (default: none)"),
+      Option("cache-dir-mb", "M", "budget of --cache-dir in MiB, least recently used files out first; "
+                                  "0 = no bound")
+          .integer(0, 1 << 24).byDefault(4096),
       Option("tile-size", "T", "texels per tile side").integer(16, 4096).byDefault(service::TerrainOptions{}.tile_size),
       Option("directions", "D", "horizon directions")
           .integer(4, 1024).byDefault(service::TerrainOptions{}.directions)
@@ -229,7 +232,9 @@ int run(const Options& o) {
 
   ThreadPool compute(workers);
   std::unique_ptr<service::DiskCache> disk;
-  if (o.has("cache-dir")) disk = std::make_unique<service::DiskCache>(o.required("cache-dir"));
+  if (o.has("cache-dir"))
+    disk = std::make_unique<service::DiskCache>(
+        o.required("cache-dir"), static_cast<std::uintmax_t>(o.integer("cache-dir-mb")) << 20);
   service::GeometryCache cache(cacheMb << 20, compute, disk.get());
   service::WorkerPool pool(workers, 1024);
   service::TileService tiles(registry, cache, pool, limits);

@@ -1,14 +1,48 @@
 #include "service/disk_cache.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <tuple>
 #include <vector>
 
 namespace terralux::service {
 
 namespace {
 constexpr char kMagic[8] = {'T', 'L', 'X', 'H', 'O', 'R', '1', '\n'};
+constexpr const char* kSuffix = ".horizons";
+
+// Marks a file as just used. Set from the clock rather than left to the kernel, whose file
+// times advance by whole ticks (several stores within one would tie). Errors are ignored:
+// another process may have removed the file.
+void touch(const std::filesystem::path& path) {
+  std::error_code ec;
+  std::filesystem::last_write_time(path, std::filesystem::file_time_type::clock::now(), ec);
+}
+
+struct CacheFile {
+  std::filesystem::file_time_type used;
+  std::filesystem::path path;
+  std::uintmax_t bytes;
+};
+
+// The folder's cache files now; ones that vanish while it is read are left out.
+std::vector<CacheFile> cacheFiles(const std::filesystem::path& dir) {
+  std::vector<CacheFile> files;
+  std::error_code ec;
+  for (std::filesystem::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    const auto& path = it->path();
+    if (path.extension() != kSuffix) continue;
+    std::error_code fileEc;
+    const auto bytes = std::filesystem::file_size(path, fileEc);
+    if (fileEc) continue;
+    const auto used = std::filesystem::last_write_time(path, fileEc);
+    if (fileEc) continue;
+    files.push_back({used, path, bytes});
+  }
+  return files;
+}
 
 struct Header {
   char magic[8];
@@ -57,12 +91,45 @@ std::string horizonKey(const std::string& terrain, int level, const Heightfield&
   return safe + buf;
 }
 
-DiskCache::DiskCache(std::filesystem::path dir) : dir_(std::move(dir)) {
+DiskCache::DiskCache(std::filesystem::path dir, std::uintmax_t budgetBytes)
+    : dir_(std::move(dir)), budget_(budgetBytes) {
   std::filesystem::create_directories(dir_);
 }
 
 std::filesystem::path DiskCache::pathFor(const std::string& key) const {
-  return dir_ / (key + ".horizons");
+  return dir_ / (key + kSuffix);
+}
+
+int DiskCache::evictions() const {
+  std::lock_guard lock(evictMutex_);
+  return evictions_;
+}
+
+std::uintmax_t DiskCache::bytesOnDisk() const {
+  std::uintmax_t total = 0;
+  for (const CacheFile& f : cacheFiles(dir_)) total += f.bytes;
+  return total;
+}
+
+void DiskCache::evict(const std::filesystem::path& newest) {
+  if (budget_ == 0) return;
+  std::lock_guard lock(evictMutex_);
+  std::vector<CacheFile> files = cacheFiles(dir_);
+  std::uintmax_t total = 0;
+  for (const CacheFile& f : files) total += f.bytes;
+  if (total <= budget_) return;
+  std::sort(files.begin(), files.end(), [](const CacheFile& a, const CacheFile& b) {
+    return std::tie(a.used, a.path) < std::tie(b.used, b.path);
+  });
+  for (const CacheFile& f : files) {
+    if (total <= budget_) break;
+    if (f.path == newest) continue;
+    std::error_code ec;
+    // Gone already (another replica evicted it) counts as removed; readers holding it open
+    // keep reading the old file.
+    if (std::filesystem::remove(f.path, ec)) ++evictions_;
+    total -= f.bytes;
+  }
 }
 
 std::optional<HorizonField> DiskCache::load(const std::string& key, int directions, int width,
@@ -94,6 +161,7 @@ std::optional<HorizonField> DiskCache::load(const std::string& key, int directio
     return std::nullopt;
   }
   for (int k = 0; k < directions; ++k) field.setAzimuth(k, azimuths[k]);
+  if (budget_ > 0) touch(path);  // most recently used: the last to be evicted
   return field;
 }
 
@@ -124,7 +192,14 @@ void DiskCache::store(const std::string& key, const HorizonField& h) {
   }
   std::error_code ec;
   std::filesystem::rename(tmp, path, ec);  // atomic: readers see the old file or the new
-  if (ec) std::filesystem::remove(tmp, ec);
+  if (ec) {
+    std::filesystem::remove(tmp, ec);
+    return;
+  }
+  if (budget_ > 0) {
+    touch(path);
+    evict(path);
+  }
 }
 
 }  // namespace terralux::service

@@ -15,7 +15,9 @@ namespace terralux::service {
 
 class DiskCache {
  public:
-  explicit DiskCache(std::filesystem::path dir);  // creates the folder
+  // Creates the folder. budgetBytes: what its cache files may hold together (0: no bound);
+  // the newest file is kept even where it alone is larger.
+  explicit DiskCache(std::filesystem::path dir, std::uintmax_t budgetBytes = 0);
 
   // The horizons stored under `key` if present, intact and of this shape.
   std::optional<HorizonField> load(const std::string& key, int directions, int width,
@@ -23,10 +25,17 @@ class DiskCache {
   void store(const std::string& key, const HorizonField& horizons);
   std::filesystem::path pathFor(const std::string& key) const;
   int corruptFiles() const { return corrupt_; }
+  int evictions() const;  // files removed for the budget by this process
+  // Bytes the folder's cache files hold now (every process's, temporary files left out).
+  std::uintmax_t bytesOnDisk() const;
 
  private:
+  void evict(const std::filesystem::path& newest);
   std::filesystem::path dir_;
+  std::uintmax_t budget_;
   int corrupt_ = 0;
+  mutable std::mutex evictMutex_;  // one eviction at a time in this process
+  int evictions_ = 0;              // guarded by evictMutex_
 };
 
 // 64-bit hash of bytes (FNV-1a over 8-byte words), for cache keys and file checksums.

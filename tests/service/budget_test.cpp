@@ -1,7 +1,10 @@
 // Bounded cost (issue 15): tolerances below what the directions can give are clamped, so they
-// share one plan and one geometry however many arrive.
+// share one plan and one geometry however many arrive; the disk cache keeps within its byte
+// budget, least recently used files out first.
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
 #include <set>
 
 #include "client.h"
@@ -82,6 +85,95 @@ TEST(Budget, ALevelPlanFitsTheMemoryBudget) {
     }
   EXPECT_EQ(cache.computations(), 2);  // the fixed level and the clamped one, once each
   EXPECT_LE(cache.bytes(), std::size_t{16} << 20);
+}
+
+HorizonField horizonsOf(int directions, int size, float value) {
+  HorizonField h(directions, size, size);
+  for (int k = 0; k < directions; ++k) std::fill(h.plane(k).begin(), h.plane(k).end(), value);
+  return h;
+}
+
+struct TempDir {
+  std::filesystem::path path = std::filesystem::temp_directory_path() /
+                               ("terralux-budget-" + std::to_string(::getpid()));
+  TempDir() { std::filesystem::remove_all(path); }
+  ~TempDir() { std::filesystem::remove_all(path); }
+};
+
+// Eight directions of 64 x 64 floats: 131 kB a file, 6 of them over a 400 kB budget.
+TEST(Budget, DiskCacheKeepsWithinItsBudgetMostRecentlyUsedLast) {
+  TempDir dir;
+  constexpr int kDirections = 8, kSize = 64;
+  const HorizonField h = horizonsOf(kDirections, kSize, 0.25f);
+  DiskCache disk(dir.path, 400'000);
+  disk.store("a", h);
+  const std::uintmax_t entry = std::filesystem::file_size(disk.pathFor("a"));
+  EXPECT_GT(entry, kDirections * kSize * kSize * sizeof(float));
+  disk.store("b", h);
+  disk.store("c", h);
+  ASSERT_TRUE(disk.load("a", kDirections, kSize, kSize));  // a used again: b is the oldest
+  for (const char* key : {"d", "e", "f"}) {
+    disk.store(key, h);
+    EXPECT_LE(disk.bytesOnDisk(), 400'000 + entry) << key;
+    if (key[0] == 'd') {  // b went first, not a
+      EXPECT_TRUE(std::filesystem::exists(disk.pathFor("a")));
+      EXPECT_FALSE(std::filesystem::exists(disk.pathFor("b")));
+    }
+  }
+  // Three fit in 400 kB: the last three stored (a, used after b and c, went after them).
+  std::set<std::string> kept;
+  for (const char* key : {"a", "b", "c", "d", "e", "f"})
+    if (std::filesystem::exists(disk.pathFor(key))) kept.insert(key);
+  EXPECT_EQ(kept, (std::set<std::string>{"d", "e", "f"}));
+  EXPECT_EQ(disk.evictions(), 3);
+  const auto loaded = disk.load("f", kDirections, kSize, kSize);
+  ASSERT_TRUE(loaded);
+  EXPECT_EQ(loaded->plane(3)[100], 0.25f);
+  EXPECT_EQ(disk.corruptFiles(), 0);
+}
+
+// Most recently used survives: a file loaded just before the store that takes the folder
+// over the budget is kept, older untouched ones go.
+TEST(Budget, DiskCacheEvictsTheLeastRecentlyUsed) {
+  TempDir dir;
+  const HorizonField h = horizonsOf(8, 64, 0.5f);
+  DiskCache disk(dir.path, 300'000);  // two files
+  disk.store("old", h);
+  disk.store("used", h);
+  ASSERT_TRUE(disk.load("old", 8, 64, 64));
+  disk.store("new", h);
+  EXPECT_TRUE(std::filesystem::exists(disk.pathFor("old")));
+  EXPECT_FALSE(std::filesystem::exists(disk.pathFor("used")));
+  EXPECT_TRUE(std::filesystem::exists(disk.pathFor("new")));
+}
+
+// Replicas share the folder: a file another process removed is a miss, not an error, and a
+// file it wrote counts against the budget.
+TEST(Budget, DiskCacheToleratesFilesVanishingAndCountsOthersFiles) {
+  TempDir dir;
+  const HorizonField h = horizonsOf(8, 64, 0.5f);
+  DiskCache disk(dir.path, 300'000), replica(dir.path, 300'000);
+  disk.store("mine", h);
+  replica.store("theirs", h);
+  std::filesystem::remove(disk.pathFor("mine"));  // the other replica evicted it
+  EXPECT_FALSE(disk.load("mine", 8, 64, 64));
+  EXPECT_EQ(disk.corruptFiles(), 0);
+  disk.store("mine", h);
+  disk.store("more", h);
+  EXPECT_LE(disk.bytesOnDisk(), 300'000u + std::filesystem::file_size(disk.pathFor("more")));
+  EXPECT_FALSE(std::filesystem::exists(disk.pathFor("theirs")));  // the oldest, whoever wrote it
+  EXPECT_TRUE(disk.load("more", 8, 64, 64));
+}
+
+// 0: no bound, as before the budget.
+TEST(Budget, DiskCacheWithoutBudgetKeepsEverything) {
+  TempDir dir;
+  const HorizonField h = horizonsOf(8, 64, 0.5f);
+  DiskCache disk(dir.path);
+  for (const char* key : {"a", "b", "c", "d"}) disk.store(key, h);
+  for (const char* key : {"a", "b", "c", "d"})
+    EXPECT_TRUE(std::filesystem::exists(disk.pathFor(key))) << key;
+  EXPECT_EQ(disk.evictions(), 0);
 }
 
 }  // namespace
