@@ -3,15 +3,12 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
-#include <future>
 #include <span>
 #include <stdexcept>
-#include <condition_variable>
 #include <cstdio>
 #include <deque>
 #include <memory>
 #include <mutex>
-#include <thread>
 
 #include "geo/sun_position.h"
 #include "service/terrain_edits.h"
@@ -305,27 +302,183 @@ std::vector<Rgb> relightTile(const LightingGeometry& level, const Window& w,
   return out;
 }
 
-void TileService::beginShutdown(std::chrono::milliseconds grace) {
-  shutdownAt_ = (Clock::now() + grace).time_since_epoch().count();
-  shuttingDown_ = true;
+
+namespace {
+
+// The tiles of a StreamLightmaps request in the order they are computed (steps, rows,
+// columns), or the status that refuses it.
+grpc::Status planStream(const TerrainRegistry& terrains, const ServiceLimits& limits,
+                        const v1::StreamLightmapsRequest& request, const ServedTerrain*& terrain,
+                        LightingParams& params, std::vector<TileJob>& jobs) {
+  v1::TileId first;
+  first.set_level(request.level());
+  first.set_x(request.x0());
+  first.set_y(request.y0());
+  grpc::Status s = checkTile(terrains, request.terrain(), first, &terrain);
+  if (!s.ok()) return s;
+  v1::TileId last = first;
+  last.set_x(request.x1());
+  last.set_y(request.y1());
+  s = checkTile(terrains, request.terrain(), last, &terrain);
+  if (!s.ok()) return s;
+  if (request.x1() < request.x0() || request.y1() < request.y0())
+    return invalid("empty region: x1 < x0 or y1 < y0");
+  try {
+    params = lightingFromRequest(request.lighting(), terrain);
+  } catch (const InvalidInput& e) {
+    return invalid(e.what());
+  }
+  if (request.steps() < 0) return invalid("steps must be >= 0");
+  if (request.steps() > 0 && request.lighting().time().empty() &&
+      !std::isfinite(request.azimuth_end_deg()))
+    return invalid("azimuth_end_deg must be finite");
+  if (!request.time_end().empty() && request.lighting().time().empty())
+    return invalid("time_end needs lighting.time");
+  if (request.steps() > limits.max_steps)
+    return {grpc::StatusCode::RESOURCE_EXHAUSTED,
+            "steps " + std::to_string(request.steps()) + " over the limit of " +
+                std::to_string(limits.max_steps)};
+  const long tiles = static_cast<long>(request.x1() - request.x0() + 1) *
+                     (request.y1() - request.y0() + 1) * (request.steps() + 1);
+  if (tiles > limits.max_stream_tiles)
+    return {grpc::StatusCode::RESOURCE_EXHAUSTED,
+            std::to_string(tiles) + " tiles (region x steps) over the limit of " +
+                std::to_string(limits.max_stream_tiles)};
+  const std::string& t0text = request.lighting().time();
+  geo::UtcTime timeFrom{}, timeTo{};
+  try {
+    if (!t0text.empty()) {
+      timeFrom = parseRequestTime("lighting.time", t0text);
+      timeTo = request.time_end().empty() ? timeFrom
+                                           : parseRequestTime("time_end", request.time_end());
+    }
+  } catch (const InvalidInput& e) {
+    return invalid(e.what());
+  }
+  if (timeTo.unix_seconds < timeFrom.unix_seconds)
+    return invalid("time_end is before lighting.time");
+  const double a0 = degrees(params.sun_azimuth);
+  for (int step = 0; step <= request.steps(); ++step) {
+    const double f = request.steps() == 0 ? 0.0 : static_cast<double>(step) / request.steps();
+    double az = a0 + (request.azimuth_end_deg() - a0) * f, el = degrees(params.sun_elevation);
+    std::string when;
+    if (!t0text.empty()) {
+      const geo::UtcTime t{timeFrom.unix_seconds + f * (timeTo.unix_seconds - timeFrom.unix_seconds)};
+      when = geo::formatIso8601(t);
+      try {
+        const SunDirectionDeg sun = sunFor(terrain, request.lighting(), when);
+        az = sun.azimuth;
+        el = sun.elevation;
+      } catch (const InvalidInput& e) {
+        return invalid(e.what());
+      }
+    } else if (request.steps() == 0) {
+      az = a0;
+    }
+    for (int y = request.y0(); y <= request.y1(); ++y)
+      for (int x = request.x0(); x <= request.x1(); ++x) {
+        TileJob j;
+        j.tile.set_level(request.level());
+        j.tile.set_x(x);
+        j.tile.set_y(y);
+        j.step = step;
+        j.azimuthDeg = az;
+        j.elevationDeg = el;
+        j.time = when;
+        jobs.push_back(j);
+      }
+  }
+  return grpc::Status::OK;
 }
+
+}  // namespace
+
+namespace {
+
+// A horizon tile's angles (bytes or half floats) and normals, from the cached geometry.
+void fillHorizonTile(GeometryCache& cache_, const ServedTerrain* terrain,
+                     const v1::GetHorizonTileRequest* request, v1::HorizonTile* response) {
+  const v1::TileId& id = request->tile();
+  const GeometryCache::Result cached = cache_.get(*terrain, id.level(), id.x(), id.y());
+  const auto& g = cached.geometry;
+  const Window w = terrain->tileWindow(id.level(), id.x(), id.y());
+  *response->mutable_tile() = request->tile();
+  response->set_width(w.w);
+  response->set_height(w.h);
+  response->set_directions(g->directions);
+  response->set_terrain_version(cached.version);
+  std::string& angles = *response->mutable_angles();
+  const std::size_t n = static_cast<std::size_t>(w.w) * w.h;
+  angles.resize(n * g->directions * (request->half_float() ? 2 : 1));
+  std::string& normals = *response->mutable_normals();
+  normals.resize(n * 3 * sizeof(float));
+  for (int k = 0; k < g->directions; ++k)
+    for (int r = 0; r < w.h; ++r)
+      for (int c = 0; c < w.w; ++c) {
+        const std::size_t src =
+            static_cast<std::size_t>(w.y0 - cached.y0 + r) * g->width + w.x0 - cached.x0 + c;
+        const std::size_t dst = static_cast<std::size_t>(r) * w.w + c;
+        const float a = g->horizons.plane(k)[src];
+        if (request->half_float()) {
+          const std::uint16_t bits = halfBits(a);
+          std::memcpy(&angles[(k * n + dst) * 2], &bits, 2);
+        } else {
+          const double q = std::isfinite(a) ? std::round((degrees(a) + 90) * 255 / 180) : 0;
+          angles[k * n + dst] = static_cast<char>(static_cast<std::uint8_t>(std::clamp(q, 0.0, 255.0)));
+        }
+        if (k == 0) std::memcpy(&normals[dst * 12], &g->normals[src], 12);
+      }
+}
+
+}  // namespace
+
+namespace {
+
+// The client of a call: its peer address without the port ("ipv4:10.0.0.7", "ipv6:[::1]").
+std::string clientOf(const grpc::ServerContextBase& context) {
+  const std::string peer = context.peer();
+  const auto colon = peer.rfind(':');
+  const auto first = peer.find(':');
+  return colon != std::string::npos && colon != first ? peer.substr(0, colon) : peer;
+}
+
+// A call answered at once, without work on a worker.
+grpc::ServerUnaryReactor* answered(grpc::CallbackServerContext* context, const grpc::Status& s) {
+  grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
+  reactor->Finish(s);
+  return reactor;
+}
+
+// A stream refused before it started.
+template <class T>
+class Refused final : public grpc::ServerWriteReactor<T> {
+ public:
+  explicit Refused(const grpc::Status& s) { this->Finish(s); }
+  void OnDone() override { delete this; }
+};
+
+const grpc::Status kShuttingDown{grpc::StatusCode::UNAVAILABLE, "the server is shutting down"};
+
+}  // namespace
 
 TileService::TileService(TerrainRegistry& terrains, GeometryCache& cache,
                          WorkerPool& workers, ServiceLimits limits, RequestLog::Sink log)
     : terrains_(terrains), cache_(cache), workers_(workers), limits_(limits),
       log_(std::move(log)) {}
 
-grpc::Status TileService::ListTerrains(grpc::ServerContext*, const v1::ListTerrainsRequest*,
-                                       v1::ListTerrainsResponse* response) {
+grpc::ServerUnaryReactor* TileService::ListTerrains(grpc::CallbackServerContext* context,
+                                                    const v1::ListTerrainsRequest*,
+                                                    v1::ListTerrainsResponse* response) {
   const std::uint64_t requestId = log_.nextId();
   std::string detail;
   for (const ServedTerrain* t : terrains_.all()) fillInfo(*t, response->add_terrains());
   log_.write({"ListTerrains", "", 0, grpc::Status::OK, 0, requestId, detail});
-  return grpc::Status::OK;
+  return answered(context, grpc::Status::OK);
 }
 
-grpc::Status TileService::GetTerrain(grpc::ServerContext*, const v1::GetTerrainRequest* request,
-                                     v1::TerrainInfo* response) {
+grpc::ServerUnaryReactor* TileService::GetTerrain(grpc::CallbackServerContext* context,
+                                                  const v1::GetTerrainRequest* request,
+                                                  v1::TerrainInfo* response) {
   const std::uint64_t requestId = log_.nextId();
   std::string detail;
   const ServedTerrain* t = terrains_.find(request->terrain());
@@ -335,215 +488,77 @@ grpc::Status TileService::GetTerrain(grpc::ServerContext*, const v1::GetTerrainR
   else
     fillInfo(*t, response);
   log_.write({"GetTerrain", request->terrain(), 0, s, 0, requestId, detail});
-  return s;
+  return answered(context, s);
 }
 
-namespace {
-// The state a stream shares with its jobs: finished tiles waiting to be written.
-struct StreamState {
-  std::mutex mutex;
-  std::condition_variable ready;
-  std::deque<v1::LightmapTile> done;  // guarded by mutex
-  grpc::Status error = grpc::Status::OK;  // guarded by mutex: the first failure
-  std::string errorDetail;                // guarded by mutex: the failure's detail, for the log
-  int outstanding = 0;                // guarded by mutex: jobs queued or running
-  std::atomic<bool> cancelled{false};
+// A unary call whose work runs on a worker: admitted per client, queued in the client's turn,
+// dropped unrun when the caller goes or its deadline passes first, finished by the worker.
+class TileService::UnaryJob final : public grpc::ServerUnaryReactor {
+ public:
+  using Work = std::function<grpc::Status(std::uint64_t id, std::string& detail)>;
+  UnaryJob(TileService& service, grpc::CallbackServerContext* context, const char* rpc,
+           std::string terrain, std::uint64_t id, Work work)
+      : service_(service), context_(context), rpc_(rpc), terrain_(std::move(terrain)), id_(id),
+        t0_(Clock::now()), work_(std::move(work)) {
+    grpc::Status s = service_.openUnary(*context_, slot_);
+    if (s.ok() && !service_.workers_.trySubmit([this] { run(); }, clientOf(*context_), id_))
+      s = {grpc::StatusCode::RESOURCE_EXHAUSTED,
+           "the server's work queue is full; try again later"};
+    if (!s.ok()) end(s);
+  }
+  // A queued job is taken out and the call ends now; a running one ends when done.
+  void OnCancel() override {
+    if (service_.workers_.cancel(id_) == 0) return;
+    ++service_.dropped_;
+    end({grpc::StatusCode::CANCELLED, "cancelled before a worker took it"});
+  }
+  void OnDone() override { delete this; }
+
+ private:
+  void run() {
+    if (context_->IsCancelled()) {
+      ++service_.dropped_;
+      return end({grpc::StatusCode::CANCELLED, "cancelled before a worker took it"});
+    }
+    if (context_->deadline() <= std::chrono::system_clock::now()) {
+      ++service_.dropped_;
+      return end({grpc::StatusCode::DEADLINE_EXCEEDED, "the deadline passed in the queue"});
+    }
+    end(work_(id_, detail_));
+  }
+  void end(const grpc::Status& s) {
+    slot_.reset();
+    service_.log_.write({rpc_, terrain_, s.ok() ? 1 : 0, s, since(t0_), id_, detail_});
+    Finish(s);
+  }
+  TileService& service_;
+  grpc::CallbackServerContext* context_;
+  const char* rpc_;
+  std::string terrain_;
+  std::uint64_t id_;
+  Clock::time_point t0_;
+  Work work_;
+  std::string detail_;
+  std::optional<Slot> slot_;
 };
-}  // namespace
 
-grpc::Status TileService::StreamLightmaps(grpc::ServerContext* context,
-                                          const v1::StreamLightmapsRequest* request,
-                                          grpc::ServerWriter<v1::LightmapTile>* writer) {
-  const std::uint64_t requestId = log_.nextId();
-  std::string detail;
-  const auto t0 = Clock::now();
-  std::vector<TileJob> jobs;
-  LightingParams params;
-  const ServedTerrain* terrain = nullptr;
-  grpc::Status status = [&]() -> grpc::Status {
-    v1::TileId first;
-    first.set_level(request->level());
-    first.set_x(request->x0());
-    first.set_y(request->y0());
-    grpc::Status s = checkTile(terrains_, request->terrain(), first, &terrain);
-    if (!s.ok()) return s;
-    v1::TileId last = first;
-    last.set_x(request->x1());
-    last.set_y(request->y1());
-    s = checkTile(terrains_, request->terrain(), last, &terrain);
-    if (!s.ok()) return s;
-    if (request->x1() < request->x0() || request->y1() < request->y0())
-      return invalid("empty region: x1 < x0 or y1 < y0");
-    try {
-      params = lightingFromRequest(request->lighting(), terrain);
-    } catch (const InvalidInput& e) {
-      return invalid(e.what());
-    }
-    if (request->steps() < 0) return invalid("steps must be >= 0");
-    if (request->steps() > 0 && request->lighting().time().empty() &&
-        !std::isfinite(request->azimuth_end_deg()))
-      return invalid("azimuth_end_deg must be finite");
-    if (!request->time_end().empty() && request->lighting().time().empty())
-      return invalid("time_end needs lighting.time");
-    if (request->steps() > limits_.max_steps)
-      return {grpc::StatusCode::RESOURCE_EXHAUSTED,
-              "steps " + std::to_string(request->steps()) + " over the limit of " +
-                  std::to_string(limits_.max_steps)};
-    const long tiles = static_cast<long>(request->x1() - request->x0() + 1) *
-                       (request->y1() - request->y0() + 1) * (request->steps() + 1);
-    if (tiles > limits_.max_stream_tiles)
-      return {grpc::StatusCode::RESOURCE_EXHAUSTED,
-              std::to_string(tiles) + " tiles (region x steps) over the limit of " +
-                  std::to_string(limits_.max_stream_tiles)};
-    const std::string& t0text = request->lighting().time();
-    geo::UtcTime timeFrom{}, timeTo{};
-    try {
-      if (!t0text.empty()) {
-        timeFrom = parseRequestTime("lighting.time", t0text);
-        timeTo = request->time_end().empty() ? timeFrom
-                                             : parseRequestTime("time_end", request->time_end());
-      }
-    } catch (const InvalidInput& e) {
-      return invalid(e.what());
-    }
-    if (timeTo.unix_seconds < timeFrom.unix_seconds)
-      return invalid("time_end is before lighting.time");
-    const double a0 = degrees(params.sun_azimuth);
-    for (int step = 0; step <= request->steps(); ++step) {
-      const double f = request->steps() == 0 ? 0.0 : static_cast<double>(step) / request->steps();
-      double az = a0 + (request->azimuth_end_deg() - a0) * f, el = degrees(params.sun_elevation);
-      std::string when;
-      if (!t0text.empty()) {
-        const geo::UtcTime t{timeFrom.unix_seconds + f * (timeTo.unix_seconds - timeFrom.unix_seconds)};
-        when = geo::formatIso8601(t);
-        try {
-          const SunDirectionDeg sun = sunFor(terrain, request->lighting(), when);
-          az = sun.azimuth;
-          el = sun.elevation;
-        } catch (const InvalidInput& e) {
-          return invalid(e.what());
-        }
-      } else if (request->steps() == 0) {
-        az = a0;
-      }
-      for (int y = request->y0(); y <= request->y1(); ++y)
-        for (int x = request->x0(); x <= request->x1(); ++x) {
-          TileJob j;
-          j.tile.set_level(request->level());
-          j.tile.set_x(x);
-          j.tile.set_y(y);
-          j.step = step;
-          j.azimuthDeg = az;
-          j.elevationDeg = el;
-          j.time = when;
-          jobs.push_back(j);
-        }
-    }
-    return grpc::Status::OK;
-  }();
-  if (status.ok() && shuttingDown_)
-    status = {grpc::StatusCode::UNAVAILABLE, "the server is shutting down"};
-  std::optional<StreamSlot> slot;
-  if (status.ok()) status = openStream(*context, slot);
-  if (!status.ok()) {
-    log_.write({"StreamLightmaps", request->terrain(), 0, status, since(t0), requestId, detail});
-    return status;
-  }
-
-  auto state = std::make_shared<StreamState>();
-  std::size_t next = 0;
-  int written = 0;
-  const v1::LightingParameters lighting = request->lighting();
-  while (written < static_cast<int>(jobs.size())) {
-    if (context->IsCancelled()) {
-      state->cancelled = true;
-      status = {grpc::StatusCode::CANCELLED, "cancelled by the client or its deadline"};
-      break;
-    }
-    if (shuttingDown_ && Clock::now().time_since_epoch().count() >= shutdownAt_.load()) {
-      state->cancelled = true;
-      status = {grpc::StatusCode::UNAVAILABLE,
-                "the server is shutting down; " + std::to_string(written) + " of " +
-                    std::to_string(jobs.size()) + " tiles were sent"};
-      break;
-    }
-    // Keep the queue fed, a few jobs ahead of the workers.
-    while (next < jobs.size() &&
-           workers_.queued() < static_cast<std::size_t>(2 * workers_.workers())) {
-      {
-        std::lock_guard lock(state->mutex);
-        ++state->outstanding;
-      }
-      const TileJob job = jobs[next];
-      const bool queued = workers_.trySubmit([this, state, terrain, job, params, lighting, requestId] {
-        if (state->cancelled) {
-          ++dropped_;
-        } else {
-          v1::LightmapTile tile;
-          try {
-            computeTile(*terrain, cache_, job, params, lighting, limits_.replica, tile);
-            ++computed_;
-            std::lock_guard lock(state->mutex);
-            state->done.push_back(std::move(tile));
-          } catch (const std::exception& e) {
-            std::lock_guard lock(state->mutex);
-            if (state->error.ok()) state->error = failedTile(e, requestId, state->errorDetail);
-          }
-        }
-        std::lock_guard lock(state->mutex);
-        --state->outstanding;
-        state->ready.notify_all();
-      });
-      if (!queued) {
-        std::lock_guard lock(state->mutex);
-        --state->outstanding;
-        break;
-      }
-      ++next;
-    }
-    std::deque<v1::LightmapTile> batch;
-    {
-      std::unique_lock lock(state->mutex);
-      state->ready.wait_for(lock, std::chrono::milliseconds(50),
-                            [&] { return !state->done.empty() || !state->error.ok(); });
-      if (!state->error.ok()) {
-        status = state->error;
-        detail = state->errorDetail;
-        state->cancelled = true;
-        break;
-      }
-      batch.swap(state->done);
-    }
-    for (auto& tile : batch) {
-      if (status = checkSize(tile, limits_.max_message_bytes); !status.ok()) {
-        state->cancelled = true;
-        break;
-      }
-      if (!writer->Write(tile)) {
-        state->cancelled = true;
-        status = {grpc::StatusCode::CANCELLED, "the client went away"};
-        break;
-      }
-      ++written;
-    }
-    if (state->cancelled) break;
-  }
-  // Jobs still queued see `cancelled` and drop themselves; wait for those running.
-  {
-    std::unique_lock lock(state->mutex);
-    state->ready.wait(lock, [&] { return state->outstanding == 0; });
-  }
-  log_.write({"StreamLightmaps", request->terrain(), written, status, since(t0), requestId, detail});
-  return status;
+grpc::ServerUnaryReactor* TileService::onWorker(grpc::CallbackServerContext* context,
+                                                const char* rpc, const std::string& terrain,
+                                                UnaryJob::Work work) {
+  return new UnaryJob(*this, context, rpc, terrain, log_.nextId(), std::move(work));
 }
 
-grpc::Status TileService::GetLightmap(grpc::ServerContext* context,
-                                      const v1::GetLightmapRequest* request,
-                                      v1::LightmapTile* response) {
-  const std::uint64_t requestId = log_.nextId();
-  std::string detail;
+grpc::ServerUnaryReactor* TileService::refused(grpc::CallbackServerContext* context,
+                                               const char* rpc, const std::string& terrain,
+                                               const grpc::Status& s) {
+  log_.write({rpc, terrain, 0, s, 0, log_.nextId(), ""});
+  return answered(context, s);
+}
+
+grpc::ServerUnaryReactor* TileService::GetLightmap(grpc::CallbackServerContext* context,
+                                                   const v1::GetLightmapRequest* request,
+                                                   v1::LightmapTile* response) {
   const ServedTerrain* terrain = nullptr;
-  const auto t0 = Clock::now();
   grpc::Status s = checkTile(terrains_, request->terrain(), request->tile(), &terrain);
   LightingParams params;
   if (s.ok()) {
@@ -553,95 +568,41 @@ grpc::Status TileService::GetLightmap(grpc::ServerContext* context,
       s = invalid(e.what());
     }
   }
-  if (!s.ok()) {
-    log_.write({"GetLightmap", request->terrain(), 0, s, since(t0), requestId, detail});
-    return s;
-  }
-  std::promise<void> done;
-  auto future = done.get_future();
-  TileJob job{request->tile(), 0, degrees(params.sun_azimuth), degrees(params.sun_elevation),
-              request->lighting().time()};
-  std::exception_ptr failure;
-  auto work = [&] {
+  if (!s.ok()) return refused(context, "GetLightmap", request->terrain(), s);
+  return onWorker(context, "GetLightmap", request->terrain(),
+                  [=, this](std::uint64_t id, std::string& detail) -> grpc::Status {
+    const TileJob job{request->tile(), 0, degrees(params.sun_azimuth),
+                      degrees(params.sun_elevation), request->lighting().time()};
     try {
       computeTile(*terrain, cache_, job, params, request->lighting(), limits_.replica, *response);
       ++computed_;
-    } catch (...) {
-      failure = std::current_exception();
-    }
-    done.set_value();
-  };
-  while (!workers_.trySubmit(work)) {
-    if (context->IsCancelled()) {
-      s = {grpc::StatusCode::CANCELLED, "cancelled while waiting for a worker"};
-      log_.write({"GetLightmap", request->terrain(), 0, s, since(t0), requestId, detail});
-      return s;
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  }
-  future.wait();
-  if (failure) {
-    try {
-      std::rethrow_exception(failure);
     } catch (const std::exception& e) {
-      s = failedTile(e, requestId, detail);
+      return failedTile(e, id, detail);
     }
-  }
-  if (s.ok()) s = checkSize(*response, limits_.max_message_bytes);
-  log_.write({"GetLightmap", request->terrain(), s.ok() ? 1 : 0, s, since(t0), requestId, detail});
-  return s;
+    return checkSize(*response, limits_.max_message_bytes);
+  });
 }
 
-grpc::Status TileService::GetHorizonTile(grpc::ServerContext*,
-                                         const v1::GetHorizonTileRequest* request,
-                                         v1::HorizonTile* response) {
-  const std::uint64_t requestId = log_.nextId();
-  std::string detail;
-  const auto t0 = Clock::now();
+grpc::ServerUnaryReactor* TileService::GetHorizonTile(grpc::CallbackServerContext* context,
+                                                      const v1::GetHorizonTileRequest* request,
+                                                      v1::HorizonTile* response) {
   const ServedTerrain* terrain = nullptr;
-  grpc::Status s = checkTile(terrains_, request->terrain(), request->tile(), &terrain);
-  if (s.ok()) try {
-    const v1::TileId& id = request->tile();
-    const GeometryCache::Result cached = cache_.get(*terrain, id.level(), id.x(), id.y());
-    const auto& g = cached.geometry;
-    const Window w = terrain->tileWindow(id.level(), id.x(), id.y());
-    *response->mutable_tile() = request->tile();
-    response->set_width(w.w);
-    response->set_height(w.h);
-    response->set_directions(g->directions);
-    response->set_terrain_version(cached.version);
-    std::string& angles = *response->mutable_angles();
-    const std::size_t n = static_cast<std::size_t>(w.w) * w.h;
-    angles.resize(n * g->directions * (request->half_float() ? 2 : 1));
-    std::string& normals = *response->mutable_normals();
-    normals.resize(n * 3 * sizeof(float));
-    for (int k = 0; k < g->directions; ++k)
-      for (int r = 0; r < w.h; ++r)
-        for (int c = 0; c < w.w; ++c) {
-          const std::size_t src =
-              static_cast<std::size_t>(w.y0 - cached.y0 + r) * g->width + w.x0 - cached.x0 + c;
-          const std::size_t dst = static_cast<std::size_t>(r) * w.w + c;
-          const float a = g->horizons.plane(k)[src];
-          if (request->half_float()) {
-            const std::uint16_t bits = halfBits(a);
-            std::memcpy(&angles[(k * n + dst) * 2], &bits, 2);
-          } else {
-            const double q = std::isfinite(a) ? std::round((degrees(a) + 90) * 255 / 180) : 0;
-            angles[k * n + dst] = static_cast<char>(static_cast<std::uint8_t>(std::clamp(q, 0.0, 255.0)));
-          }
-          if (k == 0) std::memcpy(&normals[dst * 12], &g->normals[src], 12);
-        }
-  } catch (const std::exception& e) {
-    s = failedTile(e, requestId, detail);
-  }
-  if (s.ok()) s = checkSize(*response, limits_.max_message_bytes);
-  log_.write({"GetHorizonTile", request->terrain(), s.ok() ? 1 : 0, s, since(t0), requestId, detail});
-  return s;
+  const grpc::Status s = checkTile(terrains_, request->terrain(), request->tile(), &terrain);
+  if (!s.ok()) return refused(context, "GetHorizonTile", request->terrain(), s);
+  return onWorker(context, "GetHorizonTile", request->terrain(),
+                  [=, this](std::uint64_t id, std::string& detail) -> grpc::Status {
+    try {
+      fillHorizonTile(cache_, terrain, request, response);
+    } catch (const std::exception& e) {
+      return failedTile(e, id, detail);
+    }
+    return checkSize(*response, limits_.max_message_bytes);
+  });
 }
 
-grpc::Status TileService::GetElevationTile(grpc::ServerContext*,
-                                           const v1::GetElevationTileRequest* request,
-                                           v1::ElevationTile* response) {
+grpc::ServerUnaryReactor* TileService::GetElevationTile(grpc::CallbackServerContext* context,
+                                                        const v1::GetElevationTileRequest* request,
+                                                        v1::ElevationTile* response) {
   const std::uint64_t requestId = log_.nextId();
   std::string detail;
   const ServedTerrain* terrain = nullptr;
@@ -665,10 +626,10 @@ grpc::Status TileService::GetElevationTile(grpc::ServerContext*,
   }
   if (s.ok()) s = checkSize(*response, limits_.max_message_bytes);
   log_.write({"GetElevationTile", request->terrain(), s.ok() ? 1 : 0, s, 0, requestId, detail});
-  return s;
+  return answered(context, s);
 }
 
-grpc::Status TileService::authorise(const grpc::ServerContext& context) const {
+grpc::Status TileService::authorise(const grpc::ServerContextBase& context) const {
   if (limits_.auth_token.empty()) {
     if (limits_.open_mutations) return grpc::Status::OK;
     return {grpc::StatusCode::PERMISSION_DENIED,
@@ -688,9 +649,10 @@ grpc::Status TileService::authorise(const grpc::ServerContext& context) const {
   return grpc::Status::OK;
 }
 
-grpc::Status TileService::ClearCache(grpc::ServerContext* context,
-                                     const v1::ClearCacheRequest* request,
-                                     v1::ClearCacheResponse* response) {
+
+grpc::ServerUnaryReactor* TileService::ClearCache(grpc::CallbackServerContext* context,
+                                                  const v1::ClearCacheRequest* request,
+                                                  v1::ClearCacheResponse* response) {
   const std::uint64_t requestId = log_.nextId();
   std::string detail;
   grpc::Status s = authorise(*context);
@@ -698,67 +660,73 @@ grpc::Status TileService::ClearCache(grpc::ServerContext* context,
     s = unknownTerrain(request->terrain());
   if (s.ok()) response->set_entries_dropped(cache_.clear(request->terrain()));
   log_.write({"ClearCache", request->terrain(), 0, s, 0, requestId, detail});
-  return s;
+  return answered(context, s);
 }
 
-namespace {
-
-// The client of a call: its peer address without the port ("ipv4:10.0.0.7", "ipv6:[::1]").
-std::string clientOf(const grpc::ServerContext& context) {
-  const std::string peer = context.peer();
-  const auto colon = peer.rfind(':');
-  const auto first = peer.find(':');
-  return colon != std::string::npos && colon != first ? peer.substr(0, colon) : peer;
-}
-
-}  // namespace
-
-grpc::Status TileService::openStream(const grpc::ServerContext& context,
-                                     std::optional<StreamSlot>& slot) {
+grpc::Status TileService::openSlot(const grpc::ServerContextBase& context,
+                                   std::map<std::string, int>& counts, int limit,
+                                   const char* what, std::optional<Slot>& slot) {
   const std::string client = clientOf(context);
   std::lock_guard lock(streamsMutex_);
-  int& open = streams_[client];
-  if (open >= limits_.max_streams_per_client)
+  int& open = counts[client];
+  if (open >= limit)
     return {grpc::StatusCode::RESOURCE_EXHAUSTED,
-            "client " + client + " already has " + std::to_string(open) +
-                " streams open, the limit (--max-streams-per-client)"};
+            "client " + client + " already has " + std::to_string(open) + " " + what};
   ++open;
-  slot.emplace(*this, client);
+  slot.emplace(*this, counts, client);
   return grpc::Status::OK;
 }
 
-TileService::StreamSlot::~StreamSlot() {
-  std::lock_guard lock(service_.streamsMutex_);
-  auto it = service_.streams_.find(client_);
-  if (it != service_.streams_.end() && --it->second <= 0) service_.streams_.erase(it);
+grpc::Status TileService::openStream(const grpc::ServerContextBase& context,
+                                     std::optional<Slot>& slot) {
+  return openSlot(context, streams_, limits_.max_streams_per_client,
+                  "streams open, the limit (--max-streams-per-client)", slot);
 }
 
-grpc::Status TileService::DeformTerrain(grpc::ServerContext* context,
-                                        const v1::DeformTerrainRequest* request,
-                                        v1::TerrainChange* response) {
+grpc::Status TileService::openUnary(const grpc::ServerContextBase& context,
+                                    std::optional<Slot>& slot) {
+  return openSlot(context, unary_, limits_.max_unary_per_client,
+                  "calls in progress, the limit (max_unary_per_client)", slot);
+}
+
+TileService::Slot::~Slot() {
+  std::lock_guard lock(service_.streamsMutex_);
+  auto it = counts_.find(client_);
+  if (it != counts_.end() && --it->second <= 0) counts_.erase(it);
+}
+
+grpc::ServerUnaryReactor* TileService::DeformTerrain(grpc::CallbackServerContext* context,
+                                                     const v1::DeformTerrainRequest* request,
+                                                     v1::TerrainChange* response) {
+  return answered(context, deform(*context, *request, response));
+}
+
+grpc::Status TileService::deform(const grpc::ServerContextBase& context,
+                                 const v1::DeformTerrainRequest& request,
+                                 v1::TerrainChange* response) {
   const std::uint64_t requestId = log_.nextId();
   std::string detail;
   const auto t0 = Clock::now();
-  grpc::Status s = authorise(*context);
-  if (s.ok() && !v1::DeformMode_IsValid(request->mode()))
-    s = invalid("mode: unknown deform mode " + std::to_string(request->mode()));
-  ServedTerrain* terrain = s.ok() ? terrains_.find(request->terrain()) : nullptr;
+  grpc::Status s = authorise(context);
+  if (s.ok() && !v1::DeformMode_IsValid(request.mode()))
+    s = invalid("mode: unknown deform mode " + std::to_string(request.mode()));
+  ServedTerrain* terrain = s.ok() ? terrains_.find(request.terrain()) : nullptr;
   if (s.ok() && !terrain)
-    s = unknownTerrain(request->terrain());
+    s = unknownTerrain(request.terrain());
   if (s.ok() && terrain->windowed())
     s = {grpc::StatusCode::FAILED_PRECONDITION,
-         "terrain '" + shownName(request->terrain()) +
+         "terrain '" + shownName(request.terrain()) +
              "' is served windowed from its raster and cannot be edited; edit the raster"};
-  const long samples = static_cast<long>(request->width()) * request->height();
-  if (s.ok() && (request->width() <= 0 || request->height() <= 0))
+  const long samples = static_cast<long>(request.width()) * request.height();
+  if (s.ok() && (request.width() <= 0 || request.height() <= 0))
     s = invalid("width and height must be > 0");
   // In 64 bits: x0 + width must not overflow on its way into the rectangle.
-  if (s.ok() && (request->x0() < 0 || request->y0() < 0 ||
-                 static_cast<long>(request->x0()) + request->width() > terrain->shape(0).width ||
-                 static_cast<long>(request->y0()) + request->height() > terrain->shape(0).height))
-    s = invalid("rectangle at (" + std::to_string(request->x0()) + ", " +
-                std::to_string(request->y0()) + ") of " + std::to_string(request->width()) +
-                " x " + std::to_string(request->height()) + " is outside the " +
+  if (s.ok() && (request.x0() < 0 || request.y0() < 0 ||
+                 static_cast<long>(request.x0()) + request.width() > terrain->shape(0).width ||
+                 static_cast<long>(request.y0()) + request.height() > terrain->shape(0).height))
+    s = invalid("rectangle at (" + std::to_string(request.x0()) + ", " +
+                std::to_string(request.y0()) + ") of " + std::to_string(request.width()) +
+                " x " + std::to_string(request.height()) + " is outside the " +
                 std::to_string(terrain->shape(0).width) + " x " +
                 std::to_string(terrain->shape(0).height) + " terrain");
   if (s.ok() && samples > static_cast<long>(limits_.max_edit_samples))
@@ -766,24 +734,24 @@ grpc::Status TileService::DeformTerrain(grpc::ServerContext* context,
          std::to_string(samples) + " samples in one edit, over the limit of " +
              std::to_string(limits_.max_edit_samples)};
   if (!s.ok()) {
-    log_.write({"DeformTerrain", request->terrain(), 0, s, since(t0), requestId, detail});
+    log_.write({"DeformTerrain", request.terrain(), 0, s, since(t0), requestId, detail});
     return s;
   }
   HeightEdit edit;
-  edit.rect = {request->x0(), request->y0(), request->x0() + request->width(),
-               request->y0() + request->height()};
-  edit.mode = request->mode() == v1::DEFORM_MODE_ADD ? EditMode::kAdd : EditMode::kSet;
-  edit.values.assign(request->heights().begin(), request->heights().end());
+  edit.rect = {request.x0(), request.y0(), request.x0() + request.width(),
+               request.y0() + request.height()};
+  edit.mode = request.mode() == v1::DEFORM_MODE_ADD ? EditMode::kAdd : EditMode::kSet;
+  edit.values.assign(request.heights().begin(), request.heights().end());
   const LightingParams defaults;
   EditReport report;
   {
     // Edits one at a time, so that the feed sees versions in order.
     std::lock_guard lock(editMutex_);
-    if (request->expected_version() != 0 && request->expected_version() != terrain->version()) {
+    if (request.expected_version() != 0 && request.expected_version() != terrain->version()) {
       s = {grpc::StatusCode::FAILED_PRECONDITION,
-           "terrain '" + shownName(request->terrain()) + "' is at version " +
+           "terrain '" + shownName(request.terrain()) + "' is at version " +
                std::to_string(terrain->version()) + ", not " +
-               std::to_string(request->expected_version())};
+               std::to_string(request.expected_version())};
     } else {
       try {
         report = editTerrain(*terrain, cache_, edit, defaults.interreflection_radius);
@@ -809,15 +777,270 @@ grpc::Status TileService::DeformTerrain(grpc::ServerContext* context,
       changes_.publish(*response);
     }
   }
-  log_.write({"DeformTerrain", request->terrain(), response->invalidated_size(), s, since(t0), requestId, detail});
+  log_.write({"DeformTerrain", request.terrain(), response->invalidated_size(), s, since(t0), requestId, detail});
   return s;
 }
 
-grpc::Status TileService::WatchTerrain(grpc::ServerContext* context,
-                                       const v1::WatchTerrainRequest* request,
-                                       grpc::ServerWriter<v1::TerrainChange>* writer) {
+namespace {
+
+// What both streams share: one write at a time, the status they end with set once, and
+// Finish as the last thing a reaction does (after it the reactor may be gone).
+template <class T>
+class StreamReactor : public grpc::ServerWriteReactor<T> {
+ public:
+  void OnWriteDone(bool ok) override {
+    std::unique_lock lock(mutex_);
+    writing_ = false;
+    if (ok)
+      ++written_;
+    else
+      end({grpc::StatusCode::CANCELLED, "the client went away"});
+    step(lock);
+  }
+  void OnCancel() override {
+    std::unique_lock lock(mutex_);
+    end({grpc::StatusCode::CANCELLED, "cancelled by the client or its deadline"});
+    step(lock);
+  }
+
+ protected:
+  // Does what the stream's state calls for: write, or finish. Called under `lock`, as the
+  // last thing a reaction does.
+  virtual void step(std::unique_lock<std::mutex>& lock) = 0;
+  void end(const grpc::Status& s) {
+    if (ending_) return;
+    ending_ = true;
+    status_ = s;
+  }
+  void write(T message) {
+    current_ = std::move(message);
+    writing_ = true;
+    this->StartWrite(&current_);
+  }
+  // Logs `record` with the status the stream ends with, then ends it.
+  void finish(std::unique_lock<std::mutex>& lock, RequestLog& log, RequestRecord record) {
+    finished_ = true;
+    record.status = status_;
+    record.tiles = written_;
+    log.write(record);
+    lock.unlock();
+    this->Finish(record.status);
+  }
+
+  std::mutex mutex_;
+  T current_;  // guarded by mutex_: the write in flight
+  bool writing_ = false, ending_ = false, finished_ = false;  // guarded by mutex_
+  int written_ = 0;                                           // guarded by mutex_
+  grpc::Status status_;  // guarded by mutex_: what the stream ends with
+};
+
+}  // namespace
+
+// One StreamLightmaps call. It keeps up to `window_` of its tiles queued, running or waiting
+// to be written; each finished tile starts a write if none is in flight, each finished write
+// starts the next and queues more. It ends when every tile is written, on cancel (its queued
+// jobs are taken out at once), on a failed tile, or after the shutdown grace.
+class TileService::LightmapStream final : public StreamReactor<v1::LightmapTile> {
+ public:
+  LightmapStream(TileService& service, grpc::CallbackServerContext* context, std::uint64_t id,
+                 Clock::time_point t0, const v1::StreamLightmapsRequest& request,
+                 const ServedTerrain* terrain, const LightingParams& params,
+                 std::vector<TileJob> jobs)
+      : service_(service), id_(id), t0_(t0), terrainName_(request.terrain()),
+        client_(clientOf(*context)), terrain_(terrain), params_(params),
+        lighting_(request.lighting()), jobs_(std::move(jobs)),
+        window_(2 * static_cast<std::size_t>(std::max(1, service.workers_.workers()))) {
+    const grpc::Status s = service_.openStream(*context, slot_);
+    {
+      std::lock_guard lock(service_.streamsMutex_);
+      service_.open_.insert(this);
+    }
+    std::unique_lock lock(mutex_);
+    if (!s.ok()) end(s);
+    step(lock);
+  }
+  void OnDone() override {
+    {
+      std::lock_guard lock(service_.streamsMutex_);
+      service_.open_.erase(this);
+    }
+    delete this;
+  }
+  // Looks at the shutdown time now rather than at the next event.
+  void poke() {
+    std::unique_lock lock(mutex_);
+    step(lock);
+  }
+
+ private:
+  void run(std::size_t i) {
+    {
+      std::unique_lock lock(mutex_);
+      if (ending_) {
+        --outstanding_;
+        ++service_.dropped_;
+        return step(lock);
+      }
+    }
+    v1::LightmapTile tile;
+    grpc::Status failed;
+    std::string detail;
+    try {
+      computeTile(*terrain_, service_.cache_, jobs_[i], params_, lighting_,
+                  service_.limits_.replica, tile);
+      ++service_.computed_;
+    } catch (const std::exception& e) {
+      failed = failedTile(e, id_, detail);
+    }
+    std::unique_lock lock(mutex_);
+    --outstanding_;
+    if (!failed.ok() && !ending_) {
+      detail_ = detail;
+      end(failed);
+    } else if (!ending_) {
+      done_.push_back(std::move(tile));
+    }
+    step(lock);
+  }
+  // Queues, writes or finishes.
+  void step(std::unique_lock<std::mutex>& lock) override {
+    if (!ending_ && service_.shuttingDown_ &&
+        Clock::now().time_since_epoch().count() >= service_.shutdownAt_.load())
+      end({grpc::StatusCode::UNAVAILABLE,
+           "the server is shutting down; " + std::to_string(written_) + " of " +
+               std::to_string(jobs_.size()) + " tiles were sent"});
+    while (!ending_ && next_ < jobs_.size() && outstanding_ + done_.size() < window_) {
+      if (!service_.workers_.submit([this, i = next_] { run(i); }, client_, id_)) {
+        end(kShuttingDown);
+        break;
+      }
+      ++outstanding_;
+      ++next_;
+    }
+    if (!ending_ && !writing_ && !done_.empty()) {
+      v1::LightmapTile tile = std::move(done_.front());
+      done_.pop_front();
+      if (const grpc::Status s = checkSize(tile, service_.limits_.max_message_bytes); s.ok())
+        write(std::move(tile));
+      else
+        end(s);
+    }
+    if (ending_ && !unqueued_) {
+      // Nothing more is queued once ending: take out what is, so the workers are free now.
+      const std::size_t n = service_.workers_.cancel(id_);
+      outstanding_ -= static_cast<int>(n);
+      service_.dropped_ += static_cast<long>(n);
+      unqueued_ = true;
+    }
+    const bool allWritten = next_ == jobs_.size() && done_.empty();
+    if (finished_ || writing_ || outstanding_ > 0 || (!ending_ && !allWritten)) return;
+    finish(lock, service_.log_, {"StreamLightmaps", terrainName_, 0, {}, since(t0_), id_, detail_});
+  }
+
+  TileService& service_;
+  const std::uint64_t id_;
+  const Clock::time_point t0_;
+  const std::string terrainName_, client_;
+  const ServedTerrain* terrain_;
+  const LightingParams params_;
+  const v1::LightingParameters lighting_;
+  const std::vector<TileJob> jobs_;
+  const std::size_t window_;
+  std::optional<Slot> slot_;
+  std::size_t next_ = 0;               // guarded by mutex_: the next job to queue
+  int outstanding_ = 0;                // guarded by mutex_: jobs queued or running
+  std::deque<v1::LightmapTile> done_;  // guarded by mutex_: finished, not yet written
+  bool unqueued_ = false;              // guarded by mutex_: its queued jobs taken out
+  std::string detail_;                 // guarded by mutex_: a failed tile's detail, for the log
+};
+
+grpc::ServerWriteReactor<v1::LightmapTile>* TileService::StreamLightmaps(
+    grpc::CallbackServerContext* context, const v1::StreamLightmapsRequest* request) {
   const std::uint64_t requestId = log_.nextId();
-  std::string detail;
+  const auto t0 = Clock::now();
+  std::vector<TileJob> jobs;
+  LightingParams params;
+  const ServedTerrain* terrain = nullptr;
+  grpc::Status status = planStream(terrains_, limits_, *request, terrain, params, jobs);
+  if (status.ok() && shuttingDown_) status = kShuttingDown;
+  if (!status.ok()) {
+    log_.write({"StreamLightmaps", request->terrain(), 0, status, since(t0), requestId, ""});
+    return new Refused<v1::LightmapTile>(status);
+  }
+  return new LightmapStream(*this, context, requestId, t0, *request, terrain, params,
+                            std::move(jobs));
+}
+
+// One WatchTerrain call: subscribed to the feed, it writes each change as it comes (the
+// backlog first), one write at a time, and ends on cancel or when the feed closes.
+class TileService::TerrainWatch final : public StreamReactor<v1::TerrainChange> {
+ public:
+  TerrainWatch(TileService& service, grpc::CallbackServerContext* context, std::uint64_t id,
+               Clock::time_point t0, const std::string& terrain, std::uint64_t since)
+      : service_(service), id_(id), t0_(t0), terrain_(terrain) {
+    grpc::Status s = service_.openStream(*context, slot_);
+    std::optional<ChangeFeed::Subscription> sub;
+    if (s.ok())
+      sub = service_.changes_.subscribe(
+          terrain, since, [this](const std::optional<v1::TerrainChange>& c) { heard(c); });
+    if (s.ok() && !sub) s = kShuttingDown;
+    std::unique_lock lock(mutex_);
+    if (!s.ok()) end(s);
+    if (sub) {
+      subscription_ = sub->id;
+      if (sub->gap) {
+        // Older changes are gone: one message for all of them, then carry on from the newest.
+        v1::TerrainChange all = sub->backlog.back();
+        all.clear_invalidated();
+        all.set_all_tiles(true);
+        sub->backlog = {all};
+      }
+      // Changes heard since subscribing are newer than the backlog: it goes first.
+      pending_.insert(pending_.begin(), sub->backlog.begin(), sub->backlog.end());
+    }
+    ready_ = true;
+    step(lock);
+  }
+  void OnDone() override {
+    if (subscription_) service_.changes_.unsubscribe(*subscription_);
+    delete this;
+  }
+
+ private:
+  // From the feed, under its lock: a new change, or nullopt when the server shuts down.
+  void heard(const std::optional<v1::TerrainChange>& change) {
+    std::unique_lock lock(mutex_);
+    if (change)
+      pending_.push_back(*change);
+    else
+      end(kShuttingDown);
+    step(lock);
+  }
+  // Writes the next change, or finishes.
+  void step(std::unique_lock<std::mutex>& lock) override {
+    if (!ready_ || finished_ || writing_) return;
+    if (!ending_) {
+      if (pending_.empty()) return;
+      write(std::move(pending_.front()));
+      pending_.pop_front();
+      return;
+    }
+    finish(lock, service_.log_, {"WatchTerrain", terrain_, 0, {}, since(t0_), id_, ""});
+  }
+
+  TileService& service_;
+  const std::uint64_t id_;
+  const Clock::time_point t0_;
+  const std::string terrain_;
+  std::optional<Slot> slot_;
+  std::optional<std::uint64_t> subscription_;  // set in the constructor only
+  std::deque<v1::TerrainChange> pending_;  // guarded by mutex_
+  bool ready_ = false;  // guarded by mutex_: the backlog is in pending_
+};
+
+grpc::ServerWriteReactor<v1::TerrainChange>* TileService::WatchTerrain(
+    grpc::CallbackServerContext* context, const v1::WatchTerrainRequest* request) {
+  const std::uint64_t requestId = log_.nextId();
   const auto t0 = Clock::now();
   const ServedTerrain* terrain = terrains_.find(request->terrain());
   grpc::Status s = grpc::Status::OK;
@@ -825,40 +1048,24 @@ grpc::Status TileService::WatchTerrain(grpc::ServerContext* context,
   if (s.ok() && request->since_version() > terrain->version())
     s = invalid("since_version " + std::to_string(request->since_version()) +
                 " is ahead of the terrain's version " + std::to_string(terrain->version()));
-  std::optional<StreamSlot> slot;
-  if (s.ok()) s = openStream(*context, slot);
   if (!s.ok()) {
-    log_.write({"WatchTerrain", request->terrain(), 0, s, since(t0), requestId, detail});
-    return s;
+    log_.write({"WatchTerrain", request->terrain(), 0, s, since(t0), requestId, ""});
+    return new Refused<v1::TerrainChange>(s);
   }
-  std::uint64_t seen = request->since_version() != 0 ? request->since_version()
-                                                     : terrain->version();
-  int sent = 0;
-  while (!context->IsCancelled()) {
-    if (shuttingDown_) {
-      s = {grpc::StatusCode::UNAVAILABLE, "the server is shutting down"};
-      break;
-    }
-    bool gap = false;
-    std::vector<v1::TerrainChange> changes =
-        changes_.after(terrain->name(), seen, std::chrono::milliseconds(200), &gap);
-    if (gap) {
-      // Older changes are gone: one message for all of them, then carry on from the newest.
-      v1::TerrainChange all = changes.back();
-      all.clear_invalidated();
-      all.set_all_tiles(true);
-      changes = {all};
-    }
-    bool ok = true;
-    for (const auto& c : changes) {
-      if (!(ok = writer->Write(c))) break;
-      seen = c.version();
-      ++sent;
-    }
-    if (!ok) break;
+  const std::uint64_t since =
+      request->since_version() != 0 ? request->since_version() : terrain->version();
+  return new TerrainWatch(*this, context, requestId, t0, terrain->name(), since);
+}
+
+void TileService::beginShutdown(std::chrono::milliseconds grace) {
+  shutdownAt_ = (Clock::now() + grace).time_since_epoch().count();
+  shuttingDown_ = true;
+  changes_.close();
+  // Streams check the time at each finished tile and write; without grace, end them now.
+  if (grace.count() <= 0) {
+    std::lock_guard lock(streamsMutex_);
+    for (LightmapStream* s : open_) s->poke();
   }
-  log_.write({"WatchTerrain", request->terrain(), sent, s, since(t0), requestId, detail});
-  return s;
 }
 
 }  // namespace terralux::service

@@ -4,6 +4,9 @@
 
 #include <atomic>
 #include <chrono>
+#include <functional>
+#include <map>
+#include <set>
 #include <optional>
 
 #include "engine/lightmap.h"
@@ -27,64 +30,99 @@ struct ServiceLimits {
   // Streams (StreamLightmaps, WatchTerrain) one client may have open at once; a client is
   // its peer address without the port.
   int max_streams_per_client = 16;
+  // Unary calls that wait for a worker (GetLightmap, GetHorizonTile) one client may have in
+  // progress at once; more are refused with RESOURCE_EXHAUSTED at once.
+  int max_unary_per_client = 64;
   std::size_t max_edit_samples = std::size_t{1} << 22;  // samples of one DeformTerrain
   // The largest reply the server sends (its gRPC max send size); a larger one is refused with
   // RESOURCE_EXHAUSTED by the service itself, so that the log says what the client got.
   std::size_t max_message_bytes = std::size_t{64} << 20;
 };
 
-class TileService final : public v1::Terralux::Service {
+class TileService final : public v1::Terralux::CallbackService {
  public:
   // `log` receives one JSON line per request (default: stderr).
   TileService(TerrainRegistry& terrains, GeometryCache& cache, WorkerPool& workers,
               ServiceLimits limits = {}, RequestLog::Sink log = {});
 
-  grpc::Status ListTerrains(grpc::ServerContext*, const v1::ListTerrainsRequest*,
-                            v1::ListTerrainsResponse*) override;
-  grpc::Status GetTerrain(grpc::ServerContext*, const v1::GetTerrainRequest*,
-                          v1::TerrainInfo*) override;
-  grpc::Status GetLightmap(grpc::ServerContext*, const v1::GetLightmapRequest*,
-                           v1::LightmapTile*) override;
-  grpc::Status StreamLightmaps(grpc::ServerContext*, const v1::StreamLightmapsRequest*,
-                               grpc::ServerWriter<v1::LightmapTile>*) override;
-  grpc::Status GetHorizonTile(grpc::ServerContext*, const v1::GetHorizonTileRequest*,
-                              v1::HorizonTile*) override;
-  grpc::Status GetElevationTile(grpc::ServerContext*, const v1::GetElevationTileRequest*,
-                                v1::ElevationTile*) override;
-  grpc::Status ClearCache(grpc::ServerContext*, const v1::ClearCacheRequest*,
-                          v1::ClearCacheResponse*) override;
-  grpc::Status DeformTerrain(grpc::ServerContext*, const v1::DeformTerrainRequest*,
-                             v1::TerrainChange*) override;
-  grpc::Status WatchTerrain(grpc::ServerContext*, const v1::WatchTerrainRequest*,
-                            grpc::ServerWriter<v1::TerrainChange>*) override;
+  // Cheap calls finish inline; GetLightmap and GetHorizonTile finish from the worker that
+  // computed them; the streams' writes are driven by finished tiles and changes.
+  grpc::ServerUnaryReactor* ListTerrains(grpc::CallbackServerContext*,
+                                         const v1::ListTerrainsRequest*,
+                                         v1::ListTerrainsResponse*) override;
+  grpc::ServerUnaryReactor* GetTerrain(grpc::CallbackServerContext*,
+                                       const v1::GetTerrainRequest*, v1::TerrainInfo*) override;
+  grpc::ServerUnaryReactor* GetLightmap(grpc::CallbackServerContext*,
+                                        const v1::GetLightmapRequest*,
+                                        v1::LightmapTile*) override;
+  grpc::ServerWriteReactor<v1::LightmapTile>* StreamLightmaps(
+      grpc::CallbackServerContext*, const v1::StreamLightmapsRequest*) override;
+  grpc::ServerUnaryReactor* GetHorizonTile(grpc::CallbackServerContext*,
+                                           const v1::GetHorizonTileRequest*,
+                                           v1::HorizonTile*) override;
+  grpc::ServerUnaryReactor* GetElevationTile(grpc::CallbackServerContext*,
+                                             const v1::GetElevationTileRequest*,
+                                             v1::ElevationTile*) override;
+  grpc::ServerUnaryReactor* ClearCache(grpc::CallbackServerContext*,
+                                       const v1::ClearCacheRequest*,
+                                       v1::ClearCacheResponse*) override;
+  grpc::ServerUnaryReactor* DeformTerrain(grpc::CallbackServerContext*,
+                                          const v1::DeformTerrainRequest*,
+                                          v1::TerrainChange*) override;
+  grpc::ServerWriteReactor<v1::TerrainChange>* WatchTerrain(
+      grpc::CallbackServerContext*, const v1::WatchTerrainRequest*) override;
+
+  // DeformTerrain without gRPC's machinery, for the fuzz target.
+  grpc::Status DeformTerrain(grpc::ServerContext* context, const v1::DeformTerrainRequest* request,
+                             v1::TerrainChange* response) {
+    return deform(*context, *request, response);
+  }
 
   // Graceful shutdown: streams may go on for `grace`, then end with UNAVAILABLE and drop their
   // queued work; new streams are refused with UNAVAILABLE at once.
   void beginShutdown(std::chrono::milliseconds grace);
 
-  // Jobs of cancelled streams that were dropped instead of computed (for tests and metrics).
+  // Jobs dropped instead of computed because their caller had gone (cancelled, past its
+  // deadline, shut down), for tests and metrics.
   long droppedJobs() const { return dropped_.load(); }
   long computedTiles() const { return computed_.load(); }
 
  private:
+  class LightmapStream;
+  class TerrainWatch;
+  class UnaryJob;
+  grpc::Status deform(const grpc::ServerContextBase& context,
+                      const v1::DeformTerrainRequest& request, v1::TerrainChange* response);
   // OK when the call carries the bearer token, or no token is configured and mutations are
   // open; UNAUTHENTICATED for a missing or wrong token, PERMISSION_DENIED when closed.
-  grpc::Status authorise(const grpc::ServerContext& context) const;
-  // One open stream of a client, counted while it lives.
-  class StreamSlot {
+  grpc::Status authorise(const grpc::ServerContextBase& context) const;
+  // One open stream (or unary call in progress) of a client, counted while it lives.
+  class Slot {
    public:
-    StreamSlot(TileService& service, std::string client)
-        : service_(service), client_(std::move(client)) {}
-    StreamSlot(const StreamSlot&) = delete;
-    StreamSlot& operator=(const StreamSlot&) = delete;
-    ~StreamSlot();
+    Slot(TileService& service, std::map<std::string, int>& counts, std::string client)
+        : service_(service), counts_(counts), client_(std::move(client)) {}
+    Slot(const Slot&) = delete;
+    Slot& operator=(const Slot&) = delete;
+    ~Slot();
 
    private:
     TileService& service_;
+    std::map<std::string, int>& counts_;
     std::string client_;
   };
   // The calling client's slot, or RESOURCE_EXHAUSTED (and no slot) over its limit.
-  grpc::Status openStream(const grpc::ServerContext& context, std::optional<StreamSlot>& slot);
+  grpc::Status openStream(const grpc::ServerContextBase& context, std::optional<Slot>& slot);
+  grpc::Status openUnary(const grpc::ServerContextBase& context, std::optional<Slot>& slot);
+  grpc::Status openSlot(const grpc::ServerContextBase& context, std::map<std::string, int>& counts,
+                        int limit, const char* what, std::optional<Slot>& slot);
+  // Runs `work` on a worker for the calling client, unless admission refuses it; the call
+  // finishes from there with the status `work` returns, logged as `rpc` with `tiles` on OK.
+  grpc::ServerUnaryReactor* onWorker(grpc::CallbackServerContext* context, const char* rpc,
+                                     const std::string& terrain,
+                                     std::function<grpc::Status(std::uint64_t id, std::string& detail)> work);
+  // A call refused at once with `s`, logged.
+  grpc::ServerUnaryReactor* refused(grpc::CallbackServerContext* context, const char* rpc,
+                                    const std::string& terrain, const grpc::Status& s);
   TerrainRegistry& terrains_;
   GeometryCache& cache_;
   WorkerPool& workers_;
@@ -97,6 +135,8 @@ class TileService final : public v1::Terralux::Service {
   RequestLog log_;
   std::mutex streamsMutex_;
   std::map<std::string, int> streams_;  // open streams per client; guarded by streamsMutex_
+  std::map<std::string, int> unary_;    // unary calls on workers per client; same guard
+  std::set<LightmapStream*> open_;      // guarded by streamsMutex_, for beginShutdown
   std::mutex editMutex_;                // one edit at a time, in version order for the feed
 };
 

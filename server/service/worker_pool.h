@@ -1,12 +1,16 @@
-// The service's workers: a fixed set of threads fed by a bounded queue. Jobs of a cancelled
-// stream are dropped when they reach the front, so cancelling frees the workers at once.
+// The service's workers: a fixed set of threads fed by one queue per client, taken in turn
+// (round-robin), so that one client's burst cannot starve another's. Jobs carry a tag (their
+// request) so that a cancelled call's queued jobs can be dropped at once.
 #pragma once
 
 #include <atomic>
 #include <condition_variable>
+#include <cstdint>
 #include <deque>
 #include <functional>
+#include <map>
 #include <mutex>
+#include <string>
 #include <thread>
 #include <vector>
 
@@ -14,13 +18,22 @@ namespace terralux::service {
 
 class WorkerPool {
  public:
+  // `maxQueue` bounds the jobs queued by trySubmit (unary calls); streams' jobs are bounded
+  // by their own windows instead (see submit).
   WorkerPool(int workers, std::size_t maxQueue);
   ~WorkerPool();
   WorkerPool(const WorkerPool&) = delete;
   WorkerPool& operator=(const WorkerPool&) = delete;
 
-  // Queues a job unless the queue is full or the pool is shut down; false then.
-  bool trySubmit(std::function<void()> job);
+  // Queues a job of `client` unless the bounded queue is full or the pool is shut down;
+  // false then.
+  bool trySubmit(std::function<void()> job, const std::string& client = {},
+                 std::uint64_t tag = 0);
+  // Queues a job whose caller bounds how many it has queued (a stream's window); false only
+  // when the pool is shut down.
+  bool submit(std::function<void()> job, const std::string& client, std::uint64_t tag);
+  // Drops the queued jobs with `tag` without running them; how many.
+  std::size_t cancel(std::uint64_t tag);
   int workers() const { return static_cast<int>(threads_.size()); }
   std::size_t queued() const;
   int busy() const { return busy_.load(); }
@@ -28,12 +41,21 @@ class WorkerPool {
   void shutdown();
 
  private:
+  struct Job {
+    std::function<void()> run;
+    std::uint64_t tag = 0;
+    bool bounded = false;  // counted in bounded_
+  };
+  bool push(Job job, const std::string& client);
   void loop();
   std::size_t maxQueue_;
   mutable std::mutex mutex_;
   std::condition_variable wake_;
-  std::deque<std::function<void()>> queue_;  // guarded by mutex_
-  bool stop_ = false;                         // guarded by mutex_
+  std::map<std::string, std::deque<Job>> queues_;  // guarded by mutex_: non-empty ones only
+  std::deque<std::string> turn_;  // guarded by mutex_: clients with jobs, next first
+  std::size_t queued_ = 0;        // guarded by mutex_
+  std::size_t bounded_ = 0;       // guarded by mutex_: queued jobs from trySubmit
+  bool stop_ = false;             // guarded by mutex_
   std::atomic<int> busy_{0};
   std::vector<std::thread> threads_;
 };

@@ -30,14 +30,18 @@ inline std::unique_ptr<ServedTerrain> testTerrain(int size = 200, int tileSize =
 }
 
 struct TestServer {
+  // `otherClient`: also listen on [::1], where a client is another client than on 127.0.0.1
+  // (the service tells clients apart by peer address without the port).
   explicit TestServer(int workers = 2, ServiceLimits limits = {}, DiskCache* disk = nullptr,
                       std::unique_ptr<ServedTerrain> terrain = testTerrain(),
-                      RequestLog::Sink log = {})
-      : compute(2), cache(256u << 20, compute, disk), pool(workers, 64),
+                      RequestLog::Sink log = {}, std::size_t queue = 64, bool otherClient = false)
+      : compute(2), cache(256u << 20, compute, disk), pool(workers, queue),
         service(registry, cache, pool, limits, std::move(log)) {
     registry.add(std::move(terrain));
     grpc::ServerBuilder builder;
     builder.AddListeningPort("127.0.0.1:0", grpc::InsecureServerCredentials(), &port);
+    if (otherClient)
+      builder.AddListeningPort("[::1]:0", grpc::InsecureServerCredentials(), &otherPort);
     builder.RegisterService(&service);
     server = builder.BuildAndStart();
   }
@@ -46,6 +50,7 @@ struct TestServer {
     pool.shutdown();
   }
   std::string target() const { return "127.0.0.1:" + std::to_string(port); }
+  std::string otherTarget() const { return "[::1]:" + std::to_string(otherPort); }
   const ServedTerrain& terrain() const { return *registry.find("demo"); }
 
   TerrainRegistry registry;
@@ -54,7 +59,7 @@ struct TestServer {
   WorkerPool pool;
   TileService service;
   std::unique_ptr<grpc::Server> server;
-  int port = 0;
+  int port = 0, otherPort = 0;
 };
 
 // The engine's side of the service tests, from its public API only (never the service's own
