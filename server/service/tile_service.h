@@ -72,11 +72,10 @@ class TileService final : public v1::Terralux::CallbackService {
   grpc::ServerWriteReactor<v1::TerrainChange>* WatchTerrain(
       grpc::CallbackServerContext*, const v1::WatchTerrainRequest*) override;
 
-  // DeformTerrain without gRPC's machinery, for the fuzz target.
-  grpc::Status DeformTerrain(grpc::ServerContext* context, const v1::DeformTerrainRequest* request,
-                             v1::TerrainChange* response) {
-    return deform(*context, *request, response);
-  }
+  // DeformTerrain's work without gRPC's reactor (the fuzz target calls it). Not an overload
+  // of DeformTerrain: that would override the generated synchronous method.
+  grpc::Status deform(const grpc::ServerContextBase& context,
+                      const v1::DeformTerrainRequest& request, v1::TerrainChange* response);
 
   // Graceful shutdown: streams may go on for `grace`, then end with UNAVAILABLE and drop their
   // queued work; new streams are refused with UNAVAILABLE at once.
@@ -91,8 +90,6 @@ class TileService final : public v1::Terralux::CallbackService {
   class LightmapStream;
   class TerrainWatch;
   class UnaryJob;
-  grpc::Status deform(const grpc::ServerContextBase& context,
-                      const v1::DeformTerrainRequest& request, v1::TerrainChange* response);
   // OK when the call carries the bearer token, or no token is configured and mutations are
   // open; UNAUTHENTICATED for a missing or wrong token, PERMISSION_DENIED when closed.
   grpc::Status authorise(const grpc::ServerContextBase& context) const;

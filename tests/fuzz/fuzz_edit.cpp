@@ -33,7 +33,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   service::TileService service(registry, cache, workers, limits);
   grpc::ServerContext context;
   v1::TerrainChange change;
-  const grpc::Status s = service.DeformTerrain(&context, &request, &change);
+  const grpc::Status s = service.deform(context, request, &change);
   switch (s.error_code()) {
     case grpc::StatusCode::OK: {
       const Heightfield& f = registry.find("demo")->heldLevel(0);
