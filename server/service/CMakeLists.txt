@@ -9,6 +9,7 @@ add_library(terralux_service
   terrain_edits.cpp
   change_feed.cpp
   request_log.cpp
+  request_translation.cpp
 )
 target_include_directories(terralux_service PUBLIC ${PROJECT_SOURCE_DIR}/server)
 target_link_libraries(terralux_service PUBLIC terralux_geo terralux_proto

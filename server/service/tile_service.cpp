@@ -20,10 +20,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-struct SunDirectionDeg {
-  double azimuth, elevation;
-};
-
 double since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
@@ -182,126 +178,6 @@ void computeTile(const ServedTerrain& terrain, GeometryCache& cache, const TileJ
 
 }  // namespace
 
-geo::Observer observerFor(const ServedTerrain& terrain, const v1::LightingParameters& r) {
-  geo::Observer o;
-  const auto centre = geo::centreLatLon(terrain.georef(), terrain.shape(0).width,
-                                        terrain.shape(0).height);
-  if (centre) {
-    o.latitude_deg = centre->first;
-    o.longitude_deg = centre->second;
-  } else if (r.latitude_deg() != 0 || r.longitude_deg() != 0) {
-    o.latitude_deg = r.latitude_deg();
-    o.longitude_deg = r.longitude_deg();
-  } else {
-    throw InvalidInput("lighting.time on terrain '" + terrain.name() +
-                       "', which has no CRS: give latitude_deg and longitude_deg too");
-  }
-  o.height_m = 0.5 * (terrain.minHeight() + terrain.maxHeight());
-  return o;
-}
-
-geo::UtcTime parseRequestTime(const std::string& field, const std::string& text) {
-  try {
-    return geo::parseIso8601(text);
-  } catch (const std::invalid_argument& e) {
-    throw InvalidInput(field + ": " + e.what());
-  }
-}
-
-SunDirectionDeg sunFor(const ServedTerrain* terrain, const v1::LightingParameters& r,
-                       const std::string& time) {
-  if (!time.empty()) {
-    if (!terrain) throw InvalidInput("lighting.time needs a terrain");
-    geo::SunPosition p;
-    try {
-      p = geo::sunPosition(parseRequestTime("lighting.time", time), observerFor(*terrain, r));
-    } catch (const std::invalid_argument& e) {
-      throw InvalidInput(std::string("lighting: ") + e.what());
-    }
-    return {p.azimuth_deg, p.elevation_deg};
-  }
-  if (!r.has_sun()) throw InvalidInput("lighting.sun or lighting.time is required");
-  return {r.sun().azimuth_deg(), r.sun().elevation_deg()};
-}
-
-LightingParams lightingFromRequest(const v1::LightingParameters& r, const ServedTerrain* terrain) {
-  LightingParams p;
-  if (r.has_sun() && !r.time().empty())
-    throw InvalidInput("lighting: give sun or time, not both");
-  if (!(r.horizon_tolerance_deg() >= 0 && r.horizon_tolerance_deg() <= 45))
-    throw InvalidInput("lighting.horizon_tolerance_deg must be in [0, 45] (0: fixed directions)");
-  const SunDirectionDeg sun = sunFor(terrain, r, r.time());
-  if (!std::isfinite(sun.azimuth)) throw InvalidInput("lighting.sun.azimuth_deg must be finite");
-  p.sun_azimuth = radians(sun.azimuth);
-  p.sun_elevation = radians(sun.elevation);
-  p.sun = !r.disable_sun();
-  p.sky = !r.disable_sky();
-  p.shadows = !r.disable_shadows();
-  switch (r.sky()) {
-    case v1::SKY_MODEL_UNIFORM: p.sky_params.model = SkyModelKind::kUniform; break;
-    case v1::SKY_MODEL_OVERCAST: p.sky_params.model = SkyModelKind::kOvercast; break;
-    case v1::SKY_MODEL_UNSPECIFIED:
-    case v1::SKY_MODEL_CLEAR: p.sky_params.model = SkyModelKind::kClear; break;
-    default: throw InvalidInput("lighting.sky: unknown sky model " + std::to_string(r.sky()));
-  }
-  if (r.turbidity() != 0) p.sky_params.turbidity = r.turbidity();
-  if (r.sky_radiance() != 0) {
-    if (!(r.sky_radiance() > 0)) throw InvalidInput("lighting.sky_radiance must be > 0");
-    const float l = static_cast<float>(r.sky_radiance());
-    p.sky_params.uniform_radiance = {l, l, l};
-    p.sky_params.overcast_zenith_radiance = l;
-  }
-  switch (r.interreflection()) {
-    case v1::INTERREFLECTION_NONE: p.interreflection = InterreflectionMode::kNone; break;
-    case v1::INTERREFLECTION_LOCAL: p.interreflection = InterreflectionMode::kLocal; break;
-    case v1::INTERREFLECTION_UNSPECIFIED:
-    case v1::INTERREFLECTION_NEIGHBOURHOOD:
-      p.interreflection = InterreflectionMode::kNeighbourhood;
-      break;
-    default: throw InvalidInput("lighting.interreflection: unknown form");
-  }
-  if (r.albedo_size() == 1) {
-    p.albedo = {r.albedo(0), r.albedo(0), r.albedo(0)};
-  } else if (r.albedo_size() == 3) {
-    p.albedo = {r.albedo(0), r.albedo(1), r.albedo(2)};
-  } else if (r.albedo_size() != 0) {
-    throw InvalidInput("lighting.albedo takes 1 or 3 values");
-  }
-  if (r.sun_radius_deg() != 0) p.sun_radius = radians(r.sun_radius_deg());
-  p.normal_table = r.normal_table();
-  if (!(r.interreflection_tolerance() >= 0 && r.interreflection_tolerance() < 1))
-    throw InvalidInput("lighting.interreflection_tolerance must be in [0, 1) (0: always)");
-  p.interreflection_tolerance = r.interreflection_tolerance();
-  if (!v1::Encoding_IsValid(r.encoding()))
-    throw InvalidInput("lighting.encoding: unknown encoding " + std::to_string(r.encoding()));
-  if (r.exposure() < 0 || !std::isfinite(r.exposure()))
-    throw InvalidInput("lighting.exposure must be finite and >= 0");
-  p.validate();
-  return p;
-}
-
-std::vector<Rgb> relightTile(const LightingGeometry& level, const Window& w,
-                             const LightingParams& params, bool radiance,
-                             InterreflectionSkip* skip) {
-  const int apron =
-      params.interreflection == InterreflectionMode::kNeighbourhood ? params.interreflection_radius : 0;
-  const int x0 = std::max(0, w.x0 - apron), y0 = std::max(0, w.y0 - apron);
-  const int x1 = std::min(level.width, w.x0 + w.w + apron);
-  const int y1 = std::min(level.height, w.y0 + w.h + apron);
-  const LightingGeometry part = level.window(x0, y0, x1 - x0, y1 - y0);
-  InlineExecutor inline_;
-  LightingParams p = params;
-  p.interreflection_texels = {w.x0 - x0, w.y0 - y0, w.x0 - x0 + w.w, w.y0 - y0 + w.h};
-  const Lightmap lm = relight(part, p, inline_);
-  if (skip) *skip = {lm.interreflection_bound, lm.interreflection_skipped};
-  const Rgb k = radiance ? params.albedo * static_cast<float>(1 / kPi) : Rgb{1, 1, 1};
-  std::vector<Rgb> out(static_cast<std::size_t>(w.w) * w.h);
-  for (int r = 0; r < w.h; ++r)
-    for (int c = 0; c < w.w; ++c)
-      out[static_cast<std::size_t>(r) * w.w + c] =
-          lm.irradiance[static_cast<std::size_t>(w.y0 - y0 + r) * part.width + (w.x0 - x0 + c)] * k;
-  return out;
-}
 
 
 namespace {

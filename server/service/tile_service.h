@@ -12,6 +12,7 @@
 #include "engine/lightmap.h"
 #include "service/change_feed.h"
 #include "service/request_log.h"
+#include "service/request_translation.h"
 #include "service/terrain_registry.h"
 #include "service/worker_pool.h"
 #include "terralux/v1/terralux.grpc.pb.h"
@@ -136,23 +137,5 @@ class TileService final : public v1::Terralux::CallbackService {
   std::set<LightmapStream*> open_;      // guarded by streamsMutex_, for beginShutdown
   std::mutex editMutex_;                // one edit at a time, in version order for the feed
 };
-
-// The engine's lighting parameters from the API's, with defaults filled in and the sun from
-// lighting.time at the terrain's centre when given; throws InvalidInput naming the bad field.
-LightingParams lightingFromRequest(const v1::LightingParameters& request,
-                                   const ServedTerrain* terrain = nullptr);
-
-// A tile's lightmap from a geometry that covers it (`window` in the geometry's own samples),
-// exactly as the engine computes that window of the whole geometry: it is relit with an
-// apron wide enough for the interreflection box, as far as the geometry reaches. With an
-// interreflection tolerance the bound is over the window's texels; `skip`, when given, says
-// what became of the interreflection (Lightmap's bound and skipped).
-struct InterreflectionSkip {
-  double bound = 0;
-  bool skipped = false;
-};
-std::vector<Rgb> relightTile(const LightingGeometry& level, const Window& window,
-                             const LightingParams& params, bool radiance,
-                             InterreflectionSkip* skip = nullptr);
 
 }  // namespace terralux::service
