@@ -24,6 +24,7 @@
 #include "client.h"
 #include "lighting_names.h"
 #include "options.h"
+#include "progress.h"
 
 namespace {
 
@@ -167,6 +168,7 @@ int lightmap(Client& client, const Args& a, bool timelapse) {
   for (int s = 0; s <= steps; ++s) mosaics.emplace_back(t.tile_size(), x0, y0, x1, y1, levelW, levelH);
   const int total = (x1 - x0 + 1) * (y1 - y0 + 1) * (steps + 1);
   int received = 0;
+  terralux::options::Progress progress("terralux");
   // What adaptive quality chose, per tile of the first step (directions -> tiles).
   std::map<int, int> directions;
   int farSkipped = 0, bounceSkipped = 0;
@@ -185,7 +187,7 @@ int lightmap(Client& client, const Args& a, bool timelapse) {
                                  tile.height(), terralux::client::decodeRgb(tile));
     }
     ++received;
-    std::fprintf(stderr, "\rterralux: %d/%d tiles", received, total);
+    progress.update(std::to_string(received) + "/" + std::to_string(total) + " tiles");
   };
   if (a.has("parallel") && !timelapse) {
     // One call per tile, spread over every replica the target resolves to, retried on
@@ -195,7 +197,7 @@ int lightmap(Client& client, const Args& a, bool timelapse) {
         client.fetchRegion(name, level, x0, y0, x1, y1, req.lighting(),
                            static_cast<int>(a.integer("parallel")),
                            static_cast<int>(a.integer("attempts")), onTile, &stats);
-    std::fprintf(stderr, "\n");
+    progress.done();
     check(status, "GetLightmap");
     std::string replicas;
     for (const auto& [replica, n] : stats.byReplica)
@@ -204,7 +206,7 @@ int lightmap(Client& client, const Args& a, bool timelapse) {
                 stats.retries, replicas.c_str());
   } else {
     const grpc::Status status = client.streamLightmaps(req, onTile);
-    std::fprintf(stderr, "\n");
+    progress.done();
     check(status, "StreamLightmaps");
   }
   if (req.lighting().horizon_tolerance_deg() > 0 ||

@@ -1,6 +1,6 @@
 # Command-line options: standard library only, so that terralux-bake and terralux-server link
 # them too without depending on the client (or the client on server/).
-add_library(terralux_options options.cpp iso8601.cpp)
+add_library(terralux_options options.cpp iso8601.cpp progress.cpp)
 target_include_directories(terralux_options PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(terralux_options PRIVATE terralux_warnings)
 

@@ -70,3 +70,8 @@ add_test(NAME client_tls
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/client_tls_test.sh $<TARGET_FILE:terralux-server>
           $<TARGET_FILE:terralux> $<TARGET_FILE:terralux-view>)
 set_tests_properties(client_tls PROPERTIES LABELS tools TIMEOUT 120)
+
+add_test(NAME progress_lines
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/progress_test.sh $<TARGET_FILE:terralux-server>
+          $<TARGET_FILE:terralux>)
+set_tests_properties(progress_lines PROPERTIES LABELS tools TIMEOUT 120)
