@@ -56,10 +56,30 @@ if(TARGET terralux_render)
   target_link_libraries(render_tests PRIVATE terralux_render terralux_engine GDAL::GDAL
     terralux_warnings GTest::gtest_main)
   gtest_discover_tests(render_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS render)
+  if(TARGET terralux_service)
+    # The GPU relight against an in-process server's lightmaps (the test, not the renderer,
+    # links the service).
+    add_executable(gpu_relight_tests render/gpu_relight_test.cpp)
+    target_link_libraries(gpu_relight_tests PRIVATE terralux_render terralux_service
+      terralux_warnings GTest::gtest_main)
+    target_include_directories(gpu_relight_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+    target_compile_definitions(gpu_relight_tests PRIVATE TERRALUX_DEM_DIR="${TERRALUX_DEM_DIR}")
+    gtest_discover_tests(gpu_relight_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS render)
+  endif()
   add_test(NAME terralux_view
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/render/view_test.sh $<TARGET_FILE:terralux-server>
             $<TARGET_FILE:terralux-view> ${CMAKE_CURRENT_SOURCE_DIR}/tools/start_server.sh)
   set_tests_properties(terralux_view PROPERTIES LABELS render TIMEOUT 180)
+  add_test(NAME terralux_view_refusal
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/render/view_refusal_test.sh
+            $<TARGET_FILE:terralux-server> $<TARGET_FILE:terralux-view>
+            ${CMAKE_CURRENT_SOURCE_DIR}/tools/start_server.sh)
+  set_tests_properties(terralux_view_refusal PROPERTIES LABELS render TIMEOUT 120)
+  add_test(NAME terralux_view_gpu_relight
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/render/view_gpu_relight_test.sh
+            $<TARGET_FILE:terralux-server> $<TARGET_FILE:terralux-view>
+            ${CMAKE_CURRENT_SOURCE_DIR}/tools/start_server.sh)
+  set_tests_properties(terralux_view_gpu_relight PROPERTIES LABELS render TIMEOUT 180)
 endif()
 
 # The deployment files: YAML parses and the manifests hold together (python3-yaml).

@@ -64,6 +64,7 @@ void Client::connect() {
 grpc::Status Client::listTerrains(std::vector<v1::TerrainInfo>& out) {
   grpc::ClientContext ctx;
   prepare(ctx, timeout_);
+  ++calls_;
   v1::ListTerrainsResponse response;
   const grpc::Status s = stub_->ListTerrains(&ctx, v1::ListTerrainsRequest(), &response);
   out.assign(response.terrains().begin(), response.terrains().end());
@@ -73,6 +74,7 @@ grpc::Status Client::listTerrains(std::vector<v1::TerrainInfo>& out) {
 grpc::Status Client::getTerrain(const std::string& name, v1::TerrainInfo& out) {
   grpc::ClientContext ctx;
   prepare(ctx, timeout_);
+  ++calls_;
   v1::GetTerrainRequest request;
   request.set_terrain(name);
   return stub_->GetTerrain(&ctx, request, &out);
@@ -81,6 +83,7 @@ grpc::Status Client::getTerrain(const std::string& name, v1::TerrainInfo& out) {
 grpc::Status Client::getLightmap(const v1::GetLightmapRequest& request, v1::LightmapTile& out) {
   grpc::ClientContext ctx;
   prepare(ctx, timeout_);
+  ++calls_;
   return stub_->GetLightmap(&ctx, request, &out);
 }
 
@@ -88,6 +91,7 @@ grpc::Status Client::streamLightmaps(const v1::StreamLightmapsRequest& request,
                                      const std::function<void(const v1::LightmapTile&)>& onTile) {
   grpc::ClientContext ctx;
   prepare(ctx, timeout_);
+  ++calls_;
   auto reader = stub_->StreamLightmaps(&ctx, request);
   v1::LightmapTile tile;
   while (reader->Read(&tile)) onTile(tile);
@@ -98,6 +102,7 @@ grpc::Status Client::deformTerrain(const v1::DeformTerrainRequest& request,
                                    v1::TerrainChange& out, const std::string& token) {
   grpc::ClientContext ctx;
   prepare(ctx, timeout_);
+  ++calls_;
   const std::string& bearer = token.empty() ? connection_.token : token;
   if (!bearer.empty()) ctx.AddMetadata("authorization", "Bearer " + bearer);
   return stub_->DeformTerrain(&ctx, request, &out);
@@ -107,6 +112,7 @@ grpc::Status Client::watchTerrain(const v1::WatchTerrainRequest& request,
                                   const std::function<bool(const v1::TerrainChange&)>& onChange) {
   grpc::ClientContext ctx;
   prepare(ctx, timeout_);
+  ++calls_;
   auto reader = stub_->WatchTerrain(&ctx, request);
   v1::TerrainChange change;
   while (reader->Read(&change))
@@ -122,6 +128,7 @@ grpc::Status Client::getElevationTile(const v1::GetElevationTileRequest& request
                                       v1::ElevationTile& out) {
   grpc::ClientContext ctx;
   prepare(ctx, timeout_);
+  ++calls_;
   return stub_->GetElevationTile(&ctx, request, &out);
 }
 
@@ -129,7 +136,15 @@ grpc::Status Client::getHorizonTile(const v1::GetHorizonTileRequest& request,
                                     v1::HorizonTile& out) {
   grpc::ClientContext ctx;
   prepare(ctx, timeout_);
+  ++calls_;
   return stub_->GetHorizonTile(&ctx, request, &out);
+}
+
+grpc::Status Client::getSkyTable(const v1::GetSkyTableRequest& request, v1::SkyTable& out) {
+  grpc::ClientContext ctx;
+  prepare(ctx, timeout_);
+  ++calls_;
+  return stub_->GetSkyTable(&ctx, request, &out);
 }
 
 grpc::Status Client::fetchRegion(const std::string& terrain, int level, int x0, int y0, int x1,
@@ -184,6 +199,7 @@ grpc::Status Client::fetchRegion(const std::string& terrain, int level, int x0, 
       v1::LightmapTile tile;
       grpc::ClientContext ctx;
       prepare(ctx, timeout_);
+  ++calls_;
       const grpc::Status s = stub_->GetLightmap(&ctx, request, &tile);
       std::lock_guard lock(mutex);
       --inFlight;
@@ -206,6 +222,19 @@ grpc::Status Client::fetchRegion(const std::string& terrain, int level, int x0, 
   for (auto& t : threads) t.join();
   if (stats) *stats = local;
   return failure;
+}
+
+bool isRefusal(const grpc::Status& s) {
+  switch (s.error_code()) {
+    case grpc::StatusCode::INVALID_ARGUMENT:
+    case grpc::StatusCode::NOT_FOUND:
+    case grpc::StatusCode::UNAUTHENTICATED:
+    case grpc::StatusCode::PERMISSION_DENIED:
+    case grpc::StatusCode::FAILED_PRECONDITION:
+      return true;
+    default:
+      return false;
+  }
 }
 
 std::vector<float> decodeRgb(const v1::LightmapTile& tile) {

@@ -2,6 +2,7 @@
 // "dns:///terralux-headless:50051", balanced round robin), the RPCs, and tile assembly.
 #pragma once
 
+#include <atomic>
 #include <chrono>
 #include <functional>
 #include <map>
@@ -37,6 +38,8 @@ class Client {
   grpc::Status getElevationTile(const v1::GetElevationTileRequest& request,
                                 v1::ElevationTile& out);
   grpc::Status getHorizonTile(const v1::GetHorizonTileRequest& request, v1::HorizonTile& out);
+  // The sky and sun tables of a series of lighting states, for relighting on the client.
+  grpc::Status getSkyTable(const v1::GetSkyTableRequest& request, v1::SkyTable& out);
   // A terrain edit, with `token` (else the connection's) as the bearer token when there is one.
   grpc::Status deformTerrain(const v1::DeformTerrainRequest& request, v1::TerrainChange& out,
                              const std::string& token = "");
@@ -61,6 +64,9 @@ class Client {
                            RegionStats* stats = nullptr);
 
   v1::Terralux::Stub& stub() { return *stub_; }
+  // RPCs this client has started (each call, each stream once; stub() calls not counted), so
+  // that a program or a test can show that some work made no call.
+  long calls() const { return calls_.load(); }
 
  private:
   std::string target_;
@@ -68,7 +74,13 @@ class Client {
   std::chrono::seconds timeout_;
   std::shared_ptr<grpc::Channel> channel_;
   std::unique_ptr<v1::Terralux::Stub> stub_;
+  std::atomic<long> calls_{0};
 };
+
+// A request the server refused for what it asks (a bad argument, an unknown terrain or tile, a
+// missing or wrong token, a state that forbids it): asking again gets the same answer, so a
+// caller reports it instead of retrying.
+bool isRefusal(const grpc::Status& status);
 
 // Linear RGB floats (3 per sample) of a tile in ENCODING_RGB_HALF or _FLOAT; throws
 // std::runtime_error for another encoding or a size mismatch.

@@ -1,6 +1,8 @@
 #include "iso8601.h"
 
+#include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <stdexcept>
 
 namespace terralux::options {
@@ -51,6 +53,15 @@ double parseIso8601(const std::string& s) {
   const double days = static_cast<double>(daysFromCivil(y, static_cast<unsigned>(mo),
                                                         static_cast<unsigned>(d)));
   return days * 86400.0 + h * 3600.0 + mi * 60.0 + sec - offsetMin * 60.0;
+}
+
+std::string formatIso8601(double unixSeconds) {
+  const std::time_t t = static_cast<std::time_t>(std::floor(unixSeconds));
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
 }
 
 }  // namespace terralux::options

@@ -10,5 +10,7 @@ namespace terralux::options {
 // refused), as seconds since 1970-01-01T00:00:00Z (leap seconds excluded, as POSIX). Throws
 // std::invalid_argument naming the problem.
 double parseIso8601(const std::string& text);
+// The whole second at or before `unixSeconds` as "YYYY-MM-DDTHH:MM:SSZ".
+std::string formatIso8601(double unixSeconds);
 
 }  // namespace terralux::options

@@ -7,6 +7,10 @@ find_package(GDAL CONFIG REQUIRED)
 
 add_library(terralux_render
   gl_context.cpp
+  gl_program.cpp
+  gpu_relight.cpp
+  sky_states.cpp
+  client_lighting.cpp
   palette.cpp
   terrain_mesh.cpp
   renderer.cpp

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <string>
 
+#include "gl_program.h"
 #include "palette.h"
 #include "terrain_mesh.h"
 #include "tone_map.h"
@@ -51,20 +52,6 @@ void main() {
 }
 )";
 
-unsigned compile(GLenum type, const char* source) {
-  const unsigned s = glCreateShader(type);
-  glShaderSource(s, 1, &source, nullptr);
-  glCompileShader(s);
-  GLint ok = 0;
-  glGetShaderiv(s, GL_COMPILE_STATUS, &ok);
-  if (!ok) {
-    char log[2048];
-    glGetShaderInfoLog(s, sizeof log, nullptr, log);
-    throw GlError(std::string("GLSL: ") + log);
-  }
-  return s;
-}
-
 unsigned texture2d(GLint internal, int w, int h, GLenum format, GLenum type, const void* data,
                    GLint wrap, bool mipmaps) {
   unsigned t = 0;
@@ -91,17 +78,7 @@ std::vector<std::uint8_t> toneMappedLightmap(const std::vector<float>& rgb, floa
 
 Renderer::Renderer(const RenderSettings& settings) : settings_(settings) {
   if (!settings_.fixed_function) {
-    const unsigned vs = compile(GL_VERTEX_SHADER, kVertexShader);
-    const unsigned fs = compile(GL_FRAGMENT_SHADER, kFragmentShader);
-    program_ = glCreateProgram();
-    glAttachShader(program_, vs);
-    glAttachShader(program_, fs);
-    glLinkProgram(program_);
-    glDeleteShader(vs);
-    glDeleteShader(fs);
-    GLint ok = 0;
-    glGetProgramiv(program_, GL_LINK_STATUS, &ok);
-    if (!ok) throw GlError("GLSL: the terrain program does not link");
+    program_ = linkProgram(kVertexShader, kFragmentShader);
     glUseProgram(program_);
     glUniform1i(glGetUniformLocation(program_, "colourTex"), 0);
     glUniform1i(glGetUniformLocation(program_, "lightTex"), 1);
@@ -209,6 +186,13 @@ void Renderer::uploadLightmap(GpuTile& t, const std::vector<float>& rgb) {
   }
 }
 
+bool Renderer::useLightTexture(const TileKey& key, unsigned texture) {
+  auto it = tiles_.find(key);
+  if (it == tiles_.end()) return false;
+  it->second.external = texture;
+  return true;
+}
+
 bool Renderer::setLightmap(const TileKey& key, const std::vector<float>& rgb) {
   auto it = tiles_.find(key);
   if (it == tiles_.end()) return false;
@@ -281,7 +265,7 @@ void Renderer::drawTile(const GpuTile& t, const Mat4& viewProjection, double ref
   glActiveTexture(GL_TEXTURE0);
   glBindTexture(GL_TEXTURE_2D, t.colour);
   glActiveTexture(GL_TEXTURE1);
-  glBindTexture(GL_TEXTURE_2D, t.light);
+  glBindTexture(GL_TEXTURE_2D, t.external ? t.external : t.light);
   if (!settings_.fixed_function) {
     glUniformMatrix4fv(uMvp_, 1, GL_FALSE, mvp.data());
     glUniform2f(uOffset_, static_cast<float>(std::fmod(t.origin_x, 1e4 * settings_.detail_period)),

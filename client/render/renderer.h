@@ -39,6 +39,9 @@ class Renderer {
   void setTile(const TileData& tile);
   // Replaces a tile's lightmap only (a new time of day); false if the tile is not there.
   bool setLightmap(const TileKey& key, const std::vector<float>& rgb);
+  // Draws the tile with `texture` (linear irradiance, owned by the caller, such as GpuRelight's)
+  // instead of its lightmap; 0 goes back to the lightmap. False if the tile is not there.
+  bool useLightTexture(const TileKey& key, unsigned texture);
   void removeTile(const TileKey& key);
   bool has(const TileKey& key) const { return tiles_.count(key) != 0; }
   std::size_t tileCount() const { return tiles_.size(); }
@@ -51,6 +54,7 @@ class Renderer {
  private:
   struct GpuTile {
     unsigned vao = 0, vbo = 0, ibo = 0, colour = 0, light = 0;
+    unsigned external = 0;  // a light texture owned elsewhere, drawn instead of `light`
     int indexCount = 0, width = 0, height = 0;
     double origin_x = 0, origin_y = 0;
   };

@@ -14,6 +14,13 @@ struct TileKey {
   auto operator<=>(const TileKey&) const = default;
 };
 
+// What one tile's relight needs from GetHorizonTile.
+struct HorizonData {
+  int width = 0, height = 0, directions = 0;
+  std::vector<std::uint16_t> angles;  // half floats (radians), plane k at [k * w * h]
+  std::vector<float> normals;         // 3 floats (x east, y north, z up) per sample
+};
+
 struct TileData {
   TileKey key;
   int width = 0, height = 0;       // samples (tile_size + 1 per side, fewer at the edges)
@@ -23,6 +30,7 @@ struct TileData {
   std::vector<float> lightmap;     // linear RGB (3 per sample); empty until lit
   std::vector<std::uint8_t> colour;  // sRGB RGB8 (3 per sample); empty: the palette
   std::uint64_t lighting = 0;      // which lighting the lightmap is for
+  HorizonData horizons;            // with TileStreamer::Source::kHorizons instead of a lightmap
 };
 
 }  // namespace terralux::render

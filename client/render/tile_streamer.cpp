@@ -2,8 +2,18 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 namespace terralux::render {
+
+namespace {
+// A failed call, with its status so that a refusal is told from a passing failure.
+struct CallFailed : std::runtime_error {
+  CallFailed(const char* rpc, const grpc::Status& s)
+      : std::runtime_error(std::string(rpc) + ": " + s.error_message()), status(s) {}
+  grpc::Status status;
+};
+}  // namespace
 
 void tilePlacement(const v1::TerrainInfo& t, const TileKey& key, double& originX,
                    double& originY, double& dx, double& dy) {
@@ -14,8 +24,8 @@ void tilePlacement(const v1::TerrainInfo& t, const TileKey& key, double& originX
 }
 
 TileStreamer::TileStreamer(const std::string& target, const client::Connection& connection,
-                           const v1::TerrainInfo& terrain)
-    : client_(target, connection, std::chrono::seconds(120)), terrain_(terrain) {
+                           const v1::TerrainInfo& terrain, Source source)
+    : client_(target, connection, std::chrono::seconds(120)), terrain_(terrain), source_(source) {
   thread_ = std::thread([this] { run(); });
 }
 
@@ -58,7 +68,8 @@ bool TileStreamer::settled() const {
   if (!ready_.empty()) return false;
   for (const TileKey& k : wanted_) {
     auto it = delivered_.find(k);
-    if (it == delivered_.end() || it->second != version_.load()) return false;
+    if (it == delivered_.end()) return false;
+    if (source_ == Source::kLightmaps && it->second != version_.load()) return false;
   }
   return true;
 }
@@ -66,6 +77,11 @@ bool TileStreamer::settled() const {
 std::string TileStreamer::lastError() const {
   std::lock_guard lock(mutex_);
   return error_;
+}
+
+std::string TileStreamer::refusal() const {
+  std::lock_guard lock(mutex_);
+  return refusedVersion_ == version_.load() ? refusal_ : std::string();
 }
 
 TileData TileStreamer::fetch(const TileKey& key, bool withHeights,
@@ -83,10 +99,29 @@ TileData TileStreamer::fetch(const TileKey& key, bool withHeights,
     *er.mutable_tile() = id;
     v1::ElevationTile e;
     const grpc::Status s = client_.getElevationTile(er, e);
-    if (!s.ok()) throw std::runtime_error("GetElevationTile: " + s.error_message());
+    if (!s.ok()) throw CallFailed("GetElevationTile", s);
     d.width = e.width();
     d.height = e.height();
     d.heights.assign(e.heights().begin(), e.heights().end());
+  }
+  d.lighting = version;
+  if (source_ == Source::kHorizons) {
+    v1::GetHorizonTileRequest hr;
+    hr.set_terrain(terrain_.name());
+    *hr.mutable_tile() = id;
+    hr.set_half_float(true);  // 2 bytes a direction and sample, as the GPU keeps them
+    v1::HorizonTile h;
+    const grpc::Status s = client_.getHorizonTile(hr, h);
+    if (!s.ok()) throw CallFailed("GetHorizonTile", s);
+    HorizonData& out = d.horizons;
+    out.width = h.width();
+    out.height = h.height();
+    out.directions = h.directions();
+    out.angles.resize(h.angles().size() / 2);
+    std::memcpy(out.angles.data(), h.angles().data(), out.angles.size() * 2);
+    out.normals.resize(h.normals().size() / 4);
+    std::memcpy(out.normals.data(), h.normals().data(), out.normals.size() * 4);
+    return d;
   }
   v1::GetLightmapRequest lr;
   lr.set_terrain(terrain_.name());
@@ -94,11 +129,10 @@ TileData TileStreamer::fetch(const TileKey& key, bool withHeights,
   *lr.mutable_lighting() = lighting;
   v1::LightmapTile tile;
   const grpc::Status s = client_.getLightmap(lr, tile);
-  if (!s.ok()) throw std::runtime_error("GetLightmap: " + s.error_message());
+  if (!s.ok()) throw CallFailed("GetLightmap", s);
   d.lightmap = client::decodeRgb(tile);
   d.width = tile.width();
   d.height = tile.height();
-  d.lighting = version;
   return d;
 }
 
@@ -113,6 +147,7 @@ void TileStreamer::run() {
       // The nearest wanted tile that is missing, else the nearest with stale lighting.
       auto next = [&]() -> bool {
         if (version_.load() == 0) return false;  // no lighting yet
+        if (refusedVersion_ == version_.load()) return false;  // refused: wait for new lighting
         const TileKey* stale = nullptr;
         for (const TileKey& k : wanted_) {
           auto it = delivered_.find(k);
@@ -121,7 +156,8 @@ void TileStreamer::run() {
             withHeights = true;
             return true;
           }
-          if (it->second != version_.load() && !stale) stale = &k;
+          // Horizons do not depend on the lighting: a tile that has them is done.
+          if (source_ == Source::kLightmaps && it->second != version_.load() && !stale) stale = &k;
         }
         if (!stale) return false;
         key = *stale;
@@ -139,6 +175,14 @@ void TileStreamer::run() {
       delivered_[key] = version;
       ready_.push_back(std::move(d));
       error_.clear();
+    } catch (const CallFailed& e) {
+      const bool refused = client::isRefusal(e.status);
+      {
+        std::lock_guard lock(mutex_);
+        error_ = e.what();
+        if (refused) refusal_ = e.what(), refusedVersion_ = version;
+      }
+      if (!refused) std::this_thread::sleep_for(std::chrono::milliseconds(200));  // then retry
     } catch (const std::exception& e) {
       {
         std::lock_guard lock(mutex_);

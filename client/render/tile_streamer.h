@@ -22,8 +22,12 @@ namespace terralux::render {
 
 class TileStreamer {
  public:
+  // What comes with a tile's heights: the server's lightmap for the current lighting (and again
+  // whenever the lighting changes), or its horizons once (GetHorizonTile, half floats), for a
+  // relight on the client's GPU: then the lighting never causes a call.
+  enum class Source { kLightmaps, kHorizons };
   TileStreamer(const std::string& target, const client::Connection& connection,
-               const v1::TerrainInfo& terrain);
+               const v1::TerrainInfo& terrain, Source source = Source::kLightmaps);
   ~TileStreamer();
   TileStreamer(const TileStreamer&) = delete;
   TileStreamer& operator=(const TileStreamer&) = delete;
@@ -38,8 +42,14 @@ class TileStreamer {
   std::vector<TileData> takeReady();
   // Every wanted tile has arrived with the current lighting (and been taken).
   bool settled() const;
+  // RPCs the streamer's client has made so far.
+  long calls() const { return client_.calls(); }
   // The last failed call's message (the tile is retried); empty while all is well.
   std::string lastError() const;
+  // The server's message when it refused a request for the current lighting (client::isRefusal:
+  // asking again would get the same answer, so nothing more is asked until the lighting
+  // changes); empty otherwise.
+  std::string refusal() const;
 
  private:
   void run();
@@ -48,6 +58,7 @@ class TileStreamer {
 
   client::Client client_;
   v1::TerrainInfo terrain_;
+  Source source_;
   mutable std::mutex mutex_;
   std::condition_variable wake_;
   std::vector<TileKey> wanted_;                  // guarded by mutex_
@@ -56,6 +67,8 @@ class TileStreamer {
   v1::LightingParameters lighting_;              // guarded by mutex_
   std::atomic<std::uint64_t> version_{0};
   std::string error_;                            // guarded by mutex_
+  std::string refusal_;                          // guarded by mutex_
+  std::uint64_t refusedVersion_ = 0;             // the lighting refused; guarded by mutex_
   bool stop_ = false;                            // guarded by mutex_
   std::thread thread_;
 };

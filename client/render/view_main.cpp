@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <thread>
 
+#include "client_lighting.h"
 #include "colour_image.h"
 #include "gl_context.h"
 #include "png_writer.h"
@@ -41,11 +42,10 @@ const std::vector<Option>& specs() {
                                           "pitch in degrees")
           .list({{"x"}, {"y"}, {"z"}, {"yaw", -360, 360}, {"pitch", -90, 90}}),
       Option("time", "ISO8601", "UTC time of day for the sun (default: --sun)"),
-      Option("lat", "DEG", "latitude for --time on terrains without a CRS").number(-90, 90)
-          .byDefault(0),
-      Option("lon", "DEG", "longitude for --time on terrains without a CRS")
-          .number(-180, 360, false, true)
-          .byDefault(0),
+      Option("lat", "DEG", "latitude for --time on terrains without a CRS (with --lon)")
+          .number(-90, 90),
+      Option("lon", "DEG", "longitude for --time on terrains without a CRS (with --lat)")
+          .number(-180, 360, false, true),
       Option("sun", "AZ,EL", "sun azimuth and elevation in degrees (default 135,30)")
           .list({{"azimuth"}, {"elevation", -90, 90}}),
       Option("no-sun", "", "sky light only (an overcast look)"),
@@ -57,6 +57,8 @@ const std::vector<Option>& specs() {
           .choice("interreflection", client::interreflectionNames()).byDefault("neighbourhood"),
       Option("colour", "IMAGE", "colour from an image covering the terrain (orthophoto, any GDAL "
                                 "raster; default: a hypsometric palette)"),
+      Option("gpu-relight", "", "relight on this GPU from each tile's horizons (fetched once) and "
+                                "the service's sky tables: the time of day needs no server call"),
       Option("fixed-function", "", "the seed's fixed-function multitexture path (compatibility GL)"),
       Option("exposure", "E", "multiplies irradiance before tone mapping")
           .number(0, 1e6, true).byDefault(client::kDefaultExposure),
@@ -90,14 +92,6 @@ struct Lighting {
   double azimuth = 135, elevation = 30;
 };
 
-std::string iso(double unixSeconds) {
-  const std::time_t t = static_cast<std::time_t>(std::floor(unixSeconds));
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return buf;
-}
 
 double parseIso(const std::string& text) {
   try {
@@ -110,7 +104,7 @@ double parseIso(const std::string& text) {
 void applyLighting(Lighting& l) {
   if (l.byTime) {
     l.params.clear_sun();
-    l.params.set_time(iso(l.unixSeconds));
+    l.params.set_time(options::formatIso8601(l.unixSeconds));
   } else {
     l.params.clear_time();
     l.params.mutable_sun()->set_azimuth_deg(std::fmod(l.azimuth + 360, 360));
@@ -123,8 +117,13 @@ Lighting lightingFrom(const Options& o) {
   if (o.has("time")) {
     l.byTime = true;
     l.unixSeconds = parseIso(o.required("time"));
-    l.params.set_latitude_deg(o.number("lat"));
-    l.params.set_longitude_deg(o.number("lon"));
+    // Only when given: the API reads (0, 0) as "not given", and the server then says that a
+    // terrain without a CRS needs a place for a time.
+    if (o.has("lat") != o.has("lon")) throw UsageError("--lat and --lon go together");
+    if (o.has("lat")) {
+      l.params.set_latitude_deg(o.number("lat"));
+      l.params.set_longitude_deg(o.number("lon"));
+    }
   } else if (o.has("sun")) {
     const auto s = o.numbers("sun");
     l.azimuth = s[0];
@@ -164,6 +163,11 @@ std::vector<TileKey> tilesInView(const Options& o, const v1::TerrainInfo& info,
 
 const ColourImage* gColour = nullptr;  // --colour, when given
 
+ClientLighting* gGpu = nullptr;  // --gpu-relight, once its context is current
+
+// Where the lighting is along its series: UTC seconds, or the sun's azimuth without --time.
+double position(const Lighting& l) { return l.byTime ? l.unixSeconds : l.azimuth; }
+
 // Moves what arrived into the renderer; returns how many tiles changed.
 int upload(TileStreamer& streamer, Renderer& renderer) {
   int n = 0;
@@ -171,9 +175,22 @@ int upload(TileStreamer& streamer, Renderer& renderer) {
     if (!d.heights.empty() && gColour) d.colour = gColour->colourFor(d);
     if (!d.heights.empty()) renderer.setTile(d);
     else renderer.setLightmap(d.key, d.lightmap);
+    if (gGpu) gGpu->addTile(d, renderer);
     ++n;
   }
   return n;
+}
+
+TileStreamer::Source sourceFor(const Options& o) {
+  return o.has("gpu-relight") ? TileStreamer::Source::kHorizons : TileStreamer::Source::kLightmaps;
+}
+
+std::unique_ptr<ClientLighting> clientLighting(const Options& o, const client::Connection& c,
+                                               const v1::TerrainInfo& info, const Lighting& l) {
+  if (!o.has("gpu-relight")) return nullptr;
+  auto g = std::make_unique<ClientLighting>(o.required("server"), c, info.name(), l.params, l.byTime);
+  gGpu = g.get();
+  return g;
 }
 
 // Waits (uploading as tiles come) until every wanted tile has the current lighting.
@@ -182,6 +199,9 @@ void waitSettled(TileStreamer& streamer, Renderer& renderer, double timeout) {
   for (;;) {
     upload(streamer, renderer);
     if (streamer.settled()) return;
+    // A refused request is final: the server's message, at once, instead of waiting it out.
+    if (const std::string refusal = streamer.refusal(); !refusal.empty())
+      throw std::runtime_error("the server refused the request: " + refusal);
     if (std::chrono::duration<double>(Clock::now() - t0).count() > timeout)
       throw std::runtime_error("tiles did not arrive within " + std::to_string(timeout) +
                                " s" + (streamer.lastError().empty() ? "" : ": " + streamer.lastError()));
@@ -199,7 +219,8 @@ int runSnapshot(const Options& o, const client::Connection& connection,
                                                     : GlProfile::kCore33);
   std::fprintf(stderr, "terralux-view: %s\n", GlContext::describe().c_str());
   Renderer renderer(settings);
-  TileStreamer streamer(o.required("server"), connection, info);
+  const auto gpu = clientLighting(o, connection, info, lighting);
+  TileStreamer streamer(o.required("server"), connection, info, sourceFor(o));
   const auto tiles = tilesInView(o, info, camera);
   streamer.want(tiles);
   streamer.setLighting(lighting.params);
@@ -211,7 +232,9 @@ int runSnapshot(const Options& o, const client::Connection& connection,
   const Mat4 vp = viewProjection(camera, width, height, refX, refY);
   const int frames = static_cast<int>(std::max(1LL, o.integer("frames", 1)));
   const auto f0 = Clock::now();
+  if (gpu) gpu->ensure(position(lighting));  // the sky tables, before the frames are timed
   for (int i = 0; i < frames; ++i) {
+    if (gpu) gpu->relight(position(lighting), lighting.params, tiles);  // every frame: the cost
     ctx->bindFramebuffer();
     renderer.draw(vp, refX, refY, tiles);
     ctx->present();
@@ -223,17 +246,25 @@ int runSnapshot(const Options& o, const client::Connection& connection,
   if (o.has("measure-relight")) {
     // A time-of-day change to the updated picture: request, relight on the server, upload,
     // draw.
+    // With --gpu-relight: the next frame's relight pass, and no call (counted by the client
+    // library: the streamer's and the sky tables').
+    const long calls0 = streamer.calls() + (gpu ? gpu->calls() : 0);
     const auto r0 = Clock::now();
     if (lighting.byTime) lighting.unixSeconds += 3600;
     else lighting.azimuth += 15;
     applyLighting(lighting);
-    streamer.setLighting(lighting.params);
-    waitSettled(streamer, renderer, timeout);
+    if (gpu) {
+      gpu->relight(position(lighting), lighting.params, tiles);
+    } else {
+      streamer.setLighting(lighting.params);
+      waitSettled(streamer, renderer, timeout);
+    }
     ctx->bindFramebuffer();
     renderer.draw(vp, refX, refY, tiles);
     ctx->present();
-    std::printf("{\"tiles\": %zu, \"relight_ms\": %.1f}\n", tiles.size(),
-                std::chrono::duration<double>(Clock::now() - r0).count() * 1000);
+    const long calls = streamer.calls() + (gpu ? gpu->calls() : 0) - calls0;
+    std::printf("{\"tiles\": %zu, \"relight_ms\": %.1f, \"rpcs\": %ld}\n", tiles.size(),
+                std::chrono::duration<double>(Clock::now() - r0).count() * 1000, calls);
   }
   writePngRgb(out, width, height, ctx->readPixels());
   std::fprintf(stderr, "terralux-view: wrote %s\n", out.c_str());
@@ -248,7 +279,8 @@ int runWindow(const Options& o, const client::Connection& connection,
                                "terralux-view: " + info.name());
   std::fprintf(stderr, "terralux-view: %s\n", GlContext::describe().c_str());
   Renderer renderer(settings);
-  TileStreamer streamer(o.required("server"), connection, info);
+  const auto gpu = clientLighting(o, connection, info, lighting);
+  TileStreamer streamer(o.required("server"), connection, info, sourceFor(o));
   streamer.setLighting(lighting.params);
   GLFWwindow* win = ctx->window();
   const double speed = o.number("speed");
@@ -264,6 +296,7 @@ int runWindow(const Options& o, const client::Connection& connection,
     return edge;
   };
   int frames = 0;
+  std::string shownRefusal;  // said once per refusal, on stderr and in the title
   const double terrainSize = std::max(info.width() * info.cell_size_x(), info.height() * info.cell_size_y());
   while (!ctx->shouldClose() && (maxFrames == 0 || frames < maxFrames)) {
     const auto now = Clock::now();
@@ -301,19 +334,29 @@ int runWindow(const Options& o, const client::Connection& connection,
     if (!paused && lighting.byTime) {
       lighting.unixSeconds += dt * speed;
       sinceRelight += dt;
-      if (sinceRelight > 2 && streamer.settled()) relight = true;  // every few seconds
+      // The server's lightmaps every few seconds; the GPU relights every frame below.
+      if (!gpu && sinceRelight > 2 && streamer.settled()) relight = true;
     }
     if (relight) {
       sinceRelight = 0;
       applyLighting(lighting);
-      streamer.setLighting(lighting.params);
+      if (!gpu) streamer.setLighting(lighting.params);
     }
     streamer.want(tilesInView(o, info, camera));
     upload(streamer, renderer);
+    if (const std::string refusal = streamer.refusal(); refusal != shownRefusal) {
+      shownRefusal = refusal;
+      if (!refusal.empty())
+        std::fprintf(stderr, "terralux-view: the server refused the request: %s\n", refusal.c_str());
+      glfwSetWindowTitle(win, ("terralux-view: " + info.name() +
+                               (refusal.empty() ? "" : " - refused: " + refusal)).c_str());
+    }
+    const auto visible = tilesInView(o, info, camera);
+    if (gpu) gpu->relight(position(lighting), lighting.params, visible);
     double refX, refY;
     const Mat4 vp = viewProjection(camera, ctx->width(), ctx->height(), refX, refY);
     ctx->bindFramebuffer();
-    renderer.draw(vp, refX, refY, tilesInView(o, info, camera));
+    renderer.draw(vp, refX, refY, visible);
     ctx->present();
     ++frames;
     (void)terrainSize;
@@ -328,6 +371,8 @@ int run(const Options& o) {
   if (std::sscanf(size.c_str(), "%dx%d", &width, &height) != 2 || width < 16 || height < 16 ||
       width > 8192 || height > 8192)
     throw UsageError("--size: WxH, each in [16, 8192]");
+  if (o.has("gpu-relight") && o.has("fixed-function"))
+    throw UsageError("--gpu-relight needs the GLSL path, not --fixed-function");
   const Lighting lighting = lightingFrom(o);  // --time parsed before the server is called
   const client::Connection connection = client::connectionFrom(o);  // its files read once
   client::Client c(o.required("server"), connection, std::chrono::seconds(60));

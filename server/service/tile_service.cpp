@@ -11,6 +11,7 @@
 #include <mutex>
 
 #include "geo/sun_position.h"
+#include "service/sky_table.h"
 #include "service/terrain_edits.h"
 #include "service/tile_encoding.h"
 
@@ -474,6 +475,16 @@ grpc::ServerUnaryReactor* TileService::GetHorizonTile(grpc::CallbackServerContex
       return failedTile(e, id, detail);
     }
     return checkSize(*response, limits_.max_message_bytes);
+  });
+}
+
+// The work is in sky_table.cpp; a worker runs it, admitted like the other unary calls.
+grpc::ServerUnaryReactor* TileService::GetSkyTable(grpc::CallbackServerContext* context,
+                                                   const v1::GetSkyTableRequest* request,
+                                                   v1::SkyTable* response) {
+  return onWorker(context, "GetSkyTable", request->terrain(),
+                  [=, this](std::uint64_t, std::string&) {
+    return fillSkyTable(terrains_, limits_.max_steps, limits_.max_message_bytes, *request, response);
   });
 }
 

@@ -61,6 +61,8 @@ class TileService final : public v1::Terralux::CallbackService {
   grpc::ServerUnaryReactor* GetHorizonTile(grpc::CallbackServerContext*,
                                            const v1::GetHorizonTileRequest*,
                                            v1::HorizonTile*) override;
+  grpc::ServerUnaryReactor* GetSkyTable(grpc::CallbackServerContext*,
+                                        const v1::GetSkyTableRequest*, v1::SkyTable*) override;
   grpc::ServerUnaryReactor* GetElevationTile(grpc::CallbackServerContext*,
                                              const v1::GetElevationTileRequest*,
                                              v1::ElevationTile*) override;

@@ -12,34 +12,12 @@ source "$3"
 "$view" --server "127.0.0.1:$port" --snapshot "$out/snap.png" --size 320x200 --frames 3 \
   > "$out/snap.json" 2> "$out/snap.log" || { cat "$out/snap.log"; exit 1; }
 cat "$out/snap.json"
-/usr/bin/python3 - "$out/snap.png" <<'PY'
-import struct, sys, zlib
-data = open(sys.argv[1], "rb").read()
-assert data[:8] == b"\x89PNG\r\n\x1a\n", "not a PNG"
-w, h = struct.unpack(">II", data[16:24])
+PYTHONPATH="$(dirname "$0")" /usr/bin/python3 - "$out/snap.png" <<'PY'
+import sys
+from png_pixels import pixels
+w, h, flat = pixels(sys.argv[1])
 assert (w, h) == (320, 200), (w, h)
-# Inflate the IDAT stream and undo the row filters (PNG spec, filter types 0-4).
-pos, idat = 8, b""
-while pos < len(data):
-    n, kind = struct.unpack(">I4s", data[pos:pos + 8])
-    if kind == b"IDAT":
-        idat += data[pos + 8:pos + 8 + n]
-    pos += 12 + n
-raw, stride, rows, prev = zlib.decompress(idat), w * 3, [], bytearray(w * 3)
-for y in range(h):
-    f, line = raw[y * (stride + 1)], bytearray(raw[y * (stride + 1) + 1:(y + 1) * (stride + 1)])
-    for i in range(stride):
-        a = line[i - 3] if i >= 3 else 0
-        b, c = prev[i], prev[i - 3] if i >= 3 else 0
-        if f == 1: line[i] = (line[i] + a) & 255
-        elif f == 2: line[i] = (line[i] + b) & 255
-        elif f == 3: line[i] = (line[i] + (a + b) // 2) & 255
-        elif f == 4:
-            p = a + b - c
-            pa, pb, pc = abs(p - a), abs(p - b), abs(p - c)
-            line[i] = (line[i] + (a if pa <= pb and pa <= pc else b if pb <= pc else c)) & 255
-    rows.append(line)
-    prev = line
+rows = [flat[y * w * 3:(y + 1) * w * 3] for y in range(h)]
 # The sky background is (0.55, 0.68, 0.85); terrain must fill a good part of the picture.
 bg = (round(0.55 * 255), round(0.68 * 255), round(0.85 * 255))
 terrain = sum(1 for r in rows for x in range(w) if abs(r[3 * x] - bg[0]) + abs(r[3 * x + 1] - bg[1]) + abs(r[3 * x + 2] - bg[2]) > 6)

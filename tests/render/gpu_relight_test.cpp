@@ -1,0 +1,188 @@
+// The GPU relight (client/render/gpu_relight) against the server's lightmaps: the demo terrain
+// relit in a GLSL 3.3 pass from GetHorizonTile and GetSkyTable, read back from the render
+// target that holds the lighting alone, equals GetLightmap's irradiance for the same sun and
+// sky. An in-process server; headless EGL (llvmpipe here).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+
+#include "client.h"
+#include "dem_path.h"
+#include "gl_context.h"
+#include "gpu_relight.h"
+#include "service/test_server.h"
+#include "sky_states.h"
+
+namespace terralux::render {
+namespace {
+
+using service::TestServer;
+
+struct Case {
+  double azimuth, elevation;
+  bool sun = true, sky = true, shadows = true;
+  v1::Interreflection bounce = v1::INTERREFLECTION_NEIGHBOURHOOD;
+  const char* name;
+};
+
+struct Error {
+  double relativeRms = 0, p99 = 0;
+};
+
+// Relative RMS of the difference over all texels and channels, and the 99th percentile of
+// the per-value relative difference, dark values (under 1 % of the mean) compared as if
+// they were 1 % of the mean: a black shadow with the sky off is not a division by zero.
+Error compare(const std::vector<float>& gpu, const std::vector<float>& server) {
+  double num = 0, den = 0, mean = 0;
+  for (float s : server) mean += s;
+  mean /= std::max<std::size_t>(server.size(), 1);
+  std::vector<double> rel;
+  for (std::size_t i = 0; i < server.size(); ++i) {
+    const double d = gpu[i] - server[i];
+    num += d * d;
+    den += static_cast<double>(server[i]) * server[i];
+    rel.push_back(std::fabs(d) / std::max<double>(std::fabs(server[i]), 0.01 * mean));
+  }
+  Error e;
+  e.relativeRms = den > 0 ? std::sqrt(num / den) : std::sqrt(num);
+  std::sort(rel.begin(), rel.end());
+  e.p99 = rel.empty() ? 0 : rel[static_cast<std::size_t>(0.99 * (rel.size() - 1))];
+  return e;
+}
+
+// One terrain served in process, every level-0 tile's horizons on the GPU.
+class Scene {
+ public:
+  explicit Scene(std::unique_ptr<service::ServedTerrain> terrain)
+      : name(terrain->name()), server(2, {}, nullptr, std::move(terrain)),
+        client(server.target()) {
+    ctx = makeHeadlessContext(64, 64, GlProfile::kCore33);
+    gpu = std::make_unique<GpuRelight>();
+    v1::TerrainInfo info;
+    EXPECT_TRUE(client.getTerrain(name, info).ok());
+    for (int y = 0; y < info.tiles_y(); ++y)
+      for (int x = 0; x < info.tiles_x(); ++x) {
+        v1::GetHorizonTileRequest r;
+        r.set_terrain(name);
+        r.mutable_tile()->set_x(x);
+        r.mutable_tile()->set_y(y);
+        r.set_half_float(true);
+        v1::HorizonTile h;
+        EXPECT_TRUE(client.getHorizonTile(r, h).ok());
+        horizonBytes += h.ByteSizeLong();
+        HorizonData d;
+        d.width = h.width();
+        d.height = h.height();
+        d.directions = h.directions();
+        d.angles.resize(h.angles().size() / 2);
+        std::memcpy(d.angles.data(), h.angles().data(), h.angles().size());
+        d.normals.resize(h.normals().size() / 4);
+        std::memcpy(d.normals.data(), h.normals().data(), h.normals().size());
+        gpu->setTile({0, x, y}, d);
+        tiles.push_back({0, x, y});
+      }
+  }
+
+  // The GPU's and the server's lighting of every tile for one case, compared.
+  Error run(const Case& c) {
+    v1::LightingParameters l;
+    l.mutable_sun()->set_azimuth_deg(c.azimuth);
+    l.mutable_sun()->set_elevation_deg(c.elevation);
+    l.set_interreflection(c.bounce);
+    // The table with every light on: the switches are the shader's, as in the viewer.
+    v1::GetSkyTableRequest sr;
+    sr.set_terrain(name);
+    *sr.mutable_lighting() = l;
+    v1::SkyTable table;
+    EXPECT_TRUE(client.getSkyTable(sr, table).ok());
+    const SkyStates states(table);
+    gpu->setState(states.at(c.azimuth));
+    RelightSwitches sw;
+    sw.sun = c.sun;
+    sw.sky = c.sky;
+    sw.shadows = c.shadows;
+    sw.interreflection = static_cast<RelightSwitches::Bounce>(table.interreflection());
+    gpu->relight(sw);
+    l.set_disable_sun(!c.sun);
+    l.set_disable_sky(!c.sky);
+    l.set_disable_shadows(!c.shadows);
+    l.set_encoding(v1::ENCODING_RGB_FLOAT);
+    std::vector<float> all, allServer;
+    for (const TileKey& k : tiles) {
+      v1::GetLightmapRequest lr;
+      lr.set_terrain(name);
+      lr.mutable_tile()->set_x(k.x);
+      lr.mutable_tile()->set_y(k.y);
+      *lr.mutable_lighting() = l;
+      v1::LightmapTile tile;
+      EXPECT_TRUE(client.getLightmap(lr, tile).ok());
+      lightmapBytes += tile.ByteSizeLong();
+      const std::vector<float> s = client::decodeRgb(tile), g = gpu->readLighting(k);
+      EXPECT_EQ(s.size(), g.size());
+      all.insert(all.end(), g.begin(), g.end());
+      allServer.insert(allServer.end(), s.begin(), s.end());
+    }
+    const Error e = compare(all, allServer);
+    std::printf("%-28s sun %5.1f,%4.1f: relative RMS %.4f %%, p99 %.3f %%\n", c.name, c.azimuth,
+                c.elevation, 100 * e.relativeRms, 100 * e.p99);
+    return e;
+  }
+
+  std::string name;
+  TestServer server;
+  client::Client client;
+  std::unique_ptr<GlContext> ctx;
+  std::unique_ptr<GpuRelight> gpu;
+  std::vector<TileKey> tiles;
+  std::size_t horizonBytes = 0, lightmapBytes = 0;  // on the wire, all tiles
+};
+
+// Three suns, one grazing at 5 degrees; with every light, then each switched off in turn,
+// and each interreflection form.
+void matchesAtThreeSunsAndEachSwitch(Scene& scene) {
+  for (const auto& [az, el] : {std::pair{135.0, 30.0}, {250.0, 60.0}, {80.0, 5.0}}) {
+    const std::vector<Case> cases = {
+        {az, el, true, true, true, v1::INTERREFLECTION_NEIGHBOURHOOD, "all lights"},
+        {az, el, false, true, true, v1::INTERREFLECTION_NEIGHBOURHOOD, "sun off"},
+        {az, el, true, false, true, v1::INTERREFLECTION_NEIGHBOURHOOD, "sky off"},
+        {az, el, true, true, false, v1::INTERREFLECTION_NEIGHBOURHOOD, "shadows off"},
+        {az, el, true, true, true, v1::INTERREFLECTION_NONE, "interreflection off"},
+        {az, el, true, true, true, v1::INTERREFLECTION_LOCAL, "interreflection local"},
+    };
+    for (const Case& c : cases) {
+      const Error e = scene.run(c);
+      EXPECT_LE(e.relativeRms, 0.01) << c.name << " at " << az << ", " << el;
+      EXPECT_LE(e.p99, 0.05) << c.name << " at " << az << ", " << el;
+    }
+  }
+  const double tiles = static_cast<double>(scene.tiles.size()), runs = 18 * tiles;
+  std::printf("bytes a tile on the wire: horizons (half floats, normals) %.0f once; lightmap "
+              "(RGB float) %.0f per lighting\n",
+              scene.horizonBytes / tiles, scene.lightmapBytes / runs);
+}
+
+// The server's embedded demo terrain as terralux-server serves it (512 x 512, tiles of 256,
+// 16 directions, no CRS): 4 tiles.
+TEST(GpuRelight, DemoTerrainMatchesTheServersLightmaps) {
+  Scene scene(service::makeDemoTerrain("demo", TerrainSpec{}, service::TerrainOptions{}));
+  matchesAtThreeSunsAndEachSwitch(scene);
+}
+
+// A real DEM, projected (UTM 11N: the meridian convergence turns the grid off true north,
+// curvature on): all 15 level-0 tiles of 256.
+TEST(GpuRelight, RealDemMatchesTheServersLightmaps) {
+  const auto path = test::requireDem("bigtujunga_utm11_30m.tif");
+  if (path.empty()) return;
+  Scene scene(std::make_unique<service::ServedTerrain>("tuj", geo::readTerrain(path.string()),
+                                                       service::TerrainOptions{}));
+  v1::TerrainInfo info;
+  ASSERT_TRUE(scene.client.getTerrain("tuj", info).ok());
+  EXPECT_NE(info.convergence_deg(), 0.0);
+  matchesAtThreeSunsAndEachSwitch(scene);
+}
+
+}  // namespace
+}  // namespace terralux::render
