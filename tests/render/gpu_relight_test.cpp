@@ -98,6 +98,7 @@ class Scene {
     *sr.mutable_lighting() = l;
     v1::SkyTable table;
     EXPECT_TRUE(client.getSkyTable(sr, table).ok());
+    skyBytes = table.ByteSizeLong();
     const SkyStates states(table);
     gpu->setState(states.at(c.azimuth));
     RelightSwitches sw;
@@ -138,6 +139,7 @@ class Scene {
   std::unique_ptr<GpuRelight> gpu;
   std::vector<TileKey> tiles;
   std::size_t horizonBytes = 0, lightmapBytes = 0;  // on the wire, all tiles
+  std::size_t skyBytes = 0;                         // one state's sky table
 };
 
 // Three suns, one grazing at 5 degrees; with every light, then each switched off in turn,
@@ -159,9 +161,9 @@ void matchesAtThreeSunsAndEachSwitch(Scene& scene) {
     }
   }
   const double tiles = static_cast<double>(scene.tiles.size()), runs = 18 * tiles;
-  std::printf("bytes a tile on the wire: horizons (half floats, normals) %.0f once; lightmap "
-              "(RGB float) %.0f per lighting\n",
-              scene.horizonBytes / tiles, scene.lightmapBytes / runs);
+  std::printf("bytes on the wire: a tile's horizons (half floats, normals) %.0f once; its lightmap "
+              "(RGB float) %.0f per lighting; a sky table of one state %zu\n",
+              scene.horizonBytes / tiles, scene.lightmapBytes / runs, scene.skyBytes);
 }
 
 // The server's embedded demo terrain as terralux-server serves it (512 x 512, tiles of 256,

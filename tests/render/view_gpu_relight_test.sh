@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # terralux-view --gpu-relight end to end on the demo terrain: after the tiles arrived, an hour
 # later costs no RPC (counted by the client library) and the picture equals the one drawn
-# from the server's lightmaps for the same time.
+# from the server's lightmaps for the same time; the window runs with it.
 #   view_gpu_relight_test.sh TERRALUX_SERVER TERRALUX_VIEW START_SERVER_SH
 set -euo pipefail
 server=$1 view=$2
@@ -27,4 +27,10 @@ mean, worst = sum(d) / len(d), d[-1]
 print(f"GPU relight against lightmaps, 8-bit picture: mean {mean:.3f}, p99 {d[int(0.99 * (len(d) - 1))]}, max {worst}")
 assert mean <= 0.5 and worst <= 4, "the pictures differ"
 PY
+
+# The window relights every frame while the day runs: 8 frames under a virtual X server.
+xvfb-run -a -s "-screen 0 800x600x24" "$view" --server "127.0.0.1:$port" --terrain demo \
+  --time 2024-06-21T08:00:00Z --lat 46.5 --lon 8 --size 400x300 --gpu-relight --frames 8 \
+  > "$out/window.json" 2> "$out/window.log" || { cat "$out/window.log"; exit 1; }
+grep -q '"frames": 8' "$out/window.json" || { echo "the window did not render 8 frames"; exit 1; }
 echo ok
