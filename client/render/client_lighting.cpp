@@ -59,11 +59,18 @@ double ClientLighting::inSeries(double position) const {
 void ClientLighting::addTile(const TileData& tile, Renderer& renderer) {
   if (tile.horizons.angles.empty()) return;
   gpu_.setTile(tile.key, tile.horizons);
+  ++uploads_;
   renderer.useLightTexture(tile.key, gpu_.lightTexture(tile.key));
 }
 
 void ClientLighting::relight(double position, const v1::LightingParameters& l,
-                             const std::vector<TileKey>& tiles) {
+                             const std::vector<TileKey>& tiles, bool force) {
+  const Done now{position,
+                 l.disable_sun() | l.disable_sky() << 1 | l.disable_shadows() << 2 |
+                     static_cast<int>(l.interreflection()) << 3,
+                 tiles, uploads_};
+  if (!force && now == done_) return;
+  done_ = now;
   ensure(position);
   gpu_.setState(states_->at(inSeries(position)));
   RelightSwitches sw;

@@ -28,9 +28,10 @@ class ClientLighting {
   // An arrived tile: its horizons on the GPU, drawn with the GPU's lighting.
   void addTile(const TileData& tile, Renderer& renderer);
   // Relights `tiles` for `position` with the viewer's switches (lighting's disable_* flags and
-  // interreflection form).
+  // interreflection form), unless nothing changed since the last relight (the time paused, no
+  // new tile) and `force` is false.
   void relight(double position, const v1::LightingParameters& switches,
-               const std::vector<TileKey>& tiles);
+               const std::vector<TileKey>& tiles, bool force = false);
   long calls() const { return client_.calls(); }
   GpuRelight& gpu() { return gpu_; }
 
@@ -42,6 +43,15 @@ class ClientLighting {
   bool byTime_;
   GpuRelight gpu_;
   std::optional<SkyStates> states_;
+  // What the last relight was for, so that an unchanged frame does not repeat it.
+  struct Done {
+    double position = 0;
+    int switches = -1;
+    std::vector<TileKey> tiles;
+    long uploads = -1;
+    bool operator==(const Done&) const = default;
+  } done_;
+  long uploads_ = 0;  // tiles added so far
 };
 
 }  // namespace terralux::render

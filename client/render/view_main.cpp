@@ -1,5 +1,6 @@
-// terralux-view: renders a terrain as terralux-server lights it. A GLFW window with a fly
-// camera, or --snapshot: one frame, headless through EGL, once every visible tile arrived.
+// terralux-view: renders a terrain as terralux-server lights it (its lightmaps, or relit on
+// this GPU from its horizons with --gpu-relight). A GLFW window with a fly camera, or
+// --snapshot: one frame, headless through EGL, once every visible tile arrived.
 #define GLFW_INCLUDE_NONE
 #include <GLFW/glfw3.h>
 
@@ -234,7 +235,8 @@ int runSnapshot(const Options& o, const client::Connection& connection,
   const auto f0 = Clock::now();
   if (gpu) gpu->ensure(position(lighting));  // the sky tables, before the frames are timed
   for (int i = 0; i < frames; ++i) {
-    if (gpu) gpu->relight(position(lighting), lighting.params, tiles);  // every frame: the cost
+    // Every frame, as while the day runs: the cost of the GPU path.
+    if (gpu) gpu->relight(position(lighting), lighting.params, tiles, true);
     ctx->bindFramebuffer();
     renderer.draw(vp, refX, refY, tiles);
     ctx->present();
