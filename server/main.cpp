@@ -62,6 +62,9 @@ const std::vector<Option>& specs() {
           .integer(1, 1 << 20).byDefault(service::ServiceLimits{}.max_stream_tiles),
       Option("max-streams-per-client", "N", "streams one client (peer address) may have open at once")
           .integer(1, 1 << 16).byDefault(service::ServiceLimits{}.max_streams_per_client),
+      Option("max-unary-per-client", "N", "GetLightmap and GetHorizonTile calls one client (peer "
+                                          "address) may have waiting for a worker at once")
+          .integer(1, 1 << 16).byDefault(service::ServiceLimits{}.max_unary_per_client),
       Option("help", "", "show this help"),
   };
   return s;
@@ -186,6 +189,7 @@ int run(const Options& o) {
   service::ServiceLimits limits;
   limits.max_stream_tiles = static_cast<int>(o.integer("max-stream-tiles"));
   limits.max_streams_per_client = static_cast<int>(o.integer("max-streams-per-client"));
+  limits.max_unary_per_client = static_cast<int>(o.integer("max-unary-per-client"));
   char hostName[256] = "terralux";
   gethostname(hostName, sizeof hostName - 1);
   limits.replica = o.text("replica-name", hostName);

@@ -33,11 +33,11 @@ std::optional<long long> parseInteger(const std::string& s) {
   return v;
 }
 
-std::vector<std::string> split(const std::string& s) {
+std::vector<std::string> split(const std::string& s, char separator) {
   std::vector<std::string> out;
   std::stringstream ss(s);
-  for (std::string item; std::getline(ss, item, ',');) out.push_back(item);
-  if (!s.empty() && s.back() == ',') out.push_back("");
+  for (std::string item; std::getline(ss, item, separator);) out.push_back(item);
+  if (!s.empty() && s.back() == separator) out.push_back("");
   return out;
 }
 
@@ -78,6 +78,11 @@ Option& Option::list(std::vector<Element> elements, bool allowOne) {
   kind_ = Kind::kList;
   elements_ = std::move(elements);
   allowOne_ = allowOne;
+  return *this;
+}
+
+Option& Option::separatedBy(char separator) {
+  separator_ = separator;
   return *this;
 }
 
@@ -147,14 +152,19 @@ void Option::check(const std::string& value) const {
       return;
     }
     case Kind::kList: {
-      const auto items = split(value);
+      const auto items = split(value, separator_);
       if (!(items.size() == elements_.size() || (allowOne_ && items.size() == 1)))
         throw UsageError(opt + " needs " + std::to_string(elements_.size()) +
-                         " comma-separated numbers (" + rangeText() + "), got '" + value + "'");
+                         (separator_ == ',' ? std::string(" comma-separated numbers")
+                                            : std::string(" numbers separated by '") + separator_ + "'") +
+                         " (" + rangeText() + "), got '" + value + "'");
       for (std::size_t i = 0; i < items.size(); ++i) {
         const Element& e = elements_[i];
-        const auto v = parseNumber(items[i]);
-        if (!v) throw UsageError(opt + ": " + e.name + " '" + items[i] + "' is not a number");
+        std::optional<double> v = parseNumber(items[i]);
+        if (e.whole && !parseInteger(items[i])) v.reset();
+        if (!v)
+          throw UsageError(opt + ": " + e.name + " '" + items[i] + "' is not a " +
+                           (e.whole ? "whole number" : "number"));
         if (outside(*v, e.lo, e.hi, false, e.hiOpen))
           throw UsageError(opt + ": " + e.name + " " + items[i] + " is out of range " +
                            interval(e.lo, e.hi, false, e.hiOpen) + why);
@@ -253,7 +263,7 @@ long long Options::integer(const std::string& name, long long fallback) const {
 std::vector<double> Options::numbers(const std::string& name) const {
   const Option& s = spec(name);
   std::vector<double> out;
-  for (const auto& item : split(text(name))) out.push_back(parseNumber(item).value_or(0));
+  for (const auto& item : split(text(name), s.separator())) out.push_back(parseNumber(item).value_or(0));
   if (out.size() == 1 && s.count() > 1) out.assign(s.count(), out[0]);
   if (out.size() != s.count()) throw UsageError("--" + name + " is required");
   return out;

@@ -28,6 +28,7 @@ struct Element {
   double lo = -std::numeric_limits<double>::infinity();
   double hi = std::numeric_limits<double>::infinity();
   bool hiOpen = false;  // [lo, hi) rather than [lo, hi]
+  bool whole = false;   // a whole number (a pixel count), not any finite one
 };
 
 // One option. Build it with the constructor and the setters, which say what the value is:
@@ -47,6 +48,8 @@ class Option {
   Option& choice(std::string what, std::vector<std::string> names);
   // "A,B,..." numbers, one per element (or one for all when allowOne).
   Option& list(std::vector<Element> elements, bool allowOne = false);
+  // A list's separator instead of ',', e.g. 'x' for "WxH".
+  Option& separatedBy(char separator);
   // The value when the option is not given, as it would be written; shown by --help.
   Option& byDefault(std::string value);
   Option& byDefault(double value);  // written with up to 10 significant digits
@@ -60,6 +63,7 @@ class Option {
   bool isRepeatable() const { return repeatable_; }
   const std::optional<std::string>& fallback() const { return fallback_; }
   std::size_t count() const { return elements_.size(); }
+  char separator() const { return separator_; }
 
   // Throws UsageError (one line naming the option) unless `value` is one this option accepts.
   void check(const std::string& value) const;
@@ -77,6 +81,7 @@ class Option {
   std::vector<std::string> choices_;
   std::vector<Element> elements_;
   bool allowOne_ = false, repeatable_ = false;
+  char separator_ = ',';
   std::optional<std::string> fallback_;
 };
 

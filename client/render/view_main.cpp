@@ -34,8 +34,9 @@ const std::vector<Option>& specs() {
       Option("server", "HOST:PORT", "terralux-server to fetch from (any gRPC target)"),
       Option("terrain", "NAME", "terrain to view (default: the server's first)"),
       Option("snapshot", "FILE.png", "headless: render one frame once all visible tiles arrived"),
-      Option("size", "WxH", "picture or window size in pixels, each in [16, 8192]")
-          .byDefault("1024x640"),
+      Option("size", "WxH", "picture or window size in pixels")
+          .list({{"width", 16, 8192, false, true}, {"height", 16, 8192, false, true}})
+          .separatedBy('x').byDefault("1024x640"),
       Option("camera", "X,Y,Z,YAW,PITCH", "eye in world metres (x east, y north from the "
                                           "terrain's north-west corner), yaw from north and "
                                           "pitch in degrees")
@@ -323,11 +324,8 @@ int runWindow(const Options& o, const client::Connection& connection,
 }
 
 int run(const Options& o) {
-  const std::string size = o.text("size");
-  int width = 0, height = 0;
-  if (std::sscanf(size.c_str(), "%dx%d", &width, &height) != 2 || width < 16 || height < 16 ||
-      width > 8192 || height > 8192)
-    throw UsageError("--size: WxH, each in [16, 8192]");
+  const std::vector<double> size = o.numbers("size");  // checked when the line was read
+  const int width = static_cast<int>(size[0]), height = static_cast<int>(size[1]);
   const Lighting lighting = lightingFrom(o);  // --time parsed before the server is called
   const client::Connection connection = client::connectionFrom(o);  // its files read once
   client::Client c(o.required("server"), connection, std::chrono::seconds(60));

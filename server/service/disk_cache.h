@@ -3,7 +3,9 @@
 // a checksum, and a file that does not match is deleted and recomputed, never served.
 #pragma once
 
+#include <atomic>
 #include <filesystem>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -24,7 +26,7 @@ class DiskCache {
                                    int height);
   void store(const std::string& key, const HorizonField& horizons);
   std::filesystem::path pathFor(const std::string& key) const;
-  int corruptFiles() const { return corrupt_; }
+  int corruptFiles() const { return corrupt_.load(); }
   int evictions() const;  // files removed for the budget by this process
   // Bytes the folder's cache files hold now (every process's, temporary files left out).
   std::uintmax_t bytesOnDisk() const;
@@ -33,7 +35,7 @@ class DiskCache {
   void evict(const std::filesystem::path& newest);
   std::filesystem::path dir_;
   std::uintmax_t budget_;
-  int corrupt_ = 0;
+  std::atomic<int> corrupt_{0};  // loads on any worker count damaged files at once
   mutable std::mutex evictMutex_;  // one eviction at a time in this process
   int evictions_ = 0;              // guarded by evictMutex_
 };

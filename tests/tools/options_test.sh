@@ -22,6 +22,10 @@ server | --workers    | --listen 127.0.0.1:0 --workers 12abc
 server | --workers    | --listen 127.0.0.1:0 --workers 100000
 server | --tile-size  | --listen 127.0.0.1:0 --tile-size 8
 server | --cache-mb   | --listen 127.0.0.1:0 --cache-mb 0
+server | --max-unary-per-client | --listen 127.0.0.1:0 --max-unary-per-client 0
+server | --max-unary-per-client | --listen 127.0.0.1:0 --max-unary-per-client 8x
+server | --cache-dir-mb | --listen 127.0.0.1:0 --cache-dir-mb -1
+server | --cache-dir-mb | --listen 127.0.0.1:0 --cache-dir-mb 1.5
 server | --bogus      | --listen 127.0.0.1:0 --bogus
 cli    | --level      | --server 127.0.0.1:1 lightmap --terrain demo --out OUT --sun 1,2 --level 1.5
 cli    | --parallel   | --server 127.0.0.1:1 lightmap --terrain demo --out OUT --sun 1,2 --parallel 100000
@@ -32,6 +36,9 @@ view   | --max-tiles  | --server 127.0.0.1:1 --snapshot OUT/a.png --max-tiles ma
 view   | --detail     | --server 127.0.0.1:1 --snapshot OUT/a.png --detail 2
 view   | --camera     | --server 127.0.0.1:1 --snapshot OUT/a.png --camera 0,0,100,0,95
 view   | --time       | --server 127.0.0.1:1 --snapshot OUT/a.png --time 2024-06-21T10:00
+view   | --size       | --server 127.0.0.1:1 --snapshot OUT/a.png --size 800x8
+view   | --size       | --server 127.0.0.1:1 --snapshot OUT/a.png --size 800x600.5
+view   | --size       | --server 127.0.0.1:1 --snapshot OUT/a.png --size 800
 view   | --bogus      | --server 127.0.0.1:1 --snapshot OUT/a.png --bogus
 TABLE
 )
