@@ -1,14 +1,23 @@
-// The tile service's cost: tiles streamed over gRPC on loopback against the engine relighting
-// the same tiles directly, cold (horizons computed) and warm, and GetLightmap latency.
+// The tile service's cost: tiles streamed over gRPC on loopback against the same work done
+// without the service (BM_EngineSameWorkWarm), cold (horizons computed) and warm, and
+// GetLightmap latency.
 // Run: build/bench/service_bench (see docs/service.md).
 #include <benchmark/benchmark.h>
 #include <grpcpp/grpcpp.h>
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <ctime>
+#include <functional>
+#include <mutex>
+#include <stdexcept>
 
 #include "client.h"
+#include "engine/math.h"
 #include "engine/terrain_generator.h"
+#include "service/tile_encoding.h"
 #include "service/tile_service.h"
 
 namespace terralux::service {
@@ -36,6 +45,20 @@ struct Fixture {
   int port = 0;
 };
 
+// CPU seconds of the whole process (server, client and every thread): on a shared machine,
+// wall time measures the neighbours as much as us; CPU time per tile is what the work costs.
+double processCpuSeconds() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
+// Reports the process's CPU milliseconds per tile of the timed loop (from cpu0 on).
+void cpuPerTile(benchmark::State& state, double cpu0, int tilesPerIteration) {
+  state.counters["cpu_ms_per_tile"] =
+      (processCpuSeconds() - cpu0) * 1000 / static_cast<double>(state.iterations() * tilesPerIteration);
+}
+
 Fixture& fixture() {
   static Fixture f;
   return f;
@@ -51,32 +74,126 @@ v1::StreamLightmapsRequest allTiles() {
   return r;
 }
 
-// The 16 tiles relit and encoded by the engine directly, on the same two threads.
-void BM_EngineDirectWarm(benchmark::State& state) {
-  Fixture& f = fixture();
+// One tile of the service's work without the service: the same steps, in the same order, as
+// computeTile in server/service/tile_service.cpp for a warm tile at a fixed direction count
+// (the cached geometry, the sun turned into grid radians, the window relit with its apron, the
+// finiteness check, the RGB-half encoding into the reply message, its stats, the size check).
+// What is left out is what the service adds: gRPC, the reactors, the scheduler's queues and
+// the request log. Keep it in step with computeTile, or the ratio measures nothing.
+void sameWorkTile(const ServedTerrain& t, GeometryCache& cache, const LightingParams& lighting,
+                  int x, int y, v1::LightmapTile& out) {
+  const GeometryCache::Result g = cache.get(t, 0, x, y, 0, true);
+  LightingParams params = lighting;
+  params.sun_azimuth = radians(135 - t.convergenceDeg());
+  params.sun_elevation = radians(35);
+  const Window w = t.tileWindow(0, x, y);
+  const Window local{w.x0 - g.x0, w.y0 - g.y0, w.w, w.h};
+  InterreflectionSkip skip;
+  const std::vector<Rgb> values = relightTile(*g.geometry, local, params, false, &skip);
+  for (int r = 0; r < local.h; ++r)
+    for (int c = 0; c < local.w; ++c) {
+      const Rgb& v = values[static_cast<std::size_t>(r) * local.w + c];
+      const std::size_t i = static_cast<std::size_t>(local.y0 + r) * g.geometry->width + local.x0 + c;
+      if (!g.geometry->voids[i] && !(std::isfinite(v.r) && std::isfinite(v.g) && std::isfinite(v.b)))
+        throw std::runtime_error("non-finite lightmap");
+    }
+  out.mutable_tile()->set_x(x);
+  out.mutable_tile()->set_y(y);
+  out.set_width(w.w);
+  out.set_height(w.h);
+  encodeTile(values, w.w, w.h, v1::ENCODING_UNSPECIFIED, 1.0 / 1500, out);
+  out.set_sun_azimuth_deg(135);
+  out.set_sun_elevation_deg(35);
+  out.set_terrain_version(g.version);
+  out.mutable_stats()->set_horizon_cache_hit(g.hit);
+  out.mutable_stats()->set_replica("");
+  out.mutable_quality()->set_interreflection_bound(skip.bound);
+  benchmark::DoNotOptimize(out.ByteSizeLong());
+}
+
+// The baseline: the 16 tiles of BM_ServiceStreamWarm computed by sameWorkTile on the
+// service's own worker pool, taken as a stream takes them: a window of 2 jobs per worker
+// queued, each finished job queueing the next from its worker. (Queueing all 16 from this
+// thread instead made the baseline wait on it: on a busy machine the woken workers preempt
+// it, and it queued a job every ~10 ms.)
+void sameWorkTiles(Fixture& f) {
   const ServedTerrain& t = *f.registry.find("demo");
-  const auto g = f.cache.get(t, 0, 0, 0).geometry;  // in memory: the whole level
-  const LightingParams p = lightingFromRequest(allTiles().lighting());
-  for (auto _ : state) {
-    f.compute.parallelFor(16, [&](std::size_t i0, std::size_t i1) {
-      for (std::size_t i = i0; i < i1; ++i) {
-        const Window w = t.tileWindow(0, static_cast<int>(i % 4), static_cast<int>(i / 4));
-        benchmark::DoNotOptimize(relightTile(*g, w, p, false).data());
-      }
-    });
-  }
+  const LightingParams p = lightingFromRequest(allTiles().lighting(), &t);  // as planStream
+  std::vector<v1::LightmapTile> tiles(16);
+  std::mutex m;
+  std::condition_variable cv;
+  int next = 0, left = 16;  // guarded by m
+  std::function<void()> queueNext = [&] {  // with m held
+    if (next == 16) return;
+    f.pool.submit([&, i = next] {
+      sameWorkTile(t, f.cache, p, i % 4, i / 4, tiles[i]);
+      std::lock_guard lock(m);
+      queueNext();
+      if (--left == 0) cv.notify_one();
+    }, "bench", 1);
+    ++next;
+  };
+  std::unique_lock lock(m);
+  for (int w = 0; w < 2 * f.pool.workers(); ++w) queueNext();
+  cv.wait(lock, [&] { return left == 0; });
+}
+
+// The 16 tiles streamed by the service over loopback; false if any is missing.
+bool streamTiles(Fixture& f) {
+  int n = 0;
+  const grpc::Status s = f.client->streamLightmaps(allTiles(), [&](const v1::LightmapTile&) { ++n; });
+  return s.ok() && n == 16;
+}
+
+void BM_EngineSameWorkWarm(benchmark::State& state) {
+  Fixture& f = fixture();
+  f.cache.get(*f.registry.find("demo"), 0, 0, 0);  // warm: the level computed before the clock
+  const double cpu0 = processCpuSeconds();
+  for (auto _ : state) sameWorkTiles(f);
+  cpuPerTile(state, cpu0, 16);
   state.SetItemsProcessed(state.iterations() * 16);
 }
 
 void BM_ServiceStreamWarm(benchmark::State& state) {
   Fixture& f = fixture();
-  const auto req = allTiles();
-  for (auto _ : state) {
-    int n = 0;
-    const grpc::Status s = f.client->streamLightmaps(req, [&](const v1::LightmapTile&) { ++n; });
-    if (!s.ok() || n != 16) state.SkipWithError("stream failed");
-  }
+  f.cache.get(*f.registry.find("demo"), 0, 0, 0);  // warm, as the baseline
+  const double cpu0 = processCpuSeconds();
+  for (auto _ : state)
+    if (!streamTiles(f)) state.SkipWithError("stream failed");
+  cpuPerTile(state, cpu0, 16);
   state.SetItemsProcessed(state.iterations() * 16);
+}
+
+// The service's overhead: baseline and service alternately, each iteration both, so that on
+// a shared machine both meet the same neighbours. Medians of wall time, and the process's
+// CPU time per tile of each (client included on the service's side: they share a process).
+void BM_ServiceOverheadWarm(benchmark::State& state) {
+  Fixture& f = fixture();
+  f.cache.get(*f.registry.find("demo"), 0, 0, 0);
+  std::vector<double> engineMs, serviceMs;
+  double engineCpu = 0, serviceCpu = 0;
+  for (auto _ : state) {
+    auto t0 = std::chrono::steady_clock::now();
+    double c0 = processCpuSeconds();
+    sameWorkTiles(f);
+    engineCpu += processCpuSeconds() - c0;
+    engineMs.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    t0 = std::chrono::steady_clock::now();
+    c0 = processCpuSeconds();
+    if (!streamTiles(f)) state.SkipWithError("stream failed");
+    serviceCpu += processCpuSeconds() - c0;
+    serviceMs.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+  }
+  const auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+  };
+  state.counters["engine_ms"] = median(engineMs);
+  state.counters["service_ms"] = median(serviceMs);
+  state.counters["wall_overhead_pct"] = 100 * (median(serviceMs) / median(engineMs) - 1);
+  state.counters["cpu_overhead_pct"] = 100 * (serviceCpu / engineCpu - 1);
+  state.counters["engine_cpu_ms_per_tile"] = engineCpu * 1000 / static_cast<double>(engineMs.size() * 16);
+  state.counters["service_cpu_ms_per_tile"] = serviceCpu * 1000 / static_cast<double>(serviceMs.size() * 16);
 }
 
 // Cold: a fresh cache each time, so every stream computes the level's horizons first.
@@ -109,6 +226,7 @@ void BM_GetLightmapWarmLatency(benchmark::State& state) {
   req.set_terrain("demo");
   *req.mutable_lighting() = allTiles().lighting();
   std::vector<double> ms;
+  const double cpu0 = processCpuSeconds();
   for (auto _ : state) {
     const auto t0 = std::chrono::steady_clock::now();
     v1::LightmapTile tile;
@@ -116,13 +234,15 @@ void BM_GetLightmapWarmLatency(benchmark::State& state) {
     ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
                      .count());
   }
+  cpuPerTile(state, cpu0, 1);
   std::sort(ms.begin(), ms.end());
   state.counters["p50_ms"] = ms[ms.size() / 2];
   state.counters["p99_ms"] = ms[std::min(ms.size() - 1, ms.size() * 99 / 100)];
 }
 
-BENCHMARK(BM_EngineDirectWarm)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2);
+BENCHMARK(BM_EngineSameWorkWarm)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2);
 BENCHMARK(BM_ServiceStreamWarm)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2);
+BENCHMARK(BM_ServiceOverheadWarm)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(60);
 BENCHMARK(BM_ServiceStreamCold)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(5);
 BENCHMARK(BM_GetLightmapWarmLatency)->Unit(benchmark::kMillisecond)->UseRealTime()
     ->Iterations(200);
