@@ -6,6 +6,9 @@ if(TERRALUX_BUILD_TOOLS)
   add_executable(service_bench service_bench.cpp)
   target_link_libraries(service_bench PRIVATE terralux_service terralux_client terralux_warnings
     benchmark::benchmark)
+  # The load generator of bench/service_load.sh (a client only: the server is the real one).
+  add_executable(service_load service_load.cpp)
+  target_link_libraries(service_load PRIVATE terralux_client terralux_warnings)
 endif()
 
 if(TERRALUX_BUILD_TOOLS)

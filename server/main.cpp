@@ -270,7 +270,9 @@ int run(const Options& o) {
   server->Wait();
   signals.join();
   pool.shutdown();
-  std::fprintf(stderr, "terralux-server: stopped\n");
+  std::fprintf(stderr, "terralux-server: stopped; %ld tiles computed, %ld of them for callers "
+               "that had gone, %ld jobs dropped unrun\n",
+               tiles.computedTiles(), tiles.abandonedTiles(), tiles.droppedJobs());
   return 0;
 }
 

@@ -401,7 +401,9 @@ class TileService::UnaryJob final : public grpc::ServerUnaryReactor {
       ++service_.dropped_;
       return end({grpc::StatusCode::DEADLINE_EXCEEDED, "the deadline passed in the queue"});
     }
-    end(work_(id_, detail_));
+    const grpc::Status s = work_(id_, detail_);
+    if (context_->IsCancelled()) ++service_.abandoned_;
+    end(s);
   }
   void end(const grpc::Status& s) {
     slot_.reset();
@@ -771,6 +773,7 @@ class TileService::LightmapStream final : public StreamReactor<v1::LightmapTile>
     }
     std::unique_lock lock(mutex_);
     --outstanding_;
+    if (ending_) ++service_.abandoned_;
     if (!failed.ok() && !ending_) {
       detail_ = detail;
       end(failed);

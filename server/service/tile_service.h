@@ -86,6 +86,9 @@ class TileService final : public v1::Terralux::CallbackService {
   // deadline, shut down), for tests and metrics.
   long droppedJobs() const { return dropped_.load(); }
   long computedTiles() const { return computed_.load(); }
+  // Tiles computed whose caller had gone by the time they were done (cancelled or past its
+  // deadline while a worker ran it): work a caller can waste, for the load measurements.
+  long abandonedTiles() const { return abandoned_.load(); }
 
  private:
   class LightmapStream;
@@ -125,7 +128,7 @@ class TileService final : public v1::Terralux::CallbackService {
   GeometryCache& cache_;
   WorkerPool& workers_;
   ServiceLimits limits_;
-  std::atomic<long> dropped_{0}, computed_{0};
+  std::atomic<long> dropped_{0}, computed_{0}, abandoned_{0};
   // steady_clock time (ns since its epoch) after which streams end; 0 while serving.
   std::atomic<std::int64_t> shutdownAt_{0};
   std::atomic<bool> shuttingDown_{false};

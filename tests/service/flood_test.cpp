@@ -286,6 +286,27 @@ TEST(Flood, CancelledCallsAreDroppedBeforeTheyStart) {
   EXPECT_EQ(flood.count(grpc::StatusCode::RESOURCE_EXHAUSTED), kCalls - 32);
   EXPECT_EQ(s.service.droppedJobs(), 32);
   EXPECT_EQ(s.service.computedTiles(), 0);
+  EXPECT_EQ(s.service.abandonedTiles(), 0);
+}
+
+// A call whose caller goes while a worker computes it is counted as abandoned work (the
+// load measurements report it): here the deadline passes during a cold level's horizons.
+TEST(Flood, ATileFinishedAfterItsCallerWentCountsAsAbandoned) {
+  const auto server = floodServer({}, 64, testTerrain(1024, 256, 32));
+  TestServer& s = *server;
+  auto client = stub(s.target());
+  grpc::ClientContext ctx;
+  ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::milliseconds(50));
+  v1::LightmapTile tile;
+  const grpc::Status answer = client->GetLightmap(&ctx, oneTile(), &tile);
+  EXPECT_EQ(answer.error_code(), grpc::StatusCode::DEADLINE_EXCEEDED);
+  for (int i = 0; i < 3000 && s.service.computedTiles() < 1; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  ASSERT_EQ(s.service.computedTiles(), 1);  // started before its deadline, so computed
+  for (int i = 0; i < 100 && s.service.abandonedTiles() < 1; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  EXPECT_EQ(s.service.abandonedTiles(), 1);
+  EXPECT_EQ(s.service.droppedJobs(), 0);
 }
 
 }  // namespace
