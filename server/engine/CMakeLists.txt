@@ -5,6 +5,7 @@ add_library(terralux_engine
   horizon.cpp
   horizon_scan.cpp
   horizon_sweep.cpp
+  true_azimuth.cpp
   far_field.cpp
   terrain_edit.cpp
   adaptive.cpp

@@ -21,12 +21,14 @@ void HorizonOptions::validate() const {
   if (!(reference_step > 0 && reference_step <= 1))
     throw InvalidInput("horizon: reference step must be in (0, 1] cells");
   if (!(scan_cells >= 1)) throw InvalidInput("horizon: scan distance must be >= 1 cell");
+  if (!(std::fabs(azimuth_offset) <= 2 * kPi))
+    throw InvalidInput("horizon: azimuth offset must be in [-2 pi, 2 pi] radians");
 }
 
-HorizonField::HorizonField(int directions, int width, int height)
+HorizonField::HorizonField(int directions, int width, int height, double offset)
     : directions_(directions), width_(width), height_(height), azimuths_(directions),
       angles_(makeBigArray<float>(static_cast<std::size_t>(directions) * width * height)) {
-  for (int k = 0; k < directions; ++k) azimuths_[k] = 2 * kPi * k / directions;
+  for (int k = 0; k < directions; ++k) azimuths_[k] = offset + 2 * kPi * k / directions;
 }
 
 HorizonField::HorizonField(const HorizonField& o)
@@ -42,7 +44,7 @@ HorizonField& HorizonField::operator=(const HorizonField& o) {
 
 float HorizonField::interpolated(double azimuth, std::size_t texel) const {
   const double step = 2 * kPi / directions_;
-  double u = std::fmod(azimuth, 2 * kPi);
+  double u = std::fmod(azimuth - (directions_ > 0 ? azimuths_[0] : 0.0), 2 * kPi);
   if (u < 0) u += 2 * kPi;
   u /= step;
   int k0 = static_cast<int>(u);
@@ -107,7 +109,7 @@ class ReferenceMethod final : public HorizonMethod {
   HorizonField compute(const Heightfield& f, const HorizonOptions& o,
                        Executor& ex) const override {
     o.validate();
-    HorizonField out(o.directions, f.width(), f.height());
+    HorizonField out(o.directions, f.width(), f.height(), o.azimuth_offset);
     ex.parallelFor(static_cast<std::size_t>(f.height()), [&](std::size_t r0, std::size_t r1) {
       for (std::size_t r = r0; r < r1; ++r)
         for (int c = 0; c < f.width(); ++c)
@@ -129,7 +131,7 @@ class SweepMethod final : public HorizonMethod {
   HorizonField compute(const Heightfield& f, const HorizonOptions& o,
                        Executor& ex) const override {
     o.validate();
-    HorizonField out(o.directions, f.width(), f.height());
+    HorizonField out(o.directions, f.width(), f.height(), o.azimuth_offset);
     std::vector<double> azimuths(o.directions);
     std::vector<std::span<float>> planes(o.directions);
     for (int k = 0; k < o.directions; ++k) {
@@ -156,7 +158,7 @@ class ScanMethod final : public HorizonMethod {
   HorizonField compute(const Heightfield& f, const HorizonOptions& o,
                        Executor& ex) const override {
     o.validate();
-    HorizonField out(o.directions, f.width(), f.height());
+    HorizonField out(o.directions, f.width(), f.height(), o.azimuth_offset);
     for (int k = 0; k < o.directions; ++k)
       detail::scanDirection(f, out.azimuth(k), scanDistance(f, o), o.dropCoefficient(),
                             out.plane(k), ex);
@@ -177,11 +179,12 @@ class SeedMethod final : public HorizonMethod {
                        Executor& ex) const override {
     o.validate();
     constexpr int kDirections = 8;
-    HorizonField out(kDirections, f.width(), f.height());
+    HorizonField out(kDirections, f.width(), f.height(), o.azimuth_offset);
     for (int k = 0; k < kDirections; ++k) {
       bool far = false;
       for (double az : o.seed_far_azimuths) {
-        const int nearest = static_cast<int>(std::lround(az / 45.0)) % kDirections;
+        const int nearest =
+            static_cast<int>(std::lround((az - degrees(o.azimuth_offset)) / 45.0)) % kDirections;
         far |= (nearest + kDirections) % kDirections == k;
       }
       if (far)

@@ -34,6 +34,10 @@ struct HorizonOptions {
   double scan_cells = 32;
   // seed: azimuths (degrees) of the sun's path, scanned over the full distance.
   std::array<double, 2> seed_far_azimuths = {90.0, 270.0};
+  // Grid azimuth of direction 0 (radians, in [-2 pi, 2 pi]): direction k runs at
+  // azimuth_offset + k * 2 pi / D. 0 but where a caller wants other azimuths on the same grid
+  // (true azimuths on a projected raster: see true_azimuth.h).
+  double azimuth_offset = 0;
 
   double effectiveRadius() const { return earth_radius / (1.0 - refraction); }
   // 1 / (2 R_eff), or 0 without curvature: the drop of a point at distance d is d^2 times this.
@@ -48,8 +52,9 @@ struct HorizonOptions {
 class HorizonField {
  public:
   HorizonField() = default;
-  // Values are left unset: the caller writes every plane.
-  HorizonField(int directions, int width, int height);
+  // Values are left unset: the caller writes every plane. Direction k at azimuth
+  // offset + k * 2 pi / D (radians).
+  HorizonField(int directions, int width, int height, double offset = 0);
   HorizonField(HorizonField&&) = default;
   HorizonField& operator=(HorizonField&&) = default;
   HorizonField(const HorizonField& other);
@@ -60,7 +65,7 @@ class HorizonField {
   int height() const { return height_; }
   std::size_t texels() const { return static_cast<std::size_t>(width_) * height_; }
   // Azimuth of direction k (radians, clockwise from north). Directions may be any set of
-  // azimuths; the default methods use k * 2 pi / D.
+  // azimuths; the methods use azimuth_offset + k * 2 pi / D.
   double azimuth(int k) const { return azimuths_[k]; }
   void setAzimuth(int k, double azimuth) { azimuths_[k] = azimuth; }
 
@@ -70,7 +75,7 @@ class HorizonField {
     return angles_[k * texels() + static_cast<std::size_t>(row) * width_ + col];
   }
   // The horizon at any azimuth, interpolated linearly between the two neighbouring directions
-  // (requires equally spaced azimuths k * 2 pi / D).
+  // (requires equally spaced azimuths azimuth(0) + k * 2 pi / D).
   float interpolated(double azimuth, std::size_t texel) const;
 
  private:

@@ -7,6 +7,8 @@ find_package(GeographicLib REQUIRED)
 add_library(terralux_geo
   raster_io.cpp
   raster_source.cpp
+  convergence.cpp
+  raster_metadata.cpp
   exr_io.cpp
   sun_position.cpp
 )

@@ -90,31 +90,7 @@ std::optional<std::pair<double, double>> centreLatLon(const Georeference& georef
   return std::make_pair(y, x);
 }
 
-double meridianConvergenceDeg(const Georeference& georef, int width, int height) {
-  if (!georef.hasCrs() || georef.geographic) return 0;
-  const auto& g = georef.geotransform;
-  OGRSpatialReference src, wgs84;
-  if (src.importFromWkt(georef.wkt.c_str()) != OGRERR_NONE) return 0;
-  wgs84.importFromEPSG(4326);
-  src.SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);
-  wgs84.SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);
-  std::unique_ptr<OGRCoordinateTransformation> toGeo(
-      OGRCreateCoordinateTransformation(&src, &wgs84));
-  std::unique_ptr<OGRCoordinateTransformation> toGrid(
-      OGRCreateCoordinateTransformation(&wgs84, &src));
-  if (!toGeo || !toGrid) return 0;
-  // Step a short way due north from the centre and see where the step points on the grid.
-  double x = g[0] + g[1] * width / 2.0, y = g[3] + g[5] * height / 2.0;
-  double lon = x, lat = y;
-  if (!toGeo->Transform(1, &lon, &lat)) return 0;
-  constexpr double kStepDeg = 1e-4;  // about 11 m: far below any projection's curvature
-  double nx[2] = {lon, lon}, ny[2] = {lat - kStepDeg, lat + kStepDeg};
-  if (!toGrid->Transform(2, nx, ny)) return 0;
-  // Grid up is -row; with g[5] < 0 that is +y in projected coordinates.
-  const double east = nx[1] - nx[0], up = (ny[1] - ny[0]) * (g[5] < 0 ? 1 : -1);
-  const double gridBearingOfTrueNorth = std::atan2(east, up) * 180.0 / M_PI;
-  return -gridBearingOfTrueNorth;
-}
+// meridianConvergenceDeg: geo/convergence.cpp, beside the convergence across a raster.
 
 void writeGeoTiff(const std::string& path, int width, int height,
                   const std::vector<std::span<const float>>& bands,

@@ -11,7 +11,10 @@
 #include "engine/lighting_geometry.h"
 #include "engine/lightmap.h"
 #include "engine/terrain_generator.h"
+#include "engine/true_azimuth.h"
+#include "geo/convergence.h"
 #include "geo/exr_io.h"
+#include "geo/raster_metadata.h"
 #include "geo/raster_io.h"
 #include "geo/sun_position.h"
 #include "options.h"
@@ -46,6 +49,10 @@ const std::vector<Option>& optionSpecs() {
           .integer(4, 1024).byDefault(HorizonOptions{}.directions).note("at least 4 directions"),
       Option("max-distance", "METRES", "search distance (default: the whole raster; not for sweep)")
           .number(0, 1e8, true).note("max distance in metres"),
+      Option("azimuth-tolerance", "DEG",
+             "horizon: on projected rasters, each texel's bands are for its own true azimuths "
+             "within this (see docs/terralux-bake.md)")
+          .number(0, 10, true).byDefault(0.05),
       Option("no-curvature", "", "ignore earth curvature (default: on for rasters with a CRS)"),
       Option("curvature", "", "account for earth curvature even without a CRS"),
       Option("refraction", "K", "refraction coefficient for curvature")
@@ -322,17 +329,25 @@ int run(const std::string& command, const Options& o) {
   t0 = std::chrono::steady_clock::now();
   progress("horizons: " + std::string(method->name()) + ", " + std::to_string(ho.directions) +
            " directions, " + std::to_string(pool.concurrency()) + " threads ...");
-  HorizonField horizons = method->compute(f, ho, pool);
-  progress("horizons done in " + std::to_string(secondsSince(t0)) + " s");
   const int w = f.width(), h = f.height();
 
   if (command == "horizon") {
+    // Bands name true azimuths: on a projected grid each texel's own (geo/convergence.h).
+    const ConvergenceMap gamma = geo::convergenceMap(terrain.georef, w, h);
+    const double tolerance = radians(o.number("azimuth-tolerance"));
+    if (gamma.max() != 0 || gamma.min() != 0)
+      progress("meridian convergence " + std::to_string(degrees(gamma.min())) + " to " +
+               std::to_string(degrees(gamma.max())) + " degrees: " +
+               std::to_string(trueAzimuthRuns(gamma, tolerance)) + " runs for true azimuths");
+    const HorizonField horizons = trueAzimuthHorizons(*method, f, ho, gamma, tolerance, pool);
+    progress("horizons done in " + std::to_string(secondsSince(t0)) + " s");
     const std::string ext = extensionOf(out);
     if (ext != ".tif" && ext != ".tiff")
       throw UsageError("--out: horizon writes one band per direction: use .tif");
     std::vector<std::vector<float>> deg(horizons.directions());
     std::vector<std::span<const float>> bands;
     std::vector<std::string> names;
+    std::vector<geo::MetadataItems> bandItems;
     for (int k = 0; k < horizons.directions(); ++k) {
       const auto p = horizons.plane(k);
       deg[k].resize(p.size());
@@ -341,8 +356,17 @@ int run(const std::string& command, const Options& o) {
       char name[64];
       std::snprintf(name, sizeof name, "azimuth=%g", degrees(horizons.azimuth(k)));
       names.emplace_back(name);
+      bandItems.push_back({{"AZIMUTH_DEG", name + 8}});
     }
     geo::writeGeoTiff(out, w, h, bands, names, terrain.georef);
+    char range[96];
+    std::snprintf(range, sizeof range, "%.6f,%.6f", degrees(gamma.min()), degrees(gamma.max()));
+    geo::addMetadata(out,
+                     {{"AZIMUTH_REFERENCE", "true north, clockwise"},
+                      {"MERIDIAN_CONVERGENCE_RANGE_DEG", range},
+                      {"AZIMUTH_TOLERANCE_DEG", std::to_string(o.number("azimuth-tolerance"))},
+                      {"HORIZON_UNIT", "degrees above the horizontal"}},
+                     bandItems);
     if (o.has("preview")) {
       std::vector<float> highest(horizons.texels(), -90.0f);
       for (const auto& d : deg)
@@ -353,6 +377,9 @@ int run(const std::string& command, const Options& o) {
     return 0;
   }
 
+  // Lighting works on the grid: normals and the sun's grid azimuth (sunAngles) share its frame.
+  HorizonField horizons = method->compute(f, ho, pool);
+  progress("horizons done in " + std::to_string(secondsSince(t0)) + " s");
   const LightingGeometry geometry(f, std::move(horizons), pool);
   if (command == "svf") {
     writeScalar(o, terrain, geometry.svf, "sky_view_factor", 0, 1);

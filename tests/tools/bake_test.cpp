@@ -1,5 +1,6 @@
 // terralux-bake run as a user would, its files read back with GDAL and OpenEXR; and the runs
 // that must fail, with their messages.
+#include <GeographicLib/UTMUPS.hpp>
 #include <ImfInputFile.h>
 #include <ImfRgbaFile.h>
 #include <gdal_priv.h>
@@ -142,6 +143,44 @@ TEST(Bake, HorizonBandsOfAPlaneAreItsSlopeInDegrees) {
       for (int col = 5; col < 36; col += 3)
         ASSERT_NEAR(v[row * 41 + col], expected, 0.05)
             << "azimuth " << az << " at column " << col << ", row " << row;
+  }
+}
+
+// The same plane on a projected grid near a UTM zone edge (zone 11 at 120.1 W, 64 N, where
+// grid north lies 2.8 degrees west of true north): band "azimuth=A" is the horizon at TRUE
+// azimuth A, that is at grid azimuth A - gamma, atan(s sin(A - gamma)) with gamma from
+// GeographicLib; the file says its azimuths are true. Read at grid azimuths (the bands before
+// issue 16) the values would be off by up to 1.7 degrees.
+TEST(Bake, HorizonBandsOfAProjectedRasterAreForTrueAzimuths) {
+  const fs::path dem = scratch() / "utm_plane.tif", out = scratch() / "utm_plane_horizon.tif";
+  int zone;
+  bool north;
+  double x, y, gamma, k;
+  GeographicLib::UTMUPS::Forward(64.0, -120.1, zone, north, x, y, gamma, k, 11);
+  const double slope = 0.6, gt[6] = {x - 205, 10, 0, y + 205, 0, -10};
+  writeDem(dem, 41, 41, gt, 32611, [&](int c, int) { return static_cast<float>(slope * 10 * c); });
+  const BakeRun r = bake("horizon --dem " + dem.string() + " --directions 8 --no-curvature --out " +
+                         out.string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  auto ds = open(out);
+  ASSERT_TRUE(ds);
+  ASSERT_EQ(ds->GetRasterCount(), 8);
+  ASSERT_NE(ds->GetMetadataItem("AZIMUTH_REFERENCE"), nullptr);
+  EXPECT_STREQ(ds->GetMetadataItem("AZIMUTH_REFERENCE"), "true north, clockwise");
+  EXPECT_LT(gamma, -2.5);
+  for (int b = 0; b < 8; ++b) {
+    const double az = 45.0 * b;
+    EXPECT_EQ(std::string(ds->GetRasterBand(b + 1)->GetDescription()),
+              "azimuth=" + std::to_string(45 * b));
+    ASSERT_NE(ds->GetRasterBand(b + 1)->GetMetadataItem("AZIMUTH_DEG"), nullptr);
+    EXPECT_EQ(std::string(ds->GetRasterBand(b + 1)->GetMetadataItem("AZIMUTH_DEG")),
+              std::to_string(45 * b));
+    const double expected = std::atan(slope * std::sin((az - gamma) * M_PI / 180)) * 180 / M_PI;
+    const auto v = band(ds.get(), b + 1);
+    for (int row = 5; row < 36; row += 3)
+      for (int col = 5; col < 36; col += 3)
+        ASSERT_NEAR(v[row * 41 + col], expected, 0.05)
+            << "true azimuth " << az << " at column " << col << ", row " << row;
   }
 }
 
