@@ -6,6 +6,8 @@ add_library(terralux_engine
   horizon_scan.cpp
   horizon_sweep.cpp
   true_azimuth.cpp
+  latitude_strips.cpp
+  blended_runs.cpp
   far_field.cpp
   terrain_edit.cpp
   adaptive.cpp

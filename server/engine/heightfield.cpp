@@ -59,6 +59,14 @@ Heightfield Heightfield::crop(int x0, int y0, int w, int h) const {
   return out;
 }
 
+Heightfield Heightfield::withCellSize(double dx, double dy) const {
+  checkGrid(width_, height_, dx, dy);
+  Heightfield out = *this;
+  out.dx_ = dx;
+  out.dy_ = dy;
+  return out;
+}
+
 void Heightfield::fillVoids() {
   // Breadth-first rings: each unknown sample takes the mean of its known 8-neighbours, ring by
   // ring from the void's edge inward, then a few smoothing passes over the filled samples.

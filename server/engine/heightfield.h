@@ -56,6 +56,8 @@ class Heightfield {
   // Samples [x0, x0 + w) x [y0, y0 + h), which must lie inside: heights (filled) and voids
   // as they are here, same cell size.
   Heightfield crop(int x0, int y0, int w, int h) const;
+  // The same samples (heights, voids) at another metric cell size (metres, finite and > 0).
+  Heightfield withCellSize(double dx, double dy) const;
   // Marks the sample as void; call fillVoids() before computing horizons.
   void setVoid(int col, int row);
 

@@ -1,5 +1,7 @@
 #include "engine/true_azimuth.h"
 
+#include "engine/blended_runs.h"
+
 #include <algorithm>
 #include <cmath>
 
@@ -78,26 +80,10 @@ HorizonField trueAzimuthHorizons(const HorizonMethod& method, const Heightfield&
         place[f.index(c, static_cast<int>(r))] = static_cast<float>(std::clamp(
             (gamma.at(c, static_cast<int>(r)) - lo) / spacing, 0.0, double(intervals)));
   });
-  HorizonField out;
-  for (int j = 0; j < runs; ++j) {
-    o.azimuth_offset = -(lo + j * spacing);
-    const HorizonField run = method.compute(f, o, ex);
-    if (j == 0) {
-      out = HorizonField(run.directions(), f.width(), f.height());
-      for (int k = 0; k < out.directions(); ++k) std::fill_n(out.plane(k).data(), f.size(), 0.0f);
-    }
-    // Hat weights: 1 at the run's own convergence, 0 at the neighbouring runs'.
-    for (int k = 0; k < out.directions(); ++k) {
-      const auto src = run.plane(k);
-      const auto dst = out.plane(k);
-      ex.parallelFor(f.size(), [&](std::size_t i0, std::size_t i1) {
-        for (std::size_t i = i0; i < i1; ++i) {
-          const float w = 1.0f - std::fabs(place[i] - static_cast<float>(j));
-          if (w > 0) dst[i] += w * src[i];  // voids: NaN in every run, so NaN here
-        }
-      });
-    }
-  }
+  HorizonField out = blendRuns(runs, place, [&](int j) {
+    o.azimuth_offset = -(lo + j * spacing);  // grid = true - gamma
+    return method.compute(f, o, ex);
+  }, ex);
   labelTrue(out);
   return out;
 }

@@ -72,6 +72,12 @@ Terrain readTerrain(const std::string& path) {
   t.description = path;
   t.georef = source.georef();
   t.field = source.read(0, 0, source.width(), source.height());
+  if (t.georef.geographic)
+    for (int r = 0; r < source.height(); ++r) {
+      const auto [dx, dy] = source.cellSizeAtRow(r + 0.5);
+      t.row_dx.push_back(dx);
+      t.row_dy.push_back(dy);
+    }
   return t;
 }
 

@@ -31,12 +31,16 @@ struct Georeference {
 struct Terrain {
   Heightfield field;
   Georeference georef;
+  // Geographic rasters: each row's metric cell size (metres; WGS 84 geodesic lengths at the
+  // row's centre), for latitude-true horizons (engine/latitude_strips.h). Empty otherwise.
+  std::vector<double> row_dx, row_dy;
   std::string description;  // where it came from, for logs
 };
 
 // Band 1 of any GDAL raster as heights in metres. Declared nodata and NaN become voids.
 // Projected or local rasters take their cell size from the geotransform (metres); geographic
-// ones (degrees) get the WGS 84 geodesic length of a cell at the raster's central latitude.
+// ones (degrees) get the WGS 84 geodesic length of a cell at the raster's central latitude
+// in `field`, and each row's own in row_dx, row_dy.
 // Rotated geotransforms are refused.
 Terrain readTerrain(const std::string& path);
 

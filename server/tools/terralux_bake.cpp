@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "engine/horizon.h"
+#include "engine/latitude_strips.h"
 #include "engine/lighting_geometry.h"
 #include "engine/lightmap.h"
 #include "engine/terrain_generator.h"
@@ -53,6 +54,9 @@ const std::vector<Option>& optionSpecs() {
              "horizon: on projected rasters, each texel's bands are for its own true azimuths "
              "within this (see docs/terralux-bake.md)")
           .number(0, 10, true).byDefault(0.05),
+      Option("latitude-tolerance", "REL",
+             "geographic rasters: horizons blend runs at rows' cell sizes this close (relative)")
+          .number(0, 1, true).byDefault(0.01),
       Option("no-curvature", "", "ignore earth curvature (default: on for rasters with a CRS)"),
       Option("curvature", "", "account for earth curvature even without a CRS"),
       Option("refraction", "K", "refraction coefficient for curvature")
@@ -166,6 +170,17 @@ HorizonOptions horizonOptions(const Options& o, const geo::Terrain& t) {
   if (method == "seed" && o.has("directions"))
     progress("warning: seed always uses its 8 directions; --directions is unused");
   return h;
+}
+
+// Horizons along the grid on the terrain's own metric: on a geographic raster each row's cell
+// size (engine/latitude_strips.h), elsewhere the raster's one.
+HorizonField gridHorizons(const HorizonMethod& method, const geo::Terrain& t,
+                          const HorizonOptions& ho, const Options& o, Executor& ex) {
+  if (t.row_dx.empty()) return method.compute(t.field, ho, ex);
+  const double tolerance = o.number("latitude-tolerance");
+  progress("geographic: " + std::to_string(latitudeKnots(t.row_dx, t.row_dy, tolerance).size()) +
+           " runs for each row's own cell size");
+  return latitudeTrueHorizons(method, t.field, t.row_dx, t.row_dy, ho, tolerance, ex);
 }
 
 geo::UtcTime parseTime(const Options& o) {
@@ -339,7 +354,9 @@ int run(const std::string& command, const Options& o) {
       progress("meridian convergence " + std::to_string(degrees(gamma.min())) + " to " +
                std::to_string(degrees(gamma.max())) + " degrees: " +
                std::to_string(trueAzimuthRuns(gamma, tolerance)) + " runs for true azimuths");
-    const HorizonField horizons = trueAzimuthHorizons(*method, f, ho, gamma, tolerance, pool);
+    const HorizonField horizons = terrain.row_dx.empty()
+                                      ? trueAzimuthHorizons(*method, f, ho, gamma, tolerance, pool)
+                                      : gridHorizons(*method, terrain, ho, o, pool);
     progress("horizons done in " + std::to_string(secondsSince(t0)) + " s");
     const std::string ext = extensionOf(out);
     if (ext != ".tif" && ext != ".tiff")
@@ -378,7 +395,7 @@ int run(const std::string& command, const Options& o) {
   }
 
   // Lighting works on the grid: normals and the sun's grid azimuth (sunAngles) share its frame.
-  HorizonField horizons = method->compute(f, ho, pool);
+  HorizonField horizons = gridHorizons(*method, terrain, ho, o, pool);
   progress("horizons done in " + std::to_string(secondsSince(t0)) + " s");
   const LightingGeometry geometry(f, std::move(horizons), pool);
   if (command == "svf") {

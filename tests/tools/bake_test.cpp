@@ -1,5 +1,6 @@
 // terralux-bake run as a user would, its files read back with GDAL and OpenEXR; and the runs
 // that must fail, with their messages.
+#include <GeographicLib/Geodesic.hpp>
 #include <GeographicLib/UTMUPS.hpp>
 #include <ImfInputFile.h>
 #include <ImfRgbaFile.h>
@@ -181,6 +182,32 @@ TEST(Bake, HorizonBandsOfAProjectedRasterAreForTrueAzimuths) {
       for (int col = 5; col < 36; col += 3)
         ASSERT_NEAR(v[row * 41 + col], expected, 0.05)
             << "true azimuth " << az << " at column " << col << ", row " << row;
+  }
+}
+
+// A geographic raster (WGS 84, 0.25 degree cells from 60 N to 50 N) rising eastwards by a
+// fixed height per column: each row's east-west cell is its own geodesic length dx(lat), so
+// the horizon looking east is atan(rise / dx(lat)), steeper in the north, where cells are
+// narrower (closed form, no curvature). With the central latitude's dx (before issue 16) the
+// northern and southern rows would be off by up to 2 degrees.
+TEST(Bake, HorizonOfAGeographicRasterTakesEachRowsCellSize) {
+  const fs::path dem = scratch() / "geo_ramp.tif", out = scratch() / "geo_ramp_horizon.tif";
+  const double rise = 800, gt[6] = {10, 0.25, 0, 60, 0, -0.25};
+  writeDem(dem, 41, 41, gt, 4326, [&](int c, int) { return static_cast<float>(rise * c); });
+  const BakeRun r = bake("horizon --dem " + dem.string() + " --directions 8 --no-curvature --out " +
+                         out.string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  auto ds = open(out);
+  ASSERT_TRUE(ds);
+  const auto east = band(ds.get(), 3);  // azimuth 90
+  const auto& geod = GeographicLib::Geodesic::WGS84();
+  for (int row = 0; row < 41; row += 5) {
+    const double lat = 60 - 0.25 * (row + 0.5);
+    double dx;
+    geod.Inverse(lat, 10, lat, 10.25, dx);
+    const double expected = std::atan(rise / dx) * 180 / M_PI;
+    for (int col = 0; col < 36; col += 7)
+      ASSERT_NEAR(east[row * 41 + col], expected, 0.02) << "row " << row << ", column " << col;
   }
 }
 
