@@ -19,6 +19,7 @@ add_executable(engine_tests
   engine/sky_test.cpp
   engine/lightmap_test.cpp
   engine/terrain_generator_test.cpp
+  engine/azimuth_offset_test.cpp
 )
 target_link_libraries(engine_tests PRIVATE terralux_engine terralux_warnings GTest::gtest_main)
 target_include_directories(engine_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
@@ -44,9 +45,11 @@ if(TERRALUX_BUILD_TOOLS)
   add_executable(service_tests service/service_test.cpp service/windowed_terrain_test.cpp
     service/deform_test.cpp service/adaptive_service_test.cpp
     service/writer_first_mutex_test.cpp service/request_mapping_test.cpp
-    service/hardening_test.cpp service/budget_test.cpp service/flood_test.cpp)
+    service/hardening_test.cpp service/budget_test.cpp service/flood_test.cpp
+    service/true_azimuth_tile_test.cpp)
   target_link_libraries(service_tests PRIVATE terralux_service terralux_client GDAL::GDAL terralux_warnings
     GTest::gtest_main)
+  target_include_directories(service_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   gtest_discover_tests(service_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS service)
 endif()
 

@@ -52,7 +52,7 @@ std::vector<Rgb> Lightmap::radiance() const {
 }
 
 namespace {
-// The two directions around an azimuth and the blend between them.
+// The two directions around an azimuth (radians from direction 0) and the blend between them.
 struct AzimuthBlend {
   int k0, k1;
   float t;
@@ -70,7 +70,7 @@ std::vector<float> sunVisibility(const LightingGeometry& g, double sunAzimuth,
                                  double sunElevation, double sunRadius, Executor& executor) {
   const std::size_t n = g.texels();
   std::vector<float> v(n);
-  const AzimuthBlend b = blendFor(sunAzimuth, g.directions);
+  const AzimuthBlend b = blendFor(sunAzimuth - g.horizons.azimuth(0), g.directions);
   const auto p0 = g.horizons.plane(b.k0), p1 = g.horizons.plane(b.k1);
   executor.parallelFor(n, [&](std::size_t i0, std::size_t i1) {
     for (std::size_t i = i0; i < i1; ++i) {
@@ -104,7 +104,7 @@ void relight(const LightingGeometry& g, const LightingParams& p, Executor& execu
   skyParams.sun_azimuth = p.sun_azimuth;
   skyParams.sun_elevation = p.sun_elevation;
   std::optional<SkySectorTable> skyTable;
-  if (p.sky) skyTable.emplace(Sky(skyParams), g.directions, &executor);
+  if (p.sky) skyTable.emplace(Sky(skyParams), g.directions, &executor, g.horizons.azimuth(0));
 
   const Rgb dni = p.sun ? directNormalIrradiance(p.sun_elevation, skyParams.turbidity) : Rgb{};
   const bool sunOn = p.sun && (dni.r > 0 || dni.g > 0 || dni.b > 0);
@@ -115,7 +115,7 @@ void relight(const LightingGeometry& g, const LightingParams& p, Executor& execu
   for (int e = 0; e < NormalTable::kEntries; ++e)
     cosByEntry[e] = std::max(0.0f, dot(table.normal(e), s));
 
-  const AzimuthBlend b = blendFor(p.sun_azimuth, g.directions);
+  const AzimuthBlend b = blendFor(p.sun_azimuth - g.horizons.azimuth(0), g.directions);
   const auto p0 = g.horizons.plane(b.k0), p1 = g.horizons.plane(b.k1);
   const float nan = std::numeric_limits<float>::quiet_NaN();
 

@@ -106,7 +106,8 @@ Rgb Sky::radiance(double azimuth, double elevation) const {
   return out;
 }
 
-SkySectorTable::SkySectorTable(const Sky& sky, int directions, Executor* executor)
+SkySectorTable::SkySectorTable(const Sky& sky, int directions, Executor* executor,
+                               double offset)
     : directions_(directions), table_(static_cast<std::size_t>(directions) * kEntries),
       sinAz_(directions), cosAz_(directions) {
   if (directions < 4) throw InvalidInput("sky: at least 4 directions are needed");
@@ -126,7 +127,7 @@ SkySectorTable::SkySectorTable(const Sky& sky, int directions, Executor* executo
   auto sector = [&](int k) {
     // cumulative[j]: F and G from the zenith down to elevation j * de.
     std::vector<std::array<double, 6>> cumulative(kNodes + 1);
-    const double centre = width * k;
+    const double centre = offset + width * k;
     sinAz_[k] = static_cast<float>(std::sin(centre));
     cosAz_[k] = static_cast<float>(std::cos(centre));
     cumulative[kNodes] = {0, 0, 0, 0, 0, 0};

@@ -70,8 +70,10 @@ class SkySectorTable {
   // One entry: F (r, g, b), G (r, g, b) and two zeros, one 32-byte vector.
   typedef float Entry __attribute__((vector_size(32)));
 
-  // Sectors are integrated in parallel when an executor is given.
-  SkySectorTable(const Sky& sky, int directions, Executor* executor = nullptr);
+  // Sectors are integrated in parallel when an executor is given. Sector k is centred on
+  // azimuth offset + k * 2 pi / directions (radians, the horizons' own: HorizonField::azimuth).
+  SkySectorTable(const Sky& sky, int directions, Executor* executor = nullptr,
+                 double offset = 0);
 
   int directions() const { return directions_; }
   // The table index of an effective horizon (radians, clamped to [0, pi/2]).

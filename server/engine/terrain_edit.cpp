@@ -62,9 +62,9 @@ SampleRect changedSamples(const Heightfield& before, const Heightfield& after) {
 }
 
 std::vector<std::uint8_t> texelsSeeing(const Heightfield& field, int directions,
-                                       const SampleRect& dirty) {
+                                       const SampleRect& dirty, double azimuthOffset) {
   std::vector<std::uint8_t> mask(field.size());
-  const HorizonField azimuths(directions, 1, 1);
+  const HorizonField azimuths(directions, 1, 1, azimuthOffset);
   std::vector<double> az(directions);
   for (int k = 0; k < directions; ++k) az[k] = azimuths.azimuth(k);
   detail::markTexelsSeeing(field, az, dirty, mask);

@@ -33,10 +33,10 @@ Heightfield applyEdit(const Heightfield& field, const HeightEdit& edit);
 // of one shape (empty when none do).
 SampleRect changedSamples(const Heightfield& before, const Heightfield& after);
 
-// 1 for every texel whose horizons (sweep, `directions` azimuths k 360 / D) can depend on the
-// samples in `dirty`: a bound that needs no horizons computed.
+// 1 for every texel whose horizons (sweep, `directions` azimuths offset + k 360 / D, offset
+// in radians) can depend on the samples in `dirty`: a bound that needs no horizons computed.
 std::vector<std::uint8_t> texelsSeeing(const Heightfield& field, int directions,
-                                       const SampleRect& dirty);
+                                       const SampleRect& dirty, double azimuthOffset = 0);
 
 struct GeometryUpdate {
   LightingGeometry geometry;

@@ -71,7 +71,7 @@ std::string horizonKey(const std::string& terrain, int level, const Heightfield&
   h = hashBytes(method.data(), method.size(), h);
   h = hashBytes(f.heights().data(), f.size() * sizeof(float), h);
   h = hashBytes(f.voidMask().data(), f.size(), h);
-  const double params[11] = {f.dx(),
+  const double params[12] = {f.dx(),
                              f.dy(),
                              static_cast<double>(f.width()),
                              static_cast<double>(f.height()),
@@ -81,7 +81,8 @@ std::string horizonKey(const std::string& terrain, int level, const Heightfield&
                              o.reference_step,
                              o.scan_cells,
                              o.seed_far_azimuths[0],
-                             o.seed_far_azimuths[1]};
+                             o.seed_far_azimuths[1],
+                             o.azimuth_offset};
   h = hashBytes(params, sizeof params, h);
   h = hashBytes(&context, sizeof context, h);
   std::string safe;

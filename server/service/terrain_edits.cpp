@@ -53,7 +53,8 @@ EditReport editTerrain(ServedTerrain& terrain, GeometryCache& cache, const Heigh
       ++report.exactLevels;
     } else {
       tiles = tilesTouching(terrain, level,
-                            texelsSeeing(after, terrain.directions(), dirty[level]), reach);
+                            texelsSeeing(after, terrain.directions(), dirty[level],
+                                         options.azimuth_offset), reach);
     }
     report.invalidated.insert(report.invalidated.end(), tiles.begin(), tiles.end());
   }

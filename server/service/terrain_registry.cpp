@@ -199,6 +199,7 @@ HorizonOptions horizonOptionsFor(const ServedTerrain& terrain) {
   HorizonOptions o;
   o.directions = terrain.directions();
   o.curvature = terrain.georef().hasCrs();
+  o.azimuth_offset = -radians(terrain.convergenceDeg());  // direction k: true azimuth k 360 / D
   return o;
 }
 
@@ -282,7 +283,7 @@ std::shared_ptr<const LightingGeometry> GeometryCache::compute(const ServedTerra
     // Planned flat, with nothing rising above it: no horizon work; each texel's horizon is
     // its own tangent plane, which is what a sweep finds on such ground.
     const Heightfield field = levelWindow(key.level, region);
-    HorizonField none(terrain.directions(), field.width(), field.height());
+    HorizonField none(terrain.directions(), field.width(), field.height(), o.azimuth_offset);
     const auto normals = computeNormals(field);
     for (int k = 0; k < none.directions(); ++k) {
       const double sa = std::sin(none.azimuth(k)), ca = std::cos(none.azimuth(k));

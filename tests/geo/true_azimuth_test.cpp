@@ -19,6 +19,7 @@
 #include "engine/true_azimuth.h"
 #include "geo/convergence.h"
 #include "geo/raster_source.h"
+#include "zone_edge_terrain.h"
 
 namespace terralux::geo {
 namespace {
@@ -134,18 +135,10 @@ TEST(TrueAzimuth, RealUtmDemBandsMatchTheirLabels) {
   expectTrueAzimuths("bigtujunga crop", c, radians(0.05), true);
 }
 
-// Synthetic terrain in UTM zone 11 at 120.1 W, 64 N: 3.1 degrees west of the zone's central
-// meridian, where the convergence is near -2.8 degrees and varies by 0.7 across 40 km.
+// Synthetic terrain near a UTM zone edge (zone_edge_terrain.h): convergence -3.2 to -2.4.
 TEST(TrueAzimuth, NearAUtmZoneEdge) {
-  TerrainSpec spec;
-  spec.width = spec.height = 200;
-  spec.cell_size = 200;
-  spec.feature_size = 12000;
-  int zone;
-  bool north;
-  double x, y, centreGamma, centreScale;
-  GeographicLib::UTMUPS::Forward(64.0, -120.1, zone, north, x, y, centreGamma, centreScale, 11);
-  Case c = synthetic(spec, x, y, 32611);
+  geo::Terrain t = test::zoneEdgeTerrain();
+  Case c{std::move(t.field), t.georef, {}};
   c.gamma = utm11Gamma(c.georef.geotransform);
   expectTrueAzimuths("UTM 11N at 120.1 W, 64 N", c, radians(0.05), true);
 }
