@@ -18,7 +18,13 @@ work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 dirs=16 step=22.5 dist=10000
 
-"$bake" horizon --dem "$dem" --directions $dirs --no-curvature --out "$work/tl.tif" 2>/dev/null
+# r.horizon's angles are grid angles: on this UTM raster they are off true north by the
+# meridian convergence (-0.76 to -0.54 degrees), and our bands name true azimuths (issue 16).
+# Compare like with like: our horizons of the same grid read as a local grid (its CRS dropped
+# from a VRT), whose azimuths are the grid's.
+gdal_translate -q -of VRT "$dem" "$work/grid.vrt"
+perl -0pi -e 's/<SRS.*?<\/SRS>//s' "$work/grid.vrt"
+"$bake" horizon --dem "$work/grid.vrt" --directions $dirs --no-curvature --out "$work/tl.tif" 2>/dev/null
 grass -c "$dem" "$work/loc" -e >/dev/null 2>&1
 g() { grass "$work/loc/PERMANENT" --exec "$@" >/dev/null 2>&1; }
 g r.in.gdal input="$dem" output=dem
