@@ -5,6 +5,7 @@
 
 #include <cpl_conv.h>
 #include <cpl_error.h>
+#include <cpl_string.h>
 #include <gdal_priv.h>
 #include <ogr_spatialref.h>
 
@@ -116,36 +117,134 @@ double meridianConvergenceDeg(const Georeference& georef, int width, int height)
   return -gridBearingOfTrueNorth;
 }
 
+namespace {
+
+// The defaults, per driver. ZSTD level 1 with the floating-point predictor wrote bigtujunga's
+// 16 horizon bands faster than DEFLATE level 1 and as small; INTERLEAVE=BAND lets each band
+// go out as it is written instead of waiting in the block cache for all 16
+// (docs/terralux-bake.md, "Output").
+const std::vector<std::string>& defaultCreationOptions(const std::string& format) {
+  static const std::vector<std::string> gtiff = {
+      "COMPRESS=ZSTD", "ZSTD_LEVEL=1", "PREDICTOR=3", "INTERLEAVE=BAND",
+      "TILED=YES",     "NUM_THREADS=ALL_CPUS",      "BIGTIFF=IF_SAFER"};
+  static const std::vector<std::string> cog = {"COMPRESS=ZSTD", "LEVEL=1", "PREDICTOR=YES",
+                                               "NUM_THREADS=ALL_CPUS", "BIGTIFF=IF_SAFER"};
+  return format == "COG" ? cog : gtiff;
+}
+
+// GDAL's string list of the defaults with the user's entries replacing them key by key.
+struct CreationOptions {
+  char** list = nullptr;
+  CreationOptions(const WriteOptions& o) {
+    for (const auto& kv : defaultCreationOptions(o.format)) list = CSLAddString(list, kv.c_str());
+    for (const auto& kv : o.creation_options) {
+      const auto eq = kv.find('=');
+      if (eq == std::string::npos || eq == 0)
+        throw std::invalid_argument("creation option '" + kv + "' is not KEY=VALUE");
+      list = CSLSetNameValue(list, kv.substr(0, eq).c_str(), kv.substr(eq + 1).c_str());
+    }
+  }
+  ~CreationOptions() { CSLDestroy(list); }
+  CreationOptions(const CreationOptions&) = delete;
+  CreationOptions& operator=(const CreationOptions&) = delete;
+};
+
+GDALDriver* driverFor(const std::string& format) {
+  if (format != "GTiff" && format != "COG")
+    throw std::invalid_argument("unknown output format '" + format + "' (known: GTiff, COG)");
+  GDALDriver* driver = GetGDALDriverManager()->GetDriverByName(format.c_str());
+  if (!driver) throw RasterError("GDAL has no " + format + " driver");
+  return driver;
+}
+
+// The first message GDAL gives while `f` runs (GDAL's validation warns once per bad entry).
+template <class F>
+std::string firstGdalMessage(F&& f) {
+  std::string first;
+  CPLPushErrorHandlerEx(
+      [](CPLErr, CPLErrorNum, const char* msg) {
+        auto* out = static_cast<std::string*>(CPLGetErrorHandlerUserData());
+        if (out->empty() && msg) *out = msg;
+      },
+      &first);
+  f();
+  CPLPopErrorHandler();
+  return first;
+}
+
+// A band's values with NaN as the declared nodata.
+void withNodata(std::span<const float> in, std::vector<float>& out) {
+  out.resize(in.size());
+  for (std::size_t i = 0; i < in.size(); ++i)
+    out[i] = std::isfinite(in[i]) ? in[i] : static_cast<float>(kNodata);
+}
+
+void describe(GDALDataset& ds, const std::vector<std::string>& descriptions,
+              const Georeference& georef) {
+  double gt[6];
+  std::copy(georef.geotransform.begin(), georef.geotransform.end(), gt);
+  ds.SetGeoTransform(gt);
+  if (georef.hasCrs()) ds.SetProjection(georef.wkt.c_str());
+  for (int b = 0; b < ds.GetRasterCount(); ++b) {
+    GDALRasterBand* band = ds.GetRasterBand(b + 1);
+    if (static_cast<std::size_t>(b) < descriptions.size())
+      band->SetDescription(descriptions[b].c_str());
+    band->SetNoDataValue(kNodata);
+  }
+}
+
+}  // namespace
+
+void checkWriteOptions(const WriteOptions& o) {
+  registerGdal();
+  GDALDriver* driver = driverFor(o.format);
+  const CreationOptions options(o);
+  int ok = TRUE;
+  const std::string why =
+      firstGdalMessage([&] { ok = GDALValidateCreationOptions(driver, options.list); });
+  if (!ok) throw std::invalid_argument("creation options: " + why);
+}
+
 void writeGeoTiff(const std::string& path, int width, int height,
                   const std::vector<std::span<const float>>& bands,
-                  const std::vector<std::string>& descriptions, const Georeference& georef) {
+                  const std::vector<std::string>& descriptions, const Georeference& georef,
+                  const WriteOptions& o) {
   registerGdal();
+  GDALDriver* driver = driverFor(o.format);
+  const CreationOptions options(o);
+  const int count = static_cast<int>(bands.size());
   writeAtomically(path, [&](const std::string& tmp) {
-    GDALDriver* driver = GetGDALDriverManager()->GetDriverByName("GTiff");
-    if (!driver) throw RasterError("GDAL has no GTiff driver");
-    // DEFLATE at its fastest level, on all cores: float horizons compress by a fifth at any
-    // level, and the default level took 2.5 times as long as the horizons themselves.
-    const char* options[] = {"COMPRESS=DEFLATE", "PREDICTOR=3", "ZLEVEL=1", "NUM_THREADS=ALL_CPUS",
-                             "TILED=YES", "BIGTIFF=IF_SAFER", nullptr};
-    DatasetPtr ds(driver->Create(tmp.c_str(), width, height, static_cast<int>(bands.size()),
-                                 GDT_Float32, const_cast<char**>(options)));
-    if (!ds) throw RasterError(path + ": cannot create: " + lastGdalError());
-    double gt[6];
-    std::copy(georef.geotransform.begin(), georef.geotransform.end(), gt);
-    ds->SetGeoTransform(gt);
-    if (georef.hasCrs()) ds->SetProjection(georef.wkt.c_str());
-    std::vector<float> row(static_cast<std::size_t>(width) * height);
-    for (std::size_t b = 0; b < bands.size(); ++b) {
-      GDALRasterBand* band = ds->GetRasterBand(static_cast<int>(b) + 1);
-      if (b < descriptions.size()) band->SetDescription(descriptions[b].c_str());
-      band->SetNoDataValue(kNodata);
-      for (std::size_t i = 0; i < row.size(); ++i)
-        row[i] = std::isfinite(bands[b][i]) ? bands[b][i] : static_cast<float>(kNodata);
-      if (band->RasterIO(GF_Write, 0, 0, width, height, row.data(), width, height, GDT_Float32,
-                         0, 0) != CE_None)
-        throw RasterError(path + ": cannot write band " + std::to_string(b + 1) + ": " +
-                          lastGdalError());
+    CPLErrorReset();  // the check after FlushCache is about this write only
+    std::vector<float> values;
+    auto fail = [&](const std::string& what) {
+      return RasterError(path + ": " + what + ": " + lastGdalError());
+    };
+    // Georeference, descriptions, nodata and every band's values (NaN as nodata).
+    auto fill = [&](GDALDataset& ds) {
+      describe(ds, descriptions, georef);
+      for (int b = 0; b < count; ++b) {
+        withNodata(bands[b], values);
+        if (ds.GetRasterBand(b + 1)->RasterIO(GF_Write, 0, 0, width, height, values.data(),
+                                              width, height, GDT_Float32, 0, 0) != CE_None)
+          throw fail("cannot write band " + std::to_string(b + 1));
+      }
+    };
+    if (o.format == "COG") {
+      // The COG driver only copies: the bands go to memory first, and GDAL lays them out
+      // (tiles, overviews, then the data, headers first) as it copies.
+      GDALDriver* mem = GetGDALDriverManager()->GetDriverByName("MEM");
+      if (!mem) throw RasterError("GDAL has no MEM driver");
+      DatasetPtr src(mem->Create("", width, height, count, GDT_Float32, nullptr));
+      if (!src) throw fail("cannot create in memory");
+      fill(*src);
+      DatasetPtr out(
+          driver->CreateCopy(tmp.c_str(), src.get(), FALSE, options.list, nullptr, nullptr));
+      if (!out) throw fail("cannot write COG");
+      return;
     }
+    DatasetPtr ds(driver->Create(tmp.c_str(), width, height, count, GDT_Float32, options.list));
+    if (!ds) throw fail("cannot create");
+    fill(*ds);
     ds->FlushCache();
     if (CPLGetLastErrorType() >= CE_Failure) throw RasterError(path + ": " + lastGdalError());
   });

@@ -49,12 +49,27 @@ std::optional<std::pair<double, double>> centreLatLon(const Georeference& georef
 // 0 for geographic rasters and local grids; up to about 3 degrees inside a UTM zone.
 double meridianConvergenceDeg(const Georeference& georef, int width, int height);
 
-// One Float32 GeoTIFF band per entry of `bands` (each width * height values; NaN -> nodata),
-// with band descriptions, the georeference, DEFLATE compression. Written to a temporary
-// name and renamed, so a reader never sees half a file.
+// How result rasters are written: the GDAL driver, "GTiff" or "COG" (Cloud Optimized GeoTIFF,
+// for tile servers), and creation options KEY=VALUE as gdal_translate -co takes them; each
+// replaces the default of the same key. Defaults: ZSTD level 1 with the floating-point
+// predictor, tiled, on all cores (docs/terralux-bake.md has the codec measurements).
+struct WriteOptions {
+  std::string format = "GTiff";
+  std::vector<std::string> creation_options;
+};
+
+// Throws std::invalid_argument (one line naming the bad entry) for an unknown format, an
+// entry that is not KEY=VALUE, or a value the driver's own option list refuses; unknown keys
+// are refused too. Cheap: call it before any work.
+void checkWriteOptions(const WriteOptions& options);
+
+// One Float32 band per entry of `bands` (each width * height values; NaN -> nodata), with
+// band descriptions and the georeference, as GeoTIFF or COG per `options`. Written to a
+// temporary name and renamed, so a reader never sees half a file.
 void writeGeoTiff(const std::string& path, int width, int height,
                   const std::vector<std::span<const float>>& bands,
-                  const std::vector<std::string>& descriptions, const Georeference& georef);
+                  const std::vector<std::string>& descriptions, const Georeference& georef,
+                  const WriteOptions& options = {});
 
 // An 8-bit PNG with 1 (grey) or 3 (RGB) interleaved channels.
 void writePng(const std::string& path, int width, int height, int channels,

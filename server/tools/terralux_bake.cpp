@@ -40,6 +40,13 @@ const std::vector<Option>& optionSpecs() {
                             "embedded procedural terrain (size in [2, 16384], default 512, 30 m cells)"),
       Option("out", "PATH", "output: .tif (GeoTIFF), .png (8-bit preview), .exr (lightmap only)"),
       Option("preview", "PATH", "also write an 8-bit PNG preview here"),
+      Option("format", "NAME", "GeoTIFF flavour of .tif outputs: GTiff, or COG (Cloud "
+                               "Optimized GeoTIFF, for tile servers)")
+          .choice("output format", {"GTiff", "COG"}).byDefault("GTiff"),
+      Option("co", "KEY=VALUE", "GDAL creation option for .tif outputs, as gdal_translate -co "
+                                "(replaces the default of that key; default ZSTD level 1, "
+                                "floating-point predictor)")
+          .repeatable(),
       Option("method", "NAME", "horizon method")
           .choice("horizon method", horizonMethodNames()).byDefault("sweep"),
       Option("directions", "D", "horizon directions (seed always uses 8)")
@@ -231,6 +238,19 @@ std::vector<std::uint8_t> grey8(std::span<const float> v, double lo, double hi) 
   return out;
 }
 
+// --format and --co, checked against GDAL's own option list of the driver.
+geo::WriteOptions writeOptions(const Options& o) {
+  geo::WriteOptions w;
+  w.format = o.text("format");
+  w.creation_options = o.all("co");
+  try {
+    geo::checkWriteOptions(w);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(std::string("--co: ") + e.what());
+  }
+  return w;
+}
+
 // Writes a single-band result as GeoTIFF or PNG, and the optional preview.
 void writeScalar(const Options& o, const geo::Terrain& t, std::span<const float> values,
                  const std::string& description, double lo, double hi) {
@@ -238,7 +258,7 @@ void writeScalar(const Options& o, const geo::Terrain& t, std::span<const float>
   const int w = t.field.width(), h = t.field.height();
   const std::string ext = extensionOf(out);
   if (ext == ".tif" || ext == ".tiff")
-    geo::writeGeoTiff(out, w, h, {values}, {description}, t.georef);
+    geo::writeGeoTiff(out, w, h, {values}, {description}, t.georef, writeOptions(o));
   else if (ext == ".png")
     geo::writePng(out, w, h, 1, grey8(values, lo, hi));
   else
@@ -281,11 +301,13 @@ int run(const std::string& command, const Options& o) {
     // The input's heights as a Float32 GeoTIFF: exports the procedural terrain, or converts
     // any GDAL raster (voids as nodata).
     const std::string out = o.required("out");
+    const geo::WriteOptions written = writeOptions(o);
     const geo::Terrain t = loadTerrain(o.required("dem"));
     std::vector<float> z(t.field.heights().begin(), t.field.heights().end());
     for (std::size_t i = 0; i < z.size(); ++i)
       if (t.field.voidMask()[i]) z[i] = NAN;
-    geo::writeGeoTiff(out, t.field.width(), t.field.height(), {z}, {"height"}, t.georef);
+    geo::writeGeoTiff(out, t.field.width(), t.field.height(), {z}, {"height"}, t.georef,
+                      written);
     progress("wrote " + out);
     return 0;
   }
@@ -304,6 +326,7 @@ int run(const std::string& command, const Options& o) {
   }
   const std::string quantity = o.text("quantity");
   const std::string exrPixel = o.text("exr-pixel");
+  const geo::WriteOptions written = writeOptions(o);
 
   auto t0 = std::chrono::steady_clock::now();
   const geo::Terrain terrain = loadTerrain(dem);
@@ -316,7 +339,8 @@ int run(const std::string& command, const Options& o) {
   progress("read " + terrain.description + ": " + std::to_string(f.width()) + " x " +
            std::to_string(f.height()) + ", cell " + std::to_string(f.dx()) + " x " +
            std::to_string(f.dy()) + " m" + (f.hasVoids() ? ", with voids" : "") +
-           (ho.curvature ? ", curvature on" : ", curvature off"));
+           (ho.curvature ? ", curvature on" : ", curvature off") + " in " +
+           std::to_string(secondsSince(t0)) + " s");
 
   ThreadPool pool(threads);
   t0 = std::chrono::steady_clock::now();
@@ -330,22 +354,25 @@ int run(const std::string& command, const Options& o) {
     const std::string ext = extensionOf(out);
     if (ext != ".tif" && ext != ".tiff")
       throw UsageError("--out: horizon writes one band per direction: use .tif");
-    std::vector<std::vector<float>> deg(horizons.directions());
+    // Degrees in place: no second copy of every band.
     std::vector<std::span<const float>> bands;
     std::vector<std::string> names;
     for (int k = 0; k < horizons.directions(); ++k) {
       const auto p = horizons.plane(k);
-      deg[k].resize(p.size());
-      for (std::size_t i = 0; i < p.size(); ++i) deg[k][i] = static_cast<float>(degrees(p[i]));
-      bands.emplace_back(deg[k]);
+      pool.parallelFor(p.size(), [&](std::size_t i0, std::size_t i1) {
+        for (std::size_t i = i0; i < i1; ++i) p[i] = static_cast<float>(degrees(p[i]));
+      });
+      bands.emplace_back(p);
       char name[64];
       std::snprintf(name, sizeof name, "azimuth=%g", degrees(horizons.azimuth(k)));
       names.emplace_back(name);
     }
-    geo::writeGeoTiff(out, w, h, bands, names, terrain.georef);
+    t0 = std::chrono::steady_clock::now();
+    geo::writeGeoTiff(out, w, h, bands, names, terrain.georef, written);
+    progress("written in " + std::to_string(secondsSince(t0)) + " s");
     if (o.has("preview")) {
       std::vector<float> highest(horizons.texels(), -90.0f);
-      for (const auto& d : deg)
+      for (const auto& d : bands)
         for (std::size_t i = 0; i < d.size(); ++i) highest[i] = std::max(highest[i], d[i]);
       geo::writePng(o.text("preview"), w, h, 1, grey8(highest, 0, 45));
     }
@@ -385,7 +412,7 @@ int run(const std::string& command, const Options& o) {
       }
       geo::writeGeoTiff(out, w, h, {channel[0], channel[1], channel[2]},
                         {quantity + "_red", quantity + "_green", quantity + "_blue"},
-                        terrain.georef);
+                        terrain.georef, written);
     }
     if (o.has("preview"))
       geo::writePng(o.text("preview"), w, h, 3, encodeSrgb8(values, exposure));

@@ -88,6 +88,7 @@ TEST(Bake, SvfOfTheDemoTerrainIsAGeoTiffInRange) {
   auto ds = open(out);
   ASSERT_TRUE(ds);
   EXPECT_EQ(ds->GetRasterXSize(), 96);
+  EXPECT_EQ(ds->GetRasterCount(), 1);  // the product only, no horizons
   EXPECT_STREQ(ds->GetRasterBand(1)->GetDescription(), "sky_view_factor");
   double gt[6];
   ASSERT_EQ(ds->GetGeoTransform(gt), CE_None);
@@ -116,6 +117,53 @@ TEST(Bake, HorizonWritesOneBandPerDirectionInDegrees) {
     EXPECT_GE(v, -90.0f);
     EXPECT_LE(v, 90.0f);
   }
+}
+
+std::string imageStructure(GDALDataset* ds, const char* key) {
+  const char* v = ds->GetMetadataItem(key, "IMAGE_STRUCTURE");
+  return v ? v : "";
+}
+
+// The default codec, and --co replacing it key by key as gdal_translate -co would.
+TEST(Bake, CreationOptionsReachTheFile) {
+  const fs::path plain = scratch() / "plain.tif", lzw = scratch() / "lzw.tif";
+  BakeRun r = bake("horizon --dem demo:64 --directions 4 --out " + plain.string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  r = bake("horizon --dem demo:64 --directions 4 --co COMPRESS=LZW --co PREDICTOR=2 --out " +
+           lzw.string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  auto a = open(plain), b = open(lzw);
+  ASSERT_TRUE(a && b);
+  EXPECT_EQ(imageStructure(a.get(), "COMPRESSION"), "ZSTD");
+  EXPECT_EQ(imageStructure(a.get(), "PREDICTOR"), "3");
+  EXPECT_EQ(imageStructure(a.get(), "INTERLEAVE"), "BAND");
+  EXPECT_EQ(imageStructure(b.get(), "COMPRESSION"), "LZW");
+  EXPECT_EQ(imageStructure(b.get(), "PREDICTOR"), "2");
+  EXPECT_EQ(band(a.get(), 2), band(b.get(), 2));  // lossless either way
+}
+
+// --format COG: GDAL's COG layout (IMAGE_STRUCTURE LAYOUT=COG, set only when the file was
+// laid out as a COG), with the same values, descriptions and nodata as the plain GeoTIFF.
+TEST(Bake, CogFormatWritesACloudOptimizedGeoTiff) {
+  const fs::path plain = scratch() / "plain.tif", cog = scratch() / "cog.tif";
+  const std::string args = "horizon --dem demo:300 --directions 4 --out ";
+  BakeRun r = bake(args + plain.string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  r = bake(args + cog.string() + " --format COG --co BLOCKSIZE=128");
+  ASSERT_EQ(r.status, 0) << r.err;
+  auto a = open(plain), b = open(cog);
+  ASSERT_TRUE(a && b);
+  EXPECT_EQ(imageStructure(a.get(), "LAYOUT"), "");
+  EXPECT_EQ(imageStructure(b.get(), "LAYOUT"), "COG");
+  EXPECT_EQ(imageStructure(b.get(), "COMPRESSION"), "ZSTD");
+  int bx = 0, by = 0;
+  b->GetRasterBand(1)->GetBlockSize(&bx, &by);
+  EXPECT_EQ(bx, 128);
+  EXPECT_GE(b->GetRasterBand(1)->GetOverviewCount(), 1);  // 300 > 128: overviews for tiles
+  ASSERT_EQ(b->GetRasterCount(), 4);
+  EXPECT_STREQ(b->GetRasterBand(2)->GetDescription(), "azimuth=90");
+  EXPECT_EQ(b->GetRasterBand(1)->GetNoDataValue(), -9999.0);
+  for (int k = 1; k <= 4; ++k) EXPECT_EQ(band(a.get(), k), band(b.get(), k)) << k;
 }
 
 // On a plane rising eastwards with slope s (z = s x on a local grid of 10 m cells, no CRS, so
@@ -330,6 +378,10 @@ TEST(Bake, BadArgumentsFailWithAClearMessage) {
       {"svf --dem demo:32 --out " + out + " --max-distance -1", "max distance"},
       {"relight --dem demo:32 --out " + out, "unknown command"},
       {"svf --dem demo:32", "--out is required"},
+      {"svf --dem demo:32 --out " + out + " --co COMPRESS=FOO", "unexpected value for COMPRESS"},
+      {"svf --dem demo:32 --out " + out + " --co NOSUCHKEY=1", "does not support creation option"},
+      {"svf --dem demo:32 --out " + out + " --co ZSTD", "is not KEY=VALUE"},
+      {"svf --dem demo:32 --out " + out + " --format PNG", "unknown output format"},
   };
   for (const auto& c : cases) {
     const BakeRun r = bake(c.args);
