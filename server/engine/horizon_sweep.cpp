@@ -19,9 +19,30 @@
 
 #include "engine/horizon_methods.h"
 
+// The kernels come in two builds of the same source: portable, and with AVX2 where GCC or
+// clang can target it; the AVX2 one runs where the CPU has it (__builtin_cpu_supports).
+// Neither contracts a * b + c into FMA (ISO C++ mode: -ffp-contract=off), so both round
+// alike and give the same bits (checked in horizon_test.cpp).
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#define TERRALUX_SWEEP_AVX2 1
+#else
+#define TERRALUX_SWEEP_AVX2 0
+#endif
+
 namespace terralux::detail {
 
 namespace {
+
+std::atomic<bool> portableOnly{false};
+
+bool avx2() {
+#if TERRALUX_SWEEP_AVX2
+  static const bool has = __builtin_cpu_supports("avx2");
+  return has && !portableOnly.load(std::memory_order_relaxed);
+#else
+  return false;
+#endif
+}
 
 constexpr float kNone = -std::numeric_limits<float>::infinity();
 // Major-axis steps marched exactly per texel; the lines' hulls supply what lies beyond.
@@ -29,9 +50,12 @@ constexpr int kNearSteps = 6;
 
 // Upper convex hull of (s, z) points, s decreasing as points are added.
 class Hull {
+  static constexpr int kLinearSteps = 4;
+
  public:
   explicit Hull(std::size_t capacity) : s_(capacity), z_(capacity) {}
   void clear() { top_ = -1; }
+  std::size_t capacity() const { return s_.size(); }
 
   // Adds (s, z), s smaller than every point so far. Points below the chord from the new
   // point to a farther one can never be a horizon again, so they are popped for good.
@@ -45,11 +69,38 @@ class Hull {
   }
 
   // Largest slope from (sq, zq), sq smaller than every point, to any point (-inf if none).
-  // The slope to successive hull points is unimodal: walk out from the nearest until it falls.
+  // The slope to successive hull points is unimodal: walk out from the nearest until it falls,
+  // a few points one by one (most tangents are near), then in doubling strides and by
+  // bisection (a valley's tangent to a far ridge passes hundreds of hull points).
   float bestSlope(double sq, double zq) const {
     int i = top_;
     if (i < 0) return kNone;
-    while (i > 0 && (z_[i - 1] - zq) * (s_[i] - sq) >= (z_[i] - zq) * (s_[i - 1] - sq)) --i;
+    // Whether point k - 1 (farther) is seen at least as high as point k.
+    auto farther = [&](int k) {
+      return (z_[k - 1] - zq) * (s_[k] - sq) >= (z_[k] - zq) * (s_[k - 1] - sq);
+    };
+    for (int n = 0; n < kLinearSteps && i > 0 && farther(i); ++n) --i;
+    if (i > 0 && farther(i)) {
+      // farther(k) holds for every k > hi; the answer is the largest k with !farther(k), or 0.
+      int hi = i - 1, lo = 0;
+      for (int stride = 1;; stride *= 2) {
+        const int j = hi - (stride - 1);
+        if (j <= 0) break;
+        if (!farther(j)) {
+          lo = j;
+          break;
+        }
+        hi = j - 1;
+      }
+      while (lo < hi) {
+        const int mid = lo + (hi - lo + 1) / 2;
+        if (farther(mid))
+          hi = mid - 1;
+        else
+          lo = mid;
+      }
+      i = lo;
+    }
     return static_cast<float>((z_[i] - zq) / (s_[i] - sq));
   }
 
@@ -106,8 +157,7 @@ NearStencil nearStencil(double m, double step, double drop) {
 }
 
 // One row b of the (a, b) grid: best = max(near-field slope, far-field blend), as angles.
-TERRALUX_AVX2_CLONES
-void finishRow(const float* grid, const float* fromBelow, const float* fromAbove, int na,
+[[gnu::always_inline]] inline void finishRow(const float* grid, const float* fromBelow, const float* fromAbove, int na,
                int nb, int b, double m, double step, double drop, const NearStencil& st,
                int aBegin, int aEnd, std::vector<float>& best, std::span<float> out) {
   const std::size_t sna = static_cast<std::size_t>(na);
@@ -157,82 +207,171 @@ void finishRow(const float* grid, const float* fromBelow, const float* fromAbove
   for (int a = aBegin; a < aEnd; ++a) out[a] = fastAtan(best[a]);
 }
 
+void finishRowPortable(const float* grid, const float* fromBelow, const float* fromAbove,
+                       int na, int nb, int b, double m, double step, double drop,
+                       const NearStencil& st, int aBegin, int aEnd, std::vector<float>& best,
+                       std::span<float> out) {
+  finishRow(grid, fromBelow, fromAbove, na, nb, b, m, step, drop, st, aBegin, aEnd, best, out);
+}
+#if TERRALUX_SWEEP_AVX2
+[[gnu::target("avx2")]] void finishRowWide(const float* grid, const float* fromBelow,
+                                           const float* fromAbove, int na, int nb, int b,
+                                           double m, double step, double drop,
+                                           const NearStencil& st, int aBegin, int aEnd,
+                                           std::vector<float>& best, std::span<float> out) {
+  finishRow(grid, fromBelow, fromAbove, na, nb, b, m, step, drop, st, aBegin, aEnd, best, out);
+}
+#else
+constexpr auto finishRowWide = finishRowPortable;
+#endif
 
-// The points of a line at column a: its sample there and the minor crossing just beyond.
-struct ColumnPoints {
-  int count = 0;
-  double s[2], z[2];
-};
 
-// The lines of one direction, [kFirst, kLast]: fills fromBelow / fromAbove with the far-field
-// slope each line sees from each column it crosses.
-TERRALUX_AVX2_CLONES
-void walkLines(const float* grid, int na, int nb, double m, double step, double drop, long kFirst,
-               long kLast, float* fromBelow, float* fromAbove, Hull& hull,
-               ColumnPoints* pending) {
-  const std::size_t sna = static_cast<std::size_t>(na);
-  const double invM = m != 0 ? 1.0 / m : 0.0;
-  for (long line = kFirst; line <= kLast; ++line) {
-    const double k = static_cast<double>(line);
-    // Only the columns where the line is within a cell of the grid matter.
-    int aLo = 0, aHi = na - 1;
-    if (m != 0) {
-      const double e0 = (-1.0 - k) * invM, e1 = (nb - k) * invM;
-      aLo = std::max(0, static_cast<int>(std::floor(std::min(e0, e1))));
-      aHi = std::min(na - 1, static_cast<int>(std::ceil(std::max(e0, e1))));
-    } else if (k < -1 || k > nb) {
-      continue;
-    }
-    if (aLo > aHi) continue;
-    hull.clear();
-    for (int a = aHi + 1; a <= std::min(na - 1, aHi + kNearSteps); ++a) pending[a].count = 0;
-    for (int a = aHi; a >= aLo; --a) {
-      // The hull holds the points kNearSteps or more columns ahead, no nearer.
-      if (a + kNearSteps < na) {
-        const ColumnPoints& p = pending[a + kNearSteps];
-        for (int i = p.count - 1; i >= 0; --i) hull.push(p.s[i], p.z[i]);
-      }
-      ColumnPoints& here = pending[a];
-      here.count = 0;
-      const double y = k + m * a;
-      const std::size_t col = static_cast<std::size_t>(a);
-      const double s = a * step;
-      // The row below the line and the fraction beyond it, from m a alone: lines one apart
-      // then land exactly one row apart, so no two lines write the same texel (k + m a
-      // rounds differently for different k, which made neighbouring lines race for a texel).
-      const double ma = m * a, whole = std::floor(ma), t = ma - whole;  // t exact
-      const long row = line + static_cast<long>(whole);
-      if (row >= 0 && (row < nb - 1 || (row == nb - 1 && t == 0))) {
-        const int b0 = static_cast<int>(row);
-        const float* g = grid + static_cast<std::size_t>(b0) * sna + col;
-        double z = g[0];
-        if (t > 0) z += t * (g[sna] - z);  // t > 0 implies b0 + 1 <= nb - 1
-        z -= drop * s * s;
-        const float slope = hull.bestSlope(s, z);
-        const int above = b0 + (t > 0 ? 1 : 0);  // texel at or above the line
-        if (above <= nb - 1) fromBelow[static_cast<std::size_t>(above) * sna + col] = slope;
-        if (above >= 1) fromAbove[static_cast<std::size_t>(above - 1) * sna + col] = slope;
-        here.s[0] = s;
-        here.z[0] = z;
-        here.count = 1;
-      }
-      // Where the line crosses a minor grid line between columns a and a + 1 the bilinear
-      // surface has a kink: that point goes on the hull too, so ridges between samples count.
+// Where the lines of one direction meet column a, the same for every line: line k meets it
+// at k + m a, so its row below is k + whole[a] with the fraction t[a] beyond (exact, from m a
+// alone: lines one apart land exactly one row apart and never write the same texel), and it
+// crosses the minor grid line k + crossRow[a] at the fraction u[a] of the step to a + 1
+// (a kink of the bilinear surface). Computed once per direction, so the walk has no floor,
+// no division and no test of the direction in it.
+struct ColumnTable {
+  static constexpr int kNoCrossing = std::numeric_limits<int>::min();
+  std::vector<int> whole, crossRow;
+  std::vector<double> t, s, u, sc, dropS, dropSc;
+
+  ColumnTable(int na, double m, double step, double drop)
+      : whole(na), crossRow(na), t(na), s(na), u(na), sc(na), dropS(na), dropSc(na) {
+    const double invM = m != 0 ? 1.0 / m : 0.0;
+    for (int a = 0; a < na; ++a) {
+      const double ma = m * a, w = std::floor(ma);
+      whole[a] = static_cast<int>(w);
+      t[a] = ma - w;
+      s[a] = a * step;
+      dropS[a] = drop * s[a] * s[a];
+      crossRow[a] = kNoCrossing;
       if (a + 1 < na && m != 0) {
-        const double yNext = y + m;
-        const double crossing = m > 0 ? std::floor(yNext) : std::ceil(yNext);
-        const double u = (crossing - y) * invM;  // fraction of the step, in (0, 1)
+        const double next = ma + m, crossing = m > 0 ? std::floor(next) : std::ceil(next);
+        const double frac = (crossing - ma) * invM;  // in (0, 1)
         // Crossings within rounding of a column sample are that sample.
-        if (u > 1e-6 && u < 1 - 1e-6 && crossing >= 0 && crossing <= nb - 1) {
-          const float* g = grid + static_cast<std::size_t>(crossing) * sna + col;
-          const double sc = (a + u) * step;
-          here.s[here.count] = sc;
-          here.z[here.count++] = g[0] + u * (g[1] - g[0]) - drop * sc * sc;
+        if (frac > 1e-6 && frac < 1 - 1e-6) {
+          crossRow[a] = static_cast<int>(crossing);
+          u[a] = frac;
+          sc[a] = (a + frac) * step;
+          dropSc[a] = drop * sc[a] * sc[a];
         }
       }
     }
   }
+};
+
+// Lines walked side by side, each with its own hull: at one column they touch neighbouring
+// rows, so a group shares cache lines of the grid and the outputs. Measured (engine_bench,
+// CPU time, 1 thread): 4 and 8 lanes were 10 to 15 % slower at 1024^2 and no faster at
+// 4096^2, where the walk's time goes to the hull's comparisons, not to memory; a software
+// prefetch of the rows 16 columns ahead gained nothing either. Hence 1.
+constexpr int kLanes = 1;
+// Columns of points held back per lane before they join the hull (kNearSteps of them).
+constexpr int kRing = 8;
+static_assert(kRing > kNearSteps && (kRing & (kRing - 1)) == 0);
+
+struct Pending {
+  int count = 0;
+  double s[2], z[2];
+};
+
+// A thread's scratch for walking lines, kept across calls (no allocation per line).
+struct WalkScratch {
+  std::vector<Hull> hulls;
+  Pending ring[kRing][kLanes];
+  void reserve(std::size_t capacity) {
+    if (hulls.empty() || hulls.front().capacity() < capacity)
+      hulls.assign(kLanes, Hull(capacity));
+  }
+};
+
+// The lines [kFirst, kFirst + lanes) of one direction, walked together from their far ends:
+// fills fromBelow / fromAbove with the far-field slope each line sees from each column it
+// crosses. Each lane keeps its own hull, exactly as if it were walked alone.
+[[gnu::always_inline]] inline void walkGroup(const float* grid, int na, int nb, double m,
+                                             const ColumnTable& col, long kFirst, int lanes,
+                                             float* fromBelow, float* fromAbove,
+                                             WalkScratch& w) {
+  const std::size_t sna = static_cast<std::size_t>(na);
+  // Only the columns where some line of the group is within a cell of the grid matter.
+  int aLo = 0, aHi = na - 1;
+  if (m != 0) {
+    const double invM = 1.0 / m, kLo = static_cast<double>(kFirst),
+                 kHi = static_cast<double>(kFirst + lanes - 1);
+    const double e0 = (-1.0 - kHi) * invM, e1 = (nb - kLo) * invM;
+    const double f0 = (-1.0 - kLo) * invM, f1 = (nb - kHi) * invM;
+    aLo = std::max(0, static_cast<int>(std::floor(std::min({e0, e1, f0, f1}))));
+    aHi = std::min(na - 1, static_cast<int>(std::ceil(std::max({e0, e1, f0, f1}))));
+  } else if (kFirst + lanes - 1 < -1 || kFirst > nb) {
+    return;
+  }
+  if (aLo > aHi) return;
+  for (int j = 0; j < lanes; ++j) w.hulls[j].clear();
+  for (auto& slot : w.ring)
+    for (auto& p : slot) p.count = 0;
+  for (int a = aHi; a >= aLo; --a) {
+    // The hulls hold the points kNearSteps or more columns ahead, no nearer.
+    if (a + kNearSteps <= aHi) {
+      const Pending* far = w.ring[(a + kNearSteps) & (kRing - 1)];
+      for (int j = 0; j < lanes; ++j)
+        for (int i = far[j].count - 1; i >= 0; --i) w.hulls[j].push(far[j].s[i], far[j].z[i]);
+    }
+    Pending* here = w.ring[a & (kRing - 1)];
+    const double t = col.t[a], s = col.s[a], dropS = col.dropS[a];
+    const long row0 = kFirst + col.whole[a];
+    const std::size_t c = static_cast<std::size_t>(a);
+    for (int j = 0; j < lanes; ++j) {
+      Pending& p = here[j];
+      p.count = 0;
+      const long row = row0 + j;
+      if (row >= 0 && (row < nb - 1 || (row == nb - 1 && t == 0))) {
+        const int b0 = static_cast<int>(row);
+        const float* g = grid + static_cast<std::size_t>(b0) * sna + c;
+        double z = g[0];
+        if (t > 0) z += t * (g[sna] - z);  // t > 0 implies b0 + 1 <= nb - 1
+        z -= dropS;
+        const float slope = w.hulls[j].bestSlope(s, z);
+        const int above = b0 + (t > 0 ? 1 : 0);  // texel at or above the line
+        if (above <= nb - 1) fromBelow[static_cast<std::size_t>(above) * sna + c] = slope;
+        if (above >= 1) fromAbove[static_cast<std::size_t>(above - 1) * sna + c] = slope;
+        p.s[0] = s;
+        p.z[0] = z;
+        p.count = 1;
+      }
+    }
+    // Where the lines cross a minor grid line between columns a and a + 1 the bilinear
+    // surface has a kink: that point goes on the hull too, so ridges between samples count.
+    if (col.crossRow[a] != ColumnTable::kNoCrossing) {
+      const long cross0 = kFirst + col.crossRow[a];
+      const double u = col.u[a], sc = col.sc[a], dropSc = col.dropSc[a];
+      for (int j = 0; j < lanes; ++j) {
+        const long crossing = cross0 + j;
+        if (crossing < 0 || crossing > nb - 1) continue;
+        const float* g = grid + static_cast<std::size_t>(crossing) * sna + c;
+        Pending& p = here[j];
+        p.s[p.count] = sc;
+        p.z[p.count++] = g[0] + u * (g[1] - g[0]) - dropSc;
+      }
+    }
+  }
 }
+
+// The kernels, compiled twice: portable, and for AVX2 (picked at run time, see useKernels).
+void walkGroupPortable(const float* grid, int na, int nb, double m, const ColumnTable& col,
+                       long kFirst, int lanes, float* fromBelow, float* fromAbove,
+                       WalkScratch& w) {
+  walkGroup(grid, na, nb, m, col, kFirst, lanes, fromBelow, fromAbove, w);
+}
+#if TERRALUX_SWEEP_AVX2
+[[gnu::target("avx2")]] void walkGroupAvx2(const float* grid, int na, int nb, double m,
+                                           const ColumnTable& col, long kFirst, int lanes,
+                                           float* fromBelow, float* fromAbove,
+                                           WalkScratch& w) {
+  walkGroup(grid, na, nb, m, col, kFirst, lanes, fromBelow, fromAbove, w);
+}
+#endif
 
 // How a direction maps onto the grid: a the major axis (one sample per step, running with
 // the view), b the minor axis.
@@ -365,20 +504,33 @@ std::size_t sweep(const Heightfield& f, std::span<const double> azimuths, double
       kFirst = std::max(kFirst, affected.kLo);
       kLast = std::min(kLast, affected.kHi);
     }
-    if (kLast >= kFirst)
-      executor.parallelFor(static_cast<std::size_t>(kLast - kFirst + 1),
-                           [&](std::size_t l0, std::size_t l1) {
-                             Hull hull(2 * sna);  // column samples and minor crossings
-                             std::vector<ColumnPoints> pending(sna);
-                             walkLines(grid.get(), na, nb, m, step, drop,
-                                       kFirst + static_cast<long>(l0),
-                                       kFirst + static_cast<long>(l1) - 1, fromBelow.get(),
-                                       fromAbove.get(), hull, pending.data());
-                           });
+    if (kLast >= kFirst) {
+      const ColumnTable table(na, m, step, drop);
+      const bool wide = avx2();
+      const long lines = kLast - kFirst + 1, groups = (lines + kLanes - 1) / kLanes;
+      executor.parallelFor(static_cast<std::size_t>(groups), [&](std::size_t g0, std::size_t g1) {
+        thread_local WalkScratch scratchLanes;
+        scratchLanes.reserve(2 * sna);  // column samples and minor crossings
+        for (std::size_t g = g0; g < g1; ++g) {
+          const long k0 = kFirst + static_cast<long>(g) * kLanes;
+          const int lanes = static_cast<int>(std::min<long>(kLanes, kLast + 1 - k0));
+#if TERRALUX_SWEEP_AVX2
+          if (wide) {
+            walkGroupAvx2(grid.get(), na, nb, m, table, k0, lanes, fromBelow.get(),
+                          fromAbove.get(), scratchLanes);
+            continue;
+          }
+#endif
+          walkGroupPortable(grid.get(), na, nb, m, table, k0, lanes, fromBelow.get(),
+                            fromAbove.get(), scratchLanes);
+        }
+      });
+    }
 
     // Per texel: near field, far field, angle; rows land in the output's own layout.
     const NearStencil stencil = nearStencil(m, step, drop);
     const std::span<float> out = outputs[d];
+    const auto finish = avx2() ? finishRowWide : finishRowPortable;
     if (dirty) {
       // Only the affected texels, written straight to their place in the output.
       std::atomic<std::size_t> count{0};
@@ -388,8 +540,8 @@ std::size_t sweep(const Heightfield& f, std::span<const double> azimuths, double
         for (std::size_t b = b0; b < b1; ++b) {
           const auto [aBegin, aEnd] = affected.columns(static_cast<int>(b), m);
           if (aBegin >= aEnd) continue;
-          finishRow(grid.get(), fromBelow.get(), fromAbove.get(), na, nb, static_cast<int>(b),
-                    m, step, drop, stencil, aBegin, aEnd, best, row);
+          finish(grid.get(), fromBelow.get(), fromAbove.get(), na, nb, static_cast<int>(b), m,
+                 step, drop, stencil, aBegin, aEnd, best, row);
           for (int a = aBegin; a < aEnd; ++a) {
             const int aa = l.flip ? na - 1 - a : a;
             out[l.xMajor ? f.index(aa, static_cast<int>(b)) : f.index(static_cast<int>(b), aa)] =
@@ -409,8 +561,8 @@ std::size_t sweep(const Heightfield& f, std::span<const double> azimuths, double
         float* dst = l.xMajor && !l.flip ? out.data() + b * sna
                      : l.xMajor          ? row.data()
                                          : result.get() + b * sna;
-        finishRow(grid.get(), fromBelow.get(), fromAbove.get(), na, nb, static_cast<int>(b), m,
-                  step, drop, stencil, 0, na, best, std::span<float>(dst, sna));
+        finish(grid.get(), fromBelow.get(), fromAbove.get(), na, nb, static_cast<int>(b), m,
+               step, drop, stencil, 0, na, best, std::span<float>(dst, sna));
         if (l.xMajor && l.flip)
           for (int a = 0; a < na; ++a) out[b * sna + (na - 1 - a)] = row[a];
       }
@@ -441,6 +593,10 @@ std::size_t sweep(const Heightfield& f, std::span<const double> azimuths, double
 }
 
 }  // namespace
+
+void useSweepKernels(SweepKernels k) { portableOnly = k == SweepKernels::kPortable; }
+
+bool sweepKernelsAreAvx2() { return avx2(); }
 
 void sweepDirections(const Heightfield& f, std::span<const double> azimuths, double drop,
                      std::span<const std::span<float>> outputs, Executor& executor) {

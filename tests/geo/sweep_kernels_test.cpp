@@ -1,0 +1,75 @@
+// The sweep's two builds of its kernels (AVX2 and portable, horizon_sweep.cpp) give the same
+// bits, on analytic scenes and on a real DEM, with and without curvature.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+
+#include "dem_path.h"
+#include "engine/horizon.h"
+#include "engine/horizon_methods.h"
+#include "geo/raster_io.h"
+
+namespace terralux {
+namespace {
+
+template <class F>
+Heightfield field(int w, int h, double cell, F&& height) {
+  std::vector<float> z(static_cast<std::size_t>(w) * h);
+  for (int r = 0; r < h; ++r)
+    for (int c = 0; c < w; ++c)
+      z[static_cast<std::size_t>(r) * w + c] = static_cast<float>(height(c * cell, r * cell));
+  return Heightfield(w, h, cell, cell, std::move(z));
+}
+
+// Sweep horizons with the kernels given; the default kernels are put back after.
+HorizonField sweepWith(detail::SweepKernels k, const Heightfield& f, const HorizonOptions& o) {
+  detail::useSweepKernels(k);
+  ThreadPool pool(2);
+  HorizonField h = makeHorizonMethod("sweep")->compute(f, o, pool);
+  detail::useSweepKernels(detail::SweepKernels::kBest);
+  return h;
+}
+
+// Number of values whose bits differ (NaN voids compare by bits too).
+std::size_t differing(const HorizonField& a, const HorizonField& b) {
+  std::size_t n = 0;
+  for (int k = 0; k < a.directions(); ++k)
+    for (std::size_t i = 0; i < a.texels(); ++i)
+      n += std::memcmp(&a.plane(k)[i], &b.plane(k)[i], sizeof(float)) != 0;
+  return n;
+}
+
+void expectSameBits(const Heightfield& f, HorizonOptions o, const std::string& what) {
+  if (!detail::sweepKernelsAreAvx2()) GTEST_SKIP() << "no AVX2 on this CPU: one build only";
+  for (bool curvature : {false, true}) {
+    o.curvature = curvature;
+    const HorizonField wide = sweepWith(detail::SweepKernels::kBest, f, o);
+    const HorizonField portable = sweepWith(detail::SweepKernels::kPortable, f, o);
+    EXPECT_EQ(differing(wide, portable), 0u) << what << ", curvature " << curvature;
+  }
+}
+
+TEST(SweepKernels, Avx2AndPortableAgreeBitForBitOnAnalyticScenes) {
+  HorizonOptions o;
+  o.directions = 24;  // axis, diagonal and in-between azimuths, every layout
+  expectSameBits(field(97, 61, 10, [](double x, double y) {
+                   return 300 * std::sin(x / 170) * std::cos(y / 110) + 0.2 * x;
+                 }),
+                 o, "sines");
+  expectSameBits(field(80, 80, 25, [](double x, double y) {
+                   return std::max(0.0, 900 - std::hypot(x - 1000, y - 1000));
+                 }),
+                 o, "cone");
+}
+
+TEST(SweepKernels, Avx2AndPortableAgreeBitForBitOnARealDem) {
+  const auto path = test::requireDem("bigtujunga_utm11_30m.tif");
+  if (path.empty()) return;
+  const geo::Terrain t = geo::readTerrain(path.string());
+  HorizonOptions o;
+  expectSameBits(t.field.crop(300, 100, 400, 300), o, "bigtujunga crop");
+}
+
+}  // namespace
+}  // namespace terralux
