@@ -37,6 +37,17 @@ void BM_HorizonSweep(benchmark::State& state) {
   state.counters["threads"] = static_cast<double>(state.range(1));
 }
 
+// args: size, threads, radius (cells of the 30 m demo terrain): the radius-limited sweep.
+void BM_HorizonSweepRadius(benchmark::State& state) {
+  const Heightfield& f = terrain(static_cast<int>(state.range(0)));
+  ThreadPool pool(static_cast<int>(state.range(1)));
+  const auto method = makeHorizonMethod("sweep");
+  HorizonOptions o;
+  o.max_distance = static_cast<double>(state.range(2)) * f.dx();
+  for (auto _ : state) benchmark::DoNotOptimize(method->compute(f, o, pool));
+  state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(f.size()) * o.directions);
+}
+
 // The reference costs O(distance) per texel-direction: it is timed on every 32nd row and
 // column (full-distance rays from each), and reported per texel-direction like the others.
 void BM_HorizonReference(benchmark::State& state) {
@@ -180,6 +191,8 @@ BENCHMARK(BM_RelightSkyAndBounce)->ArgsProduct({{0, 1, 2}, {0, 1, 2}})
 BENCHMARK(BM_GeometryAfterEdit)->Args({1024, 8, 0})->Args({1024, 8, 1})->Args({1024, 32, 1})
     ->Args({2048, 8, 0})->Args({2048, 8, 1})->Iterations(4)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_HorizonSweep)->Args({1024, 1})->Args({1024, 2})->Args({4096, 1})->Args({4096, 2})
+    ->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
+BENCHMARK(BM_HorizonSweepRadius)->Args({1024, 1, 100})->Args({1024, 1, 333})
     ->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
 BENCHMARK(BM_HorizonReference)->Args({1024, 1})->Args({1024, 2})->Args({4096, 1})
     ->Args({4096, 2})->Unit(benchmark::kMillisecond)->UseRealTime();

@@ -19,14 +19,17 @@ now() { date +%s.%N; }
 secs() { awk -v a="$1" -v b="$2" 'BEGIN { printf "%.2f", b - a }'; }
 echo "DEM: $dem ($(gdalinfo "$dem" | sed -n 's/^Size is //p') samples), $dirs directions, $dist m"
 
-# terralux (sweep searches the whole raster, so at least the same 10 km). Curvature off:
-# neither peer models it.
+# terralux at the peers' radius (--max-distance, as r.horizon maxdistance and SAGA's RADIUS).
+# Curvature off: neither peer models it.
 t0=$(now)
-"$bake" horizon --dem "$dem" --directions $dirs --no-curvature --threads 1 --out "$work/tl_hor.tif" 2>/dev/null
+"$bake" horizon --dem "$dem" --directions $dirs --max-distance $dist --no-curvature --threads 1 \
+  --out "$work/tl_hor.tif" 2>/dev/null
 t1=$(now)
-"$bake" horizon --dem "$dem" --directions $dirs --no-curvature --threads 2 --out "$work/tl_hor2.tif" 2>/dev/null
+"$bake" horizon --dem "$dem" --directions $dirs --max-distance $dist --no-curvature --threads 2 \
+  --out "$work/tl_hor2.tif" 2>/dev/null
 t2=$(now)
-"$bake" svf --dem "$dem" --directions $dirs --no-curvature --threads 2 --out "$work/tl_svf.tif" 2>/dev/null
+"$bake" svf --dem "$dem" --directions $dirs --max-distance $dist --no-curvature --threads 2 \
+  --out "$work/tl_svf.tif" 2>/dev/null
 t3=$(now)
 
 # GRASS r.horizon (one core), degrees. Its maps are named by the angle counter-clockwise

@@ -30,7 +30,8 @@ if(TERRALUX_BUILD_TOOLS)
   list(APPEND CMAKE_MODULE_PATH /usr/share/cmake/geographiclib)
   find_package(GeographicLib REQUIRED)
   add_executable(geo_tests geo/sun_position_test.cpp geo/real_dem_test.cpp
-    geo/raster_source_test.cpp geo/sweep_kernels_test.cpp)
+    geo/raster_source_test.cpp geo/sweep_kernels_test.cpp
+    geo/sweep_radius_test.cpp)
   target_link_libraries(geo_tests PRIVATE terralux_geo GDAL::GDAL ${GeographicLib_LIBRARIES}
     terralux_warnings GTest::gtest_main)
   target_compile_definitions(geo_tests PRIVATE TERRALUX_DEM_DIR="${TERRALUX_DEM_DIR}")

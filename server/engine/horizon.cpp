@@ -124,7 +124,7 @@ class SweepMethod final : public HorizonMethod {
  public:
   std::string_view name() const override { return "sweep"; }
   std::string_view description() const override {
-    return "convex-hull sweep along parallel lines; full distance, O(texels) per direction";
+    return "convex-hull sweep along parallel lines; O(texels) per direction, any max distance";
   }
   HorizonField compute(const Heightfield& f, const HorizonOptions& o,
                        Executor& ex) const override {
@@ -136,7 +136,7 @@ class SweepMethod final : public HorizonMethod {
       azimuths[k] = out.azimuth(k);
       planes[k] = out.plane(k);
     }
-    detail::sweepDirections(f, azimuths, o.dropCoefficient(), planes, ex);
+    detail::sweepDirections(f, azimuths, o.dropCoefficient(), planes, ex, o.max_distance);
     markVoids(f, out);
     return out;
   }

@@ -21,7 +21,7 @@ struct HorizonOptions {
   // Number of equally spaced azimuths k * 360 / D, clockwise from north; D >= 4.
   int directions = 16;
   // Search limit along each ray (metres, > 0); infinity = up to the edge of the field.
-  // `sweep` always searches the full distance.
+  // Every method honours it but seed's two directions along the sun's path (full distance).
   double max_distance = std::numeric_limits<double>::infinity();
   // Earth curvature: a point at distance d drops by d^2 / (2 R_eff), R_eff = R / (1 - k).
   bool curvature = false;

@@ -12,9 +12,11 @@ void scanDirection(const Heightfield& field, double azimuth, double max_distance
 // Full distance, O(texels): convex-hull sweep along parallel lines.
 void sweepDirection(const Heightfield& field, double azimuth, double drop, std::span<float> out,
                     Executor& executor);
-// Several directions at once, sharing scratch memory (outputs[i] for azimuths[i]).
+// Several directions at once, sharing scratch memory (outputs[i] for azimuths[i]); only the
+// terrain within maxDistance metres along each ray (infinity: the whole field).
 void sweepDirections(const Heightfield& field, std::span<const double> azimuths, double drop,
-                     std::span<const std::span<float>> outputs, Executor& executor);
+                     std::span<const std::span<float>> outputs, Executor& executor,
+                     double maxDistance = std::numeric_limits<double>::infinity());
 // As sweepDirections, but only for the texels whose horizons can depend on the samples in
 // `dirty` (their own ray or the lines they are blended from pass near them): those are
 // written, value for value as a full sweep would; the rest of each output is left as it is.

@@ -48,10 +48,40 @@ constexpr float kNone = -std::numeric_limits<float>::infinity();
 // Major-axis steps marched exactly per texel; the lines' hulls supply what lies beyond.
 constexpr int kNearSteps = 6;
 
+// The tangent from a viewpoint nearer than every point of an upper convex hull: the slope to
+// successive hull points, nearest first, is unimodal, so with farther(p) = "point p + 1 is
+// seen at least as high as point p" (true, then false) the answer is the first p in [0, last]
+// where it fails. A few points are walked one by one (most tangents are near), then in
+// doubling strides and by bisection (a valley's tangent to a far ridge passes hundreds).
+template <class Farther>
+[[gnu::always_inline]] inline int tangentStep(int last, Farther&& farther) {
+  constexpr int kLinearSteps = 4;
+  int p = 0;
+  for (int n = 0; n < kLinearSteps && p < last && farther(p); ++n) ++p;
+  if (p >= last || !farther(p)) return p;
+  // farther(q) holds for every q < lo; the answer is the smallest q with !farther(q), or last.
+  int lo = p + 1, hi = last;
+  for (int stride = 1;; stride *= 2) {
+    const int q = lo + (stride - 1);
+    if (q >= last) break;
+    if (!farther(q)) {
+      hi = q;
+      break;
+    }
+    lo = q + 1;
+  }
+  while (lo < hi) {
+    const int mid = lo + (hi - lo) / 2;
+    if (farther(mid))
+      lo = mid + 1;
+    else
+      hi = mid;
+  }
+  return lo;
+}
+
 // Upper convex hull of (s, z) points, s decreasing as points are added.
 class Hull {
-  static constexpr int kLinearSteps = 4;
-
  public:
   explicit Hull(std::size_t capacity) : s_(capacity), z_(capacity) {}
   void clear() { top_ = -1; }
@@ -69,38 +99,12 @@ class Hull {
   }
 
   // Largest slope from (sq, zq), sq smaller than every point, to any point (-inf if none).
-  // The slope to successive hull points is unimodal: walk out from the nearest until it falls,
-  // a few points one by one (most tangents are near), then in doubling strides and by
-  // bisection (a valley's tangent to a far ridge passes hundreds of hull points).
   float bestSlope(double sq, double zq) const {
-    int i = top_;
-    if (i < 0) return kNone;
-    // Whether point k - 1 (farther) is seen at least as high as point k.
-    auto farther = [&](int k) {
+    if (top_ < 0) return kNone;
+    const int i = top_ - tangentStep(top_, [&](int p) {
+      const int k = top_ - p;  // point p from the nearest, k - 1 the next farther
       return (z_[k - 1] - zq) * (s_[k] - sq) >= (z_[k] - zq) * (s_[k - 1] - sq);
-    };
-    for (int n = 0; n < kLinearSteps && i > 0 && farther(i); ++n) --i;
-    if (i > 0 && farther(i)) {
-      // farther(k) holds for every k > hi; the answer is the largest k with !farther(k), or 0.
-      int hi = i - 1, lo = 0;
-      for (int stride = 1;; stride *= 2) {
-        const int j = hi - (stride - 1);
-        if (j <= 0) break;
-        if (!farther(j)) {
-          lo = j;
-          break;
-        }
-        hi = j - 1;
-      }
-      while (lo < hi) {
-        const int mid = lo + (hi - lo + 1) / 2;
-        if (farther(mid))
-          hi = mid - 1;
-        else
-          lo = mid;
-      }
-      i = lo;
-    }
+    });
     return static_cast<float>((z_[i] - zq) / (s_[i] - sq));
   }
 
@@ -109,6 +113,54 @@ class Hull {
   int top_ = -1;
 };
 
+// Upper convex hull of points appended in increasing s, each append undoable (latest
+// first): the far part of a radius-limited window, which shrinks from its far end.
+class PrefixHull {
+ public:
+  explicit PrefixHull(std::size_t capacity) : s_(capacity), z_(capacity), undo_(capacity) {}
+  void clear() { top_ = -1, n_ = 0; }
+  std::size_t capacity() const { return s_.size(); }
+  bool empty() const { return n_ == 0; }
+  double lastS() const { return undo_[n_ - 1].appended; }  // the farthest point still in
+
+  // Adds (s, z), s larger than every point so far; the last points, on or below the chord
+  // from the one before them to the new point, leave the hull until the append is undone.
+  void append(double s, double z) {
+    int t = top_;
+    while (t > 0 && (z_[t] - z_[t - 1]) * (s - s_[t - 1]) <= (z - z_[t - 1]) * (s_[t] - s_[t - 1]))
+      --t;
+    ++t;
+    undo_[n_++] = {top_, s_[t], z_[t], s};
+    s_[t] = s;
+    z_[t] = z;
+    top_ = t;
+  }
+  void undo() {
+    const Undo& u = undo_[--n_];
+    s_[top_] = u.s;
+    z_[top_] = u.z;
+    top_ = u.top;
+  }
+
+  // As Hull::bestSlope; here the nearest point is the first.
+  float bestSlope(double sq, double zq) const {
+    if (top_ < 0) return kNone;
+    const int i = tangentStep(top_, [&](int k) {
+      return (z_[k + 1] - zq) * (s_[k] - sq) >= (z_[k] - zq) * (s_[k + 1] - sq);
+    });
+    return static_cast<float>((z_[i] - zq) / (s_[i] - sq));
+  }
+
+ private:
+  struct Undo {
+    int top;
+    double s, z;      // what the append overwrote
+    double appended;  // the s it appended
+  };
+  std::vector<double> s_, z_;
+  std::vector<Undo> undo_;
+  int top_ = -1, n_ = 0;
+};
 
 // The near field of a texel, as a stencil: for an integer row b the ray b + m j meets the
 // same row offsets with the same weights at every column, so each sample is a fixed blend of
@@ -127,14 +179,16 @@ struct NearStencil {
   int minDb = 0, maxDb = 0;  // minor offsets touched
 };
 
-NearStencil nearStencil(double m, double step, double drop) {
+// `steps` major steps of the ray, and only the taps within `reach` metres of the texel.
+NearStencil nearStencil(double m, double step, double drop, int steps = kNearSteps,
+                        double reach = std::numeric_limits<double>::infinity()) {
   NearStencil st;
-  for (int j = 1; j <= kNearSteps; ++j) {
+  for (int j = 1; j <= steps; ++j) {
     const double y0 = m * (j - 1), y1 = m * j;
     // The minor crossing strictly inside step j (a kink of the bilinear surface).
     const double crossing = m > 0 ? std::floor(y1) : std::ceil(y1);
     const double u = m != 0 ? (crossing - y0) / m : 0;
-    if (u > 1e-6 && u < 1 - 1e-6) {
+    if (u > 1e-6 && u < 1 - 1e-6 && (j - 1 + u) * step <= reach) {
       const double d = (j - 1 + u) * step;
       st.taps.push_back({j - 1, static_cast<int>(crossing), static_cast<int>(crossing), true,
                          static_cast<float>(u), static_cast<float>(1 / d),
@@ -144,6 +198,7 @@ NearStencil nearStencil(double m, double step, double drop) {
     if (y1 - r > 1 - 1e-6) r += 1;  // within rounding of the next row: that row alone
     const double frac = y1 - r < 1e-6 ? 0.0 : y1 - r;
     const double d = j * step;
+    if (d > reach) break;
     st.taps.push_back({j, static_cast<int>(r), static_cast<int>(r) + (frac > 0 ? 1 : 0), false,
                        static_cast<float>(frac), static_cast<float>(1 / d),
                        static_cast<float>(drop * d)});
@@ -287,6 +342,61 @@ struct WalkScratch {
   }
 };
 
+// The columns [aLo, aHi] where some line of [kLo, kHi] is within a cell of the grid (the
+// only ones that matter); false if none.
+inline bool lineColumns(int na, int nb, double m, long kLo, long kHi, int& aLo, int& aHi) {
+  aLo = 0, aHi = na - 1;
+  if (m != 0) {
+    const double invM = 1.0 / m, lo = static_cast<double>(kLo), hi = static_cast<double>(kHi);
+    const double e[4] = {(-1.0 - hi) * invM, (nb - lo) * invM, (-1.0 - lo) * invM,
+                         (nb - hi) * invM};
+    aLo = std::max(0, static_cast<int>(std::floor(std::min({e[0], e[1], e[2], e[3]}))));
+    aHi = std::min(na - 1, static_cast<int>(std::ceil(std::max({e[0], e[1], e[2], e[3]}))));
+  } else if (kHi < -1 || kLo > nb) {
+    return false;
+  }
+  return aLo <= aHi;
+}
+
+// Line k's sample at column a, with curvature's drop (false where the line is off the grid):
+// its height z and b0, the row below it.
+[[gnu::always_inline]] inline bool lineSample(const float* grid, std::size_t sna, int nb,
+                                              const ColumnTable& col, long k, int a, double& z,
+                                              int& b0) {
+  const long row = k + col.whole[a];
+  const double t = col.t[a];
+  if (!(row >= 0 && (row < nb - 1 || (row == nb - 1 && t == 0)))) return false;
+  b0 = static_cast<int>(row);
+  const float* g = grid + static_cast<std::size_t>(b0) * sna + static_cast<std::size_t>(a);
+  z = g[0];
+  if (t > 0) z += t * (g[sna] - z);  // t > 0 implies b0 + 1 <= nb - 1
+  z -= col.dropS[a];
+  return true;
+}
+
+// The far-field slope a line sees from column a, for the texels either side of it.
+[[gnu::always_inline]] inline void storeSlope(float* fromBelow, float* fromAbove,
+                                              std::size_t sna, int nb, const ColumnTable& col,
+                                              int a, int b0, float slope) {
+  const std::size_t c = static_cast<std::size_t>(a);
+  const int above = b0 + (col.t[a] > 0 ? 1 : 0);  // texel at or above the line
+  if (above <= nb - 1) fromBelow[static_cast<std::size_t>(above) * sna + c] = slope;
+  if (above >= 1) fromAbove[static_cast<std::size_t>(above - 1) * sna + c] = slope;
+}
+
+// Where line k crosses a minor grid line between columns a and a + 1 the bilinear surface
+// has a kink: that point goes on the hull too, so ridges between samples count. Adds it to p.
+[[gnu::always_inline]] inline void addCrossing(const float* grid, std::size_t sna, int nb,
+                                               const ColumnTable& col, long k, int a,
+                                               Pending& p) {
+  if (col.crossRow[a] == ColumnTable::kNoCrossing) return;
+  const long crossing = k + col.crossRow[a];
+  if (crossing < 0 || crossing > nb - 1) return;
+  const float* g = grid + static_cast<std::size_t>(crossing) * sna + static_cast<std::size_t>(a);
+  p.s[p.count] = col.sc[a];
+  p.z[p.count++] = g[0] + col.u[a] * (g[1] - g[0]) - col.dropSc[a];
+}
+
 // The lines [kFirst, kFirst + lanes) of one direction, walked together from their far ends:
 // fills fromBelow / fromAbove with the far-field slope each line sees from each column it
 // crosses. Each lane keeps its own hull, exactly as if it were walked alone.
@@ -295,19 +405,8 @@ struct WalkScratch {
                                              float* fromBelow, float* fromAbove,
                                              WalkScratch& w) {
   const std::size_t sna = static_cast<std::size_t>(na);
-  // Only the columns where some line of the group is within a cell of the grid matter.
-  int aLo = 0, aHi = na - 1;
-  if (m != 0) {
-    const double invM = 1.0 / m, kLo = static_cast<double>(kFirst),
-                 kHi = static_cast<double>(kFirst + lanes - 1);
-    const double e0 = (-1.0 - kHi) * invM, e1 = (nb - kLo) * invM;
-    const double f0 = (-1.0 - kLo) * invM, f1 = (nb - kHi) * invM;
-    aLo = std::max(0, static_cast<int>(std::floor(std::min({e0, e1, f0, f1}))));
-    aHi = std::min(na - 1, static_cast<int>(std::ceil(std::max({e0, e1, f0, f1}))));
-  } else if (kFirst + lanes - 1 < -1 || kFirst > nb) {
-    return;
-  }
-  if (aLo > aHi) return;
+  int aLo, aHi;
+  if (!lineColumns(na, nb, m, kFirst, kFirst + lanes - 1, aLo, aHi)) return;
   for (int j = 0; j < lanes; ++j) w.hulls[j].clear();
   for (auto& slot : w.ring)
     for (auto& p : slot) p.count = 0;
@@ -319,42 +418,102 @@ struct WalkScratch {
         for (int i = far[j].count - 1; i >= 0; --i) w.hulls[j].push(far[j].s[i], far[j].z[i]);
     }
     Pending* here = w.ring[a & (kRing - 1)];
-    const double t = col.t[a], s = col.s[a], dropS = col.dropS[a];
-    const long row0 = kFirst + col.whole[a];
-    const std::size_t c = static_cast<std::size_t>(a);
     for (int j = 0; j < lanes; ++j) {
       Pending& p = here[j];
       p.count = 0;
-      const long row = row0 + j;
-      if (row >= 0 && (row < nb - 1 || (row == nb - 1 && t == 0))) {
-        const int b0 = static_cast<int>(row);
-        const float* g = grid + static_cast<std::size_t>(b0) * sna + c;
-        double z = g[0];
-        if (t > 0) z += t * (g[sna] - z);  // t > 0 implies b0 + 1 <= nb - 1
-        z -= dropS;
-        const float slope = w.hulls[j].bestSlope(s, z);
-        const int above = b0 + (t > 0 ? 1 : 0);  // texel at or above the line
-        if (above <= nb - 1) fromBelow[static_cast<std::size_t>(above) * sna + c] = slope;
-        if (above >= 1) fromAbove[static_cast<std::size_t>(above - 1) * sna + c] = slope;
-        p.s[0] = s;
+      double z;
+      int b0;
+      if (lineSample(grid, sna, nb, col, kFirst + j, a, z, b0)) {
+        storeSlope(fromBelow, fromAbove, sna, nb, col, a, b0,
+                   w.hulls[j].bestSlope(col.s[a], z));
+        p.s[0] = col.s[a];
         p.z[0] = z;
         p.count = 1;
       }
+      addCrossing(grid, sna, nb, col, kFirst + j, a, p);
     }
-    // Where the lines cross a minor grid line between columns a and a + 1 the bilinear
-    // surface has a kink: that point goes on the hull too, so ridges between samples count.
-    if (col.crossRow[a] != ColumnTable::kNoCrossing) {
-      const long cross0 = kFirst + col.crossRow[a];
-      const double u = col.u[a], sc = col.sc[a], dropSc = col.dropSc[a];
-      for (int j = 0; j < lanes; ++j) {
-        const long crossing = cross0 + j;
-        if (crossing < 0 || crossing > nb - 1) continue;
-        const float* g = grid + static_cast<std::size_t>(crossing) * sna + c;
-        Pending& p = here[j];
-        p.s[p.count] = sc;
-        p.z[p.count++] = g[0] + u * (g[1] - g[0]) - dropSc;
+  }
+}
+
+// A thread's scratch for a radius-limited walk, kept across calls.
+struct LimitedScratch {
+  Hull near{0};
+  PrefixHull far{0};
+  std::vector<Pending> points;  // per column
+  void reserve(int na, int block) {
+    const std::size_t capacity = 2 * static_cast<std::size_t>(block) + 2;
+    if (near.capacity() < capacity) near = Hull(capacity);
+    if (far.capacity() < capacity) far = PrefixHull(capacity);
+    if (points.size() < static_cast<std::size_t>(na)) points.resize(na);
+  }
+};
+
+// As walkGroup for one line, seeing only the points within `radius` metres along the line.
+// The window of column a, columns a + kNearSteps to a + radius / step, spans two blocks of
+// `block` = floor(radius / step) - kNearSteps columns: its near part is the suffix of the
+// block of a + kNearSteps (a hull pushed as the walk goes, emptied at each block), its far
+// part a prefix of the next block (a hull of that block appended in increasing s, whose
+// farthest points are undone as they leave the window). Both exact, so their best is.
+[[gnu::always_inline]] inline void walkLineLimited(const float* grid, int na, int nb, double m,
+                                                   const ColumnTable& col, long k,
+                                                   double radius, double radiusSteps,
+                                                   int block, float* fromBelow,
+                                                   float* fromAbove, LimitedScratch& w) {
+  const std::size_t sna = static_cast<std::size_t>(na);
+  int aLo, aHi;
+  if (!lineColumns(na, nb, m, k, k, aLo, aHi)) return;
+  w.near.clear();
+  w.far.clear();
+  const double invRadius = 1 / radius;
+  int pushedBlock = -1;
+  for (int a = aHi; a >= aLo; --a) {
+    const int first = a + kNearSteps;
+    if (block > 0 && first <= aHi) {
+      const int q = first / block;
+      if (q != pushedBlock) {
+        pushedBlock = q;
+        w.near.clear();
+        w.far.clear();
+        for (int c = (q + 1) * block; c <= std::min(aHi, (q + 2) * block - 1); ++c)
+          for (int i = 0; i < w.points[c].count; ++i)
+            w.far.append(w.points[c].s[i], w.points[c].z[i]);
       }
+      const Pending& p = w.points[first];
+      for (int i = p.count - 1; i >= 0; --i) w.near.push(p.s[i], p.z[i]);
     }
+    const double limit = col.s[a] + radius;
+    while (!w.far.empty() && w.far.lastS() > limit) w.far.undo();
+    Pending& here = w.points[a];
+    here.count = 0;
+    double z;
+    int b0;
+    if (lineSample(grid, sna, nb, col, k, a, z, b0)) {
+      const double s = col.s[a];
+      // The window ends between two vertices of the line (in column a + radiusSteps or the
+      // next): the profile cut there, linear between them, is a candidate too.
+      float best = kNone;
+      const int cut = a + static_cast<int>(radiusSteps);
+      if (cut + 1 <= aHi) {
+        double vs[4], vz[4];
+        int n = 0;
+        for (int c = cut; c <= cut + 1; ++c)
+          for (int i = 0; i < w.points[c].count; ++i, ++n) {
+            vs[n] = w.points[c].s[i];
+            vz[n] = w.points[c].z[i];
+          }
+        for (int i = 0; i + 1 < n; ++i)
+          if (vs[i] <= limit && vs[i + 1] > limit) {
+            const double zc = vz[i] + (vz[i + 1] - vz[i]) * (limit - vs[i]) / (vs[i + 1] - vs[i]);
+            best = static_cast<float>((zc - z) * invRadius);  // limit - s = radius
+          }
+      }
+      if (block > 0) best = std::max({best, w.near.bestSlope(s, z), w.far.bestSlope(s, z)});
+      storeSlope(fromBelow, fromAbove, sna, nb, col, a, b0, best);
+      here.s[0] = s;
+      here.z[0] = z;
+      here.count = 1;
+    }
+    addCrossing(grid, sna, nb, col, k, a, here);
   }
 }
 
@@ -364,13 +523,28 @@ void walkGroupPortable(const float* grid, int na, int nb, double m, const Column
                        WalkScratch& w) {
   walkGroup(grid, na, nb, m, col, kFirst, lanes, fromBelow, fromAbove, w);
 }
+void walkLineLimitedPortable(const float* grid, int na, int nb, double m,
+                             const ColumnTable& col, long k, double radius, double radiusSteps,
+                             int block, float* fromBelow, float* fromAbove, LimitedScratch& w) {
+  walkLineLimited(grid, na, nb, m, col, k, radius, radiusSteps, block, fromBelow, fromAbove, w);
+}
 #if TERRALUX_SWEEP_AVX2
-[[gnu::target("avx2")]] void walkGroupAvx2(const float* grid, int na, int nb, double m,
+[[gnu::target("avx2")]] void walkLineLimitedWide(const float* grid, int na, int nb, double m,
+                                                 const ColumnTable& col, long k, double radius,
+                                                 double radiusSteps, int block,
+                                                 float* fromBelow, float* fromAbove,
+                                                 LimitedScratch& w) {
+  walkLineLimited(grid, na, nb, m, col, k, radius, radiusSteps, block, fromBelow, fromAbove, w);
+}
+[[gnu::target("avx2")]] void walkGroupWide(const float* grid, int na, int nb, double m,
                                            const ColumnTable& col, long kFirst, int lanes,
                                            float* fromBelow, float* fromAbove,
                                            WalkScratch& w) {
   walkGroup(grid, na, nb, m, col, kFirst, lanes, fromBelow, fromAbove, w);
 }
+#else
+constexpr auto walkLineLimitedWide = walkLineLimitedPortable;
+constexpr auto walkGroupWide = walkGroupPortable;
 #endif
 
 // How a direction maps onto the grid: a the major axis (one sample per step, running with
@@ -450,8 +624,8 @@ Affected affectedBy(const SampleRect& dirty, const Layout& l, int width, int hei
 
 // The sweep of every direction, or with `dirty` only the texels that can see those samples.
 std::size_t sweep(const Heightfield& f, std::span<const double> azimuths, double drop,
-                  std::span<const std::span<float>> outputs, const SampleRect* dirty,
-                  Executor& executor) {
+                  double maxDistance, std::span<const std::span<float>> outputs,
+                  const SampleRect* dirty, Executor& executor) {
   const int w = f.width(), h = f.height();
   const std::size_t texels = f.size();
   std::size_t finished = 0;
@@ -504,31 +678,51 @@ std::size_t sweep(const Heightfield& f, std::span<const double> azimuths, double
       kFirst = std::max(kFirst, affected.kLo);
       kLast = std::min(kLast, affected.kHi);
     }
+    // A radius: in major steps, with the reference's allowance for rounding. Shorter than
+    // kNearSteps + 1 steps, the texel's own ray covers all of it; no shorter than the line,
+    // it is no limit.
+    const double radius = maxDistance * (1 + 1e-12), radiusSteps = radius / step;
+    const bool limited = radiusSteps < na;
+    const bool nearOnly = radiusSteps < kNearSteps + 1;
+    const int block = limited && !nearOnly ? static_cast<int>(radiusSteps) - kNearSteps : 0;
+    static_assert(kNearSteps >= 1);
     if (kLast >= kFirst) {
       const ColumnTable table(na, m, step, drop);
       const bool wide = avx2();
-      const long lines = kLast - kFirst + 1, groups = (lines + kLanes - 1) / kLanes;
-      executor.parallelFor(static_cast<std::size_t>(groups), [&](std::size_t g0, std::size_t g1) {
-        thread_local WalkScratch scratchLanes;
-        scratchLanes.reserve(2 * sna);  // column samples and minor crossings
-        for (std::size_t g = g0; g < g1; ++g) {
-          const long k0 = kFirst + static_cast<long>(g) * kLanes;
-          const int lanes = static_cast<int>(std::min<long>(kLanes, kLast + 1 - k0));
-#if TERRALUX_SWEEP_AVX2
-          if (wide) {
-            walkGroupAvx2(grid.get(), na, nb, m, table, k0, lanes, fromBelow.get(),
-                          fromAbove.get(), scratchLanes);
-            continue;
+      if (limited) {
+        // nearOnly: the near stencil has every vertex within the radius; the lines give the
+        // window's cut only (block 0: no hulls).
+        executor.parallelFor(static_cast<std::size_t>(kLast - kFirst + 1),
+                             [&](std::size_t l0, std::size_t l1) {
+          thread_local LimitedScratch scratchLimited;
+          scratchLimited.reserve(na, block);
+          for (std::size_t line = l0; line < l1; ++line) {
+            const long k = kFirst + static_cast<long>(line);
+            const auto walk = wide ? walkLineLimitedWide : walkLineLimitedPortable;
+            walk(grid.get(), na, nb, m, table, k, radius, radiusSteps, block, fromBelow.get(),
+                 fromAbove.get(), scratchLimited);
           }
-#endif
-          walkGroupPortable(grid.get(), na, nb, m, table, k0, lanes, fromBelow.get(),
-                            fromAbove.get(), scratchLanes);
-        }
-      });
+        });
+      } else {
+        const long lines = kLast - kFirst + 1, groups = (lines + kLanes - 1) / kLanes;
+        executor.parallelFor(static_cast<std::size_t>(groups),
+                             [&](std::size_t g0, std::size_t g1) {
+          thread_local WalkScratch scratchLanes;
+          scratchLanes.reserve(2 * sna);  // column samples and minor crossings
+          for (std::size_t g = g0; g < g1; ++g) {
+            const long k0 = kFirst + static_cast<long>(g) * kLanes;
+            const int lanes = static_cast<int>(std::min<long>(kLanes, kLast + 1 - k0));
+            const auto walk = wide ? walkGroupWide : walkGroupPortable;
+            walk(grid.get(), na, nb, m, table, k0, lanes, fromBelow.get(), fromAbove.get(),
+                 scratchLanes);
+          }
+        });
+      }
     }
 
     // Per texel: near field, far field, angle; rows land in the output's own layout.
-    const NearStencil stencil = nearStencil(m, step, drop);
+    const NearStencil stencil = nearOnly ? nearStencil(m, step, drop, kNearSteps + 1, radius)
+                                : nearStencil(m, step, drop, kNearSteps, radius);
     const std::span<float> out = outputs[d];
     const auto finish = avx2() ? finishRowWide : finishRowPortable;
     if (dirty) {
@@ -599,15 +793,17 @@ void useSweepKernels(SweepKernels k) { portableOnly = k == SweepKernels::kPortab
 bool sweepKernelsAreAvx2() { return avx2(); }
 
 void sweepDirections(const Heightfield& f, std::span<const double> azimuths, double drop,
-                     std::span<const std::span<float>> outputs, Executor& executor) {
-  sweep(f, azimuths, drop, outputs, nullptr, executor);
+                     std::span<const std::span<float>> outputs, Executor& executor,
+                     double maxDistance) {
+  sweep(f, azimuths, drop, maxDistance, outputs, nullptr, executor);
 }
 
 std::size_t sweepDirectionsSeeing(const Heightfield& f, std::span<const double> azimuths,
                                   double drop, std::span<const std::span<float>> outputs,
                                   const SampleRect& dirty, Executor& executor) {
   if (dirty.empty()) return 0;
-  return sweep(f, azimuths, drop, outputs, &dirty, executor);
+  return sweep(f, azimuths, drop, std::numeric_limits<double>::infinity(), outputs, &dirty,
+               executor);
 }
 
 void markTexelsSeeing(const Heightfield& f, std::span<const double> azimuths,

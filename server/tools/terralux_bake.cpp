@@ -51,7 +51,7 @@ const std::vector<Option>& optionSpecs() {
           .choice("horizon method", horizonMethodNames()).byDefault("sweep"),
       Option("directions", "D", "horizon directions (seed always uses 8)")
           .integer(4, 1024).byDefault(HorizonOptions{}.directions).note("at least 4 directions"),
-      Option("max-distance", "METRES", "search distance (default: the whole raster; not for sweep)")
+      Option("max-distance", "METRES", "search distance (default: the whole raster; scan: 32 cells)")
           .number(0, 1e8, true).note("max distance in metres"),
       Option("no-curvature", "", "ignore earth curvature (default: on for rasters with a CRS)"),
       Option("curvature", "", "account for earth curvature even without a CRS"),
@@ -161,8 +161,8 @@ HorizonOptions horizonOptions(const Options& o, const geo::Terrain& t) {
   h.refraction = o.number("refraction");
   h.validate();
   const std::string method = o.text("method");
-  if (method == "sweep" && o.has("max-distance"))
-    progress("warning: sweep always searches the full distance; --max-distance is unused");
+  if (method == "seed" && o.has("max-distance"))
+    progress("warning: seed's two directions along the sun's path search the full distance");
   if (method == "seed" && o.has("directions"))
     progress("warning: seed always uses its 8 directions; --directions is unused");
   return h;

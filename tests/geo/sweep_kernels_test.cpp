@@ -1,9 +1,10 @@
 // The sweep's two builds of its kernels (AVX2 and portable, horizon_sweep.cpp) give the same
-// bits, on analytic scenes and on a real DEM, with and without curvature.
+// bits, on analytic scenes and on a real DEM, with and without curvature and a radius.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstring>
+#include <limits>
 
 #include "dem_path.h"
 #include "engine/horizon.h"
@@ -42,12 +43,15 @@ std::size_t differing(const HorizonField& a, const HorizonField& b) {
 
 void expectSameBits(const Heightfield& f, HorizonOptions o, const std::string& what) {
   if (!detail::sweepKernelsAreAvx2()) GTEST_SKIP() << "no AVX2 on this CPU: one build only";
-  for (bool curvature : {false, true}) {
-    o.curvature = curvature;
-    const HorizonField wide = sweepWith(detail::SweepKernels::kBest, f, o);
-    const HorizonField portable = sweepWith(detail::SweepKernels::kPortable, f, o);
-    EXPECT_EQ(differing(wide, portable), 0u) << what << ", curvature " << curvature;
-  }
+  for (double radius : {std::numeric_limits<double>::infinity(), 1500.0, 55.0})
+    for (bool curvature : {false, true}) {
+      o.curvature = curvature;
+      o.max_distance = radius;
+      const HorizonField wide = sweepWith(detail::SweepKernels::kBest, f, o);
+      const HorizonField portable = sweepWith(detail::SweepKernels::kPortable, f, o);
+      EXPECT_EQ(differing(wide, portable), 0u)
+          << what << ", curvature " << curvature << ", radius " << radius;
+    }
 }
 
 TEST(SweepKernels, Avx2AndPortableAgreeBitForBitOnAnalyticScenes) {
