@@ -212,9 +212,11 @@ NearStencil nearStencil(double m, double step, double drop, int steps = kNearSte
 }
 
 // One row b of the (a, b) grid: best = max(near-field slope, far-field blend), as angles.
-[[gnu::always_inline]] inline void finishRow(const float* grid, const float* fromBelow, const float* fromAbove, int na,
-               int nb, int b, double m, double step, double drop, const NearStencil& st,
-               int aBegin, int aEnd, std::vector<float>& best, std::span<float> out) {
+[[gnu::always_inline]] inline void finishRow(const float* grid, const float* fromBelow,
+                                             const float* fromAbove, int na, int nb, int b,
+                                             double m, double step, double drop,
+                                             const NearStencil& st, int aBegin, int aEnd,
+                                             std::vector<float>& best, std::span<float> out) {
   const std::size_t sna = static_cast<std::size_t>(na);
   const float* row = grid + static_cast<std::size_t>(b) * sna;
   const float* below = fromBelow + static_cast<std::size_t>(b) * sna;

@@ -51,7 +51,8 @@ const std::vector<Option>& optionSpecs() {
           .choice("horizon method", horizonMethodNames()).byDefault("sweep"),
       Option("directions", "D", "horizon directions (seed always uses 8)")
           .integer(4, 1024).byDefault(HorizonOptions{}.directions).note("at least 4 directions"),
-      Option("max-distance", "METRES", "search distance (default: the whole raster; scan: 32 cells)")
+      Option("max-distance", "METRES",
+             "search distance (default: the whole raster; scan: 32 cells)")
           .number(0, 1e8, true).note("max distance in metres"),
       Option("no-curvature", "", "ignore earth curvature (default: on for rasters with a CRS)"),
       Option("curvature", "", "account for earth curvature even without a CRS"),

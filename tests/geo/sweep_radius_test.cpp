@@ -43,15 +43,16 @@ Errors againstReference(const Heightfield& f, const HorizonField& h, const Horiz
 // Flat ground with a 100 m wall across the whole field at x = 1500 to 1520 m (10 m cells):
 // a texel sees the wall iff it lies within the radius along its ray. The wall runs along the
 // grid's columns, so in the x-major directions (lines one row apart) the two lines a texel is
-// blended from see what its own ray sees, and the sweep matches the reference to fastAtan's 1.2e-5 rad plus float rounding: 2e-5 rad. Left
-// out, as for the unlimited sweep: texels within 10 cells of the wall (the near field's
-// blend of two lines' views of its edge) and rays that leave the grid before the wall (the
-// lines either side of the texel leave it elsewhere), and rays whose cut at the radius falls on
-// the wall's face: the sweep takes the face's height at the cut (linear between the line's
-// vertices either side), the reference its last sub-step before it (2.5 m steps from the
-// first crossing, not aligned to the radius: up to 25 m lower on this face). Radii: one inside the near field (the
-// texel's own ray alone), two through the blocked window, one longer than the field (no
-// limit). 24 directions: axis, diagonal and between.
+// blended from see what its own ray sees, and the sweep matches the reference to fastAtan's
+// 1.2e-5 rad plus float rounding: 2e-5 rad. Left out, as for the unlimited sweep: texels
+// within 10 cells of the wall (the near field's blend of two lines' views of its edge) and
+// rays that leave the grid before the wall (the lines either side of the texel leave it
+// elsewhere); and rays whose cut at the radius falls on the wall's face: the sweep takes the
+// face's height at the cut (linear between the line's vertices either side), the reference
+// its last sub-step before it (2.5 m steps from the first crossing, not aligned to the
+// radius: up to 25 m lower on this face). Radii: one inside the near field (the texel's own
+// ray alone), two through the blocked window, one longer than the field (no limit).
+// 24 directions: axis, diagonal and between.
 TEST(SweepRadius, EqualsReferenceWithTheSameRadiusOnAWall) {
   const int w = 200, h = 60;
   std::vector<float> z(static_cast<std::size_t>(w) * h, 0.0f);
