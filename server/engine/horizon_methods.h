@@ -12,9 +12,11 @@ void scanDirection(const Heightfield& field, double azimuth, double max_distance
 // Full distance, O(texels): convex-hull sweep along parallel lines.
 void sweepDirection(const Heightfield& field, double azimuth, double drop, std::span<float> out,
                     Executor& executor);
-// Several directions at once, sharing scratch memory (outputs[i] for azimuths[i]).
+// Several directions at once, sharing scratch memory (outputs[i] for azimuths[i]); only the
+// terrain within maxDistance metres along each ray (infinity: the whole field).
 void sweepDirections(const Heightfield& field, std::span<const double> azimuths, double drop,
-                     std::span<const std::span<float>> outputs, Executor& executor);
+                     std::span<const std::span<float>> outputs, Executor& executor,
+                     double maxDistance = std::numeric_limits<double>::infinity());
 // As sweepDirections, but only for the texels whose horizons can depend on the samples in
 // `dirty` (their own ray or the lines they are blended from pass near them): those are
 // written, value for value as a full sweep would; the rest of each output is left as it is.
@@ -22,6 +24,11 @@ void sweepDirections(const Heightfield& field, std::span<const double> azimuths,
 std::size_t sweepDirectionsSeeing(const Heightfield& field, std::span<const double> azimuths,
                                   double drop, std::span<const std::span<float>> outputs,
                                   const SampleRect& dirty, Executor& executor);
+// The sweep's kernels: the best the CPU runs (AVX2 where it has it), or the portable build of
+// the same source, which gives the same bits; for tests and benchmarks comparing the two.
+enum class SweepKernels { kBest, kPortable };
+void useSweepKernels(SweepKernels kernels);
+bool sweepKernelsAreAvx2();  // whether the sweep runs its AVX2 kernels now
 // Sets mask[texel] to 1 for the texels that sweepDirectionsSeeing would write.
 void markTexelsSeeing(const Heightfield& field, std::span<const double> azimuths,
                       const SampleRect& dirty, std::span<std::uint8_t> mask);
