@@ -45,6 +45,8 @@ const std::vector<Option>& specs() {
       Option("directions", "D", "horizon directions")
           .integer(4, 1024).byDefault(service::TerrainOptions{}.directions)
           .note("at least 4 directions"),
+      Option("horizon-method", "NAME", "how horizons are computed: an exact method of the engine")
+          .choice("horizon method", exactHorizonMethodNames()).byDefault("sweep"),
       Option("in-memory-mb", "M", "rasters with more heights than this (MiB) are served windowed: "
                                   "read a tile at a time, far field from coarse levels")
           .integer(0, 1 << 22).byDefault(512),
@@ -235,7 +237,7 @@ int run(const Options& o) {
   if (o.has("cache-dir"))
     disk = std::make_unique<service::DiskCache>(
         o.required("cache-dir"), static_cast<std::uintmax_t>(o.integer("cache-dir-mb")) << 20);
-  service::GeometryCache cache(cacheMb << 20, compute, disk.get());
+  service::GeometryCache cache(cacheMb << 20, compute, disk.get(), o.text("horizon-method"));
   service::WorkerPool pool(workers, 1024);
   service::TileService tiles(registry, cache, pool, limits);
 

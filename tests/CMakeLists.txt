@@ -43,7 +43,8 @@ if(TERRALUX_BUILD_TOOLS)
   add_executable(service_tests service/service_test.cpp service/windowed_terrain_test.cpp
     service/deform_test.cpp service/adaptive_service_test.cpp
     service/writer_first_mutex_test.cpp service/request_mapping_test.cpp
-    service/hardening_test.cpp service/budget_test.cpp service/flood_test.cpp)
+    service/hardening_test.cpp service/budget_test.cpp service/flood_test.cpp
+    service/horizon_method_test.cpp)
   target_link_libraries(service_tests PRIVATE terralux_service terralux_client GDAL::GDAL terralux_warnings
     GTest::gtest_main)
   gtest_discover_tests(service_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS service)

@@ -101,6 +101,7 @@ void markVoids(const Heightfield& field, HorizonField& out) {
 class ReferenceMethod final : public HorizonMethod {
  public:
   std::string_view name() const override { return "reference"; }
+  bool exact() const override { return true; }
   std::string_view description() const override {
     return "ray march in sub-cell steps over bilinear heights; slow, the ground truth";
   }
@@ -123,6 +124,7 @@ class ReferenceMethod final : public HorizonMethod {
 class SweepMethod final : public HorizonMethod {
  public:
   std::string_view name() const override { return "sweep"; }
+  bool exact() const override { return true; }
   std::string_view description() const override {
     return "convex-hull sweep along parallel lines; full distance, O(texels) per direction";
   }
@@ -150,6 +152,7 @@ double scanDistance(const Heightfield& f, const HorizonOptions& o) {
 class ScanMethod final : public HorizonMethod {
  public:
   std::string_view name() const override { return "scan"; }
+  bool exact() const override { return false; }
   std::string_view description() const override {
     return "march one cell at a time to a short distance (max distance, default 32 cells)";
   }
@@ -170,6 +173,7 @@ class ScanMethod final : public HorizonMethod {
 class SeedMethod final : public HorizonMethod {
  public:
   std::string_view name() const override { return "seed"; }
+  bool exact() const override { return false; }
   std::string_view description() const override {
     return "8 directions: the two along the sun's path full distance, six short";
   }
@@ -198,6 +202,13 @@ class SeedMethod final : public HorizonMethod {
 }  // namespace
 
 std::vector<std::string> horizonMethodNames() { return {"reference", "sweep", "scan", "seed"}; }
+
+std::vector<std::string> exactHorizonMethodNames() {
+  std::vector<std::string> out;
+  for (const auto& n : horizonMethodNames())
+    if (makeHorizonMethod(n)->exact()) out.push_back(n);
+  return out;
+}
 
 std::unique_ptr<HorizonMethod> makeHorizonMethod(std::string_view name) {
   if (name == "reference") return std::make_unique<ReferenceMethod>();

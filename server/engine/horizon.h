@@ -86,6 +86,10 @@ class HorizonMethod {
   virtual std::string_view name() const = 0;
   // One line on what the method does and costs, for --help and the docs.
   virtual std::string_view description() const = 0;
+  // Exact: the horizons of the whole surface up to the method's own small error (full
+  // distance, every direction asked for), so a lightmap from them is the lightmap; the
+  // others trade distance or directions for speed.
+  virtual bool exact() const = 0;
   // Horizons of every sample of `field` (voids filled for occlusion, NaN in the output).
   virtual HorizonField compute(const Heightfield& field, const HorizonOptions& options,
                                Executor& executor) const = 0;
@@ -95,6 +99,8 @@ class HorizonMethod {
 // listing the known ones.
 std::unique_ptr<HorizonMethod> makeHorizonMethod(std::string_view name);
 std::vector<std::string> horizonMethodNames();
+// The names of the exact methods (HorizonMethod::exact), in the order of horizonMethodNames.
+std::vector<std::string> exactHorizonMethodNames();
 
 // The ground truth: the horizon (radians) of sample (col, row) along `azimuth` (radians),
 // marching the ray in steps of options.reference_step cells over bilinear heights.

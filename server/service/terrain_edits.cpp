@@ -38,11 +38,15 @@ EditReport editTerrain(ServedTerrain& terrain, GeometryCache& cache, const Heigh
   const std::vector<SampleRect> dirty = terrain.applyEdit(edit);
   report.version = terrain.version();
   report.digest = terrain.editDigest();
+  // Only sweep horizons can be brought up to date in place (updateGeometry); with another
+  // method the terrain's geometry is dropped, to be computed again when asked for.
+  const bool inPlace = cache.method().name() == "sweep";
+  if (!inPlace) cache.dropTerrain(terrain.name());
   for (int level = 0; level < terrain.levels(); ++level) {
     if (dirty[level].empty()) continue;
     const Heightfield& after = terrain.heldLevel(level);
     std::vector<TileRef> tiles;
-    if (const auto before = cache.cachedLevel(terrain.name(), level)) {
+    if (const auto before = inPlace ? cache.cachedLevel(terrain.name(), level) : nullptr) {
       GeometryUpdate up = updateGeometry(*before, after, dirty[level], options, cache.executor());
       report.texelsRecomputed += up.horizonTexels;
       for (std::uint8_t c : up.changed) report.texelsChanged += c;

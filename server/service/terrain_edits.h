@@ -25,7 +25,8 @@ struct EditReport {
 };
 
 // Applies `edit` (level-0 samples) to an in-memory terrain. Levels whose geometry is cached
-// are updated in the cache, and their invalidated tiles are those with a changed texel within
+// are updated in the cache (sweep horizons; with another method the terrain's entries are
+// dropped instead, and every level counts as uncached), and their invalidated tiles are those with a changed texel within
 // `reach` texels (the interreflection window's half-width, which lightmaps read); the other
 // levels, having nothing to compare with, invalidate every tile that can see the edit.
 // Throws InvalidInput for a bad edit or a windowed terrain.

@@ -271,7 +271,6 @@ std::shared_ptr<const LightingGeometry> GeometryCache::compute(const ServedTerra
                                                                const Window& region) {
   HorizonOptions o = horizonOptionsFor(terrain);
   if (key.directions > 0) o.directions = key.directions;
-  const auto sweep = makeHorizonMethod("sweep");
   // Windows of a level: held levels are cropped directly (the caller holds the edit lock of
   // an in-memory terrain), the others read from the raster.
   auto levelWindow = [&](int level, const Window& w) {
@@ -300,12 +299,12 @@ std::shared_ptr<const LightingGeometry> GeometryCache::compute(const ServedTerra
     std::optional<HorizonField> horizons;
     std::string diskKey;
     if (disk_) {
-      diskKey = horizonKey(terrain.name(), key.level, f, o, "sweep");
+      diskKey = horizonKey(terrain.name(), key.level, f, o, method_->name());
       horizons = disk_->load(diskKey, o.directions, f.width(), f.height());
       if (horizons) ++diskHits_;
     }
     if (!horizons) {
-      horizons = sweep->compute(f, o, executor_);
+      horizons = method_->compute(f, o, executor_);
       if (disk_) disk_->store(diskKey, *horizons);
     }
     return std::make_shared<const LightingGeometry>(f, std::move(*horizons), executor_);
@@ -335,13 +334,13 @@ std::shared_ptr<const LightingGeometry> GeometryCache::compute(const ServedTerra
     }
     diskKey = horizonKey(terrain.name() + "/" + std::to_string(key.x) + "," +
                              std::to_string(key.y) + (key.far ? "" : "/near"),
-                         key.level, around->nearField, o, "sweep", context);
+                         key.level, around->nearField, o, method_->name(), context);
     horizons = disk_->load(diskKey, o.directions, region.w, region.h);
     if (horizons) ++diskHits_;
   }
   if (!horizons) {
     const std::vector<HeightLevel> none;  // a plan that leaves the far field out
-    horizons = nearAndFarHorizons(*sweep, around->nearField, region.x0 - around->near.x0,
+    horizons = nearAndFarHorizons(*method_, around->nearField, region.x0 - around->near.x0,
                                   region.y0 - around->near.y0, region.w, region.h,
                                   around->near.x0 * around->factor,
                                   around->near.y0 * around->factor, around->factor,
@@ -531,6 +530,24 @@ int GeometryCache::clear(const std::string& terrain, bool tilesOnly) {
     } else {
       ++it;
     }
+  }
+  return dropped;
+}
+
+int GeometryCache::dropTerrain(const std::string& terrain) {
+  std::lock_guard lock(mutex_);
+  for (auto it = pilots_.begin(); it != pilots_.end();)
+    it = std::get<0>(it->first) == terrain ? pilots_.erase(it) : std::next(it);
+  int dropped = 0;
+  for (auto it = entries_.begin(); it != entries_.end();) {
+    if (it->first.terrain != terrain) {
+      ++it;
+      continue;
+    }
+    bytes_ -= it->second.bytes;
+    lru_.erase(it->second.lru);
+    it = entries_.erase(it);
+    ++dropped;
   }
   return dropped;
 }

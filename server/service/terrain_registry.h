@@ -15,6 +15,7 @@
 #include "engine/adaptive.h"
 #include "engine/executor.h"
 #include "engine/far_field.h"
+#include "engine/horizon.h"
 #include "engine/lighting_geometry.h"
 #include "engine/terrain_edit.h"
 #include "engine/terrain_generator.h"
@@ -131,8 +132,12 @@ class ServedTerrain {
 class GeometryCache {
  public:
   // disk, when given, keeps horizons across restarts (and replicas sharing its folder).
-  GeometryCache(std::size_t budgetBytes, Executor& executor, DiskCache* disk = nullptr)
-      : budget_(budgetBytes), executor_(executor), disk_(disk) {}
+  // Horizons come from the engine's method of that name (makeHorizonMethod; InvalidInput
+  // for an unknown one); the name is part of every disk key.
+  GeometryCache(std::size_t budgetBytes, Executor& executor, DiskCache* disk = nullptr,
+                std::string_view horizonMethod = "sweep")
+      : budget_(budgetBytes), executor_(executor), disk_(disk),
+        method_(makeHorizonMethod(horizonMethod)) {}
 
   struct Result {
     std::shared_ptr<const LightingGeometry> geometry;
@@ -171,6 +176,10 @@ class GeometryCache {
   void replaceLevel(const std::string& terrain, int level,
                     std::shared_ptr<const LightingGeometry> geometry, std::uint64_t version);
   Executor& executor() { return executor_; }
+  const HorizonMethod& method() const { return *method_; }
+  // Drops every entry of a terrain, those being computed too (their requesters still get
+  // them): for an edit that cannot bring the cached levels up to date. Returns how many.
+  int dropTerrain(const std::string& terrain);
 
   // Texels of margin kept around a windowed tile (the interreflection window's reach).
   static constexpr int kTileMargin = 16;
@@ -200,6 +209,7 @@ class GeometryCache {
   std::size_t budget_;
   Executor& executor_;
   DiskCache* disk_;
+  std::unique_ptr<const HorizonMethod> method_;
   std::atomic<int> diskHits_{0}, pilots_run_{0};
   mutable std::mutex mutex_;
   std::map<Key, Entry> entries_;  // guarded by mutex_

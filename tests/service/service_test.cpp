@@ -44,21 +44,6 @@ Lightmap wholeLevel(const TestServer& s) {
   return relight(levelGeometry(s.terrain().heldLevel(0)), protoDefaultLighting(135, 30), ex);
 }
 
-// A window of a level as the engine lights it on its own (tile_service.h: relit with an apron
-// of the interreflection radius, as far as the level reaches, the interreflection bounded
-// over the window's texels), from the engine's public API.
-std::vector<Rgb> engineWindow(const LightingGeometry& level, const Window& w, LightingParams p) {
-  const int apron =
-      p.interreflection == InterreflectionMode::kNeighbourhood ? p.interreflection_radius : 0;
-  const int x0 = std::max(0, w.x0 - apron), y0 = std::max(0, w.y0 - apron);
-  const int x1 = std::min(level.width, w.x0 + w.w + apron);
-  const int y1 = std::min(level.height, w.y0 + w.h + apron);
-  const LightingGeometry part = level.window(x0, y0, x1 - x0, y1 - y0);
-  p.interreflection_texels = {w.x0 - x0, w.y0 - y0, w.x0 - x0 + w.w, w.y0 - y0 + w.h};
-  InlineExecutor ex;
-  return cut(relight(part, p, ex).irradiance, part.width, {w.x0 - x0, w.y0 - y0, w.w, w.h});
-}
-
 TEST(Service, ListAndGetTerrain) {
   TestServer s;
   client::Client c(s.target());

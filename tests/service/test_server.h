@@ -8,6 +8,7 @@
 #include <cmath>
 #include <memory>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "engine/lightmap.h"
@@ -34,8 +35,9 @@ struct TestServer {
   // (the service tells clients apart by peer address without the port).
   explicit TestServer(int workers = 2, ServiceLimits limits = {}, DiskCache* disk = nullptr,
                       std::unique_ptr<ServedTerrain> terrain = testTerrain(),
-                      RequestLog::Sink log = {}, std::size_t queue = 64, bool otherClient = false)
-      : compute(2), cache(256u << 20, compute, disk), pool(workers, queue),
+                      RequestLog::Sink log = {}, std::size_t queue = 64, bool otherClient = false,
+                      std::string_view horizonMethod = "sweep")
+      : compute(2), cache(256u << 20, compute, disk, horizonMethod), pool(workers, queue),
         service(registry, cache, pool, limits, std::move(log)) {
     registry.add(std::move(terrain));
     grpc::ServerBuilder builder;
@@ -91,13 +93,14 @@ inline LightingParams protoDefaultLighting(double sunAzimuthDeg, double sunEleva
   return p;
 }
 
-// A whole level's lighting geometry from the engine's sweep (what an in-memory terrain's
-// level is served from: a synthetic terrain, so no curvature).
-inline LightingGeometry levelGeometry(const Heightfield& f, int directions = 16) {
+// A whole level's lighting geometry from the engine's sweep, or another method (what an
+// in-memory terrain's level is served from: a synthetic terrain, so no curvature).
+inline LightingGeometry levelGeometry(const Heightfield& f, int directions = 16,
+                                      std::string_view method = "sweep") {
   InlineExecutor ex;
   HorizonOptions o;
   o.directions = directions;
-  return LightingGeometry(f, makeHorizonMethod("sweep")->compute(f, o, ex), ex);
+  return LightingGeometry(f, makeHorizonMethod(method)->compute(f, o, ex), ex);
 }
 
 // The samples of `w` out of a lit level, row-major.
@@ -107,6 +110,22 @@ inline std::vector<Rgb> cut(const std::vector<Rgb>& level, int levelWidth, const
     for (int c = w.x0; c < w.x0 + w.w; ++c)
       out.push_back(level[static_cast<std::size_t>(r) * levelWidth + c]);
   return out;
+}
+
+// A window of a level as the engine lights it on its own (relit with an apron of the
+// interreflection radius, as far as the level reaches, the interreflection bounded over the
+// window's texels), from the engine's public API.
+inline std::vector<Rgb> engineWindow(const LightingGeometry& level, const Window& w,
+                                     LightingParams p) {
+  const int apron =
+      p.interreflection == InterreflectionMode::kNeighbourhood ? p.interreflection_radius : 0;
+  const int x0 = std::max(0, w.x0 - apron), y0 = std::max(0, w.y0 - apron);
+  const int x1 = std::min(level.width, w.x0 + w.w + apron);
+  const int y1 = std::min(level.height, w.y0 + w.h + apron);
+  const LightingGeometry part = level.window(x0, y0, x1 - x0, y1 - y0);
+  p.interreflection_texels = {w.x0 - x0, w.y0 - y0, w.x0 - x0 + w.w, w.y0 - y0 + w.h};
+  InlineExecutor ex;
+  return cut(relight(part, p, ex).irradiance, part.width, {w.x0 - x0, w.y0 - y0, w.w, w.h});
 }
 
 // Largest relative difference between two linear RGB tiles (floats, 3 per sample), with

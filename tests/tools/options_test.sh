@@ -22,6 +22,7 @@ server | --workers    | --listen 127.0.0.1:0 --workers 12abc
 server | --workers    | --listen 127.0.0.1:0 --workers 100000
 server | --tile-size  | --listen 127.0.0.1:0 --tile-size 8
 server | --cache-mb   | --listen 127.0.0.1:0 --cache-mb 0
+server | --horizon-method | --listen 127.0.0.1:0 --horizon-method scan
 server | --bogus      | --listen 127.0.0.1:0 --bogus
 cli    | --level      | --server 127.0.0.1:1 lightmap --terrain demo --out OUT --sun 1,2 --level 1.5
 cli    | --parallel   | --server 127.0.0.1:1 lightmap --terrain demo --out OUT --sun 1,2 --parallel 100000
