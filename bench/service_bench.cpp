@@ -9,6 +9,7 @@
 
 #include "client.h"
 #include "engine/terrain_generator.h"
+#include "engine/window_lighting.h"
 #include "service/tile_service.h"
 
 namespace terralux::service {
@@ -61,7 +62,8 @@ void BM_EngineDirectWarm(benchmark::State& state) {
     f.compute.parallelFor(16, [&](std::size_t i0, std::size_t i1) {
       for (std::size_t i = i0; i < i1; ++i) {
         const Window w = t.tileWindow(0, static_cast<int>(i % 4), static_cast<int>(i / 4));
-        benchmark::DoNotOptimize(relightTile(*g, w, p, false).data());
+        benchmark::DoNotOptimize(
+            relightWindow(*g, {w.x0, w.y0, w.x0 + w.w, w.y0 + w.h}, p).irradiance.data());
       }
     });
   }

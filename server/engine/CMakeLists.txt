@@ -13,6 +13,7 @@ add_library(terralux_engine
   sky.cpp
   interreflection.cpp
   lightmap.cpp
+  window_lighting.cpp
   terrain_generator.cpp
 )
 target_include_directories(terralux_engine PUBLIC ${PROJECT_SOURCE_DIR}/server)

@@ -113,27 +113,4 @@ LightingParams lightingFromRequest(const v1::LightingParameters& r, const Served
   return p;
 }
 
-std::vector<Rgb> relightTile(const LightingGeometry& level, const Window& w,
-                             const LightingParams& params, bool radiance,
-                             InterreflectionSkip* skip) {
-  const int apron =
-      params.interreflection == InterreflectionMode::kNeighbourhood ? params.interreflection_radius : 0;
-  const int x0 = std::max(0, w.x0 - apron), y0 = std::max(0, w.y0 - apron);
-  const int x1 = std::min(level.width, w.x0 + w.w + apron);
-  const int y1 = std::min(level.height, w.y0 + w.h + apron);
-  const LightingGeometry part = level.window(x0, y0, x1 - x0, y1 - y0);
-  InlineExecutor inline_;
-  LightingParams p = params;
-  p.interreflection_texels = {w.x0 - x0, w.y0 - y0, w.x0 - x0 + w.w, w.y0 - y0 + w.h};
-  const Lightmap lm = relight(part, p, inline_);
-  if (skip) *skip = {lm.interreflection_bound, lm.interreflection_skipped};
-  const Rgb k = radiance ? params.albedo * static_cast<float>(1 / kPi) : Rgb{1, 1, 1};
-  std::vector<Rgb> out(static_cast<std::size_t>(w.w) * w.h);
-  for (int r = 0; r < w.h; ++r)
-    for (int c = 0; c < w.w; ++c)
-      out[static_cast<std::size_t>(r) * w.w + c] =
-          lm.irradiance[static_cast<std::size_t>(w.y0 - y0 + r) * part.width + (w.x0 - x0 + c)] * k;
-  return out;
-}
-
 }  // namespace terralux::service

@@ -8,6 +8,7 @@
 
 #include "engine/far_field.h"
 #include "engine/horizon.h"
+#include "engine/window_lighting.h"
 
 namespace terralux::service {
 
@@ -204,10 +205,10 @@ HorizonOptions horizonOptionsFor(const ServedTerrain& terrain) {
 
 namespace {
 
-// A tile's geometry covers the tile and kTileMargin around it (clipped to the level).
+// A tile's geometry covers the tile and tileMargin() around it (clipped to the level).
 Window geometryRegion(const ServedTerrain& terrain, int level, const Window& t) {
   const LevelShape& s = terrain.shape(level);
-  constexpr int m = GeometryCache::kTileMargin;
+  const int m = GeometryCache::tileMargin();
   const int x0 = std::max(0, t.x0 - m), y0 = std::max(0, t.y0 - m);
   return {x0, y0, std::min(s.width, t.x0 + t.w + m) - x0, std::min(s.height, t.y0 + t.h + m) - y0};
 }
@@ -229,14 +230,15 @@ std::unique_ptr<TileSurroundings> tileSurroundings(const ServedTerrain& terrain,
                                                    const LevelWindow& levelWindow) {
   auto out = std::make_unique<TileSurroundings>();
   const LevelShape& s = terrain.shape(level);
-  const int apron = std::max(terrain.options().apron, GeometryCache::kTileMargin + 1);
+  const int margin = GeometryCache::tileMargin();
+  const int apron = std::max(terrain.options().apron, margin + 1);
   const int nx0 = std::max(0, region.x0 - apron), ny0 = std::max(0, region.y0 - apron);
   out->near = {nx0, ny0, std::min(s.width, region.x0 + region.w + apron) - nx0,
                std::min(s.height, region.y0 + region.h + apron) - ny0};
   out->nearField = levelWindow(level, out->near);
   out->factor = 1 << level;
   // The region lies at least (apron - margin) samples inside the near window.
-  out->far.near_distance = (apron - GeometryCache::kTileMargin) * std::min(s.dx, s.dy);
+  out->far.near_distance = (apron - margin) * std::min(s.dx, s.dy);
   // A clipmap for the far field: the near window itself, then for each level not held a
   // window reaching kClipReach of its samples beyond the region (where the far field
   // moves on to the next level), then the held levels.
@@ -533,6 +535,8 @@ int GeometryCache::clear(const std::string& terrain, bool tilesOnly) {
   }
   return dropped;
 }
+
+int GeometryCache::tileMargin() { return relightApron(LightingParams{}); }
 
 int GeometryCache::dropTerrain(const std::string& terrain) {
   std::lock_guard lock(mutex_);

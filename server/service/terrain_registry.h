@@ -181,8 +181,10 @@ class GeometryCache {
   // them): for an edit that cannot bring the cached levels up to date. Returns how many.
   int dropTerrain(const std::string& terrain);
 
-  // Texels of margin kept around a windowed tile (the interreflection window's reach).
-  static constexpr int kTileMargin = 16;
+  // Texels of margin kept around a per-tile geometry: what lighting the tile reads past it
+  // (relightApron) for the lighting requests get. Requests cannot set the interreflection
+  // radius (lightingFromRequest keeps the engine's), so that is the engine's default's.
+  static int tileMargin();
 
  private:
   struct Key {

@@ -10,6 +10,7 @@
 #include <memory>
 #include <mutex>
 
+#include "engine/window_lighting.h"
 #include "geo/sun_position.h"
 #include "service/terrain_edits.h"
 #include "service/tile_encoding.h"
@@ -146,9 +147,9 @@ void computeTile(const ServedTerrain& terrain, GeometryCache& cache, const TileJ
   const auto t1 = Clock::now();
   const Window w = terrain.tileWindow(job.tile.level(), job.tile.x(), job.tile.y());
   const Window local{w.x0 - g.x0, w.y0 - g.y0, w.w, w.h};
-  InterreflectionSkip skip;
-  const std::vector<Rgb> values =
-      relightTile(*g.geometry, local, params, request.radiance(), &skip);
+  const Lightmap lit = relightWindow(
+      *g.geometry, {local.x0, local.y0, local.x0 + local.w, local.y0 + local.h}, params);
+  const std::vector<Rgb> values = request.radiance() ? lit.radiance() : lit.irradiance;
   requireFinite(values, *g.geometry, local);
   *out.mutable_tile() = job.tile;
   out.set_width(w.w);
@@ -171,8 +172,8 @@ void computeTile(const ServedTerrain& terrain, GeometryCache& cache, const TileJ
   quality.set_estimate_deg(tolerance > 0 ? plan.estimate_deg : 0);
   quality.set_far_field_skipped(tolerance > 0 && plan.horizons && !plan.far_field);
   quality.set_tolerance_clamped_deg(tolerance > 0 ? plan.clamped_deg : 0);
-  quality.set_interreflection_skipped(skip.skipped);
-  quality.set_interreflection_bound(skip.bound);
+  quality.set_interreflection_skipped(lit.interreflection_skipped);
+  quality.set_interreflection_bound(lit.interreflection_bound);
   (void)t0;
 }
 

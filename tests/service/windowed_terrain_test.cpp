@@ -83,7 +83,7 @@ TEST(WindowedTerrain, TilesMatchTheWholeLevel) {
       for (int tx = 0; tx < b.memory->tilesX(l); ++tx) {
         const Window w = b.memory->tileWindow(l, tx, ty);
         const auto tile = b.windowedCache.get(*b.windowed, l, tx, ty);
-        EXPECT_LE(tile.geometry->width, w.w + 2 * GeometryCache::kTileMargin);
+        EXPECT_LE(tile.geometry->width, w.w + 2 * GeometryCache::tileMargin());
         for (int k = 0; k < 16; ++k)
           for (int r = 0; r < w.h; ++r)
             for (int c = 0; c < w.w; ++c) {
@@ -201,7 +201,7 @@ TEST(WindowedTerrain, AdaptivePlansPerTileWindowedAndPerLevelInMemory) {
   const TilePlan w = b.windowedCache.plan(*b.windowed, level, 1, 1, tolerance);
   const auto tile = b.windowedCache.get(*b.windowed, level, 1, 1, w.directions, w.far_field);
   EXPECT_EQ(tile.geometry->directions, w.directions);
-  EXPECT_LE(tile.geometry->width, 64 + 1 + 2 * GeometryCache::kTileMargin);
+  EXPECT_LE(tile.geometry->width, 64 + 1 + 2 * GeometryCache::tileMargin());
 }
 
 }  // namespace
