@@ -3,7 +3,8 @@ find_package(Protobuf REQUIRED)
 find_package(gRPC CONFIG REQUIRED)
 
 add_library(terralux_proto terralux/v1/terralux.proto)
-target_include_directories(terralux_proto PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
+# defaults.h (the documented defaults of zero values) sits beside the proto.
+target_include_directories(terralux_proto PUBLIC ${CMAKE_CURRENT_BINARY_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(terralux_proto PUBLIC protobuf::libprotobuf gRPC::grpc++)
 protobuf_generate(TARGET terralux_proto LANGUAGE cpp
   IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR} PROTOC_OUT_DIR ${CMAKE_CURRENT_BINARY_DIR})

@@ -45,7 +45,8 @@ if(TERRALUX_BUILD_TOOLS)
     service/deform_test.cpp service/adaptive_service_test.cpp
     service/writer_first_mutex_test.cpp service/request_mapping_test.cpp
     service/hardening_test.cpp service/budget_test.cpp service/flood_test.cpp
-    service/horizon_method_test.cpp service/tile_margin_test.cpp)
+    service/horizon_method_test.cpp service/tile_margin_test.cpp
+    service/tile_request_test.cpp)
   target_link_libraries(service_tests PRIVATE terralux_service terralux_client GDAL::GDAL terralux_warnings
     GTest::gtest_main)
   gtest_discover_tests(service_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS service)

@@ -5,13 +5,10 @@
 #include <string>
 #include <vector>
 
+#include "terralux/v1/defaults.h"  // kDefaultExposure
 #include "terralux/v1/terralux.pb.h"
 
 namespace terralux::client {
-
-// LightingParameters.exposure 0 means this (see the proto): what 8-bit sRGB tiles get, and the
-// viewer's default before its tone mapping.
-inline constexpr double kDefaultExposure = 1.0 / 1500;
 
 // The names, in the order --help lists them.
 const std::vector<std::string>& skyNames();              // uniform, overcast, clear

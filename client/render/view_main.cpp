@@ -59,7 +59,7 @@ const std::vector<Option>& specs() {
                                 "raster; default: a hypsometric palette)"),
       Option("fixed-function", "", "the seed's fixed-function multitexture path (compatibility GL)"),
       Option("exposure", "E", "multiplies irradiance before tone mapping")
-          .number(0, 1e6, true).byDefault(client::kDefaultExposure),
+          .number(0, 1e6, true).byDefault(v1::kDefaultExposure),
       Option("detail", "S", "detail texture strength, 0 = off").number(0, 1).byDefault(0.35),
       Option("lod", "F", "refine tiles nearer than F times their size")
           .number(0, 1000, true).byDefault(1.5),

@@ -113,4 +113,34 @@ LightingParams lightingFromRequest(const v1::LightingParameters& r, const Served
   return p;
 }
 
+TileRequest tileRequestFrom(const v1::LightingParameters& r, const ServedTerrain* terrain) {
+  TileRequest out;
+  out.lighting = lightingFromRequest(r, terrain);  // validates every field
+  if (r.horizon_tolerance_deg() > 0) out.horizon_tolerance_deg = r.horizon_tolerance_deg();
+  switch (r.encoding()) {
+    case v1::ENCODING_SRGB8: out.encoding = TileEncoding::kSrgb8; break;
+    case v1::ENCODING_EXR: out.encoding = TileEncoding::kExr; break;
+    case v1::ENCODING_RGB_FLOAT: out.encoding = TileEncoding::kRgbFloat; break;
+    default: out.encoding = TileEncoding::kRgbHalf; break;  // UNSPECIFIED, RGB_HALF
+  }
+  if (r.exposure() > 0) out.exposure = r.exposure();
+  out.quantity = r.radiance() ? TileQuantity::kRadiance : TileQuantity::kIrradiance;
+  return out;
+}
+
+TileJob jobFor(const ServedTerrain& terrain, const TileRef& tile, int step, double azimuthDeg,
+               double elevationDeg, std::string time) {
+  TileJob j;
+  j.tile = tile;
+  j.step = step;
+  // Requests and replies give true azimuths; horizons run along the grid, whose north is off
+  // true north by the meridian convergence on projected rasters.
+  j.grid_azimuth = radians(azimuthDeg - terrain.convergenceDeg());
+  j.elevation = radians(elevationDeg);
+  j.azimuth_deg = azimuthDeg;
+  j.elevation_deg = degrees(j.elevation);
+  j.time = std::move(time);
+  return j;
+}
+
 }  // namespace terralux::service

@@ -8,6 +8,7 @@
 #include "engine/lightmap.h"
 #include "geo/sun_position.h"
 #include "service/terrain_registry.h"
+#include "service/tile_request.h"
 #include "terralux/v1/terralux.pb.h"
 
 namespace terralux::service {
@@ -16,6 +17,11 @@ namespace terralux::service {
 // lighting.time at the terrain's centre when given; throws InvalidInput naming the bad field.
 LightingParams lightingFromRequest(const v1::LightingParameters& request,
                                    const ServedTerrain* terrain = nullptr);
+
+// The tile request (lighting, quality, output) of the API's lighting; throws InvalidInput
+// naming the bad field. Its lighting's sun is the request's true sun until jobs are made.
+TileRequest tileRequestFrom(const v1::LightingParameters& request,
+                            const ServedTerrain* terrain = nullptr);
 
 // A request's time (ISO 8601 with an offset); throws InvalidInput naming `field`.
 geo::UtcTime parseRequestTime(const std::string& field, const std::string& text);

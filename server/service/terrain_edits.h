@@ -10,11 +10,6 @@
 
 namespace terralux::service {
 
-struct TileRef {
-  int level, x, y;
-  auto operator<=>(const TileRef&) const = default;
-};
-
 struct EditReport {
   std::uint64_t version = 0, digest = 0;
   std::vector<TileRef> invalidated;  // sorted by level, then row, then column

@@ -272,14 +272,16 @@ std::shared_ptr<const LightingGeometry> GeometryCache::compute(const ServedTerra
                                                                const Key& key,
                                                                const Window& region) {
   HorizonOptions o = horizonOptionsFor(terrain);
-  if (key.directions > 0) o.directions = key.directions;
+  const auto* planned = std::get_if<PlannedDirections>(&key.work);
+  if (planned) o.directions = planned->count;
+  const bool far = !planned || planned->far_field;
   // Windows of a level: held levels are cropped directly (the caller holds the edit lock of
   // an in-memory terrain), the others read from the raster.
   auto levelWindow = [&](int level, const Window& w) {
     return level >= terrain.firstHeldLevel() ? crop(terrain.heldLevel(level), w)
                                              : terrain.heights(level, w);
   };
-  if (key.directions == -1) {
+  if (std::holds_alternative<FlatTile>(key.work)) {
     // Planned flat, with nothing rising above it: no horizon work; each texel's horizon is
     // its own tangent plane, which is what a sweep finds on such ground.
     const Heightfield field = levelWindow(key.level, region);
@@ -296,7 +298,7 @@ std::shared_ptr<const LightingGeometry> GeometryCache::compute(const ServedTerra
     }
     return std::make_shared<const LightingGeometry>(field, std::move(none), executor_);
   }
-  if (key.x < 0) {
+  if (!key.tile) {
     const Heightfield& f = terrain.heldLevel(key.level);
     std::optional<HorizonField> horizons;
     std::string diskKey;
@@ -321,7 +323,7 @@ std::shared_ptr<const LightingGeometry> GeometryCache::compute(const ServedTerra
   if (disk_) {
     // The far field reads the clipmap windows and the held levels, from the window's place.
     std::uint64_t context = 0;
-    if (key.far) {
+    if (far) {
       context = terrain.heldLevelsDigest();
       for (const Heightfield& w : around->windows) {
         context = hashBytes(w.heights().data(), w.size() * sizeof(float), context);
@@ -334,8 +336,8 @@ std::shared_ptr<const LightingGeometry> GeometryCache::compute(const ServedTerra
                                static_cast<double>(around->far.spacing)};
       context = hashBytes(where, sizeof where, context);
     }
-    diskKey = horizonKey(terrain.name() + "/" + std::to_string(key.x) + "," +
-                             std::to_string(key.y) + (key.far ? "" : "/near"),
+    diskKey = horizonKey(terrain.name() + "/" + std::to_string(key.tile->first) + "," +
+                             std::to_string(key.tile->second) + (far ? "" : "/near"),
                          key.level, around->nearField, o, method_->name(), context);
     horizons = disk_->load(diskKey, o.directions, region.w, region.h);
     if (horizons) ++diskHits_;
@@ -346,7 +348,7 @@ std::shared_ptr<const LightingGeometry> GeometryCache::compute(const ServedTerra
                                   region.y0 - around->near.y0, region.w, region.h,
                                   around->near.x0 * around->factor,
                                   around->near.y0 * around->factor, around->factor,
-                                  key.far ? around->levels : none, around->far, o, executor_);
+                                  far ? around->levels : none, around->far, o, executor_);
     if (disk_) disk_->store(diskKey, *horizons);
   }
   return std::make_shared<const LightingGeometry>(field, std::move(*horizons), executor_);
@@ -430,15 +432,16 @@ TilePlan GeometryCache::plan(const ServedTerrain& terrain, int level, int x, int
 }
 
 GeometryCache::Result GeometryCache::get(const ServedTerrain& terrain, int level, int x, int y,
-                                         int directions, bool farField) {
-  Key key{terrain.name(), level, -1, -1, directions,
-          farField || directions <= 0 || !terrain.windowed()};
+                                         const HorizonWork& work) {
+  Key key{terrain.name(), level, std::nullopt, work};
+  // The far field can only be left out of a windowed tile's own geometry.
+  if (auto* p = std::get_if<PlannedDirections>(&key.work); p && !terrain.windowed())
+    p->far_field = true;
   Window region{0, 0, terrain.shape(level).width, terrain.shape(level).height};
   // Per tile: windowed terrains, and flat tiles; in memory, a count of directions is a
   // whole-level geometry of its own.
-  if (terrain.windowed() || directions < 0) {
-    key.x = x;
-    key.y = y;
+  if (terrain.windowed() || std::holds_alternative<FlatTile>(work)) {
+    key.tile = std::make_pair(x, y);
     region = geometryRegion(terrain, level, terrain.tileWindow(level, x, y));
   }
   std::promise<Versioned> promise;
@@ -524,7 +527,8 @@ int GeometryCache::clear(const std::string& terrain, bool tilesOnly) {
     // tilesOnly drops entries still being computed too: one may have read the old heights
     // just before the edit (its requester still gets it; the cache keeps no stale copy).
     if ((terrain.empty() || it->first.terrain == terrain) &&
-        (tilesOnly ? it->first.directions != 0 : it->second.bytes > 0)) {
+        (tilesOnly ? !std::holds_alternative<TerrainDirections>(it->first.work)
+                   : it->second.bytes > 0)) {
       bytes_ -= it->second.bytes;
       lru_.erase(it->second.lru);
       it = entries_.erase(it);
@@ -559,7 +563,7 @@ int GeometryCache::dropTerrain(const std::string& terrain) {
 std::shared_ptr<const LightingGeometry> GeometryCache::cachedLevel(const std::string& terrain,
                                                                    int level) {
   std::lock_guard lock(mutex_);
-  auto it = entries_.find(Key{terrain, level, -1, -1});
+  auto it = entries_.find(Key{terrain, level, std::nullopt, TerrainDirections{}});
   if (it == entries_.end() ||
       it->second.future.wait_for(std::chrono::seconds(0)) != std::future_status::ready)
     return nullptr;
@@ -577,7 +581,7 @@ void GeometryCache::replaceLevel(const std::string& terrain, int level,
   const std::size_t size = footprint(*geometry);
   ready.set_value({std::move(geometry), version});
   std::lock_guard lock(mutex_);
-  const Key key{terrain, level, -1, -1};
+  const Key key{terrain, level, std::nullopt, TerrainDirections{}};
   auto it = entries_.find(key);
   if (it == entries_.end()) {
     lru_.push_front(key);

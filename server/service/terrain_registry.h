@@ -8,8 +8,11 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <shared_mutex>
 #include <string>
+#include <utility>
+#include <variant>
 #include <vector>
 
 #include "engine/adaptive.h"
@@ -41,6 +44,28 @@ struct TerrainOptions {
 struct Window {
   int x0, y0, w, h;
 };
+
+// A tile of a level.
+struct TileRef {
+  int level, x, y;
+  auto operator<=>(const TileRef&) const = default;
+};
+
+// What horizons a geometry is computed with: the terrain's own directions; a count a tile's
+// plan chose (adaptive quality), with or without the far field; or none, for a flat tile
+// that nothing rises above (each texel's horizon its own tangent plane).
+struct TerrainDirections {
+  auto operator<=>(const TerrainDirections&) const = default;
+};
+struct PlannedDirections {
+  int count = 16;
+  bool far_field = true;  // false (windowed terrains): the near window alone
+  auto operator<=>(const PlannedDirections&) const = default;
+};
+struct FlatTile {
+  auto operator<=>(const FlatTile&) const = default;
+};
+using HorizonWork = std::variant<TerrainDirections, PlannedDirections, FlatTile>;
 
 // The size of a level: level l + 1 has (n + 1) / 2 samples per side of level l's n, and
 // twice its cell size.
@@ -147,13 +172,11 @@ class GeometryCache {
     std::uint64_t version = 0;  // the terrain version it was computed from
   };
   // The geometry that covers tile (x, y) of a level, and a margin around it where it has one.
-  // directions > 0 (adaptive quality): that many horizon directions, for an in-memory
-  // terrain as a whole-level geometry, for a windowed one the tile's own from a near window
-  // and the far field; -1: the tile without horizon work (a flat tile that nothing rises
-  // above). farField = false (windowed, directions > 0): the near window alone, as a plan
-  // may choose.
-  Result get(const ServedTerrain& terrain, int level, int x, int y, int directions = 0,
-             bool farField = true);
+  // PlannedDirections: that many horizon directions, for an in-memory terrain as a
+  // whole-level geometry, for a windowed one the tile's own from a near window and (unless
+  // the plan leaves it out) the far field; FlatTile: the tile without horizon work.
+  Result get(const ServedTerrain& terrain, int level, int x, int y,
+             const HorizonWork& work = TerrainDirections{});
   // The plan of a tile for a horizon tolerance (degrees), from the tile's pilot, made once
   // and kept whatever the tolerance; one below what the tile can get is clamped to the
   // smallest it can (TilePlan::clamped_deg). In memory, every tile of the level is piloted
@@ -189,9 +212,9 @@ class GeometryCache {
  private:
   struct Key {
     std::string terrain;
-    int level, x, y;     // x = y = -1: a whole level
-    int directions = 0;  // 0: the terrain's; else as in get()
-    bool far = true;     // false: without the far field, as in get()
+    int level;
+    std::optional<std::pair<int, int>> tile;  // (x, y); none: the whole level
+    HorizonWork work;                         // as in get()
     auto operator<=>(const Key&) const = default;
   };
   // A geometry and the terrain version it was computed from, published together.

@@ -16,18 +16,18 @@ namespace terralux::service {
 
 std::uint16_t halfBits(float value) { return half(value).bits(); }
 
-void encodeTile(std::span<const Rgb> values, int width, int height, v1::Encoding encoding,
+void encodeTile(std::span<const Rgb> values, int width, int height, TileEncoding encoding,
                 double exposure, v1::LightmapTile& tile) {
   const std::size_t n = values.size();
   std::string& data = *tile.mutable_data();
   switch (encoding) {
-    case v1::ENCODING_SRGB8: {
+    case TileEncoding::kSrgb8: {
       const auto bytes = encodeSrgb8(values, exposure);
       data.assign(reinterpret_cast<const char*>(bytes.data()), bytes.size());
       tile.set_encoding(v1::ENCODING_SRGB8);
       return;
     }
-    case v1::ENCODING_EXR: {
+    case TileEncoding::kExr: {
       std::vector<half> px(n * 3);
       for (std::size_t i = 0; i < n; ++i)
         for (int c = 0; c < 3; ++c) px[i * 3 + c] = half(values[i][c]);
@@ -50,7 +50,7 @@ void encodeTile(std::span<const Rgb> values, int width, int height, v1::Encoding
       tile.set_encoding(v1::ENCODING_EXR);
       return;
     }
-    case v1::ENCODING_RGB_FLOAT: {
+    case TileEncoding::kRgbFloat: {
       data.resize(n * 12);
       for (std::size_t i = 0; i < n; ++i)
         for (int c = 0; c < 3; ++c) {
@@ -60,7 +60,7 @@ void encodeTile(std::span<const Rgb> values, int width, int height, v1::Encoding
       tile.set_encoding(v1::ENCODING_RGB_FLOAT);
       return;
     }
-    default: {
+    case TileEncoding::kRgbHalf: {
       data.resize(n * 6);
       for (std::size_t i = 0; i < n; ++i)
         for (int c = 0; c < 3; ++c) {

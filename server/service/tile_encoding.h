@@ -5,12 +5,13 @@
 #include <string>
 
 #include "engine/color.h"
+#include "service/tile_request.h"
 #include "terralux/v1/terralux.pb.h"
 
 namespace terralux::service {
 
 // Fills tile.data and tile.encoding from linear RGB samples (width * height).
-void encodeTile(std::span<const Rgb> values, int width, int height, v1::Encoding encoding,
+void encodeTile(std::span<const Rgb> values, int width, int height, TileEncoding encoding,
                 double exposure, v1::LightmapTile& tile);
 
 // Half-float bits of a float (round to nearest even), as OpenEXR's half.

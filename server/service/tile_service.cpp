@@ -119,45 +119,43 @@ void fillInfo(const ServedTerrain& t, v1::TerrainInfo* info) {
   }
 }
 
-struct TileJob {
-  v1::TileId tile;
-  int step = 0;
-  double azimuthDeg = 0, elevationDeg = 0;
-  std::string time;  // UTC, when the request gave times
-};
-
 // Computes one lit tile into `out`.
-void computeTile(const ServedTerrain& terrain, GeometryCache& cache, const TileJob& job,
-                 LightingParams params, const v1::LightingParameters& request,
-                 const std::string& replica, v1::LightmapTile& out) {
+void computeTile(const ServedTerrain& terrain, GeometryCache& cache, const TileRequest& request,
+                 const TileJob& job, const std::string& replica, v1::LightmapTile& out) {
   const auto t0 = Clock::now();
+  const TileRef& t = job.tile;
   // Adaptive quality: the tile's own plan picks its geometry; else the terrain's.
-  const double tolerance = request.horizon_tolerance_deg();
+  const std::optional<double> tolerance = request.horizon_tolerance_deg;
   TilePlan plan;
   plan.directions = terrain.directions();
-  if (tolerance > 0) plan = cache.plan(terrain, job.tile.level(), job.tile.x(), job.tile.y(), tolerance);
-  const int directions = tolerance <= 0 ? 0 : plan.horizons ? plan.directions : -1;
-  const GeometryCache::Result g =
-      cache.get(terrain, job.tile.level(), job.tile.x(), job.tile.y(), directions,
-                plan.far_field);
-  // Requests and replies give true azimuths; horizons run along the grid, whose north is off
-  // true north by the meridian convergence on projected rasters.
-  params.sun_azimuth = radians(job.azimuthDeg - terrain.convergenceDeg());
-  params.sun_elevation = radians(job.elevationDeg);
+  HorizonWork work = TerrainDirections{};
+  if (tolerance) {
+    plan = cache.plan(terrain, t.level, t.x, t.y, *tolerance);
+    if (plan.horizons)
+      work = PlannedDirections{plan.directions, plan.far_field};
+    else
+      work = FlatTile{};
+  }
+  const GeometryCache::Result g = cache.get(terrain, t.level, t.x, t.y, work);
+  LightingParams params = request.lighting;
+  params.sun_azimuth = job.grid_azimuth;
+  params.sun_elevation = job.elevation;
   const auto t1 = Clock::now();
-  const Window w = terrain.tileWindow(job.tile.level(), job.tile.x(), job.tile.y());
+  const Window w = terrain.tileWindow(t.level, t.x, t.y);
   const Window local{w.x0 - g.x0, w.y0 - g.y0, w.w, w.h};
   const Lightmap lit = relightWindow(
       *g.geometry, {local.x0, local.y0, local.x0 + local.w, local.y0 + local.h}, params);
-  const std::vector<Rgb> values = request.radiance() ? lit.radiance() : lit.irradiance;
+  const std::vector<Rgb> values =
+      request.quantity == TileQuantity::kRadiance ? lit.radiance() : lit.irradiance;
   requireFinite(values, *g.geometry, local);
-  *out.mutable_tile() = job.tile;
+  out.mutable_tile()->set_level(t.level);
+  out.mutable_tile()->set_x(t.x);
+  out.mutable_tile()->set_y(t.y);
   out.set_width(w.w);
   out.set_height(w.h);
-  const double exposure = request.exposure() > 0 ? request.exposure() : 1.0 / 1500;
-  encodeTile(values, w.w, w.h, request.encoding(), exposure, out);
-  out.set_sun_azimuth_deg(job.azimuthDeg);
-  out.set_sun_elevation_deg(degrees(params.sun_elevation));
+  encodeTile(values, w.w, w.h, request.encoding, request.exposure, out);
+  out.set_sun_azimuth_deg(job.azimuth_deg);
+  out.set_sun_elevation_deg(job.elevation_deg);
   out.set_step(job.step);
   out.set_time(job.time);
   out.set_terrain_version(g.version);
@@ -166,12 +164,12 @@ void computeTile(const ServedTerrain& terrain, GeometryCache& cache, const TileJ
   out.mutable_stats()->set_relight_seconds(since(t1));
   out.mutable_stats()->set_replica(replica);
   v1::TileQuality& quality = *out.mutable_quality();
-  quality.set_adaptive(tolerance > 0);
+  quality.set_adaptive(tolerance.has_value());
   quality.set_directions(plan.horizons ? plan.directions : 0);
   quality.set_horizons_skipped(!plan.horizons);
-  quality.set_estimate_deg(tolerance > 0 ? plan.estimate_deg : 0);
-  quality.set_far_field_skipped(tolerance > 0 && plan.horizons && !plan.far_field);
-  quality.set_tolerance_clamped_deg(tolerance > 0 ? plan.clamped_deg : 0);
+  quality.set_estimate_deg(tolerance ? plan.estimate_deg : 0);
+  quality.set_far_field_skipped(tolerance && plan.horizons && !plan.far_field);
+  quality.set_tolerance_clamped_deg(tolerance ? plan.clamped_deg : 0);
   quality.set_interreflection_skipped(lit.interreflection_skipped);
   quality.set_interreflection_bound(lit.interreflection_bound);
   (void)t0;
@@ -187,7 +185,7 @@ namespace {
 // columns), or the status that refuses it.
 grpc::Status planStream(const TerrainRegistry& terrains, const ServiceLimits& limits,
                         const v1::StreamLightmapsRequest& request, const ServedTerrain*& terrain,
-                        LightingParams& params, std::vector<TileJob>& jobs) {
+                        TileRequest& tileRequest, std::vector<TileJob>& jobs) {
   v1::TileId first;
   first.set_level(request.level());
   first.set_x(request.x0());
@@ -202,10 +200,11 @@ grpc::Status planStream(const TerrainRegistry& terrains, const ServiceLimits& li
   if (request.x1() < request.x0() || request.y1() < request.y0())
     return invalid("empty region: x1 < x0 or y1 < y0");
   try {
-    params = lightingFromRequest(request.lighting(), terrain);
+    tileRequest = tileRequestFrom(request.lighting(), terrain);
   } catch (const InvalidInput& e) {
     return invalid(e.what());
   }
+  const LightingParams& params = tileRequest.lighting;
   if (request.steps() < 0) return invalid("steps must be >= 0");
   if (request.steps() > 0 && request.lighting().time().empty() &&
       !std::isfinite(request.azimuth_end_deg()))
@@ -255,15 +254,7 @@ grpc::Status planStream(const TerrainRegistry& terrains, const ServiceLimits& li
     }
     for (int y = request.y0(); y <= request.y1(); ++y)
       for (int x = request.x0(); x <= request.x1(); ++x) {
-        TileJob j;
-        j.tile.set_level(request.level());
-        j.tile.set_x(x);
-        j.tile.set_y(y);
-        j.step = step;
-        j.azimuthDeg = az;
-        j.elevationDeg = el;
-        j.time = when;
-        jobs.push_back(j);
+        jobs.push_back(jobFor(*terrain, {request.level(), x, y}, step, az, el, when));
       }
   }
   return grpc::Status::OK;
@@ -438,10 +429,10 @@ grpc::ServerUnaryReactor* TileService::GetLightmap(grpc::CallbackServerContext* 
                                                    v1::LightmapTile* response) {
   const ServedTerrain* terrain = nullptr;
   grpc::Status s = checkTile(terrains_, request->terrain(), request->tile(), &terrain);
-  LightingParams params;
+  TileRequest tileRequest;
   if (s.ok()) {
     try {
-      params = lightingFromRequest(request->lighting(), terrain);
+      tileRequest = tileRequestFrom(request->lighting(), terrain);
     } catch (const InvalidInput& e) {
       s = invalid(e.what());
     }
@@ -449,10 +440,13 @@ grpc::ServerUnaryReactor* TileService::GetLightmap(grpc::CallbackServerContext* 
   if (!s.ok()) return refused(context, "GetLightmap", request->terrain(), s);
   return onWorker(context, "GetLightmap", request->terrain(),
                   [=, this](std::uint64_t id, std::string& detail) -> grpc::Status {
-    const TileJob job{request->tile(), 0, degrees(params.sun_azimuth),
-                      degrees(params.sun_elevation), request->lighting().time()};
+    const v1::TileId& tile = request->tile();
+    const TileJob job = jobFor(*terrain, {tile.level(), tile.x(), tile.y()}, 0,
+                               degrees(tileRequest.lighting.sun_azimuth),
+                               degrees(tileRequest.lighting.sun_elevation),
+                               request->lighting().time());
     try {
-      computeTile(*terrain, cache_, job, params, request->lighting(), limits_.replica, *response);
+      computeTile(*terrain, cache_, tileRequest, job, limits_.replica, *response);
       ++computed_;
     } catch (const std::exception& e) {
       return failedTile(e, id, detail);
@@ -722,11 +716,11 @@ class TileService::LightmapStream final : public StreamReactor<v1::LightmapTile>
  public:
   LightmapStream(TileService& service, grpc::CallbackServerContext* context, std::uint64_t id,
                  Clock::time_point t0, const v1::StreamLightmapsRequest& request,
-                 const ServedTerrain* terrain, const LightingParams& params,
+                 const ServedTerrain* terrain, TileRequest tileRequest,
                  std::vector<TileJob> jobs)
       : service_(service), id_(id), t0_(t0), terrainName_(request.terrain()),
-        client_(clientOf(*context)), terrain_(terrain), params_(params),
-        lighting_(request.lighting()), jobs_(std::move(jobs)),
+        client_(clientOf(*context)), terrain_(terrain),
+        request_(std::move(tileRequest)), jobs_(std::move(jobs)),
         window_(2 * static_cast<std::size_t>(std::max(1, service.workers_.workers()))) {
     const grpc::Status s = service_.openStream(*context, slot_);
     {
@@ -764,8 +758,7 @@ class TileService::LightmapStream final : public StreamReactor<v1::LightmapTile>
     grpc::Status failed;
     std::string detail;
     try {
-      computeTile(*terrain_, service_.cache_, jobs_[i], params_, lighting_,
-                  service_.limits_.replica, tile);
+      computeTile(*terrain_, service_.cache_, request_, jobs_[i], service_.limits_.replica, tile);
       ++service_.computed_;
     } catch (const std::exception& e) {
       failed = failedTile(e, id_, detail);
@@ -820,8 +813,7 @@ class TileService::LightmapStream final : public StreamReactor<v1::LightmapTile>
   const Clock::time_point t0_;
   const std::string terrainName_, client_;
   const ServedTerrain* terrain_;
-  const LightingParams params_;
-  const v1::LightingParameters lighting_;
+  const TileRequest request_;
   const std::vector<TileJob> jobs_;
   const std::size_t window_;
   std::optional<Slot> slot_;
@@ -837,16 +829,16 @@ grpc::ServerWriteReactor<v1::LightmapTile>* TileService::StreamLightmaps(
   const std::uint64_t requestId = log_.nextId();
   const auto t0 = Clock::now();
   std::vector<TileJob> jobs;
-  LightingParams params;
+  TileRequest tileRequest;
   const ServedTerrain* terrain = nullptr;
-  grpc::Status status = planStream(terrains_, limits_, *request, terrain, params, jobs);
+  grpc::Status status = planStream(terrains_, limits_, *request, terrain, tileRequest, jobs);
   if (status.ok() && shuttingDown_) status = kShuttingDown;
   if (!status.ok()) {
     log_.write({"StreamLightmaps", request->terrain(), 0, status, since(t0), requestId, ""});
     return new Refused<v1::LightmapTile>(status);
   }
-  return new LightmapStream(*this, context, requestId, t0, *request, terrain, params,
-                            std::move(jobs));
+  return new LightmapStream(*this, context, requestId, t0, *request, terrain,
+                            std::move(tileRequest), std::move(jobs));
 }
 
 // One WatchTerrain call: subscribed to the feed, it writes each change as it comes (the

@@ -81,7 +81,7 @@ TEST(Budget, ALevelPlanFitsTheMemoryBudget) {
       EXPECT_EQ(p.directions, most) << t;
       EXPECT_NEAR(p.clamped_deg, std::hypot(p.e16_deg * std::pow(16.0 / most, 1.22), 0.025) * 1.15,
                   1e-9) << t;
-      EXPECT_TRUE(cache.get(*terrain, 0, 1, 2, p.directions).geometry);
+      EXPECT_TRUE(cache.get(*terrain, 0, 1, 2, PlannedDirections{p.directions}).geometry);
     }
   EXPECT_EQ(cache.computations(), 2);  // the fixed level and the clamped one, once each
   EXPECT_LE(cache.bytes(), std::size_t{16} << 20);

@@ -25,12 +25,12 @@ TEST(TileMargin, ATilesGeometryReachesTheMarginPastIt) {
   ThreadPool pool(2);
   GeometryCache cache(64u << 20, pool);
   const int m = GeometryCache::tileMargin();
-  const auto inner = cache.get(*terrain, 0, 1, 1, -1);
+  const auto inner = cache.get(*terrain, 0, 1, 1, FlatTile{});
   EXPECT_EQ(inner.x0, 64 - m);
   EXPECT_EQ(inner.y0, 64 - m);
   EXPECT_EQ(inner.geometry->width, 65 + 2 * m);
   EXPECT_EQ(inner.geometry->height, 65 + 2 * m);
-  const auto corner = cache.get(*terrain, 0, 0, 0, -1);
+  const auto corner = cache.get(*terrain, 0, 0, 0, FlatTile{});
   EXPECT_EQ(corner.x0, 0);
   EXPECT_EQ(corner.geometry->width, 65 + m);
 }

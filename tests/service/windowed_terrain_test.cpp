@@ -158,7 +158,8 @@ TEST(WindowedTerrain, AdaptivePlansPerTileWindowedAndPerLevelInMemory) {
       ASSERT_TRUE(w.horizons);
       windowedCounts.insert(w.directions);
       if ((tx + ty) % 2) continue;  // half the tiles' geometry: time
-      const auto tile = b.windowedCache.get(*b.windowed, level, tx, ty, w.directions, w.far_field);
+      const auto tile = b.windowedCache.get(*b.windowed, level, tx, ty,
+                                                PlannedDirections{w.directions, w.far_field});
       const double e = measuredError(tile.geometry->horizons, tile.x0, tile.y0, truth,
                                      b.windowed->tileWindow(level, tx, ty));
       worstWindowed = std::max(worstWindowed, e);
@@ -195,11 +196,12 @@ TEST(WindowedTerrain, AdaptivePlansPerTileWindowedAndPerLevelInMemory) {
     }
   std::printf("  windowed tiles chose %zu different counts; the level in memory %d\n",
               windowedCounts.size(), levelDirections);
-  const auto whole = b.memoryCache.get(*b.memory, level, 1, 1, levelDirections);
+  const auto whole = b.memoryCache.get(*b.memory, level, 1, 1, PlannedDirections{levelDirections});
   EXPECT_EQ(whole.geometry->directions, levelDirections);
   EXPECT_EQ(whole.geometry->width, b.memory->shape(level).width);
   const TilePlan w = b.windowedCache.plan(*b.windowed, level, 1, 1, tolerance);
-  const auto tile = b.windowedCache.get(*b.windowed, level, 1, 1, w.directions, w.far_field);
+  const auto tile = b.windowedCache.get(*b.windowed, level, 1, 1,
+                                              PlannedDirections{w.directions, w.far_field});
   EXPECT_EQ(tile.geometry->directions, w.directions);
   EXPECT_LE(tile.geometry->width, 64 + 1 + 2 * GeometryCache::tileMargin());
 }
