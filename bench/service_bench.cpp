@@ -17,7 +17,8 @@
 #include "client.h"
 #include "engine/math.h"
 #include "engine/terrain_generator.h"
-#include "service/tile_encoding.h"
+#include "service/request_translation.h"
+#include "service/tile_compute.h"
 #include "service/tile_service.h"
 
 namespace terralux::service {
@@ -74,40 +75,13 @@ v1::StreamLightmapsRequest allTiles() {
   return r;
 }
 
-// One tile of the service's work without the service: the same steps, in the same order, as
-// computeTile in server/service/tile_service.cpp for a warm tile at a fixed direction count
-// (the cached geometry, the sun turned into grid radians, the window relit with its apron, the
-// finiteness check, the RGB-half encoding into the reply message, its stats, the size check).
-// What is left out is what the service adds: gRPC, the reactors, the scheduler's queues and
-// the request log. Keep it in step with computeTile, or the ratio measures nothing.
-void sameWorkTile(const ServedTerrain& t, GeometryCache& cache, const LightingParams& lighting,
+// One tile of the service's work without the service: computeTile itself (the function the
+// service's workers run), on a request and job made as the service makes them. What is left
+// out is what the service adds: gRPC, the reactors, the scheduler's queues and the request log.
+void sameWorkTile(const ServedTerrain& t, GeometryCache& cache, const TileRequest& request,
                   int x, int y, v1::LightmapTile& out) {
-  const GeometryCache::Result g = cache.get(t, 0, x, y, 0, true);
-  LightingParams params = lighting;
-  params.sun_azimuth = radians(135 - t.convergenceDeg());
-  params.sun_elevation = radians(35);
-  const Window w = t.tileWindow(0, x, y);
-  const Window local{w.x0 - g.x0, w.y0 - g.y0, w.w, w.h};
-  InterreflectionSkip skip;
-  const std::vector<Rgb> values = relightTile(*g.geometry, local, params, false, &skip);
-  for (int r = 0; r < local.h; ++r)
-    for (int c = 0; c < local.w; ++c) {
-      const Rgb& v = values[static_cast<std::size_t>(r) * local.w + c];
-      const std::size_t i = static_cast<std::size_t>(local.y0 + r) * g.geometry->width + local.x0 + c;
-      if (!g.geometry->voids[i] && !(std::isfinite(v.r) && std::isfinite(v.g) && std::isfinite(v.b)))
-        throw std::runtime_error("non-finite lightmap");
-    }
-  out.mutable_tile()->set_x(x);
-  out.mutable_tile()->set_y(y);
-  out.set_width(w.w);
-  out.set_height(w.h);
-  encodeTile(values, w.w, w.h, v1::ENCODING_UNSPECIFIED, 1.0 / 1500, out);
-  out.set_sun_azimuth_deg(135);
-  out.set_sun_elevation_deg(35);
-  out.set_terrain_version(g.version);
-  out.mutable_stats()->set_horizon_cache_hit(g.hit);
-  out.mutable_stats()->set_replica("");
-  out.mutable_quality()->set_interreflection_bound(skip.bound);
+  const TileJob job = jobFor(t, TileRef{0, x, y}, 0, 135, 35, "");
+  computeTile(t, cache, request, job, "", out);
   benchmark::DoNotOptimize(out.ByteSizeLong());
 }
 
@@ -118,7 +92,7 @@ void sameWorkTile(const ServedTerrain& t, GeometryCache& cache, const LightingPa
 // it, and it queued a job every ~10 ms.)
 void sameWorkTiles(Fixture& f) {
   const ServedTerrain& t = *f.registry.find("demo");
-  const LightingParams p = lightingFromRequest(allTiles().lighting(), &t);  // as planStream
+  const TileRequest request = tileRequestFrom(allTiles().lighting(), &t);  // as planStream
   std::vector<v1::LightmapTile> tiles(16);
   std::mutex m;
   std::condition_variable cv;
@@ -126,7 +100,7 @@ void sameWorkTiles(Fixture& f) {
   std::function<void()> queueNext = [&] {  // with m held
     if (next == 16) return;
     f.pool.submit([&, i = next] {
-      sameWorkTile(t, f.cache, p, i % 4, i / 4, tiles[i]);
+      sameWorkTile(t, f.cache, request, i % 4, i / 4, tiles[i]);
       std::lock_guard lock(m);
       queueNext();
       if (--left == 0) cv.notify_one();

@@ -5,6 +5,7 @@ add_library(terralux_service
   disk_cache.cpp
   terrain_registry.cpp
   tile_encoding.cpp
+  tile_compute.cpp
   tile_service.cpp
   terrain_edits.cpp
   change_feed.cpp

@@ -113,27 +113,34 @@ LightingParams lightingFromRequest(const v1::LightingParameters& r, const Served
   return p;
 }
 
-std::vector<Rgb> relightTile(const LightingGeometry& level, const Window& w,
-                             const LightingParams& params, bool radiance,
-                             InterreflectionSkip* skip) {
-  const int apron =
-      params.interreflection == InterreflectionMode::kNeighbourhood ? params.interreflection_radius : 0;
-  const int x0 = std::max(0, w.x0 - apron), y0 = std::max(0, w.y0 - apron);
-  const int x1 = std::min(level.width, w.x0 + w.w + apron);
-  const int y1 = std::min(level.height, w.y0 + w.h + apron);
-  const LightingGeometry part = level.window(x0, y0, x1 - x0, y1 - y0);
-  InlineExecutor inline_;
-  LightingParams p = params;
-  p.interreflection_texels = {w.x0 - x0, w.y0 - y0, w.x0 - x0 + w.w, w.y0 - y0 + w.h};
-  const Lightmap lm = relight(part, p, inline_);
-  if (skip) *skip = {lm.interreflection_bound, lm.interreflection_skipped};
-  const Rgb k = radiance ? params.albedo * static_cast<float>(1 / kPi) : Rgb{1, 1, 1};
-  std::vector<Rgb> out(static_cast<std::size_t>(w.w) * w.h);
-  for (int r = 0; r < w.h; ++r)
-    for (int c = 0; c < w.w; ++c)
-      out[static_cast<std::size_t>(r) * w.w + c] =
-          lm.irradiance[static_cast<std::size_t>(w.y0 - y0 + r) * part.width + (w.x0 - x0 + c)] * k;
+TileRequest tileRequestFrom(const v1::LightingParameters& r, const ServedTerrain* terrain) {
+  TileRequest out;
+  out.lighting = lightingFromRequest(r, terrain);  // validates every field
+  if (r.horizon_tolerance_deg() > 0) out.horizon_tolerance_deg = r.horizon_tolerance_deg();
+  switch (r.encoding()) {
+    case v1::ENCODING_SRGB8: out.encoding = TileEncoding::kSrgb8; break;
+    case v1::ENCODING_EXR: out.encoding = TileEncoding::kExr; break;
+    case v1::ENCODING_RGB_FLOAT: out.encoding = TileEncoding::kRgbFloat; break;
+    default: out.encoding = TileEncoding::kRgbHalf; break;  // UNSPECIFIED, RGB_HALF
+  }
+  if (r.exposure() > 0) out.exposure = r.exposure();
+  out.quantity = r.radiance() ? TileQuantity::kRadiance : TileQuantity::kIrradiance;
   return out;
+}
+
+TileJob jobFor(const ServedTerrain& terrain, const TileRef& tile, int step, double azimuthDeg,
+               double elevationDeg, std::string time) {
+  TileJob j;
+  j.tile = tile;
+  j.step = step;
+  // Requests and replies give true azimuths; horizons run along the grid, whose north is off
+  // true north by the meridian convergence on projected rasters.
+  j.grid_azimuth = radians(azimuthDeg - terrain.convergenceDeg());
+  j.elevation = radians(elevationDeg);
+  j.azimuth_deg = azimuthDeg;
+  j.elevation_deg = degrees(j.elevation);
+  j.time = std::move(time);
+  return j;
 }
 
 }  // namespace terralux::service

@@ -1,6 +1,5 @@
 // The API's requests translated into the engine's terms, once, at the boundary: lighting
-// parameters (the sun from a direction or a time and place), request times, and a tile's
-// window relit exactly as the engine lights the whole geometry.
+// parameters (the sun from a direction or a time and place) and request times.
 #pragma once
 
 #include <string>
@@ -9,6 +8,7 @@
 #include "engine/lightmap.h"
 #include "geo/sun_position.h"
 #include "service/terrain_registry.h"
+#include "service/tile_request.h"
 #include "terralux/v1/terralux.pb.h"
 
 namespace terralux::service {
@@ -18,18 +18,10 @@ namespace terralux::service {
 LightingParams lightingFromRequest(const v1::LightingParameters& request,
                                    const ServedTerrain* terrain = nullptr);
 
-// A tile's lightmap from a geometry that covers it (`window` in the geometry's own samples),
-// exactly as the engine computes that window of the whole geometry: it is relit with an
-// apron wide enough for the interreflection box, as far as the geometry reaches. With an
-// interreflection tolerance the bound is over the window's texels; `skip`, when given, says
-// what became of the interreflection (Lightmap's bound and skipped).
-struct InterreflectionSkip {
-  double bound = 0;
-  bool skipped = false;
-};
-std::vector<Rgb> relightTile(const LightingGeometry& level, const Window& window,
-                             const LightingParams& params, bool radiance,
-                             InterreflectionSkip* skip = nullptr);
+// The tile request (lighting, quality, output) of the API's lighting; throws InvalidInput
+// naming the bad field. Its lighting's sun is the request's true sun until jobs are made.
+TileRequest tileRequestFrom(const v1::LightingParameters& request,
+                            const ServedTerrain* terrain = nullptr);
 
 // A request's time (ISO 8601 with an offset); throws InvalidInput naming `field`.
 geo::UtcTime parseRequestTime(const std::string& field, const std::string& text);

@@ -8,6 +8,7 @@
 
 #include "engine/far_field.h"
 #include "engine/horizon.h"
+#include "engine/window_lighting.h"
 
 namespace terralux::service {
 
@@ -205,10 +206,10 @@ HorizonOptions horizonOptionsFor(const ServedTerrain& terrain) {
 
 namespace {
 
-// A tile's geometry covers the tile and kTileMargin around it (clipped to the level).
+// A tile's geometry covers the tile and tileMargin() around it (clipped to the level).
 Window geometryRegion(const ServedTerrain& terrain, int level, const Window& t) {
   const LevelShape& s = terrain.shape(level);
-  constexpr int m = GeometryCache::kTileMargin;
+  const int m = GeometryCache::tileMargin();
   const int x0 = std::max(0, t.x0 - m), y0 = std::max(0, t.y0 - m);
   return {x0, y0, std::min(s.width, t.x0 + t.w + m) - x0, std::min(s.height, t.y0 + t.h + m) - y0};
 }
@@ -230,14 +231,15 @@ std::unique_ptr<TileSurroundings> tileSurroundings(const ServedTerrain& terrain,
                                                    const LevelWindow& levelWindow) {
   auto out = std::make_unique<TileSurroundings>();
   const LevelShape& s = terrain.shape(level);
-  const int apron = std::max(terrain.options().apron, GeometryCache::kTileMargin + 1);
+  const int margin = GeometryCache::tileMargin();
+  const int apron = std::max(terrain.options().apron, margin + 1);
   const int nx0 = std::max(0, region.x0 - apron), ny0 = std::max(0, region.y0 - apron);
   out->near = {nx0, ny0, std::min(s.width, region.x0 + region.w + apron) - nx0,
                std::min(s.height, region.y0 + region.h + apron) - ny0};
   out->nearField = levelWindow(level, out->near);
   out->factor = 1 << level;
   // The region lies at least (apron - margin) samples inside the near window.
-  out->far.near_distance = (apron - GeometryCache::kTileMargin) * std::min(s.dx, s.dy);
+  out->far.near_distance = (apron - margin) * std::min(s.dx, s.dy);
   // A clipmap for the far field: the near window itself, then for each level not held a
   // window reaching kClipReach of its samples beyond the region (where the far field
   // moves on to the next level), then the held levels.
@@ -271,15 +273,16 @@ std::shared_ptr<const LightingGeometry> GeometryCache::compute(const ServedTerra
                                                                const Key& key,
                                                                const Window& region) {
   HorizonOptions o = horizonOptionsFor(terrain);
-  if (key.directions > 0) o.directions = key.directions;
-  const auto sweep = makeHorizonMethod("sweep");
+  const auto* planned = std::get_if<PlannedDirections>(&key.work);
+  if (planned) o.directions = planned->count;
+  const bool far = !planned || planned->far_field;
   // Windows of a level: held levels are cropped directly (the caller holds the edit lock of
   // an in-memory terrain), the others read from the raster.
   auto levelWindow = [&](int level, const Window& w) {
     return level >= terrain.firstHeldLevel() ? crop(terrain.heldLevel(level), w)
                                              : terrain.heights(level, w);
   };
-  if (key.directions == -1) {
+  if (std::holds_alternative<FlatTile>(key.work)) {
     // Planned flat, with nothing rising above it: no horizon work; each texel's horizon is
     // its own tangent plane, which is what a sweep finds on such ground.
     const Heightfield field = levelWindow(key.level, region);
@@ -296,17 +299,17 @@ std::shared_ptr<const LightingGeometry> GeometryCache::compute(const ServedTerra
     }
     return std::make_shared<const LightingGeometry>(field, std::move(none), executor_);
   }
-  if (key.x < 0) {
+  if (!key.tile) {
     const Heightfield& f = terrain.heldLevel(key.level);
     std::optional<HorizonField> horizons;
     std::string diskKey;
     if (disk_) {
-      diskKey = horizonKey(terrain.name(), key.level, f, o, "sweep");
+      diskKey = horizonKey(terrain.name(), key.level, f, o, method_->name());
       horizons = disk_->load(diskKey, o.directions, f.width(), f.height());
       if (horizons) ++diskHits_;
     }
     if (!horizons) {
-      horizons = sweep->compute(f, o, executor_);
+      horizons = method_->compute(f, o, executor_);
       if (disk_) disk_->store(diskKey, *horizons);
     }
     return std::make_shared<const LightingGeometry>(f, std::move(*horizons), executor_);
@@ -321,7 +324,7 @@ std::shared_ptr<const LightingGeometry> GeometryCache::compute(const ServedTerra
   if (disk_) {
     // The far field reads the clipmap windows and the held levels, from the window's place.
     std::uint64_t context = 0;
-    if (key.far) {
+    if (far) {
       context = terrain.heldLevelsDigest();
       for (const Heightfield& w : around->windows) {
         context = hashBytes(w.heights().data(), w.size() * sizeof(float), context);
@@ -334,19 +337,19 @@ std::shared_ptr<const LightingGeometry> GeometryCache::compute(const ServedTerra
                                static_cast<double>(around->far.spacing)};
       context = hashBytes(where, sizeof where, context);
     }
-    diskKey = horizonKey(terrain.name() + "/" + std::to_string(key.x) + "," +
-                             std::to_string(key.y) + (key.far ? "" : "/near"),
-                         key.level, around->nearField, o, "sweep", context);
+    diskKey = horizonKey(terrain.name() + "/" + std::to_string(key.tile->first) + "," +
+                             std::to_string(key.tile->second) + (far ? "" : "/near"),
+                         key.level, around->nearField, o, method_->name(), context);
     horizons = disk_->load(diskKey, o.directions, region.w, region.h);
     if (horizons) ++diskHits_;
   }
   if (!horizons) {
     const std::vector<HeightLevel> none;  // a plan that leaves the far field out
-    horizons = nearAndFarHorizons(*sweep, around->nearField, region.x0 - around->near.x0,
+    horizons = nearAndFarHorizons(*method_, around->nearField, region.x0 - around->near.x0,
                                   region.y0 - around->near.y0, region.w, region.h,
                                   around->near.x0 * around->factor,
                                   around->near.y0 * around->factor, around->factor,
-                                  key.far ? around->levels : none, around->far, o, executor_);
+                                  far ? around->levels : none, around->far, o, executor_);
     if (disk_) disk_->store(diskKey, *horizons);
   }
   return std::make_shared<const LightingGeometry>(field, std::move(*horizons), executor_);
@@ -430,15 +433,16 @@ TilePlan GeometryCache::plan(const ServedTerrain& terrain, int level, int x, int
 }
 
 GeometryCache::Result GeometryCache::get(const ServedTerrain& terrain, int level, int x, int y,
-                                         int directions, bool farField) {
-  Key key{terrain.name(), level, -1, -1, directions,
-          farField || directions <= 0 || !terrain.windowed()};
+                                         const HorizonWork& work) {
+  Key key{terrain.name(), level, std::nullopt, work};
+  // The far field can only be left out of a windowed tile's own geometry.
+  if (auto* p = std::get_if<PlannedDirections>(&key.work); p && !terrain.windowed())
+    p->far_field = true;
   Window region{0, 0, terrain.shape(level).width, terrain.shape(level).height};
   // Per tile: windowed terrains, and flat tiles; in memory, a count of directions is a
   // whole-level geometry of its own.
-  if (terrain.windowed() || directions < 0) {
-    key.x = x;
-    key.y = y;
+  if (terrain.windowed() || std::holds_alternative<FlatTile>(work)) {
+    key.tile = std::make_pair(x, y);
     region = geometryRegion(terrain, level, terrain.tileWindow(level, x, y));
   }
   std::promise<Versioned> promise;
@@ -524,7 +528,8 @@ int GeometryCache::clear(const std::string& terrain, bool tilesOnly) {
     // tilesOnly drops entries still being computed too: one may have read the old heights
     // just before the edit (its requester still gets it; the cache keeps no stale copy).
     if ((terrain.empty() || it->first.terrain == terrain) &&
-        (tilesOnly ? it->first.directions != 0 : it->second.bytes > 0)) {
+        (tilesOnly ? !std::holds_alternative<TerrainDirections>(it->first.work)
+                   : it->second.bytes > 0)) {
       bytes_ -= it->second.bytes;
       lru_.erase(it->second.lru);
       it = entries_.erase(it);
@@ -536,10 +541,30 @@ int GeometryCache::clear(const std::string& terrain, bool tilesOnly) {
   return dropped;
 }
 
+int GeometryCache::tileMargin() { return relightApron(LightingParams{}); }
+
+int GeometryCache::dropTerrain(const std::string& terrain) {
+  std::lock_guard lock(mutex_);
+  for (auto it = pilots_.begin(); it != pilots_.end();)
+    it = std::get<0>(it->first) == terrain ? pilots_.erase(it) : std::next(it);
+  int dropped = 0;
+  for (auto it = entries_.begin(); it != entries_.end();) {
+    if (it->first.terrain != terrain) {
+      ++it;
+      continue;
+    }
+    bytes_ -= it->second.bytes;
+    lru_.erase(it->second.lru);
+    it = entries_.erase(it);
+    ++dropped;
+  }
+  return dropped;
+}
+
 std::shared_ptr<const LightingGeometry> GeometryCache::cachedLevel(const std::string& terrain,
                                                                    int level) {
   std::lock_guard lock(mutex_);
-  auto it = entries_.find(Key{terrain, level, -1, -1});
+  auto it = entries_.find(Key{terrain, level, std::nullopt, TerrainDirections{}});
   if (it == entries_.end() ||
       it->second.future.wait_for(std::chrono::seconds(0)) != std::future_status::ready)
     return nullptr;
@@ -557,7 +582,7 @@ void GeometryCache::replaceLevel(const std::string& terrain, int level,
   const std::size_t size = footprint(*geometry);
   ready.set_value({std::move(geometry), version});
   std::lock_guard lock(mutex_);
-  const Key key{terrain, level, -1, -1};
+  const Key key{terrain, level, std::nullopt, TerrainDirections{}};
   auto it = entries_.find(key);
   if (it == entries_.end()) {
     lru_.push_front(key);

@@ -8,13 +8,17 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <shared_mutex>
 #include <string>
+#include <utility>
+#include <variant>
 #include <vector>
 
 #include "engine/adaptive.h"
 #include "engine/executor.h"
 #include "engine/far_field.h"
+#include "engine/horizon.h"
 #include "engine/lighting_geometry.h"
 #include "engine/terrain_edit.h"
 #include "engine/terrain_generator.h"
@@ -40,6 +44,28 @@ struct TerrainOptions {
 struct Window {
   int x0, y0, w, h;
 };
+
+// A tile of a level.
+struct TileRef {
+  int level, x, y;
+  auto operator<=>(const TileRef&) const = default;
+};
+
+// What horizons a geometry is computed with: the terrain's own directions; a count a tile's
+// plan chose (adaptive quality), with or without the far field; or none, for a flat tile
+// that nothing rises above (each texel's horizon its own tangent plane).
+struct TerrainDirections {
+  auto operator<=>(const TerrainDirections&) const = default;
+};
+struct PlannedDirections {
+  int count = 16;
+  bool far_field = true;  // false (windowed terrains): the near window alone
+  auto operator<=>(const PlannedDirections&) const = default;
+};
+struct FlatTile {
+  auto operator<=>(const FlatTile&) const = default;
+};
+using HorizonWork = std::variant<TerrainDirections, PlannedDirections, FlatTile>;
 
 // The size of a level: level l + 1 has (n + 1) / 2 samples per side of level l's n, and
 // twice its cell size.
@@ -131,8 +157,12 @@ class ServedTerrain {
 class GeometryCache {
  public:
   // disk, when given, keeps horizons across restarts (and replicas sharing its folder).
-  GeometryCache(std::size_t budgetBytes, Executor& executor, DiskCache* disk = nullptr)
-      : budget_(budgetBytes), executor_(executor), disk_(disk) {}
+  // Horizons come from the engine's method of that name (makeHorizonMethod; InvalidInput
+  // for an unknown one); the name is part of every disk key.
+  GeometryCache(std::size_t budgetBytes, Executor& executor, DiskCache* disk = nullptr,
+                std::string_view horizonMethod = "sweep")
+      : budget_(budgetBytes), executor_(executor), disk_(disk),
+        method_(makeHorizonMethod(horizonMethod)) {}
 
   struct Result {
     std::shared_ptr<const LightingGeometry> geometry;
@@ -142,13 +172,11 @@ class GeometryCache {
     std::uint64_t version = 0;  // the terrain version it was computed from
   };
   // The geometry that covers tile (x, y) of a level, and a margin around it where it has one.
-  // directions > 0 (adaptive quality): that many horizon directions, for an in-memory
-  // terrain as a whole-level geometry, for a windowed one the tile's own from a near window
-  // and the far field; -1: the tile without horizon work (a flat tile that nothing rises
-  // above). farField = false (windowed, directions > 0): the near window alone, as a plan
-  // may choose.
-  Result get(const ServedTerrain& terrain, int level, int x, int y, int directions = 0,
-             bool farField = true);
+  // PlannedDirections: that many horizon directions, for an in-memory terrain as a
+  // whole-level geometry, for a windowed one the tile's own from a near window and (unless
+  // the plan leaves it out) the far field; FlatTile: the tile without horizon work.
+  Result get(const ServedTerrain& terrain, int level, int x, int y,
+             const HorizonWork& work = TerrainDirections{});
   // The plan of a tile for a horizon tolerance (degrees), from the tile's pilot, made once
   // and kept whatever the tolerance; one below what the tile can get is clamped to the
   // smallest it can (TilePlan::clamped_deg). In memory, every tile of the level is piloted
@@ -171,16 +199,22 @@ class GeometryCache {
   void replaceLevel(const std::string& terrain, int level,
                     std::shared_ptr<const LightingGeometry> geometry, std::uint64_t version);
   Executor& executor() { return executor_; }
+  const HorizonMethod& method() const { return *method_; }
+  // Drops every entry of a terrain, those being computed too (their requesters still get
+  // them): for an edit that cannot bring the cached levels up to date. Returns how many.
+  int dropTerrain(const std::string& terrain);
 
-  // Texels of margin kept around a windowed tile (the interreflection window's reach).
-  static constexpr int kTileMargin = 16;
+  // Texels of margin kept around a per-tile geometry: what lighting the tile reads past it
+  // (relightApron) for the lighting requests get. Requests cannot set the interreflection
+  // radius (lightingFromRequest keeps the engine's), so that is the engine's default's.
+  static int tileMargin();
 
  private:
   struct Key {
     std::string terrain;
-    int level, x, y;     // x = y = -1: a whole level
-    int directions = 0;  // 0: the terrain's; else as in get()
-    bool far = true;     // false: without the far field, as in get()
+    int level;
+    std::optional<std::pair<int, int>> tile;  // (x, y); none: the whole level
+    HorizonWork work;                         // as in get()
     auto operator<=>(const Key&) const = default;
   };
   // A geometry and the terrain version it was computed from, published together.
@@ -200,6 +234,7 @@ class GeometryCache {
   std::size_t budget_;
   Executor& executor_;
   DiskCache* disk_;
+  std::unique_ptr<const HorizonMethod> method_;
   std::atomic<int> diskHits_{0}, pilots_run_{0};
   mutable std::mutex mutex_;
   std::map<Key, Entry> entries_;  // guarded by mutex_

@@ -378,7 +378,7 @@ int run(const std::string& command, const Options& o) {
       progress("meridian convergence " + std::to_string(degrees(gamma.min())) + " to " +
                std::to_string(degrees(gamma.max())) + " degrees: " +
                std::to_string(trueAzimuthRuns(gamma, tolerance)) + " runs for true azimuths");
-    const HorizonField horizons = terrain.row_dx.empty()
+    HorizonField horizons = terrain.row_dx.empty()
                                       ? trueAzimuthHorizons(*method, f, ho, gamma, tolerance, pool)
                                       : gridHorizons(*method, terrain, ho, o, pool);
     progress("horizons done in " + std::to_string(secondsSince(t0)) + " s");
