@@ -31,7 +31,8 @@ uniform int entries;
 uniform float sinAzimuth[64];      // of direction k's grid azimuth
 uniform float cosAzimuth[64];
 uniform vec3 sunDirection;         // grid frame
-uniform float sunAzimuth;          // grid azimuth (radians)
+uniform float sunAzimuth;          // the sun's place among the directions: grid azimuth less
+                                   // direction 0's (radians)
 uniform float sunElevation;
 uniform float sunRadius;
 uniform vec3 dni;
@@ -376,8 +377,8 @@ void GpuRelight::directPass(const Tile& t, const RelightSwitches& sw) {
   glBindTexture(GL_TEXTURE_2D_ARRAY, t.effective);
   float sinAz[kMaxDirections], cosAz[kMaxDirections];
   for (int k = 0; k < t.directions; ++k) {
-    sinAz[k] = static_cast<float>(std::sin(2 * M_PI * k / t.directions));
-    cosAz[k] = static_cast<float>(std::cos(2 * M_PI * k / t.directions));
+    sinAz[k] = static_cast<float>(std::sin(2 * M_PI * k / t.directions - s.convergence));
+    cosAz[k] = static_cast<float>(std::cos(2 * M_PI * k / t.directions - s.convergence));
   }
   glUniform1fv(uniform(directProgram_, "sinAzimuth"), t.directions, sinAz);
   glUniform1fv(uniform(directProgram_, "cosAzimuth"), t.directions, cosAz);
@@ -388,7 +389,8 @@ void GpuRelight::directPass(const Tile& t, const RelightSwitches& sw) {
               static_cast<float>(std::sin(s.sun_elevation)));
   glUniform1i(uniform(directProgram_, "directions"), t.directions);
   glUniform1i(uniform(directProgram_, "entries"), s.entries);
-  glUniform1f(uniform(directProgram_, "sunAzimuth"), static_cast<float>(s.sun_azimuth));
+  glUniform1f(uniform(directProgram_, "sunAzimuth"),
+              static_cast<float>(s.sun_azimuth + s.convergence));
   glUniform1f(uniform(directProgram_, "sunElevation"), static_cast<float>(s.sun_elevation));
   glUniform1f(uniform(directProgram_, "sunRadius"), static_cast<float>(s.sun_radius));
   glUniform3f(uniform(directProgram_, "dni"), s.dni[0], s.dni[1], s.dni[2]);

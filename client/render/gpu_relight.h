@@ -21,6 +21,9 @@ struct RelightState {
   double sun_azimuth = 0;    // grid azimuth (radians), clockwise from grid north
   double sun_elevation = 0;  // radians
   double sun_radius = 0;     // radians, > 0
+  // Horizon direction k's grid azimuth is k 2 pi / D - convergence (radians): direction k is
+  // true azimuth k 360 / D at the terrain's centre (TerrainInfo.convergence_deg).
+  double convergence = 0;
   std::array<float, 3> dni{};      // direct normal irradiance (W/m^2)
   std::vector<float> sectors;      // D * entries * 6: SkyState.sectors
   int entries = 0;

@@ -48,6 +48,7 @@ RelightState SkyStates::at(double position) const {
   s.sun_azimuth = (az - table_.convergence_deg()) * kDeg;
   s.sun_elevation = (a.sun_elevation_deg() + t * (b.sun_elevation_deg() - a.sun_elevation_deg())) * kDeg;
   s.sun_radius = table_.sun_radius_deg() * kDeg;
+  s.convergence = table_.convergence_deg() * kDeg;
   for (int c = 0; c < 3; ++c)
     s.dni[c] = a.direct_normal_irradiance(c) +
                t * (b.direct_normal_irradiance(c) - a.direct_normal_irradiance(c));

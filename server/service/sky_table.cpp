@@ -115,7 +115,9 @@ grpc::Status fillSkyTable(const TerrainRegistry& terrains, int maxSteps, std::si
     sky.sun_elevation = radians(suns[i].elevationDeg);
     const Rgb dni = params.sun ? directNormalIrradiance(sky.sun_elevation, sky.turbidity) : Rgb{};
     for (int c = 0; c < 3; ++c) s.add_direct_normal_irradiance(dni[c]);
-    if (params.sky) fillSectors(SkySectorTable(Sky(sky), d), entries, s);
+    // Sectors centred on the horizons' directions: k 360 / D true, so grid less convergence.
+    if (params.sky)
+      fillSectors(SkySectorTable(Sky(sky), d, nullptr, -radians(terrain->convergenceDeg())), entries, s);
   }
   const std::size_t bytes = out->ByteSizeLong();
   if (bytes > maxBytes)
