@@ -295,7 +295,7 @@ int main(int argc, char** argv) {
     pthread_sigmask(SIG_BLOCK, &signals, nullptr);
     return run(o);
   } catch (const UsageError& e) {
-    return options::fail("terralux-server", e.what(), 2);
+    return options::fail("terralux-server", e.what(), 1);
   } catch (const std::exception& e) {
     return options::fail("terralux-server", e.what(), 1);
   }

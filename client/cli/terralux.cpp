@@ -362,7 +362,7 @@ int main(int argc, char** argv) {
     throw std::invalid_argument("unknown command '" + command +
                                 "' (known: info, lightmap, timelapse, deform, watch)");
   } catch (const std::invalid_argument& e) {
-    return terralux::options::fail("terralux", e.what(), 2);
+    return terralux::options::fail("terralux", e.what(), 1);
   } catch (const std::exception& e) {
     return terralux::options::fail("terralux", e.what(), 1);
   }

@@ -424,7 +424,7 @@ int main(int argc, char** argv) {
     }
     return run(o);
   } catch (const UsageError& e) {
-    return options::fail("terralux-view", e.what(), 2);
+    return options::fail("terralux-view", e.what(), 1);
   } catch (const std::exception& e) {
     return options::fail("terralux-view", e.what(), 1);
   }

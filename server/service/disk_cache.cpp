@@ -172,6 +172,14 @@ void DiskCache::store(const std::string& key, const HorizonField& h) {
   std::vector<double> azimuths(h.directions());
   for (int k = 0; k < h.directions(); ++k) azimuths[k] = h.azimuth(k);
   const std::size_t bytes = h.texels() * h.directions() * sizeof(float);
+  if (budget_ > 0 && sizeof(Header) + azimuths.size() * sizeof(double) + bytes > budget_) {
+    // Kept, it would take the folder over its bound by itself, evicting everything else.
+    if (oversized_++ == 0)
+      std::fprintf(stderr, "terralux-server: a horizon entry of %zu bytes is over the disk "
+                   "cache's budget of %ju bytes: not stored (raise --cache-dir-mb)\n",
+                   bytes, static_cast<std::uintmax_t>(budget_));
+    return;
+  }
   Header hdr{};
   std::memcpy(hdr.magic, kMagic, 8);
   hdr.directions = h.directions();

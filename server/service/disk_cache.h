@@ -17,8 +17,9 @@ namespace terralux::service {
 
 class DiskCache {
  public:
-  // Creates the folder. budgetBytes: what its cache files may hold together (0: no bound);
-  // the newest file is kept even where it alone is larger.
+  // Creates the folder. budgetBytes: what its cache files may hold together (0: no bound).
+  // After each store the folder holds at most that (least recently used files go first); an
+  // entry larger than the whole budget is not stored (it is recomputed when next asked).
   explicit DiskCache(std::filesystem::path dir, std::uintmax_t budgetBytes = 0);
 
   // The horizons stored under `key` if present, intact and of this shape.
@@ -28,6 +29,7 @@ class DiskCache {
   std::filesystem::path pathFor(const std::string& key) const;
   int corruptFiles() const { return corrupt_.load(); }
   int evictions() const;  // files removed for the budget by this process
+  int oversized() const { return oversized_.load(); }  // entries not stored: over the budget
   // Bytes the folder's cache files hold now (every process's, temporary files left out).
   std::uintmax_t bytesOnDisk() const;
 
@@ -36,6 +38,7 @@ class DiskCache {
   std::filesystem::path dir_;
   std::uintmax_t budget_;
   std::atomic<int> corrupt_{0};  // loads on any worker count damaged files at once
+  std::atomic<int> oversized_{0};
   mutable std::mutex evictMutex_;  // one eviction at a time in this process
   int evictions_ = 0;              // guarded by evictMutex_
 };

@@ -477,7 +477,7 @@ int main(int argc, char** argv) {
     return argc < 2 ? 2 : 0;
   }
   const std::string command = argv[1];
-  // Usage and input errors exit 2, failures reading or writing 1; nothing escapes main.
+  // Every error ends with one line and exit 1 (usage, input, I/O, memory); nothing escapes main.
   try {
     const Options options(optionSpecs(), argc, argv, 2);
     if (options.has("help")) {
@@ -487,9 +487,9 @@ int main(int argc, char** argv) {
     }
     return run(command, options);
   } catch (const UsageError& e) {
-    return options::fail("terralux-bake", e.what(), 2);
+    return options::fail("terralux-bake", e.what(), 1);
   } catch (const InvalidInput& e) {
-    return options::fail("terralux-bake", e.what(), 2);
+    return options::fail("terralux-bake", e.what(), 1);
   } catch (const std::bad_alloc&) {
     return options::fail("terralux-bake", "out of memory", 1);
   } catch (const std::exception& e) {

@@ -114,7 +114,7 @@ TEST(Budget, DiskCacheKeepsWithinItsBudgetMostRecentlyUsedLast) {
   ASSERT_TRUE(disk.load("a", kDirections, kSize, kSize));  // a used again: b is the oldest
   for (const char* key : {"d", "e", "f"}) {
     disk.store(key, h);
-    EXPECT_LE(disk.bytesOnDisk(), 400'000 + entry) << key;
+    EXPECT_LE(disk.bytesOnDisk(), 400'000u) << key;
     if (key[0] == 'd') {  // b went first, not a
       EXPECT_TRUE(std::filesystem::exists(disk.pathFor("a")));
       EXPECT_FALSE(std::filesystem::exists(disk.pathFor("b")));
@@ -160,9 +160,24 @@ TEST(Budget, DiskCacheToleratesFilesVanishingAndCountsOthersFiles) {
   EXPECT_EQ(disk.corruptFiles(), 0);
   disk.store("mine", h);
   disk.store("more", h);
-  EXPECT_LE(disk.bytesOnDisk(), 300'000u + std::filesystem::file_size(disk.pathFor("more")));
+  EXPECT_LE(disk.bytesOnDisk(), 300'000u);
   EXPECT_FALSE(std::filesystem::exists(disk.pathFor("theirs")));  // the oldest, whoever wrote it
   EXPECT_TRUE(disk.load("more", 8, 64, 64));
+}
+
+// An entry larger than the whole budget is not stored: kept, it alone would hold the folder
+// over its bound (and evict everything else on the way).
+TEST(Budget, DiskCacheDoesNotStoreAnEntryOverItsBudget) {
+  TempDir dir;
+  DiskCache disk(dir.path, 300'000);
+  disk.store("small", horizonsOf(8, 64, 0.5f));  // 131 kB
+  disk.store("huge", horizonsOf(8, 128, 0.5f));  // 524 kB
+  EXPECT_FALSE(std::filesystem::exists(disk.pathFor("huge")));
+  EXPECT_FALSE(disk.load("huge", 8, 128, 128));
+  EXPECT_TRUE(disk.load("small", 8, 64, 64));  // nothing evicted for it
+  EXPECT_LE(disk.bytesOnDisk(), 300'000u);
+  EXPECT_EQ(disk.oversized(), 1);
+  EXPECT_EQ(disk.evictions(), 0);
 }
 
 // 0: no bound, as before the budget.

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Command-line options of all four programs, from one table: a malformed number, a value out
 # of its declared range and an unknown option each end the program before any work with
-# exit code 2 (the usage-error code of every program) and ONE line on stderr that names the
+# exit code 1 (every program's error code, as issue 15 asks) and ONE line on stderr that names the
 # option. Every option the table names is listed by --help.
 #   options_test.sh TERRALUX_BAKE TERRALUX_SERVER TERRALUX TERRALUX_VIEW
 set -uo pipefail
@@ -51,8 +51,8 @@ while IFS='|' read -r name option args; do
   timeout 20 "${prog[$name]}" $args > "$out/stdout" 2> "$out/stderr"
   rc=$?
   lines=$(wc -l < "$out/stderr")
-  if [[ $rc -ne 2 || $lines -ne 1 ]] || ! grep -q -- "$option" "$out/stderr"; then
-    echo "FAIL: $name $args: rc $rc (want 2), $lines stderr lines (want 1), naming $option?"
+  if [[ $rc -ne 1 || $lines -ne 1 ]] || ! grep -q -- "$option" "$out/stderr"; then
+    echo "FAIL: $name $args: rc $rc (want 1), $lines stderr lines (want 1), naming $option?"
     sed 's/^/    /' "$out/stderr" | head -5
     failures=$((failures + 1))
   else
