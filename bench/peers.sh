@@ -20,15 +20,20 @@ secs() { awk -v a="$1" -v b="$2" 'BEGIN { printf "%.2f", b - a }'; }
 echo "DEM: $dem ($(gdalinfo "$dem" | sed -n 's/^Size is //p') samples), $dirs directions, $dist m"
 
 # terralux at the peers' radius (--max-distance, as r.horizon maxdistance and SAGA's RADIUS).
-# Curvature off: neither peer models it.
+# Curvature off: neither peer models it. The peers' azimuths are the grid's, so terralux bakes
+# the same grid without its CRS (a VRT): bands at grid azimuths, one run, as they compute; on
+# the projected DEM itself it would label true azimuths and blend runs for the convergence.
+gdal_translate -q -of VRT "$dem" "$work/grid.vrt"
+perl -0pi -e 's/<SRS.*?<\/SRS>//s' "$work/grid.vrt"
+grid=$work/grid.vrt
 t0=$(now)
-"$bake" horizon --dem "$dem" --directions $dirs --max-distance $dist --no-curvature --threads 1 \
+"$bake" horizon --dem "$grid" --directions $dirs --max-distance $dist --no-curvature --threads 1 \
   --out "$work/tl_hor.tif" 2>/dev/null
 t1=$(now)
-"$bake" horizon --dem "$dem" --directions $dirs --max-distance $dist --no-curvature --threads 2 \
+"$bake" horizon --dem "$grid" --directions $dirs --max-distance $dist --no-curvature --threads 2 \
   --out "$work/tl_hor2.tif" 2>/dev/null
 t2=$(now)
-"$bake" svf --dem "$dem" --directions $dirs --max-distance $dist --no-curvature --threads 2 \
+"$bake" svf --dem "$grid" --directions $dirs --max-distance $dist --no-curvature --threads 2 \
   --out "$work/tl_svf.tif" 2>/dev/null
 t3=$(now)
 
