@@ -24,6 +24,7 @@
 #include <thread>
 #include <vector>
 
+#include "client.h"
 #include "options.h"
 #include "terralux/v1/terralux.grpc.pb.h"
 
@@ -103,12 +104,8 @@ double percentile(std::vector<double> v, double p) {
   return v[std::min(v.size() - 1, static_cast<std::size_t>(p * static_cast<double>(v.size())))];
 }
 
-// A stub on a channel of its own (gRPC shares one connection per target otherwise).
 std::unique_ptr<v1::Terralux::Stub> stub(const std::string& target, int channel) {
-  grpc::ChannelArguments args;
-  args.SetInt("terralux.load_channel", channel);
-  return v1::Terralux::NewStub(
-      grpc::CreateCustomChannel(target, grpc::InsecureChannelCredentials(), args));
+  return client::stubOnOwnChannel(target, channel);
 }
 
 v1::LightingParameters lighting(double azimuth) {

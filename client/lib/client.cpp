@@ -293,4 +293,11 @@ void writeExr(const std::string& path, int width, int height, const std::vector<
   std::filesystem::rename(tmp, path);
 }
 
+std::unique_ptr<v1::Terralux::Stub> stubOnOwnChannel(const std::string& target, int channel) {
+  grpc::ChannelArguments args;
+  args.SetInt("terralux.own_channel", channel);  // a distinct argument: a distinct connection
+  return v1::Terralux::NewStub(
+      grpc::CreateCustomChannel(target, grpc::InsecureChannelCredentials(), args));
+}
+
 }  // namespace terralux::client

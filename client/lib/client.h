@@ -108,4 +108,8 @@ class Mosaic {
 // temporary name and renamed.
 void writeExr(const std::string& path, int width, int height, const std::vector<float>& rgb);
 
+// A plain (insecure) stub on a channel of its own: gRPC shares one connection per target
+// otherwise, and load generators and flood tests need many clients from one process.
+std::unique_ptr<v1::Terralux::Stub> stubOnOwnChannel(const std::string& target, int channel);
+
 }  // namespace terralux::client

@@ -14,6 +14,7 @@
 #include <thread>
 #include <tuple>
 
+#include "client.h"
 #include "test_server.h"
 
 namespace terralux::service {
@@ -38,12 +39,8 @@ std::unique_ptr<TestServer> floodServer(ServiceLimits limits, std::size_t queue,
                                       [](const std::string&) {}, queue, true);
 }
 
-// A stub on a channel of its own (not shared with the others of the same target).
 std::unique_ptr<v1::Terralux::Stub> stub(const std::string& target, int channel = 0) {
-  grpc::ChannelArguments args;
-  args.SetInt("terralux.test_channel", channel);
-  return v1::Terralux::NewStub(
-      grpc::CreateCustomChannel(target, grpc::InsecureChannelCredentials(), args));
+  return client::stubOnOwnChannel(target, channel);
 }
 
 // Cheap tiles: sun only, no interreflection.
