@@ -3,10 +3,17 @@ find_package(OpenEXR CONFIG REQUIRED)
 add_library(terralux_service
   worker_pool.cpp
   disk_cache.cpp
+  served_terrain.cpp
+  tile_geometry.cpp
+  geometry_cache.cpp
   terrain_registry.cpp
   tile_encoding.cpp
   tile_compute.cpp
   tile_service.cpp
+  rpc_status.cpp
+  stream_lightmaps.cpp
+  watch_terrain.cpp
+  horizon_tile.cpp
   terrain_edits.cpp
   change_feed.cpp
   request_log.cpp

@@ -7,7 +7,7 @@
 
 #include "engine/lightmap.h"
 #include "geo/sun_position.h"
-#include "service/terrain_registry.h"
+#include "service/served_terrain.h"
 #include "service/tile_request.h"
 #include "terralux/v1/terralux.pb.h"
 

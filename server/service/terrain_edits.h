@@ -6,7 +6,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "service/terrain_registry.h"
+#include "service/geometry_cache.h"
 
 namespace terralux::service {
 

@@ -6,7 +6,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "service/terrain_registry.h"
+#include "service/geometry_cache.h"
 #include "service/tile_request.h"
 #include "terralux/v1/terralux.pb.h"
 

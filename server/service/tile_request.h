@@ -8,7 +8,7 @@
 #include <string>
 
 #include "engine/lightmap.h"
-#include "service/terrain_registry.h"
+#include "service/served_terrain.h"
 #include "terralux/v1/defaults.h"
 
 namespace terralux::service {

@@ -13,6 +13,7 @@
 #include "service/change_feed.h"
 #include "service/request_log.h"
 #include "service/request_translation.h"
+#include "service/geometry_cache.h"
 #include "service/terrain_registry.h"
 #include "service/worker_pool.h"
 #include "terralux/v1/terralux.grpc.pb.h"

@@ -1,0 +1,46 @@
+#include "service/horizon_tile.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#include "engine/math.h"
+#include "service/tile_encoding.h"
+
+namespace terralux::service {
+
+void fillHorizonTile(GeometryCache& cache, const ServedTerrain& terrain,
+                     const v1::GetHorizonTileRequest& request, v1::HorizonTile* response) {
+  const v1::TileId& id = request.tile();
+  const GeometryCache::Result cached = cache.get(terrain, id.level(), id.x(), id.y());
+  const auto& g = cached.geometry;
+  const Window w = terrain.tileWindow(id.level(), id.x(), id.y());
+  *response->mutable_tile() = request.tile();
+  response->set_width(w.w);
+  response->set_height(w.h);
+  response->set_directions(g->directions);
+  response->set_terrain_version(cached.version);
+  std::string& angles = *response->mutable_angles();
+  const std::size_t n = static_cast<std::size_t>(w.w) * w.h;
+  angles.resize(n * g->directions * (request.half_float() ? 2 : 1));
+  std::string& normals = *response->mutable_normals();
+  normals.resize(n * 3 * sizeof(float));
+  for (int k = 0; k < g->directions; ++k)
+    for (int r = 0; r < w.h; ++r)
+      for (int c = 0; c < w.w; ++c) {
+        const std::size_t src =
+            static_cast<std::size_t>(w.y0 - cached.y0 + r) * g->width + w.x0 - cached.x0 + c;
+        const std::size_t dst = static_cast<std::size_t>(r) * w.w + c;
+        const float a = g->horizons.plane(k)[src];
+        if (request.half_float()) {
+          const std::uint16_t bits = halfBits(a);
+          std::memcpy(&angles[(k * n + dst) * 2], &bits, 2);
+        } else {
+          const double q = std::isfinite(a) ? std::round((degrees(a) + 90) * 255 / 180) : 0;
+          angles[k * n + dst] = static_cast<char>(static_cast<std::uint8_t>(std::clamp(q, 0.0, 255.0)));
+        }
+        if (k == 0) std::memcpy(&normals[dst * 12], &g->normals[src], 12);
+      }
+}
+
+}  // namespace terralux::service

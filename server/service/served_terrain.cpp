@@ -1,0 +1,186 @@
+#include "service/served_terrain.h"
+
+#include <cmath>
+#include <memory>
+
+#include "service/disk_cache.h"
+
+namespace terralux::service {
+
+namespace {
+
+LevelShape shapeOf(const Heightfield& f) { return {f.width(), f.height(), f.dx(), f.dy()}; }
+
+LevelShape halved(const LevelShape& s) {
+  return {(s.width + 1) / 2, (s.height + 1) / 2, s.dx * 2, s.dy * 2};
+}
+
+Heightfield crop(const Heightfield& f, const Window& w) { return f.crop(w.x0, w.y0, w.w, w.h); }
+
+// Window `w` of level `level` straight from the raster: the base samples under it and one
+// level-sample beyond on each side (clipped to the raster), halved `level` times. The margin
+// makes every sample inside the window equal to halving the whole raster.
+// `range`, when given, is widened to the valid base heights read.
+Heightfield readLevelWindow(const geo::RasterSource& raster, int level, const Window& w,
+                            std::pair<double, double>* range = nullptr) {
+  const int f = 1 << level;
+  const int bx0 = std::max(0, (w.x0 - 1) * f), by0 = std::max(0, (w.y0 - 1) * f);
+  const int bx1 = std::min(raster.width() - 1, (w.x0 + w.w) * f);
+  const int by1 = std::min(raster.height() - 1, (w.y0 + w.h) * f);
+  Heightfield field = raster.read(bx0, by0, bx1 - bx0 + 1, by1 - by0 + 1);
+  if (range)
+    for (std::size_t i = 0; i < field.size(); ++i)
+      if (!field.voidMask()[i]) {
+        range->first = std::min<double>(range->first, field.heights()[i]);
+        range->second = std::max<double>(range->second, field.heights()[i]);
+      }
+  for (int l = 0; l < level; ++l) field = halveResolution(field);
+  return crop(field, {w.x0 - bx0 / f, w.y0 - by0 / f, w.w, w.h});
+}
+
+}  // namespace
+
+ServedTerrain::ServedTerrain(std::string name, geo::Terrain terrain, const TerrainOptions& options)
+    : name_(std::move(name)),
+      description_(std::move(terrain.description)),
+      georef_(std::move(terrain.georef)),
+      options_(options) {
+  held_.push_back(std::move(terrain.field));
+  while (std::max(held_.back().width(), held_.back().height()) > options_.tile_size + 1)
+    held_.push_back(halveResolution(held_.back()));
+  for (const Heightfield& f : held_) shapes_.push_back(shapeOf(f));
+  finish();
+}
+
+ServedTerrain::ServedTerrain(std::string name, std::shared_ptr<const geo::RasterSource> raster,
+                             const TerrainOptions& options)
+    : name_(std::move(name)),
+      description_(raster->path() + " (windowed)"),
+      georef_(raster->georef()),
+      options_(options),
+      raster_(std::move(raster)) {
+  shapes_.push_back({raster_->width(), raster_->height(), raster_->dx(), raster_->dy()});
+  while (std::max(shapes_.back().width, shapes_.back().height) > options_.tile_size + 1)
+    shapes_.push_back(halved(shapes_.back()));
+  firstHeld_ = 0;
+  while (firstHeld_ + 1 < levels() &&
+         static_cast<std::size_t>(shapes_[firstHeld_].width) * shapes_[firstHeld_].height *
+                 sizeof(float) > options_.coarse_bytes)
+    ++firstHeld_;
+  // The first held level in blocks, so that no more than a block's base samples are read at
+  // once; the coarser ones by halving it.
+  const LevelShape& s = shapes_[firstHeld_];
+  std::vector<float> heights(static_cast<std::size_t>(s.width) * s.height);
+  std::vector<std::uint8_t> voids(heights.size());
+  std::pair<double, double> range{INFINITY, -INFINITY};
+  const int block = std::max(16, 4096 >> firstHeld_);
+  for (int y0 = 0; y0 < s.height; y0 += block)
+    for (int x0 = 0; x0 < s.width; x0 += block) {
+      const Window w{x0, y0, std::min(block, s.width - x0), std::min(block, s.height - y0)};
+      const Heightfield part = readLevelWindow(*raster_, firstHeld_, w, &range);
+      for (int r = 0; r < w.h; ++r)
+        for (int c = 0; c < w.w; ++c) {
+          const std::size_t i = static_cast<std::size_t>(y0 + r) * s.width + x0 + c;
+          heights[i] = part.at(c, r);
+          voids[i] = part.isVoid(c, r);
+        }
+    }
+  Heightfield first(s.width, s.height, s.dx, s.dy, std::move(heights));
+  for (std::size_t i = 0; i < voids.size(); ++i)
+    if (voids[i]) first.setVoid(static_cast<int>(i % s.width), static_cast<int>(i / s.width));
+  held_.push_back(std::move(first));
+  while (static_cast<int>(held_.size()) + firstHeld_ < levels())
+    held_.push_back(halveResolution(held_.back()));
+  finish();
+  for (const Heightfield& f : held_) {
+    heldDigest_ = hashBytes(f.heights().data(), f.size() * sizeof(float), heldDigest_);
+    heldDigest_ = hashBytes(f.voidMask().data(), f.size(), heldDigest_);
+    const double cell[2] = {f.dx(), f.dy()};
+    heldDigest_ = hashBytes(cell, sizeof cell, heldDigest_);
+  }
+  if (std::isfinite(range.first)) {
+    minHeight_ = range.first;
+    maxHeight_ = range.second;
+  }
+}
+
+void ServedTerrain::finish() {
+  for (std::size_t i = 0; i < held_.size(); ++i)
+    farField_.push_back({&held_[i], 1 << (firstHeld_ + static_cast<int>(i))});
+  // Windowed terrains then take the range of the base samples read while building it.
+  measureHeights();
+  convergenceDeg_ = geo::meridianConvergenceDeg(georef_, shapes_[0].width, shapes_[0].height);
+}
+
+void ServedTerrain::measureHeights() {
+  const Heightfield& f = held_.front();
+  double lo = INFINITY, hi = -INFINITY;
+  for (std::size_t i = 0; i < f.size(); ++i) {
+    if (f.voidMask()[i]) continue;
+    lo = std::min<double>(lo, f.heights()[i]);
+    hi = std::max<double>(hi, f.heights()[i]);
+  }
+  if (!std::isfinite(lo)) lo = hi = 0;  // all voids
+  minHeight_ = lo;
+  maxHeight_ = hi;
+}
+
+Heightfield ServedTerrain::heights(int level, const Window& w, std::uint64_t* version) const {
+  if (level >= firstHeld_) {
+    std::shared_lock lock(editMutex_);
+    if (version) *version = version_.load();
+    return crop(heldLevel(level), w);
+  }
+  if (version) *version = version_.load();  // windowed levels are never edited
+  return readLevelWindow(*raster_, level, w);
+}
+
+std::vector<SampleRect> ServedTerrain::applyEdit(const HeightEdit& edit) {
+  if (windowed())
+    throw InvalidInput("terrain '" + name_ + "' is served windowed from " + raster_->path() +
+                       " and is read-only; edit the raster instead");
+  Heightfield next = terralux::applyEdit(held_[0], edit);  // validates the edit
+  std::vector<SampleRect> dirty(held_.size());
+  dirty[0] = changedSamples(held_[0], next);
+  held_[0] = std::move(next);
+  for (std::size_t l = 1; l < held_.size(); ++l) {
+    Heightfield coarser = halveResolution(held_[l - 1]);
+    dirty[l] = changedSamples(held_[l], coarser);
+    held_[l] = std::move(coarser);
+  }
+  measureHeights();
+  // The digest chains the edit itself (rectangle, mode, values) onto the previous one.
+  const std::int32_t head[5] = {edit.rect.x0, edit.rect.y0, edit.rect.x1, edit.rect.y1,
+                                static_cast<std::int32_t>(edit.mode)};
+  std::uint64_t digest = hashBytes(head, sizeof head, digest_.load() + 1);
+  digest = hashBytes(edit.values.data(), edit.values.size() * sizeof(float), digest);
+  digest_ = digest;
+  ++version_;
+  return dirty;
+}
+
+int ServedTerrain::tilesX(int level) const {
+  return std::max(1, (shapes_[level].width - 1 + options_.tile_size - 1) / options_.tile_size);
+}
+
+int ServedTerrain::tilesY(int level) const {
+  return std::max(1, (shapes_[level].height - 1 + options_.tile_size - 1) / options_.tile_size);
+}
+
+Window ServedTerrain::tileWindow(int level, int x, int y) const {
+  const LevelShape& f = shapes_[level];
+  const int t = options_.tile_size;
+  const int x0 = x * t, y0 = y * t;
+  return {x0, y0, std::min(t + 1, f.width - x0), std::min(t + 1, f.height - y0)};
+}
+
+std::unique_ptr<ServedTerrain> makeDemoTerrain(const std::string& name, const TerrainSpec& spec,
+                                               const TerrainOptions& options) {
+  geo::Terrain t;
+  t.field = generateTerrain(spec);
+  t.georef.geotransform = {0, spec.cell_size, 0, 0, 0, -spec.cell_size};
+  t.description = "embedded demo terrain, seed " + std::to_string(spec.seed);
+  return std::make_unique<ServedTerrain>(name, std::move(t), options);
+}
+
+}  // namespace terralux::service

@@ -1,0 +1,188 @@
+#include "service/tile_geometry.h"
+
+#include <cmath>
+
+#include "engine/far_field.h"
+#include "engine/window_lighting.h"
+
+namespace terralux::service {
+
+std::size_t footprint(std::size_t texels, int directions) {
+  const auto d = static_cast<std::size_t>(directions);
+  return texels * (d * (sizeof(float) + sizeof(std::uint16_t)) + sizeof(Vec3) + sizeof(float) + 2);
+}
+
+std::size_t footprint(const LightingGeometry& g) { return footprint(g.texels(), g.directions); }
+
+HorizonOptions horizonOptionsFor(const ServedTerrain& terrain) {
+  HorizonOptions o;
+  o.directions = terrain.directions();
+  o.curvature = terrain.georef().hasCrs();
+  o.azimuth_offset = -radians(terrain.convergenceDeg());  // direction k: true azimuth k 360 / D
+  return o;
+}
+
+int tileMargin() { return relightApron(LightingParams{}); }
+
+Window geometryRegion(const ServedTerrain& terrain, int level, const Window& t) {
+  const LevelShape& s = terrain.shape(level);
+  const int m = tileMargin();
+  const int x0 = std::max(0, t.x0 - m), y0 = std::max(0, t.y0 - m);
+  return {x0, y0, std::min(s.width, t.x0 + t.w + m) - x0, std::min(s.height, t.y0 + t.h + m) - y0};
+}
+
+namespace {
+
+// Windows of a level: held levels are cropped directly (the caller holds the edit lock of
+// an in-memory terrain: heights() would take it again), the others read from the raster.
+Heightfield levelWindow(const ServedTerrain& terrain, int level, const Window& w) {
+  return level >= terrain.firstHeldLevel()
+             ? terrain.heldLevel(level).crop(w.x0, w.y0, w.w, w.h)
+             : terrain.heights(level, w);
+}
+
+// it, the far field's levels. Held by pointer: the levels point into it.
+struct TileSurroundings {
+  Window near;
+  Heightfield nearField;
+  int factor = 1;                    // base samples per sample of the tile's level
+  std::vector<Heightfield> windows;  // clipmap windows of the levels not held
+  std::vector<HeightLevel> levels;   // finest first: nearField, windows, held levels
+  FarFieldOptions far;
+};
+
+std::unique_ptr<TileSurroundings> tileSurroundings(const ServedTerrain& terrain, int level,
+                                                   const Window& region) {
+  auto out = std::make_unique<TileSurroundings>();
+  const LevelShape& s = terrain.shape(level);
+  const int margin = tileMargin();
+  const int apron = std::max(terrain.options().apron, margin + 1);
+  const int nx0 = std::max(0, region.x0 - apron), ny0 = std::max(0, region.y0 - apron);
+  out->near = {nx0, ny0, std::min(s.width, region.x0 + region.w + apron) - nx0,
+               std::min(s.height, region.y0 + region.h + apron) - ny0};
+  out->nearField = levelWindow(terrain, level, out->near);
+  out->factor = 1 << level;
+  // The region lies at least (apron - margin) samples inside the near window.
+  out->far.near_distance = (apron - margin) * std::min(s.dx, s.dy);
+  // A clipmap for the far field: the near window itself, then for each level not held a
+  // window reaching kClipReach of its samples beyond the region (where the far field
+  // moves on to the next level), then the held levels.
+  constexpr int kClipReach = 160;
+  out->windows.reserve(terrain.levels());
+  for (int m = level; m < terrain.levels(); ++m) {
+    if (m >= terrain.firstHeldLevel()) {
+      out->levels.push_back({&terrain.heldLevel(m), 1 << m});
+      continue;
+    }
+    if (m == level) {
+      out->levels.push_back({&out->nearField, out->factor, out->near.x0, out->near.y0});
+      continue;
+    }
+    const int shift = m - level;
+    const LevelShape& sm = terrain.shape(m);
+    const int x0 = std::max(0, (region.x0 >> shift) - kClipReach);
+    const int y0 = std::max(0, (region.y0 >> shift) - kClipReach);
+    const Window w{x0, y0,
+                   std::min(sm.width, ((region.x0 + region.w) >> shift) + kClipReach + 1) - x0,
+                   std::min(sm.height, ((region.y0 + region.h) >> shift) + kClipReach + 1) - y0};
+    out->windows.push_back(levelWindow(terrain, m, w));
+    out->levels.push_back({&out->windows.back(), 1 << m, w.x0, w.y0});
+  }
+  return out;
+}
+
+}  // namespace
+
+ComputedGeometry computeGeometry(const ServedTerrain& terrain, int level,
+                                 const std::optional<std::pair<int, int>>& tile,
+                                 const HorizonWork& work, const Window& region,
+                                 const HorizonMethod& method, Executor& executor,
+                                 DiskCache* disk) {
+  HorizonOptions o = horizonOptionsFor(terrain);
+  const auto* planned = std::get_if<PlannedDirections>(&work);
+  if (planned) o.directions = planned->count;
+  const bool far = !planned || planned->far_field;
+  if (std::holds_alternative<FlatTile>(work)) {
+    // Planned flat, with nothing rising above it: no horizon work; each texel's horizon is
+    // its own tangent plane, which is what a sweep finds on such ground.
+    const Heightfield field = levelWindow(terrain, level, region);
+    HorizonField none(terrain.directions(), field.width(), field.height(), o.azimuth_offset);
+    const auto normals = computeNormals(field);
+    for (int k = 0; k < none.directions(); ++k) {
+      const double sa = std::sin(none.azimuth(k)), ca = std::cos(none.azimuth(k));
+      for (std::size_t i = 0; i < field.size(); ++i) {
+        const Vec3& n = normals[i];
+        none.plane(k)[i] = field.voidMask()[i]
+                               ? NAN
+                               : static_cast<float>(std::atan(-(n.x * sa + n.y * ca) / n.z));
+      }
+    }
+    return {std::make_shared<const LightingGeometry>(field, std::move(none), executor), false};
+  }
+  if (!tile) {
+    const Heightfield& f = terrain.heldLevel(level);
+    std::optional<HorizonField> horizons;
+    std::string diskKey;
+    if (disk) {
+      diskKey = horizonKey(terrain.name(), level, f, o, method.name());
+      horizons = disk->load(diskKey, o.directions, f.width(), f.height());
+    }
+    const bool fromDisk = horizons.has_value();
+    if (!horizons) {
+      horizons = method.compute(f, o, executor);
+      if (disk) disk->store(diskKey, *horizons);
+    }
+    return {std::make_shared<const LightingGeometry>(f, std::move(*horizons), executor), fromDisk};
+  }
+  // A windowed tile: the near field from the region grown by the apron, the far field beyond.
+  const auto around = tileSurroundings(terrain, level, region);
+  const Heightfield field = around->nearField.crop(region.x0 - around->near.x0,
+                                                  region.y0 - around->near.y0, region.w, region.h);
+  std::optional<HorizonField> horizons;
+  std::string diskKey;
+  if (disk) {
+    // The far field reads the clipmap windows and the held levels, from the window's place.
+    std::uint64_t context = 0;
+    if (far) {
+      context = terrain.heldLevelsDigest();
+      for (const Heightfield& w : around->windows) {
+        context = hashBytes(w.heights().data(), w.size() * sizeof(float), context);
+        context = hashBytes(w.voidMask().data(), w.size(), context);
+      }
+      const double where[6] = {static_cast<double>(around->near.x0),
+                               static_cast<double>(around->near.y0),
+                               static_cast<double>(around->factor), around->far.near_distance,
+                               static_cast<double>(around->far.steps_per_octave),
+                               static_cast<double>(around->far.spacing)};
+      context = hashBytes(where, sizeof where, context);
+    }
+    diskKey = horizonKey(terrain.name() + "/" + std::to_string(tile->first) + "," +
+                             std::to_string(tile->second) + (far ? "" : "/near"),
+                         level, around->nearField, o, method.name(), context);
+    horizons = disk->load(diskKey, o.directions, region.w, region.h);
+  }
+  const bool fromDisk = horizons.has_value();
+  if (!horizons) {
+    const std::vector<HeightLevel> none;  // a plan that leaves the far field out
+    horizons = nearAndFarHorizons(method, around->nearField, region.x0 - around->near.x0,
+                                  region.y0 - around->near.y0, region.w, region.h,
+                                  around->near.x0 * around->factor,
+                                  around->near.y0 * around->factor, around->factor,
+                                  far ? around->levels : none, around->far, o, executor);
+    if (disk) disk->store(diskKey, *horizons);
+  }
+  return {std::make_shared<const LightingGeometry>(field, std::move(*horizons), executor),
+          fromDisk};
+}
+
+TilePilot pilotTileAt(const ServedTerrain& terrain, int level, int x, int y, Executor& executor) {
+  const Window t = terrain.tileWindow(level, x, y);
+  const auto around = tileSurroundings(terrain, level, geometryRegion(terrain, level, t));
+  const FarFieldSource far{&around->levels, double(around->near.x0 * around->factor),
+                           double(around->near.y0 * around->factor), around->factor,
+                           around->far};
+  return pilotTile(around->nearField, t.x0 - around->near.x0, t.y0 - around->near.y0, t.w, t.h,
+                   terrain.maxHeight(), horizonOptionsFor(terrain), &far, &executor);
+}
+
+}  // namespace terralux::service
