@@ -48,6 +48,10 @@ if(TERRALUX_BUILD_TOOLS)
   add_subdirectory(client)
 endif()
 
+# The reference renderer (tests/reference), shared by the tests and the benchmarks.
+if(TERRALUX_BUILD_TESTS OR TERRALUX_BUILD_BENCH)
+  add_subdirectory(tests/reference)
+endif()
 if(TERRALUX_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

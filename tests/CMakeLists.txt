@@ -26,6 +26,13 @@ target_link_libraries(engine_tests PRIVATE terralux_engine terralux_warnings GTe
 target_include_directories(engine_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 gtest_discover_tests(engine_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS engine)
 
+# The reference renderer against closed forms, then the engine's lightmap against it.
+add_executable(path_tracer_tests reference/path_tracer_test.cpp)
+target_link_libraries(path_tracer_tests PRIVATE terralux_path_tracer terralux_warnings
+  GTest::gtest_main)
+target_include_directories(path_tracer_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+gtest_discover_tests(path_tracer_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS engine)
+
 if(TERRALUX_BUILD_TOOLS)
   add_subdirectory(tools)
   find_package(GDAL CONFIG REQUIRED)
