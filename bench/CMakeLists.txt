@@ -28,9 +28,18 @@ if(TERRALUX_BUILD_TOOLS AND TERRALUX_BUILD_TESTS)
 endif()
 
 if(TERRALUX_BUILD_TOOLS)
+  # The lightmap scored against the path tracer (tests/reference), shared by two programs.
+  add_library(terralux_lightmap_score STATIC lightmap_score.cpp)
+  target_link_libraries(terralux_lightmap_score PUBLIC terralux_path_tracer
+    PRIVATE terralux_warnings)
   add_executable(speed_accuracy speed_accuracy.cpp)
-  target_link_libraries(speed_accuracy PRIVATE terralux_geo terralux_warnings)
+  target_link_libraries(speed_accuracy PRIVATE terralux_geo terralux_lightmap_score
+    terralux_warnings)
   target_include_directories(speed_accuracy PRIVATE ${PROJECT_SOURCE_DIR}/tests)  # dem_path.h
+  add_executable(lightmap_accuracy lightmap_accuracy.cpp)
+  target_link_libraries(lightmap_accuracy PRIVATE terralux_geo terralux_lightmap_score
+    terralux_warnings)
+  target_include_directories(lightmap_accuracy PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 endif()
 
 if(TERRALUX_BUILD_TOOLS)
@@ -47,5 +56,17 @@ if(TERRALUX_BUILD_TOOLS AND TERRALUX_BUILD_TESTS AND NOT TERRALUX_SANITIZE)
     COMMAND adaptive_quality ${TERRALUX_DEM_DIR} --check --tolerance 1 --tolerance 0.5
             --dem N44W072.hgt --dem N49W123.tif)
   set_tests_properties(adaptive_estimate PROPERTIES LABELS accuracy TIMEOUT 300
+    SKIP_REGULAR_EXPRESSION "skipped:")
+endif()
+
+# The default lightmap (16 directions, neighbourhood bounce) within the 2 % relative RMS
+# target against the path tracer on two real DEMs where it holds (docs/speed-accuracy.md has
+# all six: N46E008 and N49W123 miss it). 256 rays a texel (truth noise 0.3 %), every 4th
+# texel. Too slow for the sanitizer build; skipped without the DEMs outside CI.
+if(TERRALUX_BUILD_TOOLS AND TERRALUX_BUILD_TESTS AND NOT TERRALUX_SANITIZE)
+  add_test(NAME lightmap_target
+    COMMAND lightmap_accuracy ${TERRALUX_DEM_DIR} --check 0.02 --samples 256 --stride 4
+            --dem bigtujunga_utm11_30m.tif --dem svalbard_longyearbyen_20m.tif)
+  set_tests_properties(lightmap_target PROPERTIES LABELS accuracy TIMEOUT 300
     SKIP_REGULAR_EXPRESSION "skipped:")
 endif()

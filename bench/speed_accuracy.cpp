@@ -6,8 +6,11 @@
 // DEM_DIR is given; missing there, it is left out outside CI and fails in CI). Ground truth: `reference` at 128 directions and full distance for horizon
 // angles, and an independent Monte Carlo ray tracer over the bilinear heightfield (1024
 // stratified cosine-weighted rays per texel) for the sky view factor, the sun's visibility
-// and a lightmap (sun + uniform sky, no interreflection). Times are medians of 3 runs in
-// this process, 2 threads. Writes the CSV and a markdown table with the Pareto front.
+// and a lightmap (sun + uniform sky, no interreflection, hard shadows: lightmap_rel_rms).
+// The whole lightmap (lm_* columns: clear skies with three suns and the overcast sky, soft
+// shadows, two bounces, each interreflection form) against the path tracer of
+// tests/reference (lightmap_score.h). Times are medians of 3 runs in this process, 2 threads.
+// Writes the CSV and a markdown table with the Pareto front.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -28,6 +31,7 @@
 #include "engine/sun.h"
 #include "engine/terrain_generator.h"
 #include "geo/raster_io.h"
+#include "lightmap_score.h"
 
 namespace {
 
@@ -37,9 +41,7 @@ using Clock = std::chrono::steady_clock;
 constexpr int kTruthDirections = 128;
 constexpr int kStride = 8;  // evaluation texels: every 8th in each axis, away from the border
 
-struct Point {
-  int col, row;
-};
+using Point = bench::Texel;
 
 struct Truth {
   std::vector<Point> points;
@@ -55,6 +57,9 @@ struct Sun {
 const std::vector<Sun> kSuns = {{radians(135), radians(12)}, {radians(250), radians(30)},
                                 {radians(80), radians(5)}};
 constexpr double kSkyRadiance = 30;  // uniform sky, W/m^2/sr
+const InterreflectionMode kForms[3] = {InterreflectionMode::kNone,
+                                       InterreflectionMode::kNeighbourhood,
+                                       InterreflectionMode::kLocal};
 
 // Does the ray from just above sample (col, row) along unit direction (dx, dy, dz) (x east,
 // y north, z up) hit the terrain? Half-cell steps over bilinear heights to the edge.
@@ -72,8 +77,7 @@ bool occluded(const Heightfield& f, int col, int row, double dx, double dy, doub
 
 Truth groundTruth(const Heightfield& f, ThreadPool& pool) {
   Truth t;
-  for (int r = 16; r < f.height() - 16; r += kStride)
-    for (int c = 16; c < f.width() - 16; c += kStride) t.points.push_back({c, r});
+  t.points = bench::evaluationTexels(f, kStride, 16);
   const std::size_t n = t.points.size();
   t.horizon.resize(n * kTruthDirections);
   t.svf.resize(n);
@@ -137,6 +141,7 @@ struct Row {
   int directions = 0;
   double seconds = 0, horizonMean = 0, horizonP99 = 0, svfMean = 0, svfP99 = 0,
          sunMismatch = 0, lightmapRms = 0;
+  bench::LightmapError traced[3];  // against the path tracer, per form (kForms)
   bool pareto = false;
 };
 
@@ -157,8 +162,8 @@ double median3(const std::function<void()>& f) {
 }
 
 // Errors of one configuration's horizons (and the lighting made from them) against the truth.
-void score(const Heightfield& f, const Truth& truth, HorizonField horizons, bool normalTable,
-           Row& row, ThreadPool& pool) {
+void score(const Heightfield& f, const Truth& truth, const bench::LightmapTruth& traced,
+           HorizonField horizons, bool normalTable, Row& row, ThreadPool& pool) {
   const int d = horizons.directions();
   std::vector<double> eh, es;
   for (std::size_t i = 0; i < truth.points.size(); ++i) {
@@ -212,6 +217,9 @@ void score(const Heightfield& f, const Truth& truth, HorizonField horizons, bool
   }
   row.sunMismatch = count ? static_cast<double>(mismatch) / count : 0;
   row.lightmapRms = std::sqrt(sq / ref);
+  auto states = bench::scoredLightings();
+  for (auto& s : states) s.params.normal_table = normalTable;
+  for (int m = 0; m < 3; ++m) row.traced[m] = bench::scoreLightmap(g, traced, states, kForms[m], pool);
 }
 
 // Tiles of 64 from a window with an apron, far field beyond (the windowed service's way).
@@ -269,6 +277,10 @@ int main(int argc, char** argv) {
   for (const auto& [name, f] : terrains) {
     std::fprintf(stderr, "speed_accuracy: %s: ground truth ...\n", name.c_str());
     const Truth truth = groundTruth(f, pool);
+    const bench::LightmapTruth traced =
+        bench::traceTruth(f, truth.points, bench::scoredLightings(), {}, pool);
+    std::fprintf(stderr, "speed_accuracy: %s: lightmap truth traced in %.1f s, noise %.4f\n",
+                 name.c_str(), traced.seconds, traced.noise);
     auto run = [&](const std::string& family, const std::string& config, int d,
                    const std::function<HorizonField(const HorizonOptions&)>& compute,
                    bool normalTable = false) {
@@ -281,10 +293,12 @@ int main(int argc, char** argv) {
       row.config = config;
       row.directions = d;
       row.seconds = median3([&] { h = compute(o); });
-      score(f, truth, std::move(h), normalTable, row, pool);
-      std::fprintf(stderr, "  %-10s %-26s %8.4f s  horizon %.3f/%.2f deg  svf %.4f  sun %.4f  lm %.4f\n",
+      score(f, truth, traced, std::move(h), normalTable, row, pool);
+      std::fprintf(stderr, "  %-10s %-26s %8.4f s  horizon %.3f/%.2f deg  svf %.4f  sun %.4f  lm %.4f"
+                   "  traced %.4f/%.4f/%.4f\n",
                    family.c_str(), config.c_str(), row.seconds, row.horizonMean, row.horizonP99,
-                   row.svfMean, row.sunMismatch, row.lightmapRms);
+                   row.svfMean, row.sunMismatch, row.lightmapRms, row.traced[0].rms,
+                   row.traced[1].rms, row.traced[2].rms);
       rows.push_back(row);
     };
     auto method = [&](const char* m, double maxCells = 0) {
@@ -318,19 +332,31 @@ int main(int argc, char** argv) {
   }
   std::ofstream csv(argv[1]);
   csv << "terrain,family,config,directions,seconds,horizon_mean_deg,horizon_p99_deg,svf_mean_abs,"
-         "svf_p99,sun_mismatch,lightmap_rel_rms,pareto\n";
-  for (const Row& r : rows)
+         "svf_p99,sun_mismatch,lightmap_rel_rms,pareto";
+  for (InterreflectionMode m : kForms)
+    for (const char* what : {"rel_rms", "p99", "relight_seconds"})
+      csv << ",lm_" << interreflectionName(m) << '_' << what;
+  csv << '\n';
+  for (const Row& r : rows) {
     csv << '"' << r.terrain << "\"," << r.family << ",\"" << r.config << "\"," << r.directions << ','
         << r.seconds << ',' << r.horizonMean << ',' << r.horizonP99 << ',' << r.svfMean << ','
-        << r.svfP99 << ',' << r.sunMismatch << ',' << r.lightmapRms << ',' << (r.pareto ? 1 : 0) << '\n';
+        << r.svfP99 << ',' << r.sunMismatch << ',' << r.lightmapRms << ',' << (r.pareto ? 1 : 0);
+    for (const bench::LightmapError& e : r.traced) csv << ',' << e.rms << ',' << e.p99 << ',' << e.seconds;
+    csv << '\n';
+  }
   std::ofstream md(argv[2]);
   md << "| terrain | configuration | seconds | horizon mean / p99 (deg) | SVF mean / p99 | sun "
-        "mismatch | lightmap rel. RMS | Pareto |\n|---|---|---|---|---|---|---|---|\n";
+        "mismatch | lightmap rel. RMS | Pareto | traced lightmap rel. RMS / p99: none | "
+        "neighbourhood | local |\n|---|---|---|---|---|---|---|---|---|---|---|\n";
   char buf[512];
   for (const Row& r : rows) {
-    std::snprintf(buf, sizeof buf, "| %s | %s | %.4f | %.3f / %.2f | %.4f / %.3f | %.4f | %.4f | %s |\n",
+    std::snprintf(buf, sizeof buf,
+                  "| %s | %s | %.4f | %.3f / %.2f | %.4f / %.3f | %.4f | %.4f | %s | %.4f / %.3f "
+                  "| %.4f / %.3f | %.4f / %.3f |\n",
                   r.terrain.c_str(), r.config.c_str(), r.seconds, r.horizonMean, r.horizonP99,
-                  r.svfMean, r.svfP99, r.sunMismatch, r.lightmapRms, r.pareto ? "yes" : "");
+                  r.svfMean, r.svfP99, r.sunMismatch, r.lightmapRms, r.pareto ? "yes" : "",
+                  r.traced[0].rms, r.traced[0].p99, r.traced[1].rms, r.traced[1].p99,
+                  r.traced[2].rms, r.traced[2].p99);
     md << buf;
   }
   std::fprintf(stderr, "speed_accuracy: wrote %s and %s\n", argv[1], argv[2]);

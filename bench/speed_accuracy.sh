@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Speed against accuracy, one command: runs build/bench/speed_accuracy (every configuration
-# timed and scored against the ground truth, in one run) and draws the chart with gnuplot.
+# timed and scored against the ground truth, in one run) and draws the chart with gnuplot:
+# horizon error against time (top row), and the whole lightmap's error against the path
+# tracer against the time of horizons plus one relight (bottom row).
 #   bench/speed_accuracy.sh        -> docs/speed-accuracy.csv, .md (table) and .png (chart)
 # Needs a build (BUILD=build by default) and gnuplot (deploy/install-deps.sh).
 set -euo pipefail
@@ -29,6 +31,16 @@ for t, name in enumerate(terrains):
                         key=lambda r: float(r["seconds"])):
             f.write(f'{r["seconds"]} {max(float(r["horizon_mean_deg"]), 1e-3)}\n')
     open(f"{sys.argv[2]}/t{t}_name.txt", "w").write(name)
+# Lightmap error: every family with the neighbourhood bounce (the default), and sweep with
+# each form.
+for (t, fam), rs in groups.items():
+    forms = ["none", "neighbourhood", "local"] if fam == "sweep" else ["neighbourhood"]
+    for form in forms:
+        with open(f"{sys.argv[2]}/lm{t}_{fam.replace(' ', '_')}_{form}.dat", "w") as f:
+            for r in sorted((r for r in rs if "normal table" not in r["config"]),
+                            key=lambda r: float(r["seconds"])):
+                secs = float(r["seconds"]) + float(r[f"lm_{form}_relight_seconds"])
+                f.write(f'{secs} {max(float(r[f"lm_{form}_rel_rms"]), 1e-4)} {r["directions"]}\n')
 PY
 families="reference sweep scan seed far_field"
 plots() {
@@ -41,18 +53,41 @@ plots() {
   out+="'$work/t${t}_pareto.dat' using 1:2 with lines dt 2 lw 3 lc rgb 'black' title 'Pareto front'"
   echo "$out"
 }
+lmplots() {
+  local t=$1 out="" i=1 f
+  for fam in $families; do
+    for form in none neighbourhood local; do
+      f="$work/lm${t}_${fam}_${form}.dat"
+      [ -f "$f" ] || continue
+      local style="lw 2 pt $((i + 5))"
+      [ "$form" = neighbourhood ] || style="dt 2 lw 2 pt $((i + 5))"
+      out+="'$f' using 1:2 with linespoints $style title '${fam/_/ }, ${form}', "
+      i=$((i + 1))
+    done
+  done
+  out+="0.02 with lines dt 3 lw 2 lc rgb 'black' title 'target 2 %'"
+  echo "$out"
+}
 ntr=$(ls "$work"/t*_name.txt | wc -l)
+# One row of panels, a terrain each: title suffix, the function that lists its plots.
+panels() {
+  for ((t = 0; t < ntr; ++t)); do
+    echo "set title '$(cat "$work/t${t}_name.txt")$1'"
+    echo "plot $($2 $t)"
+  done
+}
 {
-  echo "set terminal pngcairo size $((640 * ntr)),520 font 'sans,10'"
+  echo "set terminal pngcairo size $((640 * ntr)),1040 font 'sans,10'"
   echo "set output '$docs/speed-accuracy.png'"
-  echo "set multiplot layout 1,$ntr"
+  echo "set multiplot layout 2,$ntr"
   echo "set logscale xy; set grid; set key top right"
   echo "set xlabel 'seconds (256 x 256, 2 threads, median of 3)'"
   echo "set ylabel 'mean horizon error at any azimuth (degrees)'"
-  for ((t = 0; t < ntr; ++t)); do
-    echo "set title '$(cat "$work/t${t}_name.txt")'"
-    echo "plot $(plots $t)"
-  done
+  panels "" plots
+  echo "set xlabel 'seconds: horizons + one relight (256 x 256, 2 threads, median of 3)'"
+  echo "set ylabel 'lightmap relative RMS against the path tracer'"
+  echo "set key top right font 'sans,8'"
+  panels ": whole lightmap" lmplots
   echo "unset multiplot"
 } > "$work/chart.gp"
 gnuplot "$work/chart.gp" 2>/dev/null || { sed -i 's/pngcairo/png/' "$work/chart.gp"; gnuplot "$work/chart.gp"; }
