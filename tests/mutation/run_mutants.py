@@ -64,6 +64,20 @@ MUTANTS = [
     Mutant("stale-cache-key", "server/service/disk_cache.cpp",
            "h = hashBytes(&context, sizeof context, h);", "(void)context;",
            "a windowed tile's cache key names what its far field reads", "Hardening|Disk|Windowed"),
+    # The path tracer, the lightmap's truth, must itself be checked (tests/reference).
+    Mutant("tracer-disc-by-angle", "tests/reference/path_tracer.cpp",
+           "const double cosT = 1 - a * (1 - cosRadius_), sinT",
+           "const double cosT = std::cos(a * std::acos(cosRadius_)), sinT",
+           "the traced sun's disc is sampled uniformly over its solid angle", "PathTracer"),
+    Mutant("tracer-ground-as-sky", "tests/reference/path_tracer.cpp",
+           "    if (d.z > 0) {\n      if (!lighting_.sky)", "    if (true) {\n      if (!lighting_.sky)",
+           "the traced sky ends at the horizontal", "PathTracer"),
+    Mutant("tracer-loses-bounces", "tests/reference/path_tracer.cpp",
+           "gather(y, hit.normal, bounces - 1, rng);", "gather(y, hit.normal, bounces - 20, rng);",
+           "every traced path is followed to its last bounce (white furnace)", "PathTracer"),
+    Mutant("triple-neighbourhood-bounce", "server/engine/interreflection.cpp",
+           "(sum[j][ch] / count) * seen);", "(sum[j][ch] / count) * 3 * seen);",
+           "the default lightmap is within 2 % of the path tracer", "lightmap_target"),
 ]
 
 
