@@ -98,6 +98,18 @@ grpc::Status Client::streamLightmaps(const v1::StreamLightmapsRequest& request,
   return reader->Finish();
 }
 
+grpc::Status Client::streamHorizonTiles(
+    const v1::StreamHorizonTilesRequest& request,
+    const std::function<void(const v1::HorizonTile&)>& onTile) {
+  grpc::ClientContext ctx;
+  prepare(ctx, timeout_);
+  ++calls_;
+  auto reader = stub_->StreamHorizonTiles(&ctx, request);
+  v1::HorizonTile tile;
+  while (reader->Read(&tile)) onTile(tile);
+  return reader->Finish();
+}
+
 grpc::Status Client::deformTerrain(const v1::DeformTerrainRequest& request,
                                    v1::TerrainChange& out, const std::string& token) {
   grpc::ClientContext ctx;

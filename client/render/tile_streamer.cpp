@@ -105,24 +105,6 @@ TileData TileStreamer::fetch(const TileKey& key, bool withHeights,
     d.heights.assign(e.heights().begin(), e.heights().end());
   }
   d.lighting = version;
-  if (source_ == Source::kHorizons) {
-    v1::GetHorizonTileRequest hr;
-    hr.set_terrain(terrain_.name());
-    *hr.mutable_tile() = id;
-    hr.set_half_float(true);  // 2 bytes a direction and sample, as the GPU keeps them
-    v1::HorizonTile h;
-    const grpc::Status s = client_.getHorizonTile(hr, h);
-    if (!s.ok()) throw CallFailed("GetHorizonTile", s);
-    HorizonData& out = d.horizons;
-    out.width = h.width();
-    out.height = h.height();
-    out.directions = h.directions();
-    out.angles.resize(h.angles().size() / 2);
-    std::memcpy(out.angles.data(), h.angles().data(), out.angles.size() * 2);
-    out.normals.resize(h.normals().size() / 4);
-    std::memcpy(out.normals.data(), h.normals().data(), out.normals.size() * 4);
-    return d;
-  }
   v1::GetLightmapRequest lr;
   lr.set_terrain(terrain_.name());
   *lr.mutable_tile() = id;
@@ -136,9 +118,44 @@ TileData TileStreamer::fetch(const TileKey& key, bool withHeights,
   return d;
 }
 
+void TileStreamer::fetchHorizons(const std::vector<TileKey>& keys, std::uint64_t version) {
+  v1::StreamHorizonTilesRequest req;
+  req.set_terrain(terrain_.name());
+  req.set_half_float(true);  // 2 bytes a direction and sample, as the GPU keeps them
+  req.set_with_elevation(true);
+  for (const TileKey& k : keys) {
+    v1::TileId* id = req.add_tiles();
+    id->set_level(k.level);
+    id->set_x(k.x);
+    id->set_y(k.y);
+  }
+  const grpc::Status s = client_.streamHorizonTiles(req, [&](const v1::HorizonTile& h) {
+    TileData d;
+    d.key = {h.tile().level(), h.tile().x(), h.tile().y()};
+    tilePlacement(terrain_, d.key, d.origin_x, d.origin_y, d.dx, d.dy);
+    d.width = h.elevation().width();
+    d.height = h.elevation().height();
+    d.heights.assign(h.elevation().heights().begin(), h.elevation().heights().end());
+    d.lighting = version;
+    HorizonData& out = d.horizons;
+    out.width = h.width();
+    out.height = h.height();
+    out.directions = h.directions();
+    out.angles.resize(h.angles().size() / 2);
+    std::memcpy(out.angles.data(), h.angles().data(), out.angles.size() * 2);
+    out.normals.resize(h.normals().size() / 4);
+    std::memcpy(out.normals.data(), h.normals().data(), out.normals.size() * 4);
+    std::lock_guard lock(mutex_);
+    delivered_[d.key] = version;
+    ready_.push_back(std::move(d));
+  });
+  if (!s.ok()) throw CallFailed("StreamHorizonTiles", s);
+}
+
 void TileStreamer::run() {
   for (;;) {
     TileKey key;
+    std::vector<TileKey> batch;
     bool withHeights = false;
     v1::LightingParameters lighting;
     std::uint64_t version = 0;
@@ -168,12 +185,25 @@ void TileStreamer::run() {
       if (stop_) return;
       lighting = lighting_;
       version = version_.load();
+      if (source_ == Source::kHorizons) {
+        // Horizons: every missing wanted tile, nearest first, in one stream (a batch at a
+        // time, so that a moving camera's new wishes are not stuck behind a long stream).
+        constexpr std::size_t kBatch = 64;
+        batch.clear();
+        for (const TileKey& k : wanted_)
+          if (!delivered_.count(k) && batch.size() < kBatch) batch.push_back(k);
+      }
     }
     try {
-      TileData d = fetch(key, withHeights, lighting, version);
+      if (source_ == Source::kHorizons) {
+        fetchHorizons(batch, version);
+      } else {
+        TileData d = fetch(key, withHeights, lighting, version);
+        std::lock_guard lock(mutex_);
+        delivered_[key] = version;
+        ready_.push_back(std::move(d));
+      }
       std::lock_guard lock(mutex_);
-      delivered_[key] = version;
-      ready_.push_back(std::move(d));
       error_.clear();
     } catch (const CallFailed& e) {
       const bool refused = client::isRefusal(e.status);

@@ -23,8 +23,9 @@ namespace terralux::render {
 class TileStreamer {
  public:
   // What comes with a tile's heights: the server's lightmap for the current lighting (and again
-  // whenever the lighting changes), or its horizons once (GetHorizonTile, half floats), for a
-  // relight on the client's GPU: then the lighting never causes a call.
+  // whenever the lighting changes), or its horizons once (StreamHorizonTiles: every missing
+  // tile's heights and half-float horizons in one call), for a relight on the client's GPU:
+  // then the lighting never causes a call.
   enum class Source { kLightmaps, kHorizons };
   TileStreamer(const std::string& target, const client::Connection& connection,
                const v1::TerrainInfo& terrain, Source source = Source::kLightmaps);
@@ -53,8 +54,11 @@ class TileStreamer {
 
  private:
   void run();
+  // A tile's heights (when new) and lightmap, by unary calls.
   TileData fetch(const TileKey& key, bool withHeights, const v1::LightingParameters& lighting,
                  std::uint64_t version);
+  // Horizons and heights of `keys` in one StreamHorizonTiles call; each is ready as it comes.
+  void fetchHorizons(const std::vector<TileKey>& keys, std::uint64_t version);
 
   client::Client client_;
   v1::TerrainInfo terrain_;

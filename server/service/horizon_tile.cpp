@@ -43,4 +43,20 @@ void fillHorizonTile(GeometryCache& cache, const ServedTerrain& terrain,
       }
 }
 
+void fillElevationTile(const ServedTerrain& terrain, const v1::TileId& tile,
+                       v1::ElevationTile* response) {
+  const Window w = terrain.tileWindow(tile.level(), tile.x(), tile.y());
+  std::uint64_t version = 0;
+  const Heightfield f = terrain.heights(tile.level(), w, &version);
+  *response->mutable_tile() = tile;
+  response->set_width(w.w);
+  response->set_height(w.h);
+  response->set_cell_size_x(f.dx());
+  response->set_cell_size_y(f.dy());
+  response->set_terrain_version(version);
+  response->mutable_heights()->Reserve(w.w * w.h);
+  for (int r = 0; r < w.h; ++r)
+    for (int c = 0; c < w.w; ++c) response->add_heights(f.isVoid(c, r) ? NAN : f.at(c, r));
+}
+
 }  // namespace terralux::service

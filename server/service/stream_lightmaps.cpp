@@ -1,9 +1,14 @@
-// StreamLightmaps: the request planned into tiles, and the reactor that keeps a window of
-// them on the workers and writes each as it finishes.
+// The streams of tiles made on the workers: StreamLightmaps (a request planned into tiles
+// and sun positions) and StreamHorizonTiles (a list of tiles), through one reactor that keeps
+// a window of them on the workers and writes each as it finishes.
 #include <cmath>
 #include <deque>
+#include <functional>
+#include <set>
+#include <tuple>
 
 #include "geo/sun_position.h"
+#include "service/horizon_tile.h"
 #include "service/rpc_status.h"
 #include "service/stream_reactor.h"
 #include "service/tile_compute.h"
@@ -94,19 +99,23 @@ grpc::Status planStream(const TerrainRegistry& terrains, const ServiceLimits& li
 
 }  // namespace
 
-// One StreamLightmaps call. It keeps up to `window_` of its tiles queued, running or waiting
-// to be written; each finished tile starts a write if none is in flight, each finished write
-// starts the next and queues more. It ends when every tile is written, on cancel (its queued
-// jobs are taken out at once), on a failed tile, or after the shutdown grace.
-class TileService::LightmapStream final : public StreamReactor<v1::LightmapTile> {
+// One stream of `count` tiles, tile i made by make(i, reply) on a worker. It keeps up to
+// `window_` of its tiles queued, running or waiting to be written; each finished tile starts a
+// write if none is in flight, each finished write starts the next and queues more. It ends
+// when every tile is written, on cancel (its queued jobs are taken out at once), on a failed
+// tile, or after the shutdown grace.
+template <class Reply>
+class TileService::TileStream final : public StreamReactor<Reply>, public OpenStream {
  public:
-  LightmapStream(TileService& service, grpc::CallbackServerContext* context, std::uint64_t id,
-                 Clock::time_point t0, const v1::StreamLightmapsRequest& request,
-                 const ServedTerrain* terrain, TileRequest tileRequest,
-                 std::vector<TileJob> jobs)
-      : service_(service), id_(id), t0_(t0), terrainName_(request.terrain()),
-        client_(clientOf(*context)), terrain_(terrain),
-        request_(std::move(tileRequest)), jobs_(std::move(jobs)),
+  using Make = std::function<void(std::size_t i, Reply& reply)>;
+  using Base = StreamReactor<Reply>;
+  using Base::end, Base::write, Base::finish, Base::mutex_, Base::ending_, Base::writing_,
+      Base::finished_, Base::written_;
+  TileStream(TileService& service, grpc::CallbackServerContext* context, std::uint64_t id,
+             Clock::time_point t0, const char* rpc, const std::string& terrainName,
+             std::size_t count, Make make)
+      : service_(service), id_(id), t0_(t0), rpc_(rpc), terrainName_(terrainName),
+        client_(clientOf(*context)), count_(count), make_(std::move(make)),
         window_(2 * static_cast<std::size_t>(std::max(1, service.workers_.workers()))) {
     const grpc::Status s = service_.openStream(*context, slot_);
     {
@@ -125,7 +134,7 @@ class TileService::LightmapStream final : public StreamReactor<v1::LightmapTile>
     delete this;
   }
   // Looks at the shutdown time now rather than at the next event.
-  void poke() {
+  void poke() override {
     std::unique_lock lock(mutex_);
     step(lock);
   }
@@ -140,11 +149,11 @@ class TileService::LightmapStream final : public StreamReactor<v1::LightmapTile>
         return step(lock);
       }
     }
-    v1::LightmapTile tile;
+    Reply tile;
     grpc::Status failed;
     std::string detail;
     try {
-      computeTile(*terrain_, service_.cache_, request_, jobs_[i], service_.limits_.replica, tile);
+      make_(i, tile);
       ++service_.computed_;
     } catch (const std::exception& e) {
       failed = failedTile(e, id_, detail);
@@ -166,8 +175,8 @@ class TileService::LightmapStream final : public StreamReactor<v1::LightmapTile>
         Clock::now().time_since_epoch().count() >= service_.shutdownAt_.load())
       end({grpc::StatusCode::UNAVAILABLE,
            "the server is shutting down; " + std::to_string(written_) + " of " +
-               std::to_string(jobs_.size()) + " tiles were sent"});
-    while (!ending_ && next_ < jobs_.size() && outstanding_ + done_.size() < window_) {
+               std::to_string(count_) + " tiles were sent"});
+    while (!ending_ && next_ < count_ && outstanding_ + done_.size() < window_) {
       if (!service_.workers_.submit([this, i = next_] { run(i); }, client_, id_)) {
         end(kShuttingDown);
         break;
@@ -176,7 +185,7 @@ class TileService::LightmapStream final : public StreamReactor<v1::LightmapTile>
       ++next_;
     }
     if (!ending_ && !writing_ && !done_.empty()) {
-      v1::LightmapTile tile = std::move(done_.front());
+      Reply tile = std::move(done_.front());
       done_.pop_front();
       if (const grpc::Status s = checkSize(tile, service_.limits_.max_message_bytes); s.ok())
         write(std::move(tile));
@@ -190,23 +199,23 @@ class TileService::LightmapStream final : public StreamReactor<v1::LightmapTile>
       service_.dropped_ += static_cast<long>(n);
       unqueued_ = true;
     }
-    const bool allWritten = next_ == jobs_.size() && done_.empty();
+    const bool allWritten = next_ == count_ && done_.empty();
     if (finished_ || writing_ || outstanding_ > 0 || (!ending_ && !allWritten)) return;
-    finish(lock, service_.log_, {"StreamLightmaps", terrainName_, 0, {}, since(t0_), id_, detail_});
+    finish(lock, service_.log_, {rpc_, terrainName_, 0, {}, since(t0_), id_, detail_});
   }
 
   TileService& service_;
   const std::uint64_t id_;
   const Clock::time_point t0_;
+  const char* rpc_;
   const std::string terrainName_, client_;
-  const ServedTerrain* terrain_;
-  const TileRequest request_;
-  const std::vector<TileJob> jobs_;
+  const std::size_t count_;
+  const Make make_;
   const std::size_t window_;
   std::optional<Slot> slot_;
   std::size_t next_ = 0;               // guarded by mutex_: the next job to queue
   int outstanding_ = 0;                // guarded by mutex_: jobs queued or running
-  std::deque<v1::LightmapTile> done_;  // guarded by mutex_: finished, not yet written
+  std::deque<Reply> done_;             // guarded by mutex_: finished, not yet written
   bool unqueued_ = false;              // guarded by mutex_: its queued jobs taken out
   std::string detail_;                 // guarded by mutex_: a failed tile's detail, for the log
 };
@@ -224,8 +233,53 @@ grpc::ServerWriteReactor<v1::LightmapTile>* TileService::StreamLightmaps(
     log_.write({"StreamLightmaps", request->terrain(), 0, status, since(t0), requestId, ""});
     return new Refused<v1::LightmapTile>(status);
   }
-  return new LightmapStream(*this, context, requestId, t0, *request, terrain,
-                            std::move(tileRequest), std::move(jobs));
+  auto shared = std::make_shared<const std::pair<TileRequest, std::vector<TileJob>>>(
+      std::move(tileRequest), std::move(jobs));
+  const std::size_t count = shared->second.size();
+  return new TileStream<v1::LightmapTile>(
+      *this, context, requestId, t0, "StreamLightmaps", request->terrain(), count,
+      [this, terrain, shared](std::size_t i, v1::LightmapTile& tile) {
+        computeTile(*terrain, cache_, shared->first, shared->second[i], limits_.replica, tile);
+      });
+}
+
+grpc::ServerWriteReactor<v1::HorizonTile>* TileService::StreamHorizonTiles(
+    grpc::CallbackServerContext* context, const v1::StreamHorizonTilesRequest* request) {
+  const std::uint64_t requestId = log_.nextId();
+  const auto t0 = Clock::now();
+  const ServedTerrain* terrain = nullptr;
+  grpc::Status status;
+  if (request->tiles_size() == 0) status = invalid("tiles is empty");
+  if (status.ok() && request->tiles_size() > limits_.max_stream_tiles)
+    status = {grpc::StatusCode::RESOURCE_EXHAUSTED,
+              std::to_string(request->tiles_size()) + " tiles over the limit of " +
+                  std::to_string(limits_.max_stream_tiles)};
+  std::set<std::tuple<int, int, int>> seen;
+  for (int i = 0; status.ok() && i < request->tiles_size(); ++i) {
+    const v1::TileId& t = request->tiles(i);
+    status = checkTile(terrains_, request->terrain(), t, &terrain);
+    if (status.ok() && !seen.insert({t.level(), t.x(), t.y()}).second)
+      status = invalid("tile (" + std::to_string(t.x()) + ", " + std::to_string(t.y()) +
+                       ") of level " + std::to_string(t.level()) + " is asked for twice");
+  }
+  if (status.ok() && shuttingDown_) status = kShuttingDown;
+  if (!status.ok()) {
+    log_.write({"StreamHorizonTiles", request->terrain(), 0, status, since(t0), requestId, ""});
+    return new Refused<v1::HorizonTile>(status);
+  }
+  auto asked = std::make_shared<const v1::StreamHorizonTilesRequest>(*request);
+  return new TileStream<v1::HorizonTile>(
+      *this, context, requestId, t0, "StreamHorizonTiles", request->terrain(),
+      static_cast<std::size_t>(request->tiles_size()),
+      [this, terrain, asked](std::size_t i, v1::HorizonTile& tile) {
+        v1::GetHorizonTileRequest one;
+        one.set_terrain(asked->terrain());
+        *one.mutable_tile() = asked->tiles(static_cast<int>(i));
+        one.set_half_float(asked->half_float());
+        fillHorizonTile(cache_, *terrain, one, &tile);
+        if (asked->with_elevation())
+          fillElevationTile(*terrain, one.tile(), tile.mutable_elevation());
+      });
 }
 
 void TileService::beginShutdown(std::chrono::milliseconds grace) {
@@ -235,7 +289,7 @@ void TileService::beginShutdown(std::chrono::milliseconds grace) {
   // Streams check the time at each finished tile and write; without grace, end them now.
   if (grace.count() <= 0) {
     std::lock_guard lock(streamsMutex_);
-    for (LightmapStream* s : open_) s->poke();
+    for (OpenStream* s : open_) s->poke();
   }
 }
 

@@ -221,19 +221,7 @@ grpc::ServerUnaryReactor* TileService::GetElevationTile(grpc::CallbackServerCont
   const ServedTerrain* terrain = nullptr;
   grpc::Status s = checkTile(terrains_, request->terrain(), request->tile(), &terrain);
   if (s.ok()) try {
-    const Window w = terrain->tileWindow(request->tile().level(), request->tile().x(),
-                                         request->tile().y());
-    std::uint64_t version = 0;
-    const Heightfield f = terrain->heights(request->tile().level(), w, &version);
-    *response->mutable_tile() = request->tile();
-    response->set_width(w.w);
-    response->set_height(w.h);
-    response->set_cell_size_x(f.dx());
-    response->set_cell_size_y(f.dy());
-    response->set_terrain_version(version);
-    for (int r = 0; r < w.h; ++r)
-      for (int c = 0; c < w.w; ++c)
-        response->add_heights(f.isVoid(c, r) ? NAN : f.at(c, r));
+    fillElevationTile(*terrain, request->tile(), response);
   } catch (const std::exception& e) {
     s = failedTile(e, requestId, detail);
   }

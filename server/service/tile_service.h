@@ -62,6 +62,8 @@ class TileService final : public v1::Terralux::CallbackService {
   grpc::ServerUnaryReactor* GetHorizonTile(grpc::CallbackServerContext*,
                                            const v1::GetHorizonTileRequest*,
                                            v1::HorizonTile*) override;
+  grpc::ServerWriteReactor<v1::HorizonTile>* StreamHorizonTiles(
+      grpc::CallbackServerContext*, const v1::StreamHorizonTilesRequest*) override;
   grpc::ServerUnaryReactor* GetSkyTable(grpc::CallbackServerContext*,
                                         const v1::GetSkyTableRequest*, v1::SkyTable*) override;
   grpc::ServerUnaryReactor* GetElevationTile(grpc::CallbackServerContext*,
@@ -94,7 +96,16 @@ class TileService final : public v1::Terralux::CallbackService {
   long abandonedTiles() const { return abandoned_.load(); }
 
  private:
-  class LightmapStream;
+  // A stream of tiles made on the workers (StreamLightmaps, StreamHorizonTiles); open ones
+  // are poked at shutdown.
+  struct OpenStream {
+    virtual void poke() = 0;
+
+   protected:
+    ~OpenStream() = default;
+  };
+  template <class Reply>
+  class TileStream;
   class TerrainWatch;
   class UnaryJob;
   // OK when the call carries the bearer token, or no token is configured and mutations are
@@ -140,7 +151,7 @@ class TileService final : public v1::Terralux::CallbackService {
   std::mutex streamsMutex_;
   std::map<std::string, int> streams_;  // open streams per client; guarded by streamsMutex_
   std::map<std::string, int> unary_;    // unary calls on workers per client; same guard
-  std::set<LightmapStream*> open_;      // guarded by streamsMutex_, for beginShutdown
+  std::set<OpenStream*> open_;          // guarded by streamsMutex_, for beginShutdown
   std::mutex editMutex_;                // one edit at a time, in version order for the feed
 };
 

@@ -1,0 +1,112 @@
+// StreamHorizonTiles: a view's tiles (levels mixed) in one call, each equal to what
+// GetHorizonTile and GetElevationTile give for it (those are checked against the engine in
+// service_test.cpp), each once; bad lists refused before any work.
+#include <gtest/gtest.h>
+
+#include <map>
+#include <tuple>
+
+#include "client.h"
+#include "test_server.h"
+
+namespace terralux::service {
+namespace {
+
+v1::TileId tileId(int level, int x, int y) {
+  v1::TileId t;
+  t.set_level(level);
+  t.set_x(x);
+  t.set_y(y);
+  return t;
+}
+
+TEST(HorizonStream, EveryTileOnceEqualToTheUnaryCalls) {
+  TestServer s;  // 200 x 200 demo terrain, tiles of 64: 4 x 4 at level 0, 2 x 2 at level 1
+  client::Client c(s.target());
+  v1::StreamHorizonTilesRequest req;
+  req.set_terrain("demo");
+  req.set_half_float(true);
+  req.set_with_elevation(true);
+  for (const auto& [l, x, y] : {std::tuple{0, 1, 1}, {0, 3, 0}, {1, 0, 1}, {1, 1, 1}, {2, 0, 0}})
+    *req.add_tiles() = tileId(l, x, y);
+  std::map<std::tuple<int, int, int>, v1::HorizonTile> got;
+  const long callsBefore = c.calls();
+  const grpc::Status st = c.streamHorizonTiles(req, [&](const v1::HorizonTile& h) {
+    const auto key = std::make_tuple(h.tile().level(), h.tile().x(), h.tile().y());
+    EXPECT_FALSE(got.count(key)) << "tile sent twice";
+    got[key] = h;
+  });
+  ASSERT_TRUE(st.ok()) << st.error_message();
+  EXPECT_EQ(c.calls() - callsBefore, 1);
+  ASSERT_EQ(got.size(), static_cast<std::size_t>(req.tiles_size()));
+  for (const v1::TileId& id : req.tiles()) {
+    SCOPED_TRACE(std::to_string(id.level()) + "/" + std::to_string(id.x()) + "," +
+                 std::to_string(id.y()));
+    const v1::HorizonTile& h = got.at({id.level(), id.x(), id.y()});
+    v1::GetHorizonTileRequest one;
+    one.set_terrain("demo");
+    *one.mutable_tile() = id;
+    one.set_half_float(true);
+    v1::HorizonTile unary;
+    ASSERT_TRUE(c.getHorizonTile(one, unary).ok());
+    EXPECT_EQ(h.width(), unary.width());
+    EXPECT_EQ(h.height(), unary.height());
+    EXPECT_EQ(h.directions(), unary.directions());
+    EXPECT_TRUE(h.angles() == unary.angles());
+    EXPECT_TRUE(h.normals() == unary.normals());
+    v1::GetElevationTileRequest er;
+    er.set_terrain("demo");
+    *er.mutable_tile() = id;
+    v1::ElevationTile e;
+    ASSERT_TRUE(c.getElevationTile(er, e).ok());
+    ASSERT_EQ(h.elevation().heights_size(), e.heights_size());
+    EXPECT_GT(e.heights_size(), 0);
+    for (int i = 0; i < e.heights_size(); ++i)
+      ASSERT_EQ(h.elevation().heights(i), e.heights(i)) << "height " << i;
+    EXPECT_EQ(h.elevation().width(), h.width());
+  }
+  // Without with_elevation, no heights travel.
+  req.set_with_elevation(false);
+  req.clear_tiles();
+  *req.add_tiles() = tileId(0, 0, 0);
+  int n = 0;
+  ASSERT_TRUE(c.streamHorizonTiles(req, [&](const v1::HorizonTile& h) {
+                 ++n;
+                 EXPECT_FALSE(h.has_elevation());
+               }).ok());
+  EXPECT_EQ(n, 1);
+}
+
+TEST(HorizonStream, BadListsAreRefusedNamingTheProblem) {
+  ServiceLimits limits;
+  limits.max_stream_tiles = 4;
+  TestServer s(2, limits);
+  client::Client c(s.target());
+  auto refused = [&](const v1::StreamHorizonTilesRequest& r, grpc::StatusCode code,
+                     const std::string& words) {
+    int n = 0;
+    const grpc::Status st = c.streamHorizonTiles(r, [&](const v1::HorizonTile&) { ++n; });
+    EXPECT_EQ(st.error_code(), code) << st.error_message();
+    EXPECT_NE(st.error_message().find(words), std::string::npos) << st.error_message();
+    EXPECT_EQ(n, 0);
+  };
+  v1::StreamHorizonTilesRequest r;
+  r.set_terrain("demo");
+  refused(r, grpc::StatusCode::INVALID_ARGUMENT, "empty");
+  *r.add_tiles() = tileId(0, 1, 1);
+  *r.add_tiles() = tileId(0, 1, 1);
+  refused(r, grpc::StatusCode::INVALID_ARGUMENT, "twice");
+  r.mutable_tiles(1)->set_x(9);
+  refused(r, grpc::StatusCode::INVALID_ARGUMENT, "out of range");
+  r.clear_tiles();
+  for (int x = 0; x < 4; ++x) *r.add_tiles() = tileId(0, x, 0);
+  *r.add_tiles() = tileId(0, 0, 1);
+  refused(r, grpc::StatusCode::RESOURCE_EXHAUSTED, "over the limit of 4");
+  r.set_terrain("nope");
+  r.clear_tiles();
+  *r.add_tiles() = tileId(0, 0, 0);
+  refused(r, grpc::StatusCode::NOT_FOUND, "unknown terrain");
+}
+
+}  // namespace
+}  // namespace terralux::service
