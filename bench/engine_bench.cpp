@@ -8,6 +8,7 @@
 #include "engine/horizon.h"
 #include "engine/lighting_geometry.h"
 #include "engine/lightmap.h"
+#include "engine/relight_reference.h"
 #include "engine/sky.h"
 #include "engine/terrain_edit.h"
 #include "engine/terrain_generator.h"
@@ -79,29 +80,42 @@ void BM_HorizonScan(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(f.size()) * o.directions);
 }
 
-// A full lightmap from cached horizons: sun with soft shadows, Preetham sky, neighbourhood
-// interreflection. args: size, threads, normal table (0/1), directions.
-void BM_Relight(benchmark::State& state) {
-  const Heightfield& f = terrain(static_cast<int>(state.range(0)));
-  ThreadPool pool(static_cast<int>(state.range(1)));
+// The lighting geometry of the size^2 demo terrain with `directions` directions (cached).
+const LightingGeometry& relightGeometry(int size, int directions, Executor& pool) {
   static std::map<std::pair<int, int>, std::unique_ptr<LightingGeometry>> cache;
-  auto& g = cache[{static_cast<int>(state.range(0)), static_cast<int>(state.range(3))}];
+  auto& g = cache[{size, directions}];
   if (!g) {
+    const Heightfield& f = terrain(size);
     HorizonOptions o;
-    o.directions = static_cast<int>(state.range(3));
+    o.directions = directions;
     g = std::make_unique<LightingGeometry>(f, makeHorizonMethod("sweep")->compute(f, o, pool),
                                            pool);
   }
+  return *g;
+}
+
+// A full lightmap from cached horizons: sun with soft shadows, Preetham sky, neighbourhood
+// interreflection. args: size, threads, normal table (0/1), directions; reference (0/1):
+// relight, or relightReference (the computation before issue 17's one-pass relight), so
+// that before and after are timed in one run of one binary.
+void BM_Relight(benchmark::State& state) {
+  ThreadPool pool(static_cast<int>(state.range(1)));
+  const LightingGeometry& g =
+      relightGeometry(static_cast<int>(state.range(0)), static_cast<int>(state.range(3)), pool);
+  const bool reference = state.range(4) != 0;
   LightingParams p;
   p.normal_table = state.range(2) != 0;
   int minute = 0;
   Lightmap out;
   for (auto _ : state) {
     p.sun_azimuth = radians(120 + (minute++ % 60));  // a new time of day each frame
-    relight(*g, p, pool, out);
+    if (reference)
+      relightReference(g, p, pool, out);
+    else
+      relight(g, p, pool, out);
     benchmark::DoNotOptimize(out.irradiance.data());
   }
-  state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(f.size()));
+  state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(g.texels()));
   state.counters["directions"] = static_cast<double>(state.range(3));
 }
 
@@ -133,14 +147,10 @@ void BM_GeometryAfterEdit(benchmark::State& state) {
 
 // What the sky model and the interreflection form cost in a relight (1024^2, 16 directions,
 // 2 threads). args: sky (0 clear, 1 CIE overcast, 2 uniform), interreflection (0 none,
-// 1 neighbourhood, 2 local).
+// 1 neighbourhood, 2 local), reference (0 relight, 1 relightReference).
 void BM_RelightSkyAndBounce(benchmark::State& state) {
-  const Heightfield& f = terrain(1024);
   ThreadPool pool(2);
-  static std::unique_ptr<LightingGeometry> g;
-  if (!g)
-    g = std::make_unique<LightingGeometry>(
-        f, makeHorizonMethod("sweep")->compute(f, HorizonOptions{}, pool), pool);
+  const LightingGeometry& g = relightGeometry(1024, 16, pool);
   LightingParams p;
   const SkyModelKind skies[] = {SkyModelKind::kClear, SkyModelKind::kOvercast,
                                 SkyModelKind::kUniform};
@@ -149,12 +159,16 @@ void BM_RelightSkyAndBounce(benchmark::State& state) {
                                          InterreflectionMode::kLocal};
   p.sky_params.model = skies[state.range(0)];
   p.interreflection = bounces[state.range(1)];
+  const bool reference = state.range(2) != 0;
   Lightmap out;
   for (auto _ : state) {
-    relight(*g, p, pool, out);
+    if (reference)
+      relightReference(g, p, pool, out);
+    else
+      relight(g, p, pool, out);
     benchmark::DoNotOptimize(out.irradiance.data());
   }
-  state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(f.size()));
+  state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(g.texels()));
 }
 
 // Interreflection with a tolerance (1024^2, 16 directions, 2 threads, neighbourhood form).
@@ -186,7 +200,7 @@ void BM_RelightInterreflectionTolerance(benchmark::State& state) {
 
 BENCHMARK(BM_RelightInterreflectionTolerance)->ArgsProduct({{22, 2200}, {0, 10}})
     ->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_RelightSkyAndBounce)->ArgsProduct({{0, 1, 2}, {0, 1, 2}})
+BENCHMARK(BM_RelightSkyAndBounce)->ArgsProduct({{0, 1, 2}, {0, 1, 2}, {0, 1}})
     ->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_GeometryAfterEdit)->Args({1024, 8, 0})->Args({1024, 8, 1})->Args({1024, 32, 1})
     ->Args({2048, 8, 0})->Args({2048, 8, 1})->Iterations(4)->Unit(benchmark::kMillisecond);
@@ -198,8 +212,8 @@ BENCHMARK(BM_HorizonReference)->Args({1024, 1})->Args({1024, 2})->Args({4096, 1}
     ->Args({4096, 2})->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_HorizonScan)->Args({1024, 1})->Args({1024, 2})->Unit(benchmark::kMillisecond)
     ->UseRealTime();
-BENCHMARK(BM_Relight)->Args({1024, 1, 0, 16})->Args({1024, 2, 0, 16})->Args({1024, 2, 1, 16})
-    ->Args({1024, 2, 1, 8})
+BENCHMARK(BM_Relight)->ArgsProduct({{1024}, {1}, {0}, {16}, {0, 1}})
+    ->ArgsProduct({{1024}, {2}, {0, 1}, {16}, {0, 1}})->ArgsProduct({{1024}, {2}, {1}, {8}, {0, 1}})
     ->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace

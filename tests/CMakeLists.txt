@@ -18,6 +18,7 @@ add_executable(engine_tests
   engine/sun_test.cpp
   engine/sky_test.cpp
   engine/lightmap_test.cpp
+  engine/relight_test.cpp
   engine/window_lighting_test.cpp
   engine/terrain_generator_test.cpp
   engine/azimuth_offset_test.cpp
@@ -33,7 +34,8 @@ if(TERRALUX_BUILD_TOOLS)
   find_package(GeographicLib REQUIRED)
   add_executable(geo_tests geo/sun_position_test.cpp geo/real_dem_test.cpp
     geo/raster_source_test.cpp geo/true_azimuth_test.cpp
-    geo/latitude_strips_test.cpp geo/sweep_kernels_test.cpp geo/sweep_radius_test.cpp)
+    geo/latitude_strips_test.cpp geo/sweep_kernels_test.cpp geo/sweep_radius_test.cpp
+    geo/relight_real_dem_test.cpp)
   target_link_libraries(geo_tests PRIVATE terralux_geo GDAL::GDAL ${GeographicLib_LIBRARIES}
     terralux_warnings GTest::gtest_main)
   target_compile_definitions(geo_tests PRIVATE TERRALUX_DEM_DIR="${TERRALUX_DEM_DIR}")

@@ -15,6 +15,10 @@ add_library(terralux_engine
   sun.cpp
   sky.cpp
   interreflection.cpp
+  neighbourhood_pass.cpp
+  sky_sums.cpp
+  direct_light.cpp
+  relight_reference.cpp
   lightmap.cpp
   window_lighting.cpp
   terrain_generator.cpp

@@ -10,6 +10,15 @@
 
 namespace terralux {
 
+void applyLocalInterreflection(const LightingGeometry& g, const Rgb& albedo, std::span<Rgb> e,
+                               std::size_t i0, std::size_t i1) {
+  for (std::size_t i = i0; i < i1; ++i) {
+    if (g.voids[i]) continue;
+    const float seen = 1.0f - g.svf[i];  // fraction of the view that is terrain
+    for (int c = 0; c < 3; ++c) e[i][c] /= 1.0f - albedo[c] * seen;
+  }
+}
+
 void addInterreflection(const LightingGeometry& g, InterreflectionMode mode, int radius,
                         const Rgb& albedo, std::span<Rgb> e, std::vector<float>& scratch,
                         Executor& executor) {
@@ -17,11 +26,7 @@ void addInterreflection(const LightingGeometry& g, InterreflectionMode mode, int
   const std::size_t n = g.texels();
   if (mode == InterreflectionMode::kLocal) {
     executor.parallelFor(n, [&](std::size_t i0, std::size_t i1) {
-      for (std::size_t i = i0; i < i1; ++i) {
-        if (g.voids[i]) continue;
-        const float seen = 1.0f - g.svf[i];  // fraction of the view that is terrain
-        for (int c = 0; c < 3; ++c) e[i][c] /= 1.0f - albedo[c] * seen;
-      }
+      applyLocalInterreflection(g, albedo, e, i0, i1);
     });
     return;
   }

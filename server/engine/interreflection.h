@@ -2,6 +2,7 @@
 // sees below its horizon (DESIGN.md, "Interreflection").
 #pragma once
 
+#include <functional>
 #include <span>
 #include <vector>
 
@@ -19,6 +20,22 @@ enum class InterreflectionMode;
 void addInterreflection(const LightingGeometry& geometry, InterreflectionMode mode, int radius,
                         const Rgb& albedo, std::span<Rgb> irradiance, std::vector<float>& scratch,
                         Executor& executor);
+
+// The local form on texels [i0, i1): E / (1 - rho (1 - SVF)), voids left as they are.
+void applyLocalInterreflection(const LightingGeometry& geometry, const Rgb& albedo,
+                               std::span<Rgb> irradiance, std::size_t i0, std::size_t i1);
+
+// Writes the direct irradiance of row y (all its texels, NaN on voids) into out[0, width).
+using DirectRow = std::function<void(int y, Rgb* out)>;
+
+// Direct light and neighbourhood interreflection in one pass: bands of rows compute their
+// direct light (and that of `radius` rows either side, which the window reaches), sum the
+// window while those rows are in cache and write each texel once. Equals the direct light
+// followed by addInterreflection(kNeighbourhood) but for float rounding (relight_test.cpp).
+// `scratch` is working memory kept by the caller (a ring of window rows per band).
+void lightWithNeighbourhood(const LightingGeometry& geometry, int radius, const Rgb& albedo,
+                            const DirectRow& direct, std::span<Rgb> irradiance,
+                            std::vector<float>& scratch, Executor& executor);
 
 // An upper bound on the relative RMS change (per channel, the largest) that
 // addInterreflection would make to `irradiance` (the direct irradiance): with s the largest

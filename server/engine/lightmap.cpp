@@ -1,9 +1,11 @@
 #include "engine/lightmap.h"
 
 #include <cmath>
-#include <optional>
+#include <limits>
 
+#include "engine/direct_light.h"
 #include "engine/interreflection.h"
+#include "engine/relight_reference.h"
 
 namespace terralux {
 
@@ -51,21 +53,6 @@ std::vector<Rgb> Lightmap::radiance() const {
   return out;
 }
 
-namespace {
-// The two directions around an azimuth (radians from direction 0) and the blend between them.
-struct AzimuthBlend {
-  int k0, k1;
-  float t;
-};
-AzimuthBlend blendFor(double azimuth, int directions) {
-  double u = std::fmod(azimuth, 2 * kPi);
-  if (u < 0) u += 2 * kPi;
-  u *= directions / (2 * kPi);
-  const int k0 = static_cast<int>(u) % directions;
-  return {k0, (k0 + 1) % directions, static_cast<float>(u - std::floor(u))};
-}
-}  // namespace
-
 std::vector<float> sunVisibility(const LightingGeometry& g, double sunAzimuth,
                                  double sunElevation, double sunRadius, Executor& executor) {
   const std::size_t n = g.texels();
@@ -93,67 +80,28 @@ Lightmap relight(const LightingGeometry& g, const LightingParams& p, Executor& e
 
 void relight(const LightingGeometry& g, const LightingParams& p, Executor& executor,
              Lightmap& out) {
-  p.validate();
-  const std::size_t n = g.texels();
-  out.width = g.width;
-  out.height = g.height;
-  out.albedo = p.albedo;
-  out.irradiance.resize(n);
-
-  SkyParams skyParams = p.sky_params;
-  skyParams.sun_azimuth = p.sun_azimuth;
-  skyParams.sun_elevation = p.sun_elevation;
-  std::optional<SkySectorTable> skyTable;
-  if (p.sky) skyTable.emplace(Sky(skyParams), g.directions, &executor, g.horizons.azimuth(0));
-
-  const Rgb dni = p.sun ? directNormalIrradiance(p.sun_elevation, skyParams.turbidity) : Rgb{};
-  const bool sunOn = p.sun && (dni.r > 0 || dni.g > 0 || dni.b > 0);
-  const Vec3 s = directionFromAngles(p.sun_azimuth, p.sun_elevation);
-  // The seed's trick: n . s once per table entry instead of once per texel.
-  const NormalTable table;
-  float cosByEntry[NormalTable::kEntries];
-  for (int e = 0; e < NormalTable::kEntries; ++e)
-    cosByEntry[e] = std::max(0.0f, dot(table.normal(e), s));
-
-  const AzimuthBlend b = blendFor(p.sun_azimuth - g.horizons.azimuth(0), g.directions);
-  const auto p0 = g.horizons.plane(b.k0), p1 = g.horizons.plane(b.k1);
-  const float nan = std::numeric_limits<float>::quiet_NaN();
-
-  executor.parallelFor(n, [&](std::size_t i0, std::size_t i1) {
-    for (std::size_t i = i0; i < i1; ++i) {
-      if (g.voids[i]) {
-        out.irradiance[i] = {nan, nan, nan};
-        continue;
-      }
-      Rgb e;
-      if (sunOn) {
-        const float cosine =
-            p.normal_table ? cosByEntry[g.normalIndex[i]] : std::max(0.0f, dot(g.normals[i], s));
-        if (cosine > 0) {
-          const float h = p0[i] + b.t * (p1[i] - p0[i]);
-          const float v = p.shadows ? static_cast<float>(sunVisibleFraction(
-                                          p.sun_elevation, h, p.sun_radius))
-                                    : 1.0f;
-          e += dni * (cosine * v);
-        }
-      }
-      if (skyTable)
-        e += skyTable->irradiance(g.normals[i], g.skyIndex.data() + i * g.directions);
-      out.irradiance[i] = e;
+  startLightmap(g, p, out);
+  const DirectLight direct(g, p, executor);
+  const int w = g.width;
+  // One pass wherever the bounce does not need the whole direct lightmap first (a tolerance's
+  // bound does): each row's direct light is finished while it is in cache.
+  if (p.interreflection == InterreflectionMode::kNeighbourhood &&
+      p.interreflection_tolerance == 0) {
+    lightWithNeighbourhood(
+        g, p.interreflection_radius, p.albedo, [&](int y, Rgb* row) { direct.row(y, 0, w, row); },
+        out.irradiance, out.scratch, executor);
+    return;
+  }
+  const bool local =
+      p.interreflection == InterreflectionMode::kLocal && p.interreflection_tolerance == 0;
+  executor.parallelFor(static_cast<std::size_t>(g.height), [&](std::size_t y0, std::size_t y1) {
+    for (std::size_t y = y0; y < y1; ++y) {
+      const std::size_t i = y * w;
+      direct.row(static_cast<int>(y), 0, w, out.irradiance.data() + i);
+      if (local) applyLocalInterreflection(g, p.albedo, out.irradiance, i, i + w);
     }
   });
-
-  out.interreflection_bound = 0;
-  out.interreflection_skipped = false;
-  if (p.interreflection_tolerance > 0 && p.interreflection != InterreflectionMode::kNone) {
-    out.interreflection_bound =
-        interreflectionBound(g, p.interreflection, p.albedo, out.irradiance,
-                             p.interreflection_texels, executor);
-    out.interreflection_skipped = out.interreflection_bound <= p.interreflection_tolerance;
-  }
-  if (!out.interreflection_skipped)
-    addInterreflection(g, p.interreflection, p.interreflection_radius, p.albedo,
-                       out.irradiance, out.scratch, executor);
+  if (!local) addInterreflectionPasses(g, p, executor, out);
 }
 
 float linearToSrgb(float x) {

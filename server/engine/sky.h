@@ -87,6 +87,9 @@ class SkySectorTable {
   // The same from D effective horizons (radians, at effective[k * stride]).
   Rgb irradiance(const Vec3& n, std::span<const float> effective, std::size_t stride) const;
   const Entry& entry(int k, int j) const { return table_[k * kEntries + j]; }
+  // sin and cos of sector k's centre azimuth, as irradiance weighs its F terms with them.
+  float sinAzimuth(int k) const { return sinAz_[k]; }
+  float cosAzimuth(int k) const { return cosAz_[k]; }
 
  private:
   int directions_;
