@@ -4,7 +4,7 @@
 #include <limits>
 #include <optional>
 
-#include "engine/direct_light.h"
+#include "engine/direct_light.h"  // startLightmap
 #include "engine/interreflection.h"
 
 namespace terralux {
@@ -14,7 +14,14 @@ void relightReference(const LightingGeometry& g, const LightingParams& p, Execut
   startLightmap(g, p, out);
   const std::size_t n = g.texels();
 
-  const DirectLight direct(g, p, executor);  // for its sun, the same as before
+  // The sun as before, from sunVisibleFraction at every texel (not DirectLight's shortcut).
+  const Rgb dni = p.sun ? directNormalIrradiance(p.sun_elevation, p.sky_params.turbidity) : Rgb{};
+  const Vec3 sun = directionFromAngles(p.sun_azimuth, p.sun_elevation);
+  const NormalTable normalTable;
+  const std::vector<float> visible =
+      p.sun && p.shadows
+          ? sunVisibility(g, p.sun_azimuth, p.sun_elevation, p.sun_radius, executor)
+          : std::vector<float>(n, 1.0f);
   SkyParams skyParams = p.sky_params;
   skyParams.sun_azimuth = p.sun_azimuth;
   skyParams.sun_elevation = p.sun_elevation;
@@ -28,7 +35,10 @@ void relightReference(const LightingGeometry& g, const LightingParams& p, Execut
         out.irradiance[i] = {nan, nan, nan};
         continue;
       }
-      Rgb e = direct.sun(i);
+      Rgb e;
+      const float cosine = std::max(
+          0.0f, dot(p.normal_table ? normalTable.normal(g.normalIndex[i]) : g.normals[i], sun));
+      if (p.sun && cosine > 0) e += dni * (cosine * visible[i]);
       if (skyTable)
         e += skyTable->irradiance(g.normals[i], g.skyIndex.data() + i * g.directions);
       out.irradiance[i] = e;
