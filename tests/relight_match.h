@@ -70,6 +70,9 @@ inline void expectRelightMatchesReference(const LightingGeometry& g, Executor& e
   variant("sun off", [](LightingParams& p) { p.sun = false; });
   variant("sky off", [](LightingParams& p) { p.sky = false; });
   variant("radius 3", [](LightingParams& p) { p.interreflection_radius = 3; });
+  variant("radius over the size", [&](LightingParams& p) {
+    p.interreflection_radius = std::max(g.width, g.height) + 5;
+  });
   variant("tolerance", [](LightingParams& p) { p.interreflection_tolerance = 1e-6; });
   InlineExecutor one;
   for (const Case& c : cases) {

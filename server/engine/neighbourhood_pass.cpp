@@ -56,7 +56,9 @@ void lightWithNeighbourhood(const LightingGeometry& g, int radius, const Rgb& al
   const int bandRows =
       conc == 1 ? h : std::max((h + 2 * conc - 1) / (2 * conc), std::min(8 * radius, h));
   const int bands = (h + bandRows - 1) / bandRows;
-  const int ring = 2 * radius + 2;  // window rows of the texel being finished, and the next
+  // The window rows of the texel being finished and the row leaving them; never more rows
+  // than the geometry has (then no two rows share a slot), so a huge radius costs no memory.
+  const int ring = std::min(2 * radius + 2, h);
   const std::size_t slot = static_cast<std::size_t>(ring) * w * 4;
   scratch.resize(slot * bands);
   executor.parallelFor(static_cast<std::size_t>(bands), [&](std::size_t b0, std::size_t b1) {
