@@ -9,7 +9,6 @@
 #include <sstream>
 #include <fstream>
 #include <cstdio>
-#include <filesystem>
 #include <functional>
 #include <mutex>
 #include <thread>
@@ -104,7 +103,7 @@ std::unique_ptr<service::ServedTerrain> loadTerrain(const std::string& spec,
   if (eq == std::string::npos || eq == 0 || eq + 1 == spec.size())
     throw UsageError("--terrain needs NAME=PATH, got '" + spec + "'");
   const std::string name = spec.substr(0, eq), path = spec.substr(eq + 1);
-  if (!std::filesystem::exists(path)) throw geo::RasterError(path + ": no such file");
+  geo::requireRaster(path);  // /vsicurl/ and the other GDAL virtual paths go to GDAL
   auto raster = std::make_shared<const geo::RasterSource>(path);
   const std::size_t bytes =
       static_cast<std::size_t>(raster->width()) * raster->height() * sizeof(float);

@@ -82,6 +82,13 @@ Terrain readTerrain(const std::string& path) {
   return t;
 }
 
+bool isGdalVirtualPath(const std::string& path) { return path.rfind("/vsi", 0) == 0; }
+
+void requireRaster(const std::string& path) {
+  if (!isGdalVirtualPath(path) && !std::filesystem::exists(path))
+    throw RasterError(path + ": no such file");
+}
+
 std::optional<std::pair<double, double>> centreLatLon(const Georeference& georef, int width,
                                                       int height) {
   if (!georef.hasCrs()) return std::nullopt;

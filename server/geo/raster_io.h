@@ -44,6 +44,13 @@ struct Terrain {
 // Rotated geotransforms are refused.
 Terrain readTerrain(const std::string& path);
 
+// Paths of GDAL's virtual file systems (/vsicurl/, /vsis3/, /vsizip/, ...): read through GDAL,
+// not files on this machine's disk.
+bool isGdalVirtualPath(const std::string& path);
+// Throws RasterError "PATH: no such file" for a local path that does not exist (a clearer
+// line than GDAL's); a virtual path is left for GDAL to open, and to name what went wrong.
+void requireRaster(const std::string& path);
+
 // Latitude and longitude (degrees, WGS 84) of the raster's centre; empty for a local grid.
 std::optional<std::pair<double, double>> centreLatLon(const Georeference& georef, int width,
                                                       int height);

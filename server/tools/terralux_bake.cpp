@@ -156,7 +156,7 @@ geo::Terrain loadTerrain(const std::string& dem) {
                     std::to_string(spec.height) + ", seed " + std::to_string(spec.seed);
     return t;
   }
-  if (!std::filesystem::exists(dem)) throw geo::RasterError(dem + ": no such file");
+  geo::requireRaster(dem);
   return geo::readTerrain(dem);
 }
 

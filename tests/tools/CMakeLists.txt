@@ -75,3 +75,8 @@ add_test(NAME progress_lines
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/progress_test.sh $<TARGET_FILE:terralux-server>
           $<TARGET_FILE:terralux>)
 set_tests_properties(progress_lines PROPERTIES LABELS tools TIMEOUT 120)
+
+add_test(NAME vsicurl_terrain
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/vsicurl_test.sh $<TARGET_FILE:terralux-server>
+          $<TARGET_FILE:terralux> ${TERRALUX_DEM_DIR})
+set_tests_properties(vsicurl_terrain PROPERTIES LABELS tools TIMEOUT 180 SKIP_RETURN_CODE 77)
