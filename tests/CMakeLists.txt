@@ -21,6 +21,7 @@ add_executable(engine_tests
   engine/window_lighting_test.cpp
   engine/terrain_generator_test.cpp
   engine/azimuth_offset_test.cpp
+  engine/east_west_wrap_test.cpp
 )
 target_link_libraries(engine_tests PRIVATE terralux_engine terralux_warnings GTest::gtest_main)
 target_include_directories(engine_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
@@ -49,7 +50,7 @@ if(TERRALUX_BUILD_TOOLS)
     service/hardening_test.cpp service/budget_test.cpp service/flood_test.cpp
     service/sky_table_test.cpp service/true_azimuth_tile_test.cpp
     service/horizon_method_test.cpp service/tile_margin_test.cpp
-    service/tile_request_test.cpp)
+    service/tile_request_test.cpp service/globe_seam_test.cpp)
   target_link_libraries(service_tests PRIVATE terralux_service terralux_client GDAL::GDAL terralux_warnings
     GTest::gtest_main)
   target_include_directories(service_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

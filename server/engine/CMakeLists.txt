@@ -7,6 +7,7 @@ add_library(terralux_engine
   horizon_sweep.cpp
   true_azimuth.cpp
   latitude_strips.cpp
+  east_west_wrap.cpp
   blended_runs.cpp
   far_field.cpp
   terrain_edit.cpp

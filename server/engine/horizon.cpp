@@ -1,5 +1,6 @@
 #include "engine/horizon.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "engine/horizon_methods.h"
@@ -221,6 +222,18 @@ std::unique_ptr<HorizonMethod> makeHorizonMethod(std::string_view name) {
   std::string known;
   for (const auto& n : horizonMethodNames()) known += (known.empty() ? "" : ", ") + n;
   throw InvalidInput("unknown horizon method '" + std::string(name) + "' (known: " + known + ")");
+}
+
+double horizonReach(const Heightfield& f, const HorizonOptions& o) {
+  if (std::isfinite(o.max_distance)) return o.max_distance;
+  if (!o.curvature) return std::numeric_limits<double>::infinity();
+  float lo = std::numeric_limits<float>::infinity(), hi = -lo;
+  for (float v : f.heights()) lo = std::min(lo, v), hi = std::max(hi, v);
+  // A point at d >= D rises at most dH / D - D / 2R; one the ray met at s in [D/4, D/2] at
+  // least -dH / s - s / 2R >= -4 dH / D - D / 4R; the first is lower once D^2 > 20 R dH.
+  // Four cells at least, so that a sample lies in [D/4, D/2] whatever the direction.
+  const double dH = std::max(0.0, static_cast<double>(hi) - lo);
+  return std::max(std::sqrt(20 * o.effectiveRadius() * dH), 4 * std::max(f.dx(), f.dy()));
 }
 
 }  // namespace terralux

@@ -100,6 +100,12 @@ class HorizonMethod {
                                Executor& executor) const = 0;
 };
 
+// How far (metres) rays must reach for the horizons of `field` to be those of unlimited rays:
+// max_distance when finite; with curvature, sqrt(20 R_eff dH) (dH the field's height range,
+// at least 4 cells), past which no terrain rises above what the ray met at a quarter to a
+// half of that distance (docs/accuracy-and-speed.md, "The globe's seams"); else infinity.
+double horizonReach(const Heightfield& field, const HorizonOptions& options);
+
 // The methods by name: reference, sweep, scan, seed. Throws InvalidInput for an unknown name,
 // listing the known ones.
 std::unique_ptr<HorizonMethod> makeHorizonMethod(std::string_view name);

@@ -38,8 +38,28 @@ HorizonField latitudeTrueHorizons(const HorizonMethod& method, const Heightfield
   if (rowDx.size() != static_cast<std::size_t>(f.height()))
     throw InvalidInput("latitude knots: one cell size per row of the field is needed");
   const auto knots = latitudeKnots(rowDx, rowDy, tolerance);
+  const double reach = horizonReach(f, o);
   auto runAt = [&](int j) {
-    return method.compute(f.withCellSize(rowDx[knots[j]], rowDy[knots[j]]), o, ex);
+    const Heightfield at = f.withCellSize(rowDx[knots[j]], rowDy[knots[j]]);
+    // Knot j is blended into rows (knots[j - 1], knots[j + 1]) only: with a finite reach it
+    // runs on those rows and as many more each side as rays reach (a global raster has
+    // hundreds of knots near its poles), and the rest of its result is never read.
+    const double rows = std::ceil(reach / at.dy()) + 1;
+    const int lo = j == 0 ? 0 : knots[j - 1], hi = knots[std::min<std::size_t>(j + 1, knots.size() - 1)];
+    if (!(rows < f.height())) return method.compute(at, o, ex);
+    const int y0 = std::max(0, lo - static_cast<int>(rows));
+    const int y1 = std::min(f.height(), hi + 1 + static_cast<int>(rows));
+    if (y1 - y0 >= f.height()) return method.compute(at, o, ex);
+    const HorizonField band = method.compute(at.crop(0, y0, f.width(), y1 - y0), o, ex);
+    HorizonField out(band.directions(), f.width(), f.height());
+    for (int k = 0; k < band.directions(); ++k) {
+      out.setAzimuth(k, band.azimuth(k));
+      const auto to = out.plane(k);
+      std::fill(to.begin(), to.end(), 0.0f);  // weight 0 there (blendRuns)
+      std::copy(band.plane(k).begin(), band.plane(k).end(),
+                to.begin() + static_cast<std::ptrdiff_t>(f.index(0, y0)));
+    }
+    return out;
   };
   if (knots.size() == 1) return runAt(0);
   // Each row's place between its two knots.

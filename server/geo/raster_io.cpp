@@ -104,6 +104,11 @@ std::optional<std::pair<double, double>> centreLatLon(const Georeference& georef
   return std::make_pair(y, x);
 }
 
+bool wrapsEastWest(const Georeference& georef, int width) {
+  const double cell = std::fabs(georef.geotransform[1]);
+  return georef.geographic && std::fabs(cell * width - 360.0) <= 1e-6 * cell;
+}
+
 // meridianConvergenceDeg: geo/convergence.cpp, beside the convergence across a raster.
 
 namespace {

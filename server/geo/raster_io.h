@@ -55,6 +55,10 @@ void requireRaster(const std::string& path);
 std::optional<std::pair<double, double>> centreLatLon(const Georeference& georef, int width,
                                                       int height);
 
+// Whether the raster's columns close around the globe: geographic, with longitudes spanning
+// 360 degrees (to a millionth of a cell), so the column east of the last is the first.
+bool wrapsEastWest(const Georeference& georef, int width);
+
 // Meridian convergence at the raster's centre: the bearing of grid north (the raster's up
 // direction) clockwise from true north, in degrees. A true azimuth A is grid azimuth A - gamma.
 // 0 for geographic rasters and local grids; up to about 3 degrees inside a UTM zone.

@@ -100,7 +100,8 @@ std::pair<double, double> RasterSource::cellSizeAtRow(double row) const {
     const double lon = g[0] + g[1] * width_ / 2.0;
     const auto& geod = GeographicLib::Geodesic::WGS84();
     geod.Inverse(lat, lon, lat, lon + dx, dx);
-    geod.Inverse(lat - dy / 2, lon, lat + dy / 2, lon, dy);
+    // A row against a pole: lat -/+ dy / 2 may round past 90, where GeographicLib gives NaN.
+    geod.Inverse(std::max(-90.0, lat - dy / 2), lon, std::min(90.0, lat + dy / 2), lon, dy);
   }
   return {dx, dy};
 }

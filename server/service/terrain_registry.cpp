@@ -6,6 +6,7 @@
 #include <optional>
 #include <tuple>
 
+#include "engine/east_west_wrap.h"
 #include "engine/far_field.h"
 #include "engine/horizon.h"
 #include "engine/window_lighting.h"
@@ -301,17 +302,26 @@ std::shared_ptr<const LightingGeometry> GeometryCache::compute(const ServedTerra
   }
   if (!key.tile) {
     const Heightfield& f = terrain.heldLevel(key.level);
+    // A global raster's levels close east-west (those of whole cells of the base's).
+    const bool wraps = geo::wrapsEastWest(terrain.georef(), terrain.shape(0).width) &&
+                       (f.width() << key.level) == terrain.shape(0).width;
+    const EastWestWrap wrapping(*method_);
+    const HorizonMethod& method = wraps ? wrapping : *method_;
     std::optional<HorizonField> horizons;
     std::string diskKey;
     if (disk_) {
-      diskKey = horizonKey(terrain.name(), key.level, f, o, method_->name());
+      diskKey = horizonKey(terrain.name(), key.level, f, o, method.name());
       horizons = disk_->load(diskKey, o.directions, f.width(), f.height());
       if (horizons) ++diskHits_;
     }
     if (!horizons) {
-      horizons = method_->compute(f, o, executor_);
+      horizons = method.compute(f, o, executor_);
       if (disk_) disk_->store(diskKey, *horizons);
     }
+    if (wraps)  // normals (and so SVF) from both sides of the seam
+      return std::make_shared<const LightingGeometry>(
+          LightingGeometry(wrapColumns(f, 1), wrapColumns(*horizons, 1), executor_)
+              .window(1, 0, f.width(), f.height()));
     return std::make_shared<const LightingGeometry>(f, std::move(*horizons), executor_);
   }
   // A windowed tile: the near field from the region grown by the apron, the far field beyond.

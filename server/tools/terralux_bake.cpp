@@ -7,12 +7,14 @@
 #include <string>
 #include <vector>
 
+#include "engine/east_west_wrap.h"
 #include "engine/horizon.h"
 #include "engine/latitude_strips.h"
 #include "engine/lighting_geometry.h"
 #include "engine/lightmap.h"
 #include "engine/terrain_generator.h"
 #include "engine/true_azimuth.h"
+#include "engine/window_lighting.h"
 #include "geo/convergence.h"
 #include "geo/exr_io.h"
 #include "geo/raster_io.h"
@@ -338,7 +340,7 @@ int run(const std::string& command, const Options& o) {
                      "' (known: horizon, svf, shadow, lightmap, sun, dem)");
   const std::string out = o.required("out");
   const std::string dem = o.required("dem");
-  const auto method = makeHorizonMethod(o.text("method"));
+  const auto chosen = makeHorizonMethod(o.text("method"));
   const int threads = static_cast<int>(o.integer("threads"));
   const bool lightmap = command == "lightmap";
   if (lightmap) {
@@ -353,6 +355,10 @@ int run(const std::string& command, const Options& o) {
   auto t0 = std::chrono::steady_clock::now();
   const geo::Terrain terrain = loadTerrain(dem);
   const Heightfield& f = terrain.field;
+  // A global raster closes east-west: horizons see across the antimeridian.
+  const bool wraps = geo::wrapsEastWest(terrain.georef, f.width());
+  const EastWestWrap wrapping(*chosen);
+  const HorizonMethod* method = wraps ? &wrapping : chosen.get();
   const HorizonOptions ho = horizonOptions(o, terrain);
   const LightingParams light =
       command == "shadow" || lightmap
@@ -361,7 +367,8 @@ int run(const std::string& command, const Options& o) {
   progress("read " + terrain.description + ": " + std::to_string(f.width()) + " x " +
            std::to_string(f.height()) + ", cell " + std::to_string(f.dx()) + " x " +
            std::to_string(f.dy()) + " m" + (f.hasVoids() ? ", with voids" : "") +
-           (ho.curvature ? ", curvature on" : ", curvature off") + " in " +
+           (ho.curvature ? ", curvature on" : ", curvature off") +
+           (wraps ? ", wraps east-west" : "") + " in " +
            std::to_string(secondsSince(t0)) + " s");
 
   ThreadPool pool(threads);
@@ -424,16 +431,26 @@ int run(const std::string& command, const Options& o) {
   // Lighting works on the grid: normals and the sun's grid azimuth (sunAngles) share its frame.
   HorizonField horizons = gridHorizons(*method, terrain, ho, o, pool);
   progress("horizons done in " + std::to_string(secondsSince(t0)) + " s");
-  const LightingGeometry geometry(f, std::move(horizons), pool);
+  // A global raster is lit padded with the other side's columns (the normals' neighbours and
+  // the interreflection window), and cropped back.
+  const int pad = wraps ? relightApron(light) + 1 : 0;
+  const LightingGeometry geometry(wraps ? wrapColumns(f, pad) : f,
+                                  wraps ? wrapColumns(horizons, pad) : std::move(horizons), pool);
+  auto unpadded = [&](const auto& values) {
+    using T = typename std::decay_t<decltype(values)>::value_type;
+    return cropColumns(std::span<const T>(values.data(), values.size()), geometry.width, pad, w);
+  };
   if (command == "svf") {
-    writeScalar(o, terrain, geometry.svf, "sky_view_factor", 0, 1);
+    writeScalar(o, terrain, unpadded(geometry.svf), "sky_view_factor", 0, 1);
   } else if (command == "shadow") {
     const auto v = sunVisibility(geometry, light.sun_azimuth, light.sun_elevation,
                                  light.sun_radius, pool);
-    writeScalar(o, terrain, v, "sun_visible_fraction", 0, 1);
+    writeScalar(o, terrain, unpadded(v), "sun_visible_fraction", 0, 1);
   } else {
     t0 = std::chrono::steady_clock::now();
-    const Lightmap lm = relight(geometry, light, pool);
+    Lightmap lm = relight(geometry, light, pool);
+    lm.irradiance = unpadded(lm.irradiance);
+    lm.width = w;
     progress("relit in " + std::to_string(secondsSince(t0)) + " s (sun " +
              std::to_string(degrees(light.sun_azimuth)) + ", " +
              std::to_string(degrees(light.sun_elevation)) + " deg, sky " +

@@ -12,6 +12,7 @@
 #include <memory>
 #include <mutex>
 
+#include "engine/blended_runs.h"
 #include "engine/latitude_strips.h"
 #include "engine/terrain_generator.h"
 #include "geo/raster_io.h"
@@ -132,6 +133,44 @@ TEST(LatitudeTrue, KnotsSpanTheRowsWithinTheTolerance) {
     const auto [lo, hi] = std::minmax_element(dx.begin() + knots[j], dx.begin() + knots[j + 1] + 1);
     EXPECT_LE(*hi / *lo, 1.001 * 1.001 + 1e-12);
   }
+}
+
+// With a finite reach each knot runs on its own rows and those rays reach from them, not the
+// whole raster (a global raster has hundreds of knots near its poles): the same horizons as
+// every knot run on the whole raster, blended alike.
+TEST(LatitudeTrue, KnotsRunOnTheirOwnRowsWhenRaysEndShort) {
+  const Terrain t = readTerrain(writeGeographicRaster());
+  ThreadPool pool;
+  HorizonOptions o;
+  o.curvature = true;
+  o.max_distance = 40e3;  // 4 rows
+  o.directions = 8;
+  const auto sweep = makeHorizonMethod("sweep");
+  const double tolerance = 0.01;
+  const auto knots = latitudeKnots(t.row_dx, t.row_dy, tolerance);
+  ASSERT_GT(knots.size(), 10u);
+  const HorizonField banded =
+      latitudeTrueHorizons(*sweep, t.field, t.row_dx, t.row_dy, o, tolerance, pool);
+  std::vector<float> place(t.field.size());
+  for (int r = 0, j = 0; r < t.field.height(); ++r) {
+    while (j + 2 < static_cast<int>(knots.size()) && r > knots[j + 1]) ++j;
+    for (int c = 0; c < t.field.width(); ++c)
+      place[t.field.index(c, r)] =
+          j + static_cast<float>(r - knots[j]) / static_cast<float>(knots[j + 1] - knots[j]);
+  }
+  const HorizonField whole = blendRuns(
+      static_cast<int>(knots.size()), place,
+      [&](int j) {
+        return sweep->compute(t.field.withCellSize(t.row_dx[knots[j]], t.row_dy[knots[j]]), o,
+                              pool);
+      },
+      pool);
+  double worst = 0;
+  for (int k = 0; k < o.directions; ++k)
+    for (std::size_t i = 0; i < whole.texels(); ++i)
+      worst = std::max(worst, std::fabs(double(banded.plane(k)[i]) - whole.plane(k)[i]));
+  // Rounding only: the sweep's lines start from the band's first row, not the raster's.
+  EXPECT_LT(worst, 1e-5) << "radians, over " << knots.size() << " knots";
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include "dem_path.h"
+#include "globe_terrain.h"
 #include "scratch_dir.h"
 
 #include <algorithm>
@@ -465,3 +466,62 @@ TEST(Bake, BadArgumentsFailWithAClearMessage) {
 }
 
 }  // namespace
+
+// A global raster (globe_terrain.h, 0.1 degree, longitudes -180 to 180) closes east-west:
+// lightmap texels either side of the antimeridian are those of the same columns in the middle
+// of a raster that does not wrap (the globe's 200 columns from 170 E to 170 W, contiguous), and
+// its rows at 89.95 N and S, where a cell is 10 m east-west and 11 km north-south, are finite
+// and bounded. Four directions, rays of 100 km (9 columns; the interreflection window is 16)
+// and one knot per factor 4 of cell size keep it fast.
+TEST(Bake, GlobalRasterLightmapIsContinuousAcrossTheAntimeridian) {
+  using terralux::test::globeHeight;
+  using terralux::test::kGlobeHeight;
+  using terralux::test::kGlobeWidth;
+  const fs::path dir = scratch();
+  constexpr int kMiddle = 200;
+  const double gt[6] = {-180, 0.1, 0, 90, 0, -0.1}, middleGt[6] = {170, 0.1, 0, 90, 0, -0.1};
+  writeDem(dir / "globe.tif", kGlobeWidth, kGlobeHeight, gt, 4326,
+           [](int c, int r) { return globeHeight(c, r); });
+  writeDem(dir / "middle.tif", kMiddle, kGlobeHeight, middleGt, 4326,
+           [](int c, int r) { return globeHeight((kGlobeWidth - kMiddle / 2 + c) % kGlobeWidth, r); });
+  std::vector<std::vector<float>> light[2];
+  for (int i = 0; i < 2; ++i) {
+    const std::string name = i == 0 ? "globe" : "middle";
+    const BakeRun r = bake("lightmap --dem " + (dir / (name + ".tif")).string() + " --out " +
+                           (dir / (name + "_lm.tif")).string() +
+                           " --directions 4 --max-distance 100000 --latitude-tolerance 1"
+                           " --sun 80,15 --sky uniform --threads 2");
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_EQ(r.err.find("wraps east-west") != std::string::npos, i == 0) << r.err;
+    auto ds = open(dir / (name + "_lm.tif"));
+    ASSERT_TRUE(ds);
+    for (int b = 1; b <= 3; ++b) light[i].push_back(band(ds.get(), b));
+  }
+  auto at = [](const std::vector<float>& v, int width, int c, int r) {
+    return v[static_cast<std::size_t>(r) * width + c];
+  };
+  double worst = 0, seam = 0;
+  for (int b = 0; b < 3; ++b)
+    for (int r = 0; r < kGlobeHeight; ++r) {
+      for (int dc = -20; dc < 20; ++dc) {
+        const int c = (dc + kGlobeWidth) % kGlobeWidth;
+        const double a = at(light[0][b], kGlobeWidth, c, r);
+        const double m = at(light[1][b], kMiddle, kMiddle / 2 + dc, r);
+        ASSERT_TRUE(std::isfinite(a)) << "band " << b << " column " << c << " row " << r;
+        worst = std::max(worst, std::fabs(a - m) / std::max(1.0, std::fabs(m)));
+      }
+      seam = std::max(seam, std::fabs(double(at(light[0][b], kGlobeWidth, 0, r)) -
+                                      at(light[0][b], kGlobeWidth, kGlobeWidth - 1, r)));
+    }
+  std::printf("lightmap at the seam against the raster's middle: largest relative difference %.3g\n",
+              worst);
+  EXPECT_LT(worst, 1e-4);
+  EXPECT_GT(seam, 1.0) << "the seam's columns are lit alike: the scene does not test it";
+  // Rows at 89.95 N and S, every column: finite, within what sun and sky can give.
+  for (int r : {0, kGlobeHeight - 1})
+    for (int b = 0; b < 3; ++b)
+      for (int c = 0; c < kGlobeWidth; ++c) {
+        const float v = at(light[0][b], kGlobeWidth, c, r);
+        ASSERT_TRUE(std::isfinite(v) && v >= 0 && v < 3000) << v << " at row " << r << " column " << c;
+      }
+}
