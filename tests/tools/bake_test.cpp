@@ -470,15 +470,16 @@ TEST(Bake, BadArgumentsFailWithAClearMessage) {
 // A global raster (globe_terrain.h, 0.1 degree, longitudes -180 to 180) closes east-west:
 // lightmap texels either side of the antimeridian are those of the same columns in the middle
 // of a raster that does not wrap (the globe's 200 columns from 170 E to 170 W, contiguous), and
-// its rows at 89.95 N and S, where a cell is 10 m east-west and 11 km north-south, are finite
-// and bounded. Four directions, rays of 100 km (9 columns; the interreflection window is 16)
-// and one knot per factor 4 of cell size keep it fast.
+// its row at 89.95 N, where a cell is 10 m east-west and 11 km north-south, is finite and
+// bounded. The globe's northern 40 degrees (3600 x 400, with its mountains at 60 N and 89.6 N)
+// keep it fast under ASan, with four directions, rays of 100 km (9 columns; the
+// interreflection window is 16) and one knot per factor 4 of cell size; engine_tests'
+// EastWestWrap test takes the whole 3600 x 1800.
 TEST(Bake, GlobalRasterLightmapIsContinuousAcrossTheAntimeridian) {
   using terralux::test::globeHeight;
-  using terralux::test::kGlobeHeight;
   using terralux::test::kGlobeWidth;
   const fs::path dir = scratch();
-  constexpr int kMiddle = 200;
+  constexpr int kMiddle = 200, kGlobeHeight = 400;
   const double gt[6] = {-180, 0.1, 0, 90, 0, -0.1}, middleGt[6] = {170, 0.1, 0, 90, 0, -0.1};
   writeDem(dir / "globe.tif", kGlobeWidth, kGlobeHeight, gt, 4326,
            [](int c, int r) { return globeHeight(c, r); });
@@ -517,7 +518,8 @@ TEST(Bake, GlobalRasterLightmapIsContinuousAcrossTheAntimeridian) {
               worst);
   EXPECT_LT(worst, 1e-4);
   EXPECT_GT(seam, 1.0) << "the seam's columns are lit alike: the scene does not test it";
-  // Rows at 89.95 N and S, every column: finite, within what sun and sky can give.
+  // The row at 89.95 N (and the last, 50.05 N), every column: finite, within what sun and sky
+  // can give.
   for (int r : {0, kGlobeHeight - 1})
     for (int b = 0; b < 3; ++b)
       for (int c = 0; c < kGlobeWidth; ++c) {
