@@ -82,6 +82,13 @@ Terrain readTerrain(const std::string& path) {
   return t;
 }
 
+bool isGdalVirtualPath(const std::string& path) { return path.rfind("/vsi", 0) == 0; }
+
+void requireRaster(const std::string& path) {
+  if (!isGdalVirtualPath(path) && !std::filesystem::exists(path))
+    throw RasterError(path + ": no such file");
+}
+
 std::optional<std::pair<double, double>> centreLatLon(const Georeference& georef, int width,
                                                       int height) {
   if (!georef.hasCrs()) return std::nullopt;
@@ -95,6 +102,11 @@ std::optional<std::pair<double, double>> centreLatLon(const Georeference& georef
   std::unique_ptr<OGRCoordinateTransformation> t(OGRCreateCoordinateTransformation(&src, &wgs84));
   if (!t || !t->Transform(1, &x, &y)) return std::nullopt;
   return std::make_pair(y, x);
+}
+
+bool wrapsEastWest(const Georeference& georef, int width) {
+  const double cell = std::fabs(georef.geotransform[1]);
+  return georef.geographic && std::fabs(cell * width - 360.0) <= 1e-6 * cell;
 }
 
 // meridianConvergenceDeg: geo/convergence.cpp, beside the convergence across a raster.

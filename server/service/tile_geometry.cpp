@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "engine/east_west_wrap.h"
 #include "engine/far_field.h"
 #include "engine/window_lighting.h"
 
@@ -121,17 +122,27 @@ ComputedGeometry computeGeometry(const ServedTerrain& terrain, int level,
   }
   if (!tile) {
     const Heightfield& f = terrain.heldLevel(level);
+    // A global raster's levels close east-west (those of whole cells of the base's).
+    const bool wraps = geo::wrapsEastWest(terrain.georef(), terrain.shape(0).width) &&
+                       (f.width() << level) == terrain.shape(0).width;
+    const EastWestWrap wrapping(method);
+    const HorizonMethod& levelMethod = wraps ? wrapping : method;
     std::optional<HorizonField> horizons;
     std::string diskKey;
     if (disk) {
-      diskKey = horizonKey(terrain.name(), level, f, o, method.name());
+      diskKey = horizonKey(terrain.name(), level, f, o, levelMethod.name());
       horizons = disk->load(diskKey, o.directions, f.width(), f.height());
     }
     const bool fromDisk = horizons.has_value();
     if (!horizons) {
-      horizons = method.compute(f, o, executor);
+      horizons = levelMethod.compute(f, o, executor);
       if (disk) disk->store(diskKey, *horizons);
     }
+    if (wraps)  // normals (and so SVF) from both sides of the seam
+      return {std::make_shared<const LightingGeometry>(
+                  LightingGeometry(wrapColumns(f, 1), wrapColumns(*horizons, 1), executor)
+                      .window(1, 0, f.width(), f.height())),
+              fromDisk};
     return {std::make_shared<const LightingGeometry>(f, std::move(*horizons), executor), fromDisk};
   }
   // A windowed tile: the near field from the region grown by the apron, the far field beyond.
