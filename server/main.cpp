@@ -50,6 +50,11 @@ const std::vector<Option>& specs() {
       Option("in-memory-mb", "M", "rasters with more heights than this (MiB) are served windowed: "
                                   "read a tile at a time, far field from coarse levels")
           .integer(0, 1 << 22).byDefault(512),
+      Option("whole-read-mb", "M", "windowed rasters of at most this many MiB of heights read "
+                                   "every sample for their coarse levels before serving; larger "
+                                   "ones use their overviews or one sample in 2^L, and serve "
+                                   "within seconds")
+          .integer(0, 1 << 24).byDefault(64),
       Option("apron", "N", "windowed terrains: near-field samples around a tile")
           .integer(17, 4096).byDefault(service::TerrainOptions{}.apron),
       Option("auth-token-file", "FILE", "mutating calls (ClearCache, DeformTerrain) need this "
@@ -185,6 +190,8 @@ int run(const Options& o) {
   terrainOptions.tile_size = static_cast<int>(o.integer("tile-size"));
   terrainOptions.directions = static_cast<int>(o.integer("directions"));
   terrainOptions.apron = static_cast<int>(o.integer("apron"));
+  terrainOptions.whole_read_cells = o.integer("whole-read-mb") * (std::int64_t{1} << 20) /
+                                    static_cast<std::int64_t>(sizeof(float));
   const std::size_t inMemoryMb = static_cast<std::size_t>(o.integer("in-memory-mb"));
   const int workers = static_cast<int>(o.integer("workers"));
   const std::size_t cacheMb = static_cast<std::size_t>(o.integer("cache-mb"));
@@ -226,9 +233,10 @@ int run(const Options& o) {
       ++failed;
       continue;
     }
-    std::fprintf(stderr, "terralux-server: terrain '%s': %d x %d, %d levels%s\n",
+    std::fprintf(stderr, "terralux-server: terrain '%s': %d x %d, %d levels%s%s\n",
                  t->name().c_str(), t->shape(0).width, t->shape(0).height, t->levels(),
-                 t->windowed() ? " (windowed)" : "");
+                 t->windowed() ? " (windowed), coarse levels " : "",
+                 t->windowed() ? service::describe(t->coarseSource()) : "");
     registry.add(std::move(t));
   }
   if (failed > 0 && registry.all().empty())

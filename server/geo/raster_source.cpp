@@ -116,15 +116,50 @@ Heightfield RasterSource::read(int x0, int y0, int w, int h, bool atWindowLatitu
         CE_None)
       throw RasterError(path_ + ": cannot read band 1: " + detail::lastGdalError());
   }
-  const float nd = static_cast<float>(nodata_);
-  const bool scaled = scale_ != 1 || offset_ != 0;
-  for (float& v : heights) {
-    if (hasNodata_ && (v == nd || (std::isnan(nodata_) && std::isnan(v)))) v = NAN;
-    else if (scaled) v = static_cast<float>(v * scale_ + offset_);
-  }
+  toHeights(heights);
   auto [dx, dy] = atWindowLatitude ? cellSizeAtRow(y0 + h / 2.0) : std::pair{dx_, dy_};
   if (!(std::isfinite(dx) && dx > 0 && std::isfinite(dy) && dy > 0)) std::tie(dx, dy) = std::pair{dx_, dy_};
   return Heightfield(w, h, dx, dy, std::move(heights));
+}
+
+void RasterSource::toHeights(std::vector<float>& values) const {
+  const float nd = static_cast<float>(nodata_);
+  const bool scaled = scale_ != 1 || offset_ != 0;
+  for (float& v : values) {
+    if (hasNodata_ && (v == nd || (std::isnan(nodata_) && std::isnan(v)))) v = NAN;
+    else if (scaled) v = static_cast<float>(v * scale_ + offset_);
+  }
+}
+
+Heightfield RasterSource::readSampled(int factor, bool* fromOverview) const {
+  if (factor < 1) throw RasterError(path_ + ": sampling factor below 1");
+  const int w = (width_ + factor - 1) / factor, h = (height_ + factor - 1) / factor;
+  std::vector<float> heights(static_cast<std::size_t>(w) * h);
+  bool overview = false;
+  {
+    std::lock_guard lock(mutex_);
+    GDALRasterBand* band = dataset_->GetRasterBand(1);
+    for (int i = 0; i < band->GetOverviewCount() && !overview; ++i) {
+      GDALRasterBand* o = band->GetOverview(i);
+      if (!o || o->GetXSize() != w || o->GetYSize() != h) continue;
+      if (o->RasterIO(GF_Read, 0, 0, w, h, heights.data(), w, h, GDT_Float32, 0, 0) != CE_None)
+        throw RasterError(path_ + ": cannot read an overview: " + detail::lastGdalError());
+      overview = true;
+    }
+    // No overview of that size: whole rows (GDAL's own decimation would pick the sample
+    // around (j + 1/2) factor, half a coarse cell off the pyramid's grid), every factor-th.
+    std::vector<float> row(overview ? 0 : width_);
+    for (int r = 0; r < h && !overview; ++r) {
+      if (band->RasterIO(GF_Read, 0, r * factor, width_, 1, row.data(), width_, 1, GDT_Float32,
+                         0, 0) != CE_None)
+        throw RasterError(path_ + ": cannot read band 1: " + detail::lastGdalError());
+      for (int c = 0; c < w; ++c)
+        heights[static_cast<std::size_t>(r) * w + c] = row[static_cast<std::size_t>(c) * factor];
+    }
+  }
+  if (fromOverview) *fromOverview = overview;
+  toHeights(heights);
+  return Heightfield(w, h, dx_ * factor, dy_ * factor, std::move(heights));
 }
 
 }  // namespace terralux::geo

@@ -48,6 +48,13 @@ class RasterSource {
   // Thread-safe: reads are serialised (a GDAL dataset is not safe for concurrent use).
   Heightfield read(int x0, int y0, int w, int h, bool atWindowLatitude = false) const;
 
+  // One sample in `factor` (a power of two) of each row and column, ceil(width / factor) x
+  // ceil(height / factor) in all, at the raster's cell size times factor, voids as in
+  // read(): the raster's overview of exactly that size where it has one (GDAL's resampling,
+  // sample j around base (j + 1/2) factor), else base samples (j factor, i factor), read row
+  // by row, so that only one row in factor is read. `fromOverview`, when given, says which.
+  Heightfield readSampled(int factor, bool* fromOverview = nullptr) const;
+
  private:
   std::string path_;
   GDALDataset* dataset_ = nullptr;
@@ -56,6 +63,7 @@ class RasterSource {
   double dx_ = 1, dy_ = 1;
   bool hasNodata_ = false;
   double nodata_ = 0, scale_ = 1, offset_ = 0;
+  void toHeights(std::vector<float>& values) const;  // nodata to NaN, scale and offset
   mutable std::mutex mutex_;
 };
 

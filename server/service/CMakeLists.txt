@@ -3,6 +3,7 @@ find_package(OpenEXR CONFIG REQUIRED)
 add_library(terralux_service
   worker_pool.cpp
   disk_cache.cpp
+  coarse_levels.cpp
   terrain_registry.cpp
   tile_encoding.cpp
   tile_compute.cpp

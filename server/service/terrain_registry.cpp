@@ -23,27 +23,6 @@ LevelShape halved(const LevelShape& s) {
 
 Heightfield crop(const Heightfield& f, const Window& w) { return f.crop(w.x0, w.y0, w.w, w.h); }
 
-// Window `w` of level `level` straight from the raster: the base samples under it and one
-// level-sample beyond on each side (clipped to the raster), halved `level` times. The margin
-// makes every sample inside the window equal to halving the whole raster.
-// `range`, when given, is widened to the valid base heights read.
-Heightfield readLevelWindow(const geo::RasterSource& raster, int level, const Window& w,
-                            std::pair<double, double>* range = nullptr) {
-  const int f = 1 << level;
-  const int bx0 = std::max(0, (w.x0 - 1) * f), by0 = std::max(0, (w.y0 - 1) * f);
-  const int bx1 = std::min(raster.width() - 1, (w.x0 + w.w) * f);
-  const int by1 = std::min(raster.height() - 1, (w.y0 + w.h) * f);
-  Heightfield field = raster.read(bx0, by0, bx1 - bx0 + 1, by1 - by0 + 1);
-  if (range)
-    for (std::size_t i = 0; i < field.size(); ++i)
-      if (!field.voidMask()[i]) {
-        range->first = std::min<double>(range->first, field.heights()[i]);
-        range->second = std::max<double>(range->second, field.heights()[i]);
-      }
-  for (int l = 0; l < level; ++l) field = halveResolution(field);
-  return crop(field, {w.x0 - bx0 / f, w.y0 - by0 / f, w.w, w.h});
-}
-
 }  // namespace
 
 ServedTerrain::ServedTerrain(std::string name, geo::Terrain terrain, const TerrainOptions& options)
@@ -73,28 +52,14 @@ ServedTerrain::ServedTerrain(std::string name, std::shared_ptr<const geo::Raster
          static_cast<std::size_t>(shapes_[firstHeld_].width) * shapes_[firstHeld_].height *
                  sizeof(float) > options_.coarse_bytes)
     ++firstHeld_;
-  // The first held level in blocks, so that no more than a block's base samples are read at
-  // once; the coarser ones by halving it.
   const LevelShape& s = shapes_[firstHeld_];
-  std::vector<float> heights(static_cast<std::size_t>(s.width) * s.height);
-  std::vector<std::uint8_t> voids(heights.size());
-  std::pair<double, double> range{INFINITY, -INFINITY};
-  const int block = std::max(16, 4096 >> firstHeld_);
-  for (int y0 = 0; y0 < s.height; y0 += block)
-    for (int x0 = 0; x0 < s.width; x0 += block) {
-      const Window w{x0, y0, std::min(block, s.width - x0), std::min(block, s.height - y0)};
-      const Heightfield part = readLevelWindow(*raster_, firstHeld_, w, &range);
-      for (int r = 0; r < w.h; ++r)
-        for (int c = 0; c < w.w; ++c) {
-          const std::size_t i = static_cast<std::size_t>(y0 + r) * s.width + x0 + c;
-          heights[i] = part.at(c, r);
-          voids[i] = part.isVoid(c, r);
-        }
-    }
-  Heightfield first(s.width, s.height, s.dx, s.dy, std::move(heights));
-  for (std::size_t i = 0; i < voids.size(); ++i)
-    if (voids[i]) first.setVoid(static_cast<int>(i % s.width), static_cast<int>(i / s.width));
-  held_.push_back(std::move(first));
+  CoarseLevel first = readCoarseLevel(*raster_, firstHeld_, s.width, s.height, s.dx, s.dy,
+                                      options_.whole_read_cells);
+  coarseSource_ = first.source;
+  if (coarseSource_ != CoarseSource::kHalved)
+    description_ += std::string(", coarse levels ") + describe(coarseSource_);
+  const auto range = first.range;
+  held_.push_back(std::move(first.field));
   while (static_cast<int>(held_.size()) + firstHeld_ < levels())
     held_.push_back(halveResolution(held_.back()));
   finish();

@@ -4,6 +4,7 @@
 
 #include <atomic>
 #include <future>
+#include <limits>
 #include <list>
 #include <map>
 #include <memory>
@@ -24,6 +25,7 @@
 #include "engine/terrain_generator.h"
 #include "geo/raster_io.h"
 #include "geo/raster_source.h"
+#include "service/coarse_levels.h"
 #include "service/disk_cache.h"
 #include "service/writer_first_mutex.h"
 
@@ -38,11 +40,10 @@ struct TerrainOptions {
   // Windowed terrains: the coarse levels kept in memory (for the far field and for coarse
   // tiles) start at the first level whose heights fit in this many bytes.
   std::size_t coarse_bytes = std::size_t{128} << 20;
-};
-
-// Samples [x0, x0 + w) x [y0, y0 + h) of a level.
-struct Window {
-  int x0, y0, w, h;
+  // Windowed terrains: rasters of at most this many cells build those levels from every
+  // base sample before serving (equal to halving the whole raster); larger ones from their
+  // overviews, or one base sample in 2^L, and serve within seconds (coarse_levels.h).
+  std::int64_t whole_read_cells = std::numeric_limits<std::int64_t>::max();
 };
 
 // A tile of a level.
@@ -82,7 +83,7 @@ class ServedTerrain {
   // In memory: every level is held.
   ServedTerrain(std::string name, geo::Terrain terrain, const TerrainOptions& options);
   // Windowed: levels finer than the first one that fits options.coarse_bytes are read from
-  // `raster` on demand. Builds the coarse levels by reading the raster once, in blocks.
+  // `raster` on demand. Reads the coarse levels as readCoarseLevel does.
   ServedTerrain(std::string name, std::shared_ptr<const geo::RasterSource> raster,
                 const TerrainOptions& options);
 
@@ -131,6 +132,8 @@ class ServedTerrain {
   std::uint64_t heldLevelsDigest() const { return heldDigest_; }
   // Meridian convergence at the centre (degrees): grid azimuth = true azimuth - this.
   double convergenceDeg() const { return convergenceDeg_; }
+  // Windowed terrains: where the held levels came from.
+  CoarseSource coarseSource() const { return coarseSource_; }
 
  private:
   void finish();  // shapes of the held levels, far field, height range, convergence
@@ -146,6 +149,7 @@ class ServedTerrain {
   std::atomic<double> minHeight_{0}, maxHeight_{0};
   double convergenceDeg_ = 0;
   std::uint64_t heldDigest_ = 0;
+  CoarseSource coarseSource_ = CoarseSource::kHalved;
   std::atomic<std::uint64_t> version_{1}, digest_{0};
   mutable WriterFirstMutex editMutex_;
 };
