@@ -62,6 +62,11 @@ add_test(NAME hostile_requests
           $<TARGET_FILE:terralux-bake> ${PROJECT_BINARY_DIR}/client/python)
 set_tests_properties(hostile_requests PROPERTIES LABELS tools TIMEOUT 120)
 
+add_test(NAME serve_at_once
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/serve_at_once_test.sh $<TARGET_FILE:terralux-server>
+          ${PROJECT_BINARY_DIR}/client/python ${TERRALUX_DEM_DIR}/N44W072.hgt)
+set_tests_properties(serve_at_once PROPERTIES LABELS tools TIMEOUT 60)
+
 add_test(NAME startup_signals
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/startup_signal_test.sh $<TARGET_FILE:terralux-server>)
 set_tests_properties(startup_signals PROPERTIES LABELS tools TIMEOUT 60)
