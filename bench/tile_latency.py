@@ -4,7 +4,8 @@
     tile_latency.py --server HOST:PORT --terrain NAME [--terrain NAME ...] [--tiles N]
 
 For each terrain: N distinct level-0 tiles spread over it (cold: their horizons are
-computed), then the same tiles again (warm: relit only). Prints one JSON object per terrain
+computed; the first of them is the server's first tile), then the same tiles again (warm:
+relit only). Prints one JSON object per terrain
 with the median and the worst latency in milliseconds and the server's horizon seconds.
 Needs the modules generated into build/client/python on PYTHONPATH.
 """
@@ -48,6 +49,7 @@ def main() -> int:
             warm = [fetch(stub, name, 0, x, y) for x, y in tiles]
             print(json.dumps({
                 "terrain": name, "size": [info.width, info.height], "tiles": n,
+                "first_ms": round(cold[0][0], 1),
                 "cold_ms_median": round(statistics.median(c[0] for c in cold), 1),
                 "cold_ms_max": round(max(c[0] for c in cold), 1),
                 "horizon_s_median": round(statistics.median(c[1] for c in cold), 3),

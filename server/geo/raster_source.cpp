@@ -146,15 +146,22 @@ Heightfield RasterSource::readSampled(int factor, bool* fromOverview) const {
         throw RasterError(path_ + ": cannot read an overview: " + detail::lastGdalError());
       overview = true;
     }
-    // No overview of that size: whole rows (GDAL's own decimation would pick the sample
-    // around (j + 1/2) factor, half a coarse cell off the pyramid's grid), every factor-th.
-    std::vector<float> row(overview ? 0 : width_);
-    for (int r = 0; r < h && !overview; ++r) {
-      if (band->RasterIO(GF_Read, 0, r * factor, width_, 1, row.data(), width_, 1, GDT_Float32,
-                         0, 0) != CE_None)
+    // No overview of that size: GDAL's nearest neighbour over the whole raster in one call
+    // (far faster than a call per row through a VRT's sources), its window moved by half a
+    // level cell so that it picks base sample (j factor, i factor) rather than the one
+    // around (j + 1/2) factor. Exact for GeoTIFFs and one-level VRTs; a nested VRT rounds
+    // its inner windows and may take another sample of the same neighbourhood.
+    if (!overview) {
+      GDALRasterIOExtraArg window;
+      INIT_RASTERIO_EXTRA_ARG(window);
+      window.eResampleAlg = GRIORA_NearestNeighbour;
+      window.bFloatingPointWindowValidity = TRUE;
+      window.dfXOff = window.dfYOff = 0.5 - 0.5 * factor;
+      window.dfXSize = static_cast<double>(w) * factor;
+      window.dfYSize = static_cast<double>(h) * factor;
+      if (band->RasterIO(GF_Read, 0, 0, width_, height_, heights.data(), w, h, GDT_Float32, 0,
+                         0, &window) != CE_None)
         throw RasterError(path_ + ": cannot read band 1: " + detail::lastGdalError());
-      for (int c = 0; c < w; ++c)
-        heights[static_cast<std::size_t>(r) * w + c] = row[static_cast<std::size_t>(c) * factor];
     }
   }
   if (fromOverview) *fromOverview = overview;

@@ -51,8 +51,9 @@ class RasterSource {
   // One sample in `factor` (a power of two) of each row and column, ceil(width / factor) x
   // ceil(height / factor) in all, at the raster's cell size times factor, voids as in
   // read(): the raster's overview of exactly that size where it has one (GDAL's resampling,
-  // sample j around base (j + 1/2) factor), else base samples (j factor, i factor), read row
-  // by row, so that only one row in factor is read. `fromOverview`, when given, says which.
+  // sample j around base (j + 1/2) factor), else base samples (j factor, i factor) by GDAL's
+  // nearest neighbour (another sample near it in a nested VRT), which reads only the blocks
+  // holding them. `fromOverview`, when given, says which.
   Heightfield readSampled(int factor, bool* fromOverview = nullptr) const;
 
  private:

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <fstream>
 #include <vector>
 
@@ -36,8 +37,9 @@ std::string repeatedVrt(const std::filesystem::path& dem, int side) {
 }
 
 // 20000 x 20000 (1.6 GB as heights): the coarse levels start at level 2 (5000 x 5000, under
-// the default 128 MiB), sampled from one row and column in 4, within 10 s; each held sample
-// is the base sample under it.
+// the default 128 MiB), sampled from one row and column in 4, within 10 s of CPU time (wall
+// time is the shared machine's load as much; serve_at_once_test.sh checks the server's);
+// each held sample is the base sample under it.
 TEST(ServeAtOnce, ALargeRasterWithoutOverviewsServesWithinSeconds) {
   const auto dem = test::requireDem("N44W072.hgt");
   if (dem.empty()) return;
@@ -45,11 +47,12 @@ TEST(ServeAtOnce, ALargeRasterWithoutOverviewsServesWithinSeconds) {
   TerrainOptions o;
   o.whole_read_cells = 0;
   const auto t0 = std::chrono::steady_clock::now();
+  const std::clock_t c0 = std::clock();
   const ServedTerrain terrain("big", raster, o);
-  const double seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  std::printf("20000 x 20000: coarse levels in %.2f s\n", seconds);
-  EXPECT_LT(seconds, 10);
+  const double cpu = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::printf("20000 x 20000: coarse levels in %.2f s of CPU, %.2f s wall\n", cpu, wall);
+  EXPECT_LT(cpu, 10);
   ASSERT_EQ(terrain.coarseSource(), CoarseSource::kSampled);
   ASSERT_EQ(terrain.firstHeldLevel(), 2);
   const Heightfield& held = terrain.heldLevel(2);
