@@ -21,20 +21,13 @@ trap '[ -n "$pid" ] && kill $pid 2>/dev/null; rm -rf "$out"' EXIT
 } > "$out/big.vrt"
 # Serving within 10 s of CPU time (the wall time is the shared machine's load as much; it
 # is printed, and bounded by 60 s).
+source "$(dirname "$0")/server_lib.sh"
 t0=$(date +%s.%N)
-"$server" --listen 127.0.0.1:0 --in-memory-mb 0 --workers 2 ${EXTRA_SERVER_ARGS:-} \
-  --terrain big="$out/big.vrt" 2> "$out/server.log" &
-pid=$!
-port=
-for _ in $(seq 600); do
-  port=$(sed -n 's/.*listening on 127.0.0.1:\([0-9]*\).*/\1/p' "$out/server.log")
-  [ -n "$port" ] && break
-  sleep 0.1
-done
+START_TENTHS=600 start_server "$out/server.log" --in-memory-mb 0 --workers 2 ${EXTRA_SERVER_ARGS:-} \
+  --terrain big="$out/big.vrt"
 t1=$(date +%s.%N)
 read -r utime stime < <(awk '{ print $14, $15 }' "/proc/$pid/stat")
 grep "terrain 'big'" "$out/server.log"
-[ -n "$port" ] || { echo "FAIL: not serving within 60 s"; exit 1; }
 awk -v a="$t0" -v b="$t1" -v cpu=$(( (utime + stime) )) -v tck="$(getconf CLK_TCK)" 'BEGIN {
   printf "serving after %.1f s, %.1f s of CPU\n", b - a, cpu / tck; exit !(cpu / tck < 10) }' ||
   { echo "FAIL: more than 10 s of CPU before serving"; exit 1; }

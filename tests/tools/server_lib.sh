@@ -1,12 +1,13 @@
 # Sourced by the end-to-end tests. start_server LOG [ARGS...] starts "$server" on a port the
-# OS picks with ARGS, logging to LOG, and sets $pid and $port; gives up after 15 s.
+# OS picks with ARGS, logging to LOG, and sets $pid and $port; gives up after 15 s
+# (START_TENTHS tenths of a second when set).
 start_server() {
   local log=$1
   shift
   "$server" --listen 127.0.0.1:0 "$@" 2>"$log" &
   pid=$!
   port=
-  for _ in $(seq 150); do
+  for _ in $(seq "${START_TENTHS:-150}"); do
     port=$(sed -n 's/.*listening on 127.0.0.1:\([0-9]*\).*/\1/p' "$log")
     [ -n "$port" ] && break
     sleep 0.1
