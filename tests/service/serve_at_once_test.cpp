@@ -1,6 +1,7 @@
 // Serving at once (issue 18): a windowed raster too large to read before serving takes its
 // coarse levels from one base sample in 2^L (it has no overviews), within seconds, and its
 // tiles stay within the windowed tolerance of those whose coarse levels halve every sample.
+#include <gdal_priv.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -119,6 +120,45 @@ TEST(ServeAtOnce, SampledCoarseLevelsGiveTheTileOfHalvedOnes) {
   EXPECT_LT(mean, 0.1);
   EXPECT_LT(p99, 1.0);
   EXPECT_LT(rms, 0.02);
+}
+
+// A raster with overviews (a GeoTIFF copy of the DEM, AVERAGE overviews at 2 and 4): the
+// first held level (2) is its 1/4 overview, sample for sample.
+TEST(ServeAtOnce, CoarseLevelsComeFromTheRastersOverviews) {
+  const auto dem = test::requireDem("N44W072.hgt");
+  if (dem.empty()) return;
+  GDALAllRegister();
+  const auto path = (test::scratchDir("terralux-serve-at-once-") / "ovr.tif").string();
+  {
+    GDALDataset* src = static_cast<GDALDataset*>(GDALOpen(dem.string().c_str(), GA_ReadOnly));
+    ASSERT_TRUE(src);
+    GDALDataset* copy = GetGDALDriverManager()->GetDriverByName("GTiff")->CreateCopy(
+        path.c_str(), src, FALSE, nullptr, nullptr, nullptr);
+    GDALClose(src);
+    ASSERT_TRUE(copy);
+    const int factors[2] = {2, 4};
+    ASSERT_EQ(copy->BuildOverviews("AVERAGE", 2, factors, 0, nullptr, nullptr, nullptr), CE_None);
+    GDALClose(copy);
+  }
+  const auto raster = std::make_shared<const geo::RasterSource>(path);
+  TerrainOptions o;
+  o.coarse_bytes = std::size_t{301} * 301 * sizeof(float);
+  o.whole_read_cells = 0;
+  const ServedTerrain terrain("ovr", raster, o);
+  ASSERT_EQ(terrain.firstHeldLevel(), 2);
+  ASSERT_EQ(terrain.coarseSource(), CoarseSource::kOverview);
+  GDALDataset* ds = static_cast<GDALDataset*>(GDALOpen(path.c_str(), GA_ReadOnly));
+  GDALRasterBand* quarter = ds->GetRasterBand(1)->GetOverview(1);
+  ASSERT_EQ(quarter->GetXSize(), terrain.shape(2).width);
+  std::vector<float> expected(static_cast<std::size_t>(quarter->GetXSize()) * quarter->GetYSize());
+  ASSERT_EQ(quarter->RasterIO(GF_Read, 0, 0, quarter->GetXSize(), quarter->GetYSize(),
+                              expected.data(), quarter->GetXSize(), quarter->GetYSize(),
+                              GDT_Float32, 0, 0, nullptr), CE_None);
+  GDALClose(ds);
+  const Heightfield& held = terrain.heldLevel(2);
+  int differ = 0;
+  for (std::size_t i = 0; i < expected.size(); ++i) differ += held.heights()[i] != expected[i];
+  EXPECT_EQ(differ, 0);
 }
 
 }  // namespace
