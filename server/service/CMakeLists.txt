@@ -6,6 +6,7 @@ add_library(terralux_service
   served_terrain.cpp
   tile_geometry.cpp
   geometry_cache.cpp
+  coarse_levels.cpp
   terrain_registry.cpp
   tile_encoding.cpp
   tile_compute.cpp

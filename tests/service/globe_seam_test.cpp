@@ -9,7 +9,7 @@
 #include <cstdio>
 #include <tuple>
 
-#include "service/terrain_registry.h"
+#include "service/geometry_cache.h"
 
 namespace terralux::service {
 namespace {
