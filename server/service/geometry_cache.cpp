@@ -39,7 +39,8 @@ TilePlan GeometryCache::plan(const ServedTerrain& terrain, int level, int x, int
     std::shared_lock editLock(terrain.editMutex());
     for (int ty = 0; ty < terrain.tilesY(level); ++ty)
       for (int tx = 0; tx < terrain.tilesX(level); ++tx) levelPilots.push_back(pilotOne(tx, ty));
-    editLock.unlock();
+    // Kept before the edit lock goes: an edit's clear() then comes after, never before, and
+    // no pilot of the old heights outlives it.
     std::lock_guard lock(pilotsMutex_);
     for (int ty = 0, i = 0; ty < terrain.tilesY(level); ++ty)
       for (int tx = 0; tx < terrain.tilesX(level); ++tx, ++i)

@@ -40,7 +40,10 @@ EditReport editTerrain(ServedTerrain& terrain, GeometryCache& cache, const Heigh
   report.digest = terrain.editDigest();
   // Only sweep horizons can be brought up to date in place (updateGeometry); with another
   // method the terrain's geometry is dropped, to be computed again when asked for.
-  const bool inPlace = cache.method().name() == "sweep";
+  // Nor a global raster's levels, whose horizons wrap at the antimeridian (updateGeometry
+  // does not).
+  const bool wraps = geo::wrapsEastWest(terrain.georef(), terrain.shape(0).width);
+  const bool inPlace = cache.method().name() == "sweep" && !wraps;
   if (!inPlace) cache.dropTerrain(terrain.name());
   for (int level = 0; level < terrain.levels(); ++level) {
     if (dirty[level].empty()) continue;

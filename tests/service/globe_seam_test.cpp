@@ -10,6 +10,7 @@
 #include <tuple>
 
 #include "service/geometry_cache.h"
+#include "service/terrain_edits.h"
 
 namespace terralux::service {
 namespace {
@@ -70,6 +71,34 @@ TEST(GlobeSeam, InMemoryLevelHorizonsAndNormalsWrapAcrossTheAntimeridian) {
               "within %.3g\n", worstH, worstN);
   EXPECT_LT(worstH, 1e-5);
   EXPECT_LT(worstN, 1e-6);
+}
+
+// An edit beside the seam: the cached level is not brought up to date in place (that update
+// does not wrap), so the served horizons on the far side of the seam see the new mountain,
+// equal to those computed afresh from the edited globe.
+TEST(GlobeSeam, AnEditBesideTheSeamIsSeenAcrossIt) {
+  HeightEdit edit;
+  edit.rect = {kW - 4, 20, kW - 1, 26};  // the last columns, east of 176 E
+  edit.mode = EditMode::kAdd;
+  edit.values = {6000};
+  ThreadPool pool(2);
+  const auto served = globe(0);
+  GeometryCache cache(256u << 20, pool);
+  cache.get(*served, 0, 0, 0);  // cached before the edit
+  const EditReport report = editTerrain(*served, cache, edit, 16);
+  EXPECT_EQ(report.exactLevels, 0) << "a wrapping level was updated in place";
+  const auto after = cache.get(*served, 0, 0, 0).geometry;
+  const auto fresh = globe(0);
+  GeometryCache other(256u << 20, pool);
+  editTerrain(*fresh, other, edit, 16);  // nothing cached: nothing to update
+  const auto expected = other.get(*fresh, 0, 0, 0).geometry;
+  double worst = 0;
+  for (int r = 0; r < kH; ++r)
+    for (int c = 0; c < 12; ++c)  // west of the seam's other side: 180 W to 168 W
+      for (int k = 0; k < after->directions; ++k)
+        worst = std::max(worst, std::fabs(double(after->horizons.at(k, c, r)) -
+                                          expected->horizons.at(k, c, r)));
+  EXPECT_LT(worst, 1e-6);
 }
 
 }  // namespace
