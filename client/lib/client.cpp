@@ -100,13 +100,18 @@ grpc::Status Client::streamLightmaps(const v1::StreamLightmapsRequest& request,
 
 grpc::Status Client::streamHorizonTiles(
     const v1::StreamHorizonTilesRequest& request,
-    const std::function<void(const v1::HorizonTile&)>& onTile) {
+    const std::function<bool(const v1::HorizonTile&)>& onTile) {
   grpc::ClientContext ctx;
   prepare(ctx, timeout_);
   ++calls_;
   auto reader = stub_->StreamHorizonTiles(&ctx, request);
   v1::HorizonTile tile;
-  while (reader->Read(&tile)) onTile(tile);
+  bool going = true;
+  while (reader->Read(&tile))
+    if (going && !onTile(tile)) {
+      going = false;
+      ctx.TryCancel();  // the server drops the queued work; Read ends soon
+    }
   return reader->Finish();
 }
 

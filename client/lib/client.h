@@ -35,9 +35,10 @@ class Client {
   // Calls onTile for every tile as it arrives; returns the stream's final status.
   grpc::Status streamLightmaps(const v1::StreamLightmapsRequest& request,
                                const std::function<void(const v1::LightmapTile&)>& onTile);
-  // Every tile's horizons (and heights, with_elevation) in one stream, in the order they finish.
+  // Every tile's horizons (and heights, with_elevation) in one stream, in the order they
+  // finish; onTile returns false to cancel the rest (the status is then CANCELLED).
   grpc::Status streamHorizonTiles(const v1::StreamHorizonTilesRequest& request,
-                                  const std::function<void(const v1::HorizonTile&)>& onTile);
+                                  const std::function<bool(const v1::HorizonTile&)>& onTile);
   grpc::Status getElevationTile(const v1::GetElevationTileRequest& request,
                                 v1::ElevationTile& out);
   grpc::Status getHorizonTile(const v1::GetHorizonTileRequest& request, v1::HorizonTile& out);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <set>
 
 namespace terralux::render {
 
@@ -84,6 +85,18 @@ std::string TileStreamer::refusal() const {
   return refusedVersion_ == version_.load() ? refusal_ : std::string();
 }
 
+void TileStreamer::fetchHeights(const v1::TileId& id, TileData& d) {
+  v1::GetElevationTileRequest er;
+  er.set_terrain(terrain_.name());
+  *er.mutable_tile() = id;
+  v1::ElevationTile e;
+  const grpc::Status s = client_.getElevationTile(er, e);
+  if (!s.ok()) throw CallFailed("GetElevationTile", s);
+  d.width = e.width();
+  d.height = e.height();
+  d.heights.assign(e.heights().begin(), e.heights().end());
+}
+
 TileData TileStreamer::fetch(const TileKey& key, bool withHeights,
                              const v1::LightingParameters& lighting, std::uint64_t version) {
   TileData d;
@@ -93,17 +106,7 @@ TileData TileStreamer::fetch(const TileKey& key, bool withHeights,
   id.set_level(key.level);
   id.set_x(key.x);
   id.set_y(key.y);
-  if (withHeights) {
-    v1::GetElevationTileRequest er;
-    er.set_terrain(terrain_.name());
-    *er.mutable_tile() = id;
-    v1::ElevationTile e;
-    const grpc::Status s = client_.getElevationTile(er, e);
-    if (!s.ok()) throw CallFailed("GetElevationTile", s);
-    d.width = e.width();
-    d.height = e.height();
-    d.heights.assign(e.heights().begin(), e.heights().end());
-  }
+  if (withHeights) fetchHeights(id, d);
   d.lighting = version;
   v1::GetLightmapRequest lr;
   lr.set_terrain(terrain_.name());
@@ -129,27 +132,68 @@ void TileStreamer::fetchHorizons(const std::vector<TileKey>& keys, std::uint64_t
     id->set_x(k.x);
     id->set_y(k.y);
   }
+  const std::set<TileKey> asked(keys.begin(), keys.end());
   const grpc::Status s = client_.streamHorizonTiles(req, [&](const v1::HorizonTile& h) {
     TileData d;
     d.key = {h.tile().level(), h.tile().x(), h.tile().y()};
+    const std::size_t n = static_cast<std::size_t>(h.width()) * h.height();
+    // A reply that is not what was asked or not whole is dropped (and asked for again).
+    if (!asked.count(d.key) || n == 0 || h.elevation().width() != h.width() ||
+        h.elevation().height() != h.height() ||
+        static_cast<std::size_t>(h.elevation().heights_size()) != n ||
+        h.angles().size() != n * h.directions() * 2 || h.normals().size() != n * 12)
+      return true;
     tilePlacement(terrain_, d.key, d.origin_x, d.origin_y, d.dx, d.dy);
-    d.width = h.elevation().width();
-    d.height = h.elevation().height();
+    d.width = h.width();
+    d.height = h.height();
     d.heights.assign(h.elevation().heights().begin(), h.elevation().heights().end());
     d.lighting = version;
     HorizonData& out = d.horizons;
     out.width = h.width();
     out.height = h.height();
     out.directions = h.directions();
-    out.angles.resize(h.angles().size() / 2);
+    out.angles.resize(n * h.directions());
     std::memcpy(out.angles.data(), h.angles().data(), out.angles.size() * 2);
-    out.normals.resize(h.normals().size() / 4);
+    out.normals.resize(n * 3);
     std::memcpy(out.normals.data(), h.normals().data(), out.normals.size() * 4);
     std::lock_guard lock(mutex_);
     delivered_[d.key] = version;
     ready_.push_back(std::move(d));
+    // Go on while the program runs and some tile of the batch is still wanted and missing:
+    // a camera that moved on cancels the rest.
+    if (stop_) return false;
+    for (const TileKey& k : wanted_)
+      if (asked.count(k) && !delivered_.count(k)) return true;
+    return false;
   });
-  if (!s.ok()) throw CallFailed("StreamHorizonTiles", s);
+  if (!s.ok() && s.error_code() != grpc::StatusCode::CANCELLED)
+    throw CallFailed("StreamHorizonTiles", s);
+}
+
+TileData TileStreamer::fetchHorizonsOneByOne(const TileKey& key, std::uint64_t version) {
+  TileData d;
+  d.key = key;
+  d.lighting = version;
+  tilePlacement(terrain_, key, d.origin_x, d.origin_y, d.dx, d.dy);
+  v1::GetHorizonTileRequest hr;
+  hr.set_terrain(terrain_.name());
+  hr.mutable_tile()->set_level(key.level);
+  hr.mutable_tile()->set_x(key.x);
+  hr.mutable_tile()->set_y(key.y);
+  hr.set_half_float(true);
+  fetchHeights(hr.tile(), d);
+  v1::HorizonTile h;
+  const grpc::Status s = client_.getHorizonTile(hr, h);
+  if (!s.ok()) throw CallFailed("GetHorizonTile", s);
+  HorizonData& out = d.horizons;
+  out.width = h.width();
+  out.height = h.height();
+  out.directions = h.directions();
+  out.angles.resize(h.angles().size() / 2);
+  std::memcpy(out.angles.data(), h.angles().data(), out.angles.size() * 2);
+  out.normals.resize(h.normals().size() / 4);
+  std::memcpy(out.normals.data(), h.normals().data(), out.normals.size() * 4);
+  return d;
 }
 
 void TileStreamer::run() {
@@ -186,17 +230,32 @@ void TileStreamer::run() {
       lighting = lighting_;
       version = version_.load();
       if (source_ == Source::kHorizons) {
-        // Horizons: every missing wanted tile, nearest first, in one stream (a batch at a
-        // time, so that a moving camera's new wishes are not stuck behind a long stream).
-        constexpr std::size_t kBatch = 64;
+        // Horizons: the missing wanted tiles, nearest first, each once, in one stream of up
+        // to batchSize_; a tile that failed alone waits its turn (parked_).
+        const auto now = std::chrono::steady_clock::now();
         batch.clear();
-        for (const TileKey& k : wanted_)
-          if (!delivered_.count(k) && batch.size() < kBatch) batch.push_back(k);
+        std::set<TileKey> inBatch;
+        for (const TileKey& k : wanted_) {
+          if (batch.size() >= batchSize_) break;
+          auto parked = parked_.find(k);
+          if (parked != parked_.end() && parked->second > now) continue;
+          if (!delivered_.count(k) && inBatch.insert(k).second) batch.push_back(k);
+        }
       }
     }
+    if (source_ == Source::kHorizons && batch.empty()) {  // all missing tiles are parked
+      std::this_thread::sleep_for(std::chrono::milliseconds(200));
+      continue;
+    }
     try {
-      if (source_ == Source::kHorizons) {
+      if (source_ == Source::kHorizons && oneByOne_) {
+        TileData d = fetchHorizonsOneByOne(batch.front(), version);
+        std::lock_guard lock(mutex_);
+        delivered_[d.key] = version;
+        ready_.push_back(std::move(d));
+      } else if (source_ == Source::kHorizons) {
         fetchHorizons(batch, version);
+        batchSize_ = std::min<std::size_t>(kMaxBatch, 2 * batchSize_);
       } else {
         TileData d = fetch(key, withHeights, lighting, version);
         std::lock_guard lock(mutex_);
@@ -206,6 +265,18 @@ void TileStreamer::run() {
       std::lock_guard lock(mutex_);
       error_.clear();
     } catch (const CallFailed& e) {
+      const grpc::StatusCode code = e.status.error_code();
+      if (source_ == Source::kHorizons && !oneByOne_ && code == grpc::StatusCode::UNIMPLEMENTED) {
+        oneByOne_ = true;  // a server before StreamHorizonTiles: a tile at a time
+        continue;
+      }
+      if (source_ == Source::kHorizons && !client::isRefusal(e.status)) {
+        // Over a limit: smaller streams. Another failure: find the tile that fails by asking
+        // one at a time, and let that one wait 2 s so that the others come meanwhile.
+        if (batch.size() == 1)
+          parked_[batch.front()] = std::chrono::steady_clock::now() + std::chrono::seconds(2);
+        batchSize_ = code == grpc::StatusCode::RESOURCE_EXHAUSTED ? std::max<std::size_t>(1, batchSize_ / 2) : 1;
+      }
       const bool refused = client::isRefusal(e.status);
       {
         std::lock_guard lock(mutex_);

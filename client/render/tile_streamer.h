@@ -5,6 +5,7 @@
 #pragma once
 
 #include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <deque>
 #include <map>
@@ -57,8 +58,12 @@ class TileStreamer {
   // A tile's heights (when new) and lightmap, by unary calls.
   TileData fetch(const TileKey& key, bool withHeights, const v1::LightingParameters& lighting,
                  std::uint64_t version);
+  void fetchHeights(const v1::TileId& id, TileData& d);
   // Horizons and heights of `keys` in one StreamHorizonTiles call; each is ready as it comes.
+  // The call is cancelled once no tile of it is wanted any more, or the streamer stops.
   void fetchHorizons(const std::vector<TileKey>& keys, std::uint64_t version);
+  // The same by unary calls, for a server without StreamHorizonTiles.
+  TileData fetchHorizonsOneByOne(const TileKey& key, std::uint64_t version);
 
   client::Client client_;
   v1::TerrainInfo terrain_;
@@ -74,6 +79,13 @@ class TileStreamer {
   std::string refusal_;                          // guarded by mutex_
   std::uint64_t refusedVersion_ = 0;             // the lighting refused; guarded by mutex_
   bool stop_ = false;                            // guarded by mutex_
+  // The horizon streams' state, the streamer's thread's own: tiles per stream (halved over a
+  // server limit, 1 after a failure, doubled after a success), tiles that failed alone and
+  // wait until then, and whether the server lacks StreamHorizonTiles.
+  static constexpr std::size_t kMaxBatch = 64;
+  std::size_t batchSize_ = 16;
+  std::map<TileKey, std::chrono::steady_clock::time_point> parked_;
+  bool oneByOne_ = false;
   std::thread thread_;
 };
 

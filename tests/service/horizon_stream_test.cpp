@@ -35,6 +35,7 @@ TEST(HorizonStream, EveryTileOnceEqualToTheUnaryCalls) {
     const auto key = std::make_tuple(h.tile().level(), h.tile().x(), h.tile().y());
     EXPECT_FALSE(got.count(key)) << "tile sent twice";
     got[key] = h;
+    return true;
   });
   ASSERT_TRUE(st.ok()) << st.error_message();
   EXPECT_EQ(c.calls() - callsBefore, 1);
@@ -73,6 +74,7 @@ TEST(HorizonStream, EveryTileOnceEqualToTheUnaryCalls) {
   ASSERT_TRUE(c.streamHorizonTiles(req, [&](const v1::HorizonTile& h) {
                  ++n;
                  EXPECT_FALSE(h.has_elevation());
+                 return true;
                }).ok());
   EXPECT_EQ(n, 1);
 }
@@ -85,7 +87,10 @@ TEST(HorizonStream, BadListsAreRefusedNamingTheProblem) {
   auto refused = [&](const v1::StreamHorizonTilesRequest& r, grpc::StatusCode code,
                      const std::string& words) {
     int n = 0;
-    const grpc::Status st = c.streamHorizonTiles(r, [&](const v1::HorizonTile&) { ++n; });
+    const grpc::Status st = c.streamHorizonTiles(r, [&](const v1::HorizonTile&) {
+      ++n;
+      return true;
+    });
     EXPECT_EQ(st.error_code(), code) << st.error_message();
     EXPECT_NE(st.error_message().find(words), std::string::npos) << st.error_message();
     EXPECT_EQ(n, 0);
