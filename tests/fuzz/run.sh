@@ -18,9 +18,18 @@ for target in request edit raster; do
     [ -e "$f" ] && "$bin" "$f" >/dev/null 2>&1 || { [ -e "$f" ] && { echo "fuzz: $f crashes again"; exit 1; }; }
   done
   cp -r "tests/fuzz/corpus/$target" "$work/$target"
+  rc=0
   (cd "$work" && "$OLDPWD/$bin" -fork=1 -ignore_ooms=1 -rss_limit_mb=2048 \
-     -max_total_time="$seconds" "$work/$target" > "$work/$target.log" 2>&1) ||
-    { tail -40 "$work/$target.log"; echo "fuzz: fuzz_$target found a crash"; exit 1; }
+     -max_total_time="$seconds" "$work/$target" > "$work/$target.log" 2>&1) || rc=$?
+  # In fork mode libFuzzer can still end with its out-of-memory code (71) after ignoring a
+  # job's OOM; that is the ignored case only when no crash, leak or timeout was written.
+  artifacts=$(cd "$work" && ls crash-* leak-* timeout-* 2>/dev/null || true)
+  if [ "$rc" -ne 0 ] && { [ "$rc" -ne 71 ] || [ -n "$artifacts" ]; }; then
+    tail -40 "$work/$target.log"
+    for a in $artifacts; do echo "fuzz: input $a:"; base64 "$work/$a" | head -20; done
+    echo "fuzz: fuzz_$target found a crash (libFuzzer exit $rc)"
+    exit 1
+  fi
   last=$(grep '^#[0-9]*: cov' "$work/$target.log" | tail -1)
   runs=${last%%:*}
   ooms=$(echo "$last" | sed 's/.*oom\/timeout\/crash: \([0-9]*\)\/.*/\1/')
