@@ -5,17 +5,12 @@
 #include <span>
 
 #include "engine/window_lighting.h"
+#include "service/rpc_status.h"
 #include "service/tile_encoding.h"
 
 namespace terralux::service {
 
 namespace {
-
-using Clock = std::chrono::steady_clock;
-
-double since(Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
 
 // Every value of `window` finite except on voids (which are NaN by design), or NonFiniteResult.
 void requireFinite(std::span<const Rgb> values, const LightingGeometry& g, const Window& window) {
