@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <span>
 
 #include "client.h"
 #include "dem_path.h"
@@ -142,10 +143,11 @@ class Scene {
   std::size_t skyBytes = 0;                         // one state's sky table
 };
 
-// Three suns, one grazing at 5 degrees; with every light, then each switched off in turn,
-// and each interreflection form.
-void matchesAtThreeSunsAndEachSwitch(Scene& scene) {
-  for (const auto& [az, el] : {std::pair{135.0, 30.0}, {250.0, 60.0}, {80.0, 5.0}}) {
+// Three suns, one grazing at 5 degrees (the first `suns` of them); with every light, then
+// each switched off in turn, and each interreflection form.
+void matchesAtThreeSunsAndEachSwitch(Scene& scene, int suns = 3) {
+  const std::pair<double, double> all[3] = {{80.0, 5.0}, {135.0, 30.0}, {250.0, 60.0}};
+  for (const auto& [az, el] : std::span(all, static_cast<std::size_t>(suns))) {
     const std::vector<Case> cases = {
         {az, el, true, true, true, v1::INTERREFLECTION_NEIGHBOURHOOD, "all lights"},
         {az, el, false, true, true, v1::INTERREFLECTION_NEIGHBOURHOOD, "sun off"},
@@ -160,7 +162,7 @@ void matchesAtThreeSunsAndEachSwitch(Scene& scene) {
       EXPECT_LE(e.p99, 0.05) << c.name << " at " << az << ", " << el;
     }
   }
-  const double tiles = static_cast<double>(scene.tiles.size()), runs = 18 * tiles;
+  const double tiles = static_cast<double>(scene.tiles.size()), runs = 6 * suns * tiles;
   std::printf("bytes on the wire: a tile's horizons (half floats, normals) %.0f once; its lightmap "
               "(RGB float) %.0f per lighting; a sky table of one state %zu\n",
               scene.horizonBytes / tiles, scene.lightmapBytes / runs, scene.skyBytes);
@@ -183,7 +185,13 @@ TEST(GpuRelight, RealDemMatchesTheServersLightmaps) {
   v1::TerrainInfo info;
   ASSERT_TRUE(scene.client.getTerrain("tuj", info).ok());
   EXPECT_NE(info.convergence_deg(), 0.0);
+#ifdef __SANITIZE_ADDRESS__
+  // Under ASan the grazing sun only (the demo terrain takes all three there): the same code
+  // paths, a third of the 64 s that the server's lightmaps take instrumented.
+  matchesAtThreeSunsAndEachSwitch(scene, 1);
+#else
   matchesAtThreeSunsAndEachSwitch(scene);
+#endif
 }
 
 }  // namespace

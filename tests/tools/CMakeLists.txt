@@ -21,9 +21,15 @@ add_test(NAME python_client
           ${PROJECT_BINARY_DIR}/client/python ${PROJECT_SOURCE_DIR}/client/python/fetch_lightmap.py)
 set_tests_properties(python_client PROPERTIES LABELS tools TIMEOUT 120)
 
+# Under sanitizers tiles of 64, not 32: 64 tiles, the same paths, a quarter of the requests.
+if(TERRALUX_SANITIZE)
+  set(replicas_tile 64)
+else()
+  set(replicas_tile 32)
+endif()
 add_test(NAME replicas
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/replicas_test.sh $<TARGET_FILE:terralux-server>
-          $<TARGET_FILE:terralux>)
+          $<TARGET_FILE:terralux> ${replicas_tile})
 set_tests_properties(replicas PROPERTIES LABELS tools TIMEOUT 180)
 
 add_test(NAME bad_input
@@ -31,15 +37,19 @@ add_test(NAME bad_input
           $<TARGET_FILE:terralux-bake> ${PROJECT_BINARY_DIR}/client/python)
 set_tests_properties(bad_input PROPERTIES LABELS tools TIMEOUT 180)
 
-# Under sanitizers the RSS is ASan's as much as the server's: printed, not asserted.
+# Under sanitizers the RSS is ASan's as much as the server's: printed, not asserted; and
+# each client asks 2 x 2 tiles, not 4 x 4 (the same 32 streams at once, a quarter of the
+# compute, which ASan slows 2 to 3 times).
 if(TERRALUX_SANITIZE)
   set(load_rss_limit 0)
+  set(load_side 2)
 else()
   set(load_rss_limit 416)
+  set(load_side 4)
 endif()
 add_test(NAME load_32_clients
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/load_test.sh $<TARGET_FILE:terralux-server>
-          $<TARGET_FILE:terralux> $<TARGET_FILE:terralux-bake> ${load_rss_limit})
+          $<TARGET_FILE:terralux> $<TARGET_FILE:terralux-bake> ${load_rss_limit} ${load_side})
 set_tests_properties(load_32_clients PROPERTIES LABELS tools TIMEOUT 600)
 
 add_test(NAME security
