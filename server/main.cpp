@@ -16,6 +16,7 @@
 #include <unistd.h>
 
 #include "engine/terrain_generator.h"
+#include "service/redis_leases.h"
 #include "service/tile_service.h"
 #include "options.h"
 
@@ -40,6 +41,11 @@ const std::vector<Option>& specs() {
       Option("cache-dir-mb", "M", "budget of --cache-dir in MiB, least recently used files out first; "
                                   "0 = no bound")
           .integer(0, 1 << 24).byDefault(4096),
+      Option("redis", "HOST:PORT", "replicas sharing --cache-dir compute each cold tile once: "
+                                   "leases and the cache's index in this Redis"),
+      Option("redis-lease-ms", "MS", "with --redis, how long a replica's lease on a tile outlives "
+                                     "it (renewed while it computes)")
+          .integer(100, 600000).byDefault(5000),
       Option("tile-size", "T", "texels per tile side").integer(16, 4096).byDefault(service::TerrainOptions{}.tile_size),
       Option("directions", "D", "horizon directions")
           .integer(4, 1024).byDefault(service::TerrainOptions{}.directions)
@@ -210,6 +216,22 @@ int run(const Options& o) {
   limits.open_mutations = o.has("allow-open-mutations");
   if (limits.open_mutations && !limits.auth_token.empty())
     throw UsageError("--allow-open-mutations and --auth-token-file exclude each other");
+  std::unique_ptr<service::RedisLeases> leases;
+  if (o.has("redis")) {
+    if (!o.has("cache-dir"))
+      throw UsageError("--redis needs --cache-dir: the horizons are shared through it");
+    const std::chrono::milliseconds leaseMs(o.integer("redis-lease-ms"));
+    try {
+      leases = std::make_unique<service::RedisLeases>(
+          o.required("redis"), limits.replica + ":" + std::to_string(getpid()), leaseMs);
+    } catch (const std::invalid_argument& e) {
+      throw UsageError(e.what());
+    }
+    // Unreachable is not fatal: tiles are computed locally until it answers.
+    if (leases->reachable())
+      std::fprintf(stderr, "terralux-server: sharing work through redis %s, leases of %lld ms\n",
+                   o.required("redis").c_str(), static_cast<long long>(leaseMs.count()));
+  }
 
   service::TerrainRegistry registry;
   // A terrain that cannot be read is reported and left out; the others are served. Only when
@@ -248,7 +270,8 @@ int run(const Options& o) {
   if (o.has("cache-dir"))
     disk = std::make_unique<service::DiskCache>(
         o.required("cache-dir"), static_cast<std::uintmax_t>(o.integer("cache-dir-mb")) << 20);
-  service::GeometryCache cache(cacheMb << 20, compute, disk.get(), o.text("horizon-method"));
+  service::GeometryCache cache(cacheMb << 20, compute, disk.get(), o.text("horizon-method"),
+                               leases.get());
   service::WorkerPool pool(workers, 1024);
   service::TileService tiles(registry, cache, pool, limits);
 
@@ -282,6 +305,10 @@ int run(const Options& o) {
   std::fprintf(stderr, "terralux-server: stopped; %ld tiles computed, %ld of them for callers "
                "that had gone, %ld jobs dropped unrun\n",
                tiles.computedTiles(), tiles.abandonedTiles(), tiles.droppedJobs());
+  const service::SharedHorizons::Counts h = cache.horizonCounts();
+  std::fprintf(stderr, "terralux-server: horizons: %ld computed, %ld read from the disk cache "
+               "(%ld after waiting for another replica), %ld leases taken over, %ld computed "
+               "unshared\n", h.computed, h.loaded, h.waited, h.taken_over, h.unshared);
   return 0;
 }
 

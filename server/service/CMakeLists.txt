@@ -1,8 +1,12 @@
 # The gRPC tile service: terrain registry, geometry cache, worker pool, the service itself.
 find_package(OpenEXR CONFIG REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HIREDIS REQUIRED IMPORTED_TARGET hiredis)  # leases shared by replicas (--redis)
 add_library(terralux_service
   worker_pool.cpp
   disk_cache.cpp
+  shared_horizons.cpp
+  redis_leases.cpp
   served_terrain.cpp
   tile_geometry.cpp
   geometry_cache.cpp
@@ -23,4 +27,4 @@ add_library(terralux_service
 )
 target_include_directories(terralux_service PUBLIC ${PROJECT_SOURCE_DIR}/server)
 target_link_libraries(terralux_service PUBLIC terralux_geo terralux_proto
-  PRIVATE OpenEXR::OpenEXR terralux_warnings)
+  PRIVATE OpenEXR::OpenEXR PkgConfig::HIREDIS terralux_warnings)

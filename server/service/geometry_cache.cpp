@@ -100,7 +100,7 @@ GeometryCache::Result GeometryCache::get(const ServedTerrain& terrain, int level
     if (!terrain.windowed()) editLock.lock();
     const std::uint64_t version = terrain.version();
     const ComputedGeometry made =
-        computeGeometry(terrain, level, key.tile, key.work, region, *method_, executor_, disk_);
+        computeGeometry(terrain, level, key.tile, key.work, region, *method_, executor_, shared_);
     if (made.from_disk) ++diskHits_;
     claim.promise->set_value({made.geometry, version});
     entries_.publish(key, claim.ticket, footprint(*made.geometry));

@@ -20,7 +20,9 @@
 #include "service/byte_budget_cache.h"
 #include "service/disk_cache.h"
 #include "service/served_terrain.h"
+#include "service/shared_horizons.h"
 #include "service/tile_geometry.h"
+#include "service/work_leases.h"
 
 namespace terralux::service {
 
@@ -30,12 +32,13 @@ namespace terralux::service {
 // terrains one per tile: the tile and a margin, from a near window plus the far field.
 class GeometryCache {
  public:
-  // disk, when given, keeps horizons across restarts (and replicas sharing its folder).
-  // Horizons come from the engine's method of that name (makeHorizonMethod; InvalidInput
-  // for an unknown one); the name is part of every disk key.
+  // disk, when given, keeps horizons across restarts (and replicas sharing its folder);
+  // leases, when given, let replicas sharing it compute each cold entry once (none: a
+  // single server's LocalLeases). Horizons come from the engine's method of that name
+  // (makeHorizonMethod; InvalidInput for an unknown one); the name is part of every disk key.
   GeometryCache(std::size_t budgetBytes, Executor& executor, DiskCache* disk = nullptr,
-                std::string_view horizonMethod = "sweep")
-      : entries_(budgetBytes), executor_(executor), disk_(disk),
+                std::string_view horizonMethod = "sweep", WorkLeases* leases = nullptr)
+      : entries_(budgetBytes), executor_(executor), shared_(disk, leases),
         method_(makeHorizonMethod(horizonMethod)) {}
 
   struct Result {
@@ -67,6 +70,8 @@ class GeometryCache {
   // plans, which an edit makes stale.
   int clear(const std::string& terrain, bool tilesOnly = false);
   int diskHits() const { return diskHits_.load(); }
+  // Horizons computed, and read from the disk cache, by this process (SharedHorizons).
+  SharedHorizons::Counts horizonCounts() const { return shared_.counts(); }
   // In-memory terrains: a level's finished geometry if it is cached (null if not), and the
   // replacement of it by one brought up to date for `version` after an edit.
   std::shared_ptr<const LightingGeometry> cachedLevel(const std::string& terrain, int level);
@@ -98,7 +103,7 @@ class GeometryCache {
   };
   ByteBudgetCache<Key, Versioned> entries_;
   Executor& executor_;
-  DiskCache* disk_;
+  SharedHorizons shared_;
   std::unique_ptr<const HorizonMethod> method_;
   std::atomic<int> diskHits_{0}, pilots_run_{0};
   mutable std::mutex pilotsMutex_;

@@ -98,7 +98,7 @@ ComputedGeometry computeGeometry(const ServedTerrain& terrain, int level,
                                  const std::optional<std::pair<int, int>>& tile,
                                  const HorizonWork& work, const Window& region,
                                  const HorizonMethod& method, Executor& executor,
-                                 DiskCache* disk) {
+                                 SharedHorizons& shared) {
   HorizonOptions o = horizonOptionsFor(terrain);
   const auto* planned = std::get_if<PlannedDirections>(&work);
   if (planned) o.directions = planned->count;
@@ -127,31 +127,23 @@ ComputedGeometry computeGeometry(const ServedTerrain& terrain, int level,
                        (f.width() << level) == terrain.shape(0).width;
     const EastWestWrap wrapping(method);
     const HorizonMethod& levelMethod = wraps ? wrapping : method;
-    std::optional<HorizonField> horizons;
-    std::string diskKey;
-    if (disk) {
-      diskKey = horizonKey(terrain.name(), level, f, o, levelMethod.name());
-      horizons = disk->load(diskKey, o.directions, f.width(), f.height());
-    }
-    const bool fromDisk = horizons.has_value();
-    if (!horizons) {
-      horizons = levelMethod.compute(f, o, executor);
-      if (disk) disk->store(diskKey, *horizons);
-    }
+    const std::string diskKey =
+        shared.cached() ? horizonKey(terrain.name(), level, f, o, levelMethod.name()) : "";
+    auto [horizons, fromDisk] = shared.obtain(diskKey, o.directions, f.width(), f.height(),
+                                              [&] { return levelMethod.compute(f, o, executor); });
     if (wraps)  // normals (and so SVF) from both sides of the seam
       return {std::make_shared<const LightingGeometry>(
-                  LightingGeometry(wrapColumns(f, 1), wrapColumns(*horizons, 1), executor)
+                  LightingGeometry(wrapColumns(f, 1), wrapColumns(horizons, 1), executor)
                       .window(1, 0, f.width(), f.height())),
               fromDisk};
-    return {std::make_shared<const LightingGeometry>(f, std::move(*horizons), executor), fromDisk};
+    return {std::make_shared<const LightingGeometry>(f, std::move(horizons), executor), fromDisk};
   }
   // A windowed tile: the near field from the region grown by the apron, the far field beyond.
   const auto around = tileSurroundings(terrain, level, region);
   const Heightfield field = around->nearField.crop(region.x0 - around->near.x0,
                                                   region.y0 - around->near.y0, region.w, region.h);
-  std::optional<HorizonField> horizons;
   std::string diskKey;
-  if (disk) {
+  if (shared.cached()) {
     // The far field reads the clipmap windows and the held levels, from the window's place.
     std::uint64_t context = 0;
     if (far) {
@@ -170,19 +162,16 @@ ComputedGeometry computeGeometry(const ServedTerrain& terrain, int level,
     diskKey = horizonKey(terrain.name() + "/" + std::to_string(tile->first) + "," +
                              std::to_string(tile->second) + (far ? "" : "/near"),
                          level, around->nearField, o, method.name(), context);
-    horizons = disk->load(diskKey, o.directions, region.w, region.h);
   }
-  const bool fromDisk = horizons.has_value();
-  if (!horizons) {
+  auto [horizons, fromDisk] = shared.obtain(diskKey, o.directions, region.w, region.h, [&] {
     const std::vector<HeightLevel> none;  // a plan that leaves the far field out
-    horizons = nearAndFarHorizons(method, around->nearField, region.x0 - around->near.x0,
-                                  region.y0 - around->near.y0, region.w, region.h,
-                                  around->near.x0 * around->factor,
-                                  around->near.y0 * around->factor, around->factor,
-                                  far ? around->levels : none, around->far, o, executor);
-    if (disk) disk->store(diskKey, *horizons);
-  }
-  return {std::make_shared<const LightingGeometry>(field, std::move(*horizons), executor),
+    return nearAndFarHorizons(method, around->nearField, region.x0 - around->near.x0,
+                              region.y0 - around->near.y0, region.w, region.h,
+                              around->near.x0 * around->factor, around->near.y0 * around->factor,
+                              around->factor, far ? around->levels : none, around->far, o,
+                              executor);
+  });
+  return {std::make_shared<const LightingGeometry>(field, std::move(horizons), executor),
           fromDisk};
 }
 

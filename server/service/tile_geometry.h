@@ -13,8 +13,8 @@
 #include "engine/executor.h"
 #include "engine/horizon.h"
 #include "engine/lighting_geometry.h"
-#include "service/disk_cache.h"
 #include "service/served_terrain.h"
+#include "service/shared_horizons.h"
 
 namespace terralux::service {
 
@@ -47,8 +47,9 @@ Window geometryRegion(const ServedTerrain& terrain, int level, const Window& til
 
 // The geometry over `region` of a level with `work`'s horizons: for `tile` (x, y) from its
 // surroundings (windowed terrains, flat tiles), or, without a tile, the whole held level.
-// `disk`, when given, is tried first and then keeps what was computed. For an in-memory
-// terrain the caller holds its edit lock (shared).
+// The horizons come through `shared`: from its disk cache when that holds them, computed
+// once across replicas otherwise. For an in-memory terrain the caller holds its edit lock
+// (shared).
 struct ComputedGeometry {
   std::shared_ptr<const LightingGeometry> geometry;
   bool from_disk = false;
@@ -57,7 +58,7 @@ ComputedGeometry computeGeometry(const ServedTerrain& terrain, int level,
                                  const std::optional<std::pair<int, int>>& tile,
                                  const HorizonWork& work, const Window& region,
                                  const HorizonMethod& method, Executor& executor,
-                                 DiskCache* disk);
+                                 SharedHorizons& shared);
 
 // The pilot of tile (x, y): what its geometry will see (geometryRegion, its apron and far
 // field), for adaptive quality. For an in-memory terrain the caller holds its edit lock.

@@ -1,0 +1,180 @@
+#include "service/redis_leases.h"
+
+#include <hiredis/hiredis.h>
+
+#include <cstdio>
+#include <stdexcept>
+
+namespace terralux::service {
+
+namespace {
+
+// Only the holder extends or frees a lease: a stalled holder whose lease expired and was
+// taken by another must not extend or delete the new holder's.
+constexpr const char* kRenew =
+    "if redis.call('get', KEYS[1]) == ARGV[1] then "
+    "return redis.call('pexpire', KEYS[1], ARGV[2]) else return 0 end";
+constexpr const char* kRelease =
+    "if redis.call('get', KEYS[1]) == ARGV[1] then "
+    "return redis.call('del', KEYS[1]) else return 0 end";
+// A lease first: an entry recorded as cached whose file was evicted is being computed again.
+constexpr const char* kState =
+    "if redis.call('exists', KEYS[1]) == 1 then return 1 "
+    "elseif redis.call('exists', KEYS[2]) == 1 then return 2 else return 0 end";
+// The index is a hint (the file may be evicted), kept a day after its last write.
+constexpr const char* kIndexSeconds = "86400";
+
+timeval timeout(std::chrono::milliseconds ms) {
+  return {static_cast<time_t>(ms.count() / 1000), static_cast<suseconds_t>(ms.count() % 1000 * 1000)};
+}
+
+}  // namespace
+
+void RedisLeases::Free::operator()(redisContext* c) const { redisFree(c); }
+void RedisLeases::ReplyFree::operator()(redisReply* r) const { freeReplyObject(r); }
+
+RedisLeases::RedisLeases(const std::string& address, std::string holder,
+                         std::chrono::milliseconds lease, std::string prefix)
+    : holder_(std::move(holder)), lease_(lease), prefix_(std::move(prefix)) {
+  const auto colon = address.rfind(':');
+  if (colon == std::string::npos || colon == 0 || colon + 1 == address.size())
+    throw std::invalid_argument("--redis needs HOST:PORT, got '" + address + "'");
+  host_ = address.substr(0, colon);
+  try {
+    port_ = std::stoi(address.substr(colon + 1));
+  } catch (const std::exception&) {
+    port_ = 0;
+  }
+  if (port_ < 1 || port_ > 65535)
+    throw std::invalid_argument("--redis: bad port in '" + address + "'");
+  renewer_ = std::thread([this] { renewLoop(); });
+}
+
+RedisLeases::~RedisLeases() {
+  {
+    std::lock_guard lock(heldMutex_);
+    stopping_ = true;
+  }
+  wake_.notify_all();
+  renewer_.join();
+}
+
+void RedisLeases::failed(const char* what, const char* error) {
+  if (!warned_.exchange(true))
+    std::fprintf(stderr, "terralux-server: redis %s:%d: %s failed (%s); computing locally "
+                 "until it answers\n", host_.c_str(), port_, what, error);
+}
+
+RedisLeases::Connection RedisLeases::connect() {
+  {
+    std::lock_guard lock(poolMutex_);
+    if (!idle_.empty()) {
+      Connection c = std::move(idle_.back());
+      idle_.pop_back();
+      return c;
+    }
+    if (std::chrono::steady_clock::now() < retryAt_) return nullptr;
+  }
+  // A second at most for anything: a hung server delays a tile, it does not stall workers.
+  const timeval limit = timeout(std::chrono::milliseconds(1000));
+  Connection c(redisConnectWithTimeout(host_.c_str(), port_, limit));
+  if (!c || c->err) {
+    failed("connecting", c ? c->errstr : "out of memory");
+    std::lock_guard lock(poolMutex_);
+    retryAt_ = std::chrono::steady_clock::now() + std::chrono::seconds(1);
+    return nullptr;
+  }
+  redisSetTimeout(c.get(), limit);
+  return c;
+}
+
+RedisLeases::Reply RedisLeases::command(const std::vector<std::string>& args) {
+  Connection c = connect();
+  if (!c) return nullptr;
+  std::vector<const char*> argv;
+  std::vector<std::size_t> lengths;
+  for (const std::string& a : args) {
+    argv.push_back(a.data());
+    lengths.push_back(a.size());
+  }
+  Reply r(static_cast<redisReply*>(
+      redisCommandArgv(c.get(), static_cast<int>(argv.size()), argv.data(), lengths.data())));
+  if (!r || r->type == REDIS_REPLY_ERROR) {
+    // A broken connection is dropped (the next command connects again); an error reply
+    // (a script refused, a server out of memory) leaves it usable.
+    failed(args.front().c_str(), r ? r->str : c->errstr);
+    if (r) {
+      std::lock_guard lock(poolMutex_);
+      idle_.push_back(std::move(c));
+    }
+    return nullptr;
+  }
+  if (warned_.exchange(false))
+    std::fprintf(stderr, "terralux-server: redis %s:%d answers again; sharing work\n",
+                 host_.c_str(), port_);
+  std::lock_guard lock(poolMutex_);
+  idle_.push_back(std::move(c));
+  return r;
+}
+
+bool RedisLeases::reachable() {
+  const Reply r = command({"PING"});
+  return r != nullptr;
+}
+
+WorkLeases::Acquired RedisLeases::acquire(const std::string& key) {
+  const std::string k = leaseKey(key);
+  const Reply r = command({"SET", k, holder_, "NX", "PX", std::to_string(lease_.count())});
+  if (!r) return Acquired::unavailable;
+  if (r->type == REDIS_REPLY_NIL) return Acquired::taken;
+  {
+    std::lock_guard lock(heldMutex_);
+    held_.insert(k);
+  }
+  return Acquired::held;
+}
+
+void RedisLeases::release(const std::string& key) {
+  const std::string k = leaseKey(key);
+  {
+    std::lock_guard lock(heldMutex_);
+    held_.erase(k);
+  }
+  command({"EVAL", kRelease, "1", k, holder_});
+}
+
+void RedisLeases::markCached(const std::string& key) {
+  command({"SET", cachedKey(key), "1", "EX", kIndexSeconds});
+}
+
+WorkLeases::State RedisLeases::state(const std::string& key) {
+  const Reply r = command({"EVAL", kState, "2", leaseKey(key), cachedKey(key)});
+  if (!r || r->type != REDIS_REPLY_INTEGER) return State::unavailable;
+  return r->integer == 1 ? State::leased : r->integer == 2 ? State::cached : State::free;
+}
+
+void RedisLeases::renewLoop() {
+  std::unique_lock lock(heldMutex_);
+  for (;;) {
+    wake_.wait_for(lock, lease_ / 3, [this] { return stopping_; });
+    if (stopping_) return;
+    const std::vector<std::string> keys(held_.begin(), held_.end());
+    lock.unlock();  // acquire() and release() go on while Redis answers
+    for (const std::string& k : keys) {
+      const Reply r = command({"EVAL", kRenew, "1", k, holder_, std::to_string(lease_.count())});
+      if (r && r->type == REDIS_REPLY_INTEGER && r->integer == 0) {
+        // Expired (this process stalled past its lifetime) or taken over: whoever holds it
+        // now computes too; both store the same bytes, renamed into place.
+        bool stillHeld = false;
+        {
+          std::lock_guard relock(heldMutex_);
+          stillHeld = held_.erase(k) > 0;
+        }
+        if (stillHeld) ++lost_;
+      }
+    }
+    lock.lock();
+  }
+}
+
+}  // namespace terralux::service

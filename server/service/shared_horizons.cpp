@@ -1,0 +1,76 @@
+#include "service/shared_horizons.h"
+
+#include <algorithm>
+#include <chrono>
+#include <thread>
+
+namespace terralux::service {
+
+SharedHorizons::Counts SharedHorizons::counts() const {
+  return {computed_.load(), loaded_.load(), waited_.load(), takenOver_.load(), unshared_.load()};
+}
+
+HorizonField SharedHorizons::computeAndStore(const std::string& key,
+                                             const std::function<HorizonField()>& compute) {
+  HorizonField h = compute();
+  ++computed_;
+  if (disk_) disk_->store(key, h);
+  return h;
+}
+
+SharedHorizons::Obtained SharedHorizons::obtain(const std::string& key, int directions,
+                                                int width, int height,
+                                                const std::function<HorizonField()>& compute) {
+  if (!disk_) return {computeAndStore(key, compute), false};
+  if (auto h = disk_->load(key, directions, width, height)) {
+    ++loaded_;
+    return {std::move(*h), true};
+  }
+  bool sawHolder = false;  // another replica held the lease while this one waited
+  auto backoff = std::chrono::milliseconds(2);
+  for (;;) {
+    switch (leases_->acquire(key)) {
+      case WorkLeases::Acquired::unavailable:
+        ++unshared_;
+        return {computeAndStore(key, compute), false};
+      case WorkLeases::Acquired::held: {
+        // The holder before may have cached it between the miss above and this lease.
+        if (auto h = disk_->load(key, directions, width, height)) {
+          leases_->release(key);
+          ++loaded_;
+          if (sawHolder) ++waited_;
+          return {std::move(*h), true};
+        }
+        if (sawHolder) ++takenOver_;
+        try {
+          HorizonField h = computeAndStore(key, compute);
+          leases_->markCached(key);  // before the release: waiters see it cached, not free
+          leases_->release(key);
+          return {std::move(h), false};
+        } catch (...) {
+          leases_->release(key);
+          throw;
+        }
+      }
+      case WorkLeases::Acquired::taken:
+        break;
+    }
+    // Another replica computes it: poll, a little less often each time, until it is cached
+    // or its lease is gone (released, or expired with its holder).
+    sawHolder = true;
+    WorkLeases::State s = WorkLeases::State::leased;
+    while (s == WorkLeases::State::leased) {
+      std::this_thread::sleep_for(backoff);
+      backoff = std::min(backoff * 2, std::chrono::milliseconds(50));
+      s = leases_->state(key);
+    }
+    if (auto h = disk_->load(key, directions, width, height)) {
+      ++loaded_;
+      ++waited_;
+      return {std::move(*h), true};
+    }
+    // Not cached (evicted, or the holder died or failed): take the lease, or wait again.
+  }
+}
+
+}  // namespace terralux::service

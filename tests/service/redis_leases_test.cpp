@@ -1,0 +1,142 @@
+// RedisLeases against a redis-server of the test's own on a loopback port: one holder at a
+// time, expiry frees a dead holder's lease, renewal keeps a live one's, only the holder
+// releases, and an unreachable server means "compute locally", not a failure.
+#include "service/redis_leases.h"
+
+#include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <signal.h>
+#include <sys/socket.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <string>
+#include <thread>
+
+namespace terralux::service {
+namespace {
+
+using namespace std::chrono_literals;
+using Acquired = WorkLeases::Acquired;
+using State = WorkLeases::State;
+
+// A loopback port free now (the OS's pick), for a server started just after.
+int freePort() {
+  const int s = socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  socklen_t len = sizeof a;
+  bind(s, reinterpret_cast<sockaddr*>(&a), sizeof a);
+  getsockname(s, reinterpret_cast<sockaddr*>(&a), &len);
+  close(s);
+  return ntohs(a.sin_port);
+}
+
+class RedisLeasesTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    port_ = freePort();
+    pid_ = fork();
+    if (pid_ == 0) {
+      const std::string port = std::to_string(port_);
+      execlp("redis-server", "redis-server", "--port", port.c_str(), "--bind", "127.0.0.1",
+             "--save", "", "--appendonly", "no", "--loglevel", "warning", nullptr);
+      _exit(127);
+    }
+  }
+  static void TearDownTestSuite() {
+    if (pid_ > 0) {
+      kill(pid_, SIGTERM);
+      waitpid(pid_, nullptr, 0);
+    }
+  }
+  void SetUp() override {
+    // A new probe each time: one that failed waits a second before it connects again.
+    for (int i = 0; i < 200 && !RedisLeases(address(), "probe").reachable(); ++i) {
+      int status = 0;
+      if (waitpid(pid_, &status, WNOHANG) == pid_) GTEST_SKIP() << "redis-server not available";
+      std::this_thread::sleep_for(20ms);
+    }
+    ASSERT_TRUE(RedisLeases(address(), "probe").reachable())
+        << "redis-server did not start on " << address();
+  }
+  static std::string address() { return "127.0.0.1:" + std::to_string(port_); }
+  // Leases of a test of its own (prefix), so that the tests share the server, not keys.
+  static std::unique_ptr<RedisLeases> leases(const std::string& holder,
+                                             std::chrono::milliseconds lease = 5s) {
+    const std::string test = ::testing::UnitTest::GetInstance()->current_test_info()->name();
+    return std::make_unique<RedisLeases>(address(), holder, lease, "test:" + test + ":");
+  }
+  static inline int port_ = 0;
+  static inline pid_t pid_ = -1;
+};
+
+TEST_F(RedisLeasesTest, OneHolderAtATime) {
+  auto a = leases("a"), b = leases("b");
+  EXPECT_EQ(a->acquire("k"), Acquired::held);
+  EXPECT_EQ(b->acquire("k"), Acquired::taken);
+  EXPECT_EQ(a->acquire("k"), Acquired::taken);  // not reentrant: the process's own flight is
+  EXPECT_EQ(b->acquire("other"), Acquired::held);
+  EXPECT_EQ(b->state("k"), State::leased);
+  a->release("k");
+  EXPECT_EQ(b->state("k"), State::free);
+  EXPECT_EQ(b->acquire("k"), Acquired::held);
+}
+
+TEST_F(RedisLeasesTest, OnlyTheHolderReleases) {
+  auto a = leases("a"), b = leases("b");
+  ASSERT_EQ(a->acquire("k"), Acquired::held);
+  b->release("k");  // b never held it: a's lease stays
+  EXPECT_EQ(b->acquire("k"), Acquired::taken);
+  EXPECT_EQ(b->state("k"), State::leased);
+}
+
+TEST_F(RedisLeasesTest, ExpiryFreesADeadHoldersLease) {
+  auto b = leases("b");
+  {
+    auto a = leases("a", 300ms);
+    ASSERT_EQ(a->acquire("k"), Acquired::held);
+  }  // a goes without releasing, as a killed replica would: nobody renews its lease
+  EXPECT_EQ(b->acquire("k"), Acquired::taken);
+  std::this_thread::sleep_for(600ms);
+  EXPECT_EQ(b->state("k"), State::free);
+  EXPECT_EQ(b->acquire("k"), Acquired::held);
+}
+
+TEST_F(RedisLeasesTest, ALiveHolderKeepsItsLease) {
+  auto a = leases("a", 400ms), b = leases("b");
+  ASSERT_EQ(a->acquire("k"), Acquired::held);
+  std::this_thread::sleep_for(1200ms);  // three lifetimes: renewed every third of one
+  EXPECT_EQ(b->acquire("k"), Acquired::taken);
+  EXPECT_EQ(a->lostLeases(), 0);
+}
+
+TEST_F(RedisLeasesTest, CachedOnceMarkedAndReleased) {
+  auto a = leases("a");
+  EXPECT_EQ(a->state("k"), State::free);
+  ASSERT_EQ(a->acquire("k"), Acquired::held);
+  a->markCached("k");
+  EXPECT_EQ(a->state("k"), State::leased);  // a lease comes first: it may be computed again
+  a->release("k");
+  EXPECT_EQ(a->state("k"), State::cached);
+}
+
+TEST(RedisLeasesUnreachable, ComputesLocally) {
+  RedisLeases nobody("127.0.0.1:" + std::to_string(freePort()), "a");
+  EXPECT_FALSE(nobody.reachable());
+  EXPECT_EQ(nobody.acquire("k"), Acquired::unavailable);
+  EXPECT_EQ(nobody.state("k"), State::unavailable);
+  nobody.release("k");  // nothing to do, nothing thrown
+  nobody.markCached("k");
+}
+
+TEST(RedisLeasesAddress, RejectsAMalformedOne) {
+  EXPECT_THROW(RedisLeases("localhost", "a"), std::invalid_argument);
+  EXPECT_THROW(RedisLeases("localhost:99999", "a"), std::invalid_argument);
+  EXPECT_THROW(RedisLeases(":6379", "a"), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace terralux::service
