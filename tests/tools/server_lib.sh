@@ -8,7 +8,8 @@ start_server() {
   pid=$!
   port=
   for _ in $(seq "${START_TENTHS:-150}"); do
-    port=$(sed -n 's/.*listening on 127.0.0.1:\([0-9]*\).*/\1/p' "$log")
+    # The log may not exist yet (the server's shell opens it): not an error under set -e.
+    port=$(sed -n 's/.*listening on 127.0.0.1:\([0-9]*\).*/\1/p' "$log" 2>/dev/null || true)
     [ -n "$port" ] && break
     sleep 0.1
   done
