@@ -95,14 +95,24 @@ start s2 "$out/cache2"; q2=$port s2=$pid
 # v's leases outlive it by 3 s (the holder sets the expiry): time for s1 and s2 to find them
 # held, rather than expired already, before they take them over.
 start v "$out/cache2" --workers 1 --redis-lease-ms 3000; v=$pid
-fetch "$port" fv > /dev/null 2>&1 & cv=$!
+# The client itself in the background (not a function's subshell): its pid is killed below.
+"$client" --server "127.0.0.1:$port" lightmap "${tiles[@]}" --parallel 4 --out "$out/fv" \
+  > /dev/null 2>&1 &
+cv=$!
+pids+=("$cv")
+# v's leases on tiles not stored yet (one whose file is in place is only being released).
+computing() {
+  for k in $(rcli --scan --pattern 'terralux:lease:*'); do
+    case $(rcli get "$k") in v:*) [ -f "$out/cache2/${k#terralux:lease:}.horizons" ] || echo "$k" ;; esac
+  done | grep -c . || true
+}
 held=
 for _ in $(seq 400); do
   if [ -n "$(rcli --scan --pattern 'terralux:lease:*' | head -1)" ]; then
     kill -STOP "$v"
-    held=$(for k in $(rcli --scan --pattern 'terralux:lease:*'); do rcli get "$k"; done | grep -c "^v:" || true)
+    held=$(computing)
     [ "$held" -gt 0 ] && break
-    kill -CONT "$v"  # caught between two tiles: go on
+    kill -CONT "$v"  # caught between two tiles, or storing one: go on
   fi
   sleep 0.01
 done
@@ -110,7 +120,7 @@ done
 stored=$(ls "$out/cache2" | grep -c '\.horizons$' || true)
 kill -9 "$v"; wait "$v" 2>/dev/null || true
 kill "$cv" 2>/dev/null || true; wait "$cv" 2>/dev/null || true
-echo "v killed holding $held leases, with $stored tiles' horizons stored"
+echo "v killed holding $held leases on tiles it had not stored, with $stored tiles' horizons stored"
 [ "$stored" -lt 64 ] || { echo "FAIL: v had finished before it was killed"; exit 1; }
 fetch "$q1" g1 > "$out/g1.json" & c1=$!
 fetch "$q2" g2 > "$out/g2.json" & c2=$!
