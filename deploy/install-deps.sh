@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Installs every Debian 12 package terralux needs to build, test, run and benchmark (GRASS
-# and SAGA are the peers of bench/peers.sh).
+# and SAGA are the peers of bench/peers.sh; redis-server is for the tests of --redis).
 # Idempotent and non-interactive: README, .ci/run and the Dockerfile all call it.
 #   deploy/install-deps.sh            build + test dependencies
 #   deploy/install-deps.sh --runtime  only what a server binary needs at run time
@@ -14,9 +14,10 @@ build_packages=(
   libglfw3-dev libepoxy-dev libegl-dev libpng-dev libgl-dev libegl-mesa0 libgl1-mesa-dri xvfb
   python3 python3-grpcio python3-protobuf
   grass-core saga gnuplot-nox python3-yaml clang openssl
+  libhiredis-dev redis-server
 )
 runtime_packages=(
-  libgrpc++1.51 libprotobuf32 libopenexr-3-1-30 libgeographiclib23 libgdal32 liberfa1
+  libgrpc++1.51 libprotobuf32 libopenexr-3-1-30 libgeographiclib23 libgdal32 liberfa1 libhiredis0.14
   ca-certificates
 )
 

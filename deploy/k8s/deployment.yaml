@@ -1,4 +1,5 @@
-# terralux-server replicas: stateless (terrains read-only, horizons in a shared disk cache),
+# terralux-server replicas: stateless (terrains read-only, horizons in a shared disk cache,
+# work shared through Redis),
 # health from the gRPC health service, bounded CPU and memory.
 apiVersion: apps/v1
 kind: Deployment
@@ -23,8 +24,10 @@ spec:
       containers:
         - name: terralux-server
           image: terralux:latest
+          # The image's entrypoint adds --cache-dir /cache; --redis makes the replicas compute
+          # each cold tile once between them (redis.yaml).
           args: ["--terrain", "alps=/terrains/N46E008.tif", "--cache-mb", "1024",
-                 "--workers", "2"]
+                 "--workers", "2", "--redis", "redis:6379"]
           ports:
             - name: grpc
               containerPort: 50051

@@ -6,3 +6,4 @@ resources:
   - deployment.yaml
   - service.yaml
   - hpa.yaml
+  - redis.yaml

@@ -6,7 +6,10 @@ matches its pod labels, its containers have an image, a named gRPC port, gRPC re
 liveness probes on that port, CPU and memory requests and limits, and run as non-root; every
 volume it mounts is declared and every claim it names exists; the Service is headless, selects
 the Deployment's pods and targets its port; the HPA scales the Deployment; kustomization lists
-every manifest. Compose: three replicas of the server sharing the terrain and cache volumes.
+every manifest. Redis (issue 18): the servers' --redis HOST:PORT names a Service that selects a
+Redis Deployment's pods on that port; that Deployment passes the same pod checks (non-root,
+resources, probes) and persists nothing. Compose: three replicas of the server sharing the
+terrain and cache volumes, and a redis service their --redis names.
 Dockerfile: multi-stage, installs through deploy/install-deps.sh, runs as a non-root user.
 Uses python3-yaml only.
 """
@@ -36,9 +39,14 @@ for path in sorted(k8s.glob("*.yaml")):
             need(doc.get("metadata", {}).get("name"), f"{path.name}: metadata.name")
         docs.setdefault(kind, []).append((path.name, doc))
 
+def images(d):
+    return [c.get("image", "") for c in d["spec"]["template"]["spec"]["containers"]]
+
+
 deployments = docs.get("Deployment", [])
-need(len(deployments) == 1, "one Deployment")
-dep_name, dep = deployments[0]
+servers_k8s = [(n, d) for n, d in deployments if any(i.startswith("terralux") for i in images(d))]
+need(len(servers_k8s) == 1, "one Deployment of terralux-server")
+dep_name, dep = servers_k8s[0]
 spec = dep["spec"]
 labels = spec["template"]["metadata"]["labels"]
 need(all(labels.get(k) == v for k, v in spec["selector"]["matchLabels"].items()),
@@ -68,12 +76,53 @@ for c in pod["containers"]:
         need(m["name"] in declared, f"volume {m['name']} is declared")
 
 services = docs.get("Service", [])
-need(len(services) == 1, "one Service")
-svc = services[0][1]["spec"]
+server_services = [d for _, d in services
+                   if all(labels.get(k) == v for k, v in d["spec"]["selector"].items())]
+need(len(server_services) == 1, "one Service of the servers")
+svc = server_services[0]["spec"]
 need(svc.get("clusterIP") == "None", "the Service is headless (clusterIP: None)")
 need(all(labels.get(k) == v for k, v in svc["selector"].items()), "Service selects the pods")
 need(any(p.get("targetPort") in ("grpc", ports.get("grpc")) for p in svc["ports"]),
      "Service targets the grpc port")
+
+
+
+def redis_target(args):
+    """HOST, PORT of the --redis in a server's arguments, or None."""
+    if "--redis" not in args or args.index("--redis") + 1 >= len(args):
+        return None
+    host, _, port = args[args.index("--redis") + 1].rpartition(":")
+    return host, int(port) if port.isdigit() else None
+
+
+server_args = [str(a) for c in pod["containers"] for a in c.get("args", [])]
+target = redis_target(server_args)
+need(target is not None, "the servers share work through Redis (--redis HOST:PORT)")
+if target:
+    redis_svc = [d for _, d in services if d["metadata"]["name"] == target[0]]
+    need(len(redis_svc) == 1, f"a Service named {target[0]} (the servers' --redis)")
+    redis_deps = [d for _, d in deployments if any(i.startswith("redis") for i in images(d))]
+    need(len(redis_deps) == 1, "one Redis Deployment")
+    if redis_svc and redis_deps:
+        rs, rd = redis_svc[0]["spec"], redis_deps[0]["spec"]
+        rlabels = rd["template"]["metadata"]["labels"]
+        need(all(rd["selector"]["matchLabels"].get(k) == v for k, v in rlabels.items()),
+             "the Redis Deployment's selector matches its pod labels")
+        need(all(rlabels.get(k) == v for k, v in rs["selector"].items()),
+             f"Service {target[0]} selects the Redis pods")
+        need(not all(labels.get(k) == v for k, v in rs["selector"].items()),
+             f"Service {target[0]} does not select the servers")
+        need(any(p.get("port") == target[1] for p in rs["ports"]),
+             f"Service {target[0]} listens on the servers' --redis port {target[1]}")
+        rpod = rd["template"]["spec"]
+        need(rpod.get("securityContext", {}).get("runAsNonRoot") is True, "Redis runs as non-root")
+        for c in rpod["containers"]:
+            res = c.get("resources", {})
+            for k in ("requests", "limits"):
+                need({"cpu", "memory"} <= set(res.get(k, {})), f"Redis resources.{k} has cpu and memory")
+            need("readinessProbe" in c and "livenessProbe" in c, "Redis has readiness and liveness probes")
+            args = [str(a) for a in c.get("args", [])]
+            need("--save" in args and "--appendonly" in args, "Redis persists nothing (--save '', --appendonly no)")
 
 hpas = docs.get("HorizontalPodAutoscaler", [])
 need(len(hpas) == 1, "one HorizontalPodAutoscaler")
@@ -94,6 +143,14 @@ for s in servers:
     mounts = {m.split(":")[0] for m in s.get("volumes", [])}
     need({"terrains", "cache"} <= mounts, "each replica mounts terrains and cache")
 need({"terrains", "cache"} <= set(compose.get("volumes", {})), "compose declares the volumes")
+command = [str(a) for a in compose.get("x-terralux", {}).get("command", [])]
+compose_redis = redis_target(command)
+need(compose_redis is not None and compose_redis[0] in compose["services"]
+     and compose["services"][compose_redis[0]].get("image", "").startswith("redis"),
+     "compose's replicas name a redis service in --redis")
+for s in servers:
+    need(redis_target([str(a) for a in s.get("command", [])]) == compose_redis,
+         "every compose replica shares the one Redis")
 
 dockerfile = (root / "deploy" / "Dockerfile").read_text()
 need(dockerfile.count("FROM ") >= 2, "Dockerfile is multi-stage")
