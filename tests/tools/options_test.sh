@@ -27,6 +27,9 @@ server | --max-unary-per-client | --listen 127.0.0.1:0 --max-unary-per-client 8x
 server | --cache-dir-mb | --listen 127.0.0.1:0 --cache-dir-mb -1
 server | --cache-dir-mb | --listen 127.0.0.1:0 --cache-dir-mb 1.5
 server | --horizon-method | --listen 127.0.0.1:0 --horizon-method scan
+server | --redis-lease-ms | --listen 127.0.0.1:0 --redis-lease-ms 50
+server | --redis      | --listen 127.0.0.1:0 --redis 127.0.0.1:1
+server | --redis      | --listen 127.0.0.1:0 --cache-dir OUT/c --redis 127.0.0.1
 server | --bogus      | --listen 127.0.0.1:0 --bogus
 cli    | --level      | --server 127.0.0.1:1 lightmap --terrain demo --out OUT --sun 1,2 --level 1.5
 cli    | --parallel   | --server 127.0.0.1:1 lightmap --terrain demo --out OUT --sun 1,2 --parallel 100000
