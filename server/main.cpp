@@ -327,6 +327,9 @@ int main(int argc, char** argv) {
     sigaddset(&signals, SIGTERM);
     sigaddset(&signals, SIGINT);
     pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+    // A write to a closed socket (a Redis that went away, --redis) is an error to handle,
+    // not the end of the process.
+    std::signal(SIGPIPE, SIG_IGN);
     return run(o);
   } catch (const UsageError& e) {
     return options::fail("terralux-server", e.what(), 1);

@@ -65,10 +65,11 @@ void RedisLeases::failed(const char* what, const char* error) {
                  "until it answers\n", host_.c_str(), port_, what, error);
 }
 
-RedisLeases::Connection RedisLeases::connect() {
+RedisLeases::Connection RedisLeases::connect(bool& pooled) {
   {
     std::lock_guard lock(poolMutex_);
-    if (!idle_.empty()) {
+    pooled = !idle_.empty();
+    if (pooled) {
       Connection c = std::move(idle_.back());
       idle_.pop_back();
       return c;
@@ -89,16 +90,26 @@ RedisLeases::Connection RedisLeases::connect() {
 }
 
 RedisLeases::Reply RedisLeases::command(const std::vector<std::string>& args) {
-  Connection c = connect();
-  if (!c) return nullptr;
   std::vector<const char*> argv;
   std::vector<std::size_t> lengths;
   for (const std::string& a : args) {
     argv.push_back(a.data());
     lengths.push_back(a.size());
   }
-  Reply r(static_cast<redisReply*>(
-      redisCommandArgv(c.get(), static_cast<int>(argv.size()), argv.data(), lengths.data())));
+  Connection c;
+  Reply r;
+  // Twice at most: a pooled connection may be stale (Redis restarted since it was used); the
+  // command then never ran, and goes again on a new connection.
+  for (int attempt = 0; attempt < 2; ++attempt) {
+    bool pooled = false;
+    c = connect(pooled);
+    if (!c) return nullptr;
+    r.reset(static_cast<redisReply*>(
+        redisCommandArgv(c.get(), static_cast<int>(argv.size()), argv.data(), lengths.data())));
+    if (r || !pooled) break;  // a new connection that fails: Redis is down
+    std::lock_guard lock(poolMutex_);
+    idle_.clear();  // the others date from before the break too
+  }
   if (!r || r->type == REDIS_REPLY_ERROR) {
     // A broken connection is dropped (the next command connects again); an error reply
     // (a script refused, a server out of memory) leaves it usable.

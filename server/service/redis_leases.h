@@ -60,7 +60,7 @@ class RedisLeases final : public WorkLeases {
 
   // A command on a pooled connection (argv form: no quoting); null when Redis failed.
   Reply command(const std::vector<std::string>& args);
-  Connection connect();
+  Connection connect(bool& pooled);  // pooled: an idle one, maybe stale; null: none now
   void failed(const char* what, const char* error);
   void renewLoop();
   std::string leaseKey(const std::string& key) const { return prefix_ + "lease:" + key; }

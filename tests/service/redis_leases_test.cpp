@@ -38,6 +38,9 @@ class RedisLeasesTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     port_ = freePort();
+    startServer();
+  }
+  static void startServer() {
     pid_ = fork();
     if (pid_ == 0) {
       const std::string port = std::to_string(port_);
@@ -52,7 +55,12 @@ class RedisLeasesTest : public ::testing::Test {
       waitpid(pid_, nullptr, 0);
     }
   }
-  void SetUp() override {
+  static void stopServer() {
+    kill(pid_, SIGTERM);
+    waitpid(pid_, nullptr, 0);
+  }
+  void SetUp() override { waitForServer(); }
+  void waitForServer() {
     // A new probe each time: one that failed waits a second before it connects again.
     for (int i = 0; i < 200 && !RedisLeases(address(), "probe").reachable(); ++i) {
       int status = 0;
@@ -121,6 +129,16 @@ TEST_F(RedisLeasesTest, CachedOnceMarkedAndReleased) {
   EXPECT_EQ(a->state("k"), State::leased);  // a lease comes first: it may be computed again
   a->release("k");
   EXPECT_EQ(a->state("k"), State::cached);
+}
+
+TEST_F(RedisLeasesTest, ARestartedServerIsReachedAgainAtOnce) {
+  auto a = leases("a");
+  ASSERT_EQ(a->acquire("before"), Acquired::held);  // leaves a pooled connection
+  stopServer();
+  startServer();
+  waitForServer();
+  // The pooled connection is stale: the command goes again on a new one, not "unavailable".
+  EXPECT_EQ(a->acquire("after"), Acquired::held);
 }
 
 TEST(RedisLeasesUnreachable, ComputesLocally) {
