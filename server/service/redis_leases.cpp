@@ -25,7 +25,8 @@ constexpr const char* kState =
 constexpr const char* kIndexSeconds = "86400";
 
 timeval timeout(std::chrono::milliseconds ms) {
-  return {static_cast<time_t>(ms.count() / 1000), static_cast<suseconds_t>(ms.count() % 1000 * 1000)};
+  return {static_cast<time_t>(ms.count() / 1000),
+          static_cast<suseconds_t>(ms.count() % 1000 * 1000)};
 }
 
 }  // namespace
@@ -61,8 +62,10 @@ RedisLeases::~RedisLeases() {
 
 void RedisLeases::failed(const char* what, const char* error) {
   if (!warned_.exchange(true))
-    std::fprintf(stderr, "terralux-server: redis %s:%d: %s failed (%s); computing locally "
-                 "until it answers\n", host_.c_str(), port_, what, error);
+    std::fprintf(stderr,
+                 "terralux-server: redis %s:%d: %s failed (%s); computing locally "
+                 "until it answers\n",
+                 host_.c_str(), port_, what, error);
 }
 
 RedisLeases::Connection RedisLeases::connect(bool& pooled) {

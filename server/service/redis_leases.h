@@ -73,9 +73,9 @@ class RedisLeases final : public WorkLeases {
   const std::string prefix_;
 
   std::mutex poolMutex_;
-  std::vector<Connection> idle_;  // guarded by poolMutex_
+  std::vector<Connection> idle_;                     // guarded by poolMutex_
   std::chrono::steady_clock::time_point retryAt_{};  // guarded by poolMutex_: no connect before
-  std::atomic<bool> warned_{false};  // a failure was logged and no success since
+  std::atomic<bool> warned_{false};                  // a failure was logged and no success since
 
   std::mutex heldMutex_;
   std::condition_variable wake_;

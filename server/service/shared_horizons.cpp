@@ -18,8 +18,8 @@ HorizonField SharedHorizons::computeAndStore(const std::string& key,
   return h;
 }
 
-SharedHorizons::Obtained SharedHorizons::obtain(const std::string& key, int directions,
-                                                int width, int height,
+SharedHorizons::Obtained SharedHorizons::obtain(const std::string& key, int directions, int width,
+                                                int height,
                                                 const std::function<HorizonField()>& compute) {
   if (!disk_) return {computeAndStore(key, compute), false};
   if (auto h = disk_->load(key, directions, width, height)) {

@@ -110,11 +110,11 @@ TEST_F(SharedHorizonsTest, ComputesLocallyWhenNoLeaseStoreAnswers) {
 TEST(SharedHorizonsWithoutDisk, ComputesEveryTime) {
   SharedHorizons shared;
   int computed = 0;
-  for (int i = 0; i < 2; ++i)
-    EXPECT_FALSE(shared.obtain("", 4, 3, 2, [&] {
-      ++computed;
-      return horizons(1);
-    }).from_disk);
+  const auto compute = [&] {
+    ++computed;
+    return horizons(1);
+  };
+  for (int i = 0; i < 2; ++i) EXPECT_FALSE(shared.obtain("", 4, 3, 2, compute).from_disk);
   EXPECT_EQ(computed, 2);
 }
 
