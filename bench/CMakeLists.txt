@@ -32,10 +32,14 @@ if(TERRALUX_BUILD_TOOLS)
   add_library(terralux_lightmap_score STATIC lightmap_score.cpp)
   target_link_libraries(terralux_lightmap_score PUBLIC terralux_path_tracer
     PRIVATE terralux_warnings)
+  # The chart's terrains, truth and statistics: its own configurations (speed_accuracy) and
+  # the peers' outputs read back from files (peer_score) are scored by the same code.
+  add_library(terralux_chart_truth STATIC chart_truth.cpp)
+  target_link_libraries(terralux_chart_truth PUBLIC terralux_geo terralux_lightmap_score
+    PRIVATE terralux_warnings)
+  target_include_directories(terralux_chart_truth PRIVATE ${PROJECT_SOURCE_DIR}/tests)  # dem_path.h
   add_executable(speed_accuracy speed_accuracy.cpp)
-  target_link_libraries(speed_accuracy PRIVATE terralux_geo terralux_lightmap_score
-    terralux_warnings)
-  target_include_directories(speed_accuracy PRIVATE ${PROJECT_SOURCE_DIR}/tests)  # dem_path.h
+  target_link_libraries(speed_accuracy PRIVATE terralux_chart_truth terralux_warnings)
   add_executable(lightmap_accuracy lightmap_accuracy.cpp)
   target_link_libraries(lightmap_accuracy PRIVATE terralux_geo terralux_lightmap_score
     terralux_warnings)

@@ -15,22 +15,18 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
 #include <fstream>
 #include <functional>
-#include <random>
 #include <string>
 #include <vector>
 
-#include "dem_path.h"
+#include "chart_truth.h"
 #include "engine/far_field.h"
 #include "engine/horizon.h"
 #include "engine/horizon_methods.h"
 #include "engine/lighting_geometry.h"
 #include "engine/lightmap.h"
 #include "engine/sun.h"
-#include "engine/terrain_generator.h"
-#include "geo/raster_io.h"
 #include "lightmap_score.h"
 
 namespace {
@@ -38,103 +34,13 @@ namespace {
 using namespace terralux;
 using Clock = std::chrono::steady_clock;
 
-constexpr int kTruthDirections = 128;
-constexpr int kStride = 8;  // evaluation texels: every 8th in each axis, away from the border
-
-using Point = bench::Texel;
-
-struct Truth {
-  std::vector<Point> points;
-  std::vector<double> horizon;  // [point * 128 + k], radians
-  std::vector<double> svf;      // Monte Carlo
-  std::vector<std::vector<char>> sunVisible;  // per sun, per point
-  std::vector<std::vector<double>> irradiance;  // per sun, per point (W/m^2, grey)
-};
-
-struct Sun {
-  double azimuth, elevation;  // radians
-};
-const std::vector<Sun> kSuns = {{radians(135), radians(12)}, {radians(250), radians(30)},
-                                {radians(80), radians(5)}};
-constexpr double kSkyRadiance = 30;  // uniform sky, W/m^2/sr
+using bench::kTruthDirections;
+using bench::Truth;
+const std::vector<bench::Sun>& kSuns = bench::chartSuns();
+using bench::kSkyRadiance;
 const InterreflectionMode kForms[3] = {InterreflectionMode::kNone,
                                        InterreflectionMode::kNeighbourhood,
                                        InterreflectionMode::kLocal};
-
-// Does the ray from just above sample (col, row) along unit direction (dx, dy, dz) (x east,
-// y north, z up) hit the terrain? Half-cell steps over bilinear heights to the edge.
-bool occluded(const Heightfield& f, int col, int row, double dx, double dy, double dz) {
-  const double z0 = f.at(col, row) + 0.01;
-  const double step = 0.5 * std::min(f.dx(), f.dy());
-  const double horizontal = std::hypot(dx, dy);
-  if (horizontal < 1e-9) return false;
-  for (double t = step;; t += step) {
-    const double x = col + t * dx / f.dx(), y = row - t * dy / f.dy();
-    if (x < 0 || y < 0 || x > f.width() - 1 || y > f.height() - 1) return false;
-    if (z0 + t * dz < detail::bilinear(f, x, y)) return true;
-  }
-}
-
-Truth groundTruth(const Heightfield& f, ThreadPool& pool) {
-  Truth t;
-  t.points = bench::evaluationTexels(f, kStride, 16);
-  const std::size_t n = t.points.size();
-  t.horizon.resize(n * kTruthDirections);
-  t.svf.resize(n);
-  HorizonOptions o;
-  const auto normals = computeNormals(f);
-  pool.parallelFor(n, [&](std::size_t b, std::size_t e) {
-    std::mt19937 rng(static_cast<unsigned>(b));
-    std::uniform_real_distribution<double> u(0, 1);
-    for (std::size_t i = b; i < e; ++i) {
-      const Point p = t.points[i];
-      for (int k = 0; k < kTruthDirections; ++k)
-        t.horizon[i * kTruthDirections + k] =
-            referenceHorizon(f, p.col, p.row, 2 * kPi * k / kTruthDirections, o);
-      // Cosine-weighted directions about the normal, 32 x 32 strata.
-      const Vec3 nz = normals[f.index(p.col, p.row)];
-      const Vec3 a = std::fabs(nz.x) < 0.9f ? Vec3{1, 0, 0} : Vec3{0, 1, 0};
-      auto cross = [](const Vec3& l, const Vec3& q) {
-        return Vec3{l.y * q.z - l.z * q.y, l.z * q.x - l.x * q.z, l.x * q.y - l.y * q.x};
-      };
-      const Vec3 nx = normalize(cross(a, nz));
-      const Vec3 ny = cross(nz, nx);
-      int open = 0, total = 0;
-      for (int si = 0; si < 32; ++si)
-        for (int sj = 0; sj < 32; ++sj) {
-          const double u1 = (si + u(rng)) / 32, u2 = (sj + u(rng)) / 32;
-          const double rr = std::sqrt(u1), phi = 2 * kPi * u2;
-          const double lx = rr * std::cos(phi), ly = rr * std::sin(phi), lz = std::sqrt(1 - u1);
-          const double dx = lx * nx.x + ly * ny.x + lz * nz.x;
-          const double dy = lx * nx.y + ly * ny.y + lz * nz.y;
-          const double dz = lx * nx.z + ly * ny.z + lz * nz.z;
-          ++total;
-          // Below the horizontal it sees ground (the sky is the upper hemisphere).
-          if (dz > 0 && !occluded(f, p.col, p.row, dx, dy, dz)) ++open;
-        }
-      t.svf[i] = static_cast<double>(open) / total;
-    }
-  });
-  for (const Sun& s : kSuns) {
-    std::vector<char> vis(n);
-    std::vector<double> e(n);
-    const double dni = directNormalIrradiance(s.elevation, 3).g;
-    const double sx = std::sin(s.azimuth) * std::cos(s.elevation),
-                 sy = std::cos(s.azimuth) * std::cos(s.elevation), sz = std::sin(s.elevation);
-    pool.parallelFor(n, [&](std::size_t b, std::size_t en) {
-      for (std::size_t i = b; i < en; ++i) {
-        const Point p = t.points[i];
-        const Vec3 nn = normals[f.index(p.col, p.row)];
-        const double cosine = std::max(0.0, nn.x * sx + nn.y * sy + nn.z * sz);
-        vis[i] = cosine > 0 && !occluded(f, p.col, p.row, sx, sy, sz);
-        e[i] = dni * cosine * vis[i] + kSkyRadiance * kPi * t.svf[i];
-      }
-    });
-    t.sunVisible.push_back(std::move(vis));
-    t.irradiance.push_back(std::move(e));
-  }
-  return t;
-}
 
 struct Row {
   std::string terrain, family, config;
@@ -144,11 +50,6 @@ struct Row {
   bench::LightmapError traced[3];  // against the path tracer, per form (kForms)
   bool pareto = false;
 };
-
-double percentile(std::vector<double> v, double q) {
-  std::sort(v.begin(), v.end());
-  return v[static_cast<std::size_t>(q * static_cast<double>(v.size() - 1))];
-}
 
 double median3(const std::function<void()>& f) {
   std::vector<double> t;
@@ -164,29 +65,13 @@ double median3(const std::function<void()>& f) {
 // Errors of one configuration's horizons (and the lighting made from them) against the truth.
 void score(const Heightfield& f, const Truth& truth, const bench::LightmapTruth& traced,
            HorizonField horizons, bool normalTable, Row& row, ThreadPool& pool) {
-  const int d = horizons.directions();
-  std::vector<double> eh, es;
-  for (std::size_t i = 0; i < truth.points.size(); ++i) {
-    const Point p = truth.points[i];
-    // At every one of the truth's 128 azimuths, the method's horizon interpolated between
-    // its own directions: the error a sun at any azimuth would see.
-    (void)d;
-    for (int tk = 0; tk < kTruthDirections; ++tk)
-      eh.push_back(degrees(std::fabs(
-          horizons.interpolated(2 * kPi * tk / kTruthDirections, f.index(p.col, p.row)) -
-          truth.horizon[i * kTruthDirections + tk])));
-  }
+  const bench::ErrorStats he = bench::horizonError(f, truth, horizons);
+  row.horizonMean = he.mean;
+  row.horizonP99 = he.p99;
   const LightingGeometry g(f, std::move(horizons), pool);
-  for (std::size_t i = 0; i < truth.points.size(); ++i)
-    es.push_back(std::fabs(g.svf[f.index(truth.points[i].col, truth.points[i].row)] - truth.svf[i]));
-  double mean = 0;
-  for (double v : eh) mean += v;
-  row.horizonMean = mean / static_cast<double>(eh.size());
-  row.horizonP99 = percentile(eh, 0.99);
-  mean = 0;
-  for (double v : es) mean += v;
-  row.svfMean = mean / static_cast<double>(es.size());
-  row.svfP99 = percentile(es, 0.99);
+  const bench::ErrorStats se = bench::svfError(f, truth, g.svf);
+  row.svfMean = se.mean;
+  row.svfP99 = se.p99;
   std::size_t mismatch = 0, count = 0;
   double sq = 0, ref = 0;
   for (std::size_t s = 0; s < kSuns.size(); ++s) {
@@ -258,25 +143,11 @@ int main(int argc, char** argv) {
   }
   ThreadPool pool(2);
   std::vector<std::pair<std::string, Heightfield>> terrains;
-  TerrainSpec spec;
-  spec.width = spec.height = 256;
-  spec.seed = 21;
-  terrains.emplace_back("fractal 256^2 (30 m)", generateTerrain(spec));
-  if (argc > 3) {
-    const auto path = std::filesystem::path(argv[3]) / "bigtujunga_utm11_30m.tif";
-    if (std::filesystem::exists(path)) {
-      const geo::Terrain t = geo::readTerrain(path.string());
-      terrains.emplace_back("bigtujunga 256^2 crop (30 m)",
-                            t.field.crop((t.field.width() - 256) / 2, (t.field.height() - 256) / 2, 256, 256));
-    } else {
-      std::fprintf(stderr, "speed_accuracy: %s\n", test::demMissing(path).c_str());
-      if (test::inCi()) return 1;
-    }
-  }
+  if (!bench::chartTerrains(argc > 3 ? argv[3] : "", terrains)) return 1;
   std::vector<Row> rows;
   for (const auto& [name, f] : terrains) {
     std::fprintf(stderr, "speed_accuracy: %s: ground truth ...\n", name.c_str());
-    const Truth truth = groundTruth(f, pool);
+    const Truth truth = bench::groundTruth(f, pool);
     const bench::LightmapTruth traced =
         bench::traceTruth(f, truth.points, bench::scoredLightings(), {}, pool);
     std::fprintf(stderr, "speed_accuracy: %s: lightmap truth traced in %.1f s, noise %.4f\n",
