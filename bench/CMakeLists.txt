@@ -40,6 +40,18 @@ if(TERRALUX_BUILD_TOOLS)
   target_include_directories(terralux_chart_truth PRIVATE ${PROJECT_SOURCE_DIR}/tests)  # dem_path.h
   add_executable(speed_accuracy speed_accuracy.cpp)
   target_link_libraries(speed_accuracy PRIVATE terralux_chart_truth terralux_warnings)
+  # The peers (GRASS, SAGA) and terralux-bake read back and scored as chart rows.
+  find_package(GDAL CONFIG REQUIRED)
+  add_executable(peer_score peer_score.cpp peer_import.cpp)
+  target_link_libraries(peer_score PRIVATE terralux_chart_truth GDAL::GDAL terralux_warnings)
+  # GRASS r.horizon's maps converted to our azimuths and radians, on an analytic plane
+  # (ctest, a few seconds; skipped without GRASS).
+  if(TERRALUX_BUILD_TESTS)
+    add_test(NAME grass_conversion
+      COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/grass_conversion_test.sh $<TARGET_FILE:peer_score>)
+    set_tests_properties(grass_conversion PROPERTIES LABELS peers TIMEOUT 120
+      SKIP_REGULAR_EXPRESSION "skipped:")
+  endif()
   add_executable(lightmap_accuracy lightmap_accuracy.cpp)
   target_link_libraries(lightmap_accuracy PRIVATE terralux_geo terralux_lightmap_score
     terralux_warnings)
