@@ -1,8 +1,10 @@
 // Peers' rasters read back as terralux's horizon fields, for peer_score. The conversions:
 //   GRASS r.horizon -d: one map per direction, named <base>_<angle> with the angle in degrees
 //   COUNTER-CLOCKWISE FROM EAST and '_' for the decimal point (hor_011_25 is 11.25, hor_045
-//   45 with a whole step; also with -c); values are elevation angles in degrees. Our azimuth phi (clockwise from north) is
-//   its (90 - angle) mod 360, and values become radians.
+//   45 with a whole step; also with -c); values are elevation angles in degrees. Our azimuth
+//   phi (clockwise from north) is its (90 - angle) mod 360, and values become radians. No
+//   first-sample or border correction: r.horizon's own sampling is part of its error, and
+//   the chart scores texels 16 cells from the border.
 //   terralux-bake horizon: one band per direction, described "azimuth=<deg>" (clockwise from
 //   north), values in degrees.
 // Both must give equally spaced azimuths k * 360 / D from 0 (what HorizonField::interpolated

@@ -2,15 +2,19 @@
 # The peers on the speed-accuracy chart: GRASS r.horizon and SAGA's sky view factor
 # (ta_lighting 3), and terralux-bake for a like-for-like time, run as whole processes on the
 # chart's crops (peer_score crops) at 8 to 64 directions and over the whole crop, each timed
-# (median of REPEAT runs, interleaved by direction count) and scored by peer_score against the
-# chart's truth. Replaces the CSV's grass, saga and terralux-bake rows; prints the table of
-# docs/speed-accuracy.md. Called by bench/speed_accuracy.sh (also alone: --peers-only).
+# (median of REPEAT runs, BAKE_REPEAT for terralux-bake; interleaved by direction count) and
+# scored by peer_score against the chart's truth. Replaces the CSV's grass, saga and
+# terralux-bake rows; prints the table of docs/speed-accuracy.md. Called by
+# bench/speed_accuracy.sh (bench/speed_accuracy.sh --peers-only for it and the chart alone).
 #   bench/peers_chart.sh CSV DEM_DIR
 # Needs a build (BUILD=build by default), grass-core and saga (deploy/install-deps.sh).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 build=${BUILD:-$root/build}
 csv=$1 demdir=$2 repeat=${REPEAT:-3} dirs=${DIRS:-8 16 32 64}
+# terralux-bake's runs are short (a fraction of a second), so a burst of load on the shared
+# machine moves them most: more runs to take the median of.
+bake_repeat=${BAKE_REPEAT:-7}
 # Beyond the 256 x 256 crop's diagonal (10.9 km at 30 m): both peers search the whole crop,
 # as the truth and terralux do.
 radius=11000
@@ -55,7 +59,7 @@ done
 SH
   for d in $dirs; do
     # Curvature off: the truth and the peers have none. One thread: r.horizon has one.
-    s=$(timed "$repeat" "$bake" horizon --dem "$crop" --directions "$d" --no-curvature \
+    s=$(timed "$bake_repeat" "$bake" horizon --dem "$crop" --directions "$d" --no-curvature \
           --threads 1 --out "$work/bake_h${t}_$d.tif")
     printf '%s\tterralux-bake\thorizon D=%s (1 thread, whole process)\t%s\t%s\thorizon\t%s\n' \
       $t "$d" "$d" "$s" "$work/bake_h${t}_$d.tif" >> "$work/manifest.tsv"
@@ -65,7 +69,7 @@ SH
     printf '%s\tgrass\tr.horizon D=%s (1 thread, whole process)\t%s\t%s\tgrass\t%s\n' \
       $t "$d" "$d" "$s" "$work/g$t/$d" >> "$work/manifest.tsv"
     # SAGA with its OpenMP threads on both cores; terralux-bake svf likewise.
-    s=$(timed "$repeat" "$bake" svf --dem "$crop" --directions "$d" --no-curvature \
+    s=$(timed "$bake_repeat" "$bake" svf --dem "$crop" --directions "$d" --no-curvature \
           --threads 2 --out "$work/bake_s${t}_$d.tif")
     printf '%s\tterralux-bake\tsvf D=%s (2 threads, whole process)\t%s\t%s\tsvf\t%s\n' \
       $t "$d" "$d" "$s" "$work/bake_s${t}_$d.tif" >> "$work/manifest.tsv"

@@ -73,14 +73,19 @@ families="reference sweep scan seed far_field"
 # The peers and terralux-bake (whole processes, bench/peers_chart.sh): large points in
 # colours of their own, no lines. Arguments: the data file prefix, the peer families.
 peerplots() {
-  local prefix=$1 out="" fam; shift
+  local prefix=$1 out="" fam style title; shift
   for fam in "$@"; do
     [ -f "$work/${prefix}_${fam}.dat" ] || continue
     case $fam in
-      grass) out+="'$work/${prefix}_grass.dat' using 1:2 with points pt 9 ps 2.2 lc rgb '#d62728' title 'GRASS r.horizon (whole process, 1 thread)', " ;;
-      saga) out+="'$work/${prefix}_saga.dat' using 1:2 with points pt 11 ps 2.2 lc rgb '#9467bd' title 'SAGA sky view factor (whole process, 2 threads)', " ;;
-      terralux-bake) out+="'$work/${prefix}_terralux-bake.dat' using 1:2 with points pt 5 ps 1.8 lc rgb '#2ca02c' title 'terralux-bake (whole process, as the peers)', " ;;
+      grass) style="pt 9 ps 2.2 lc rgb '#d62728'"
+             title="GRASS r.horizon (whole process, 1 thread)" ;;
+      saga) style="pt 11 ps 2.2 lc rgb '#9467bd'"
+            title="SAGA sky view factor (whole process, 2 threads)" ;;
+      terralux-bake) style="pt 5 ps 1.8 lc rgb '#2ca02c'"
+                     title="terralux-bake (whole process, as the peers)" ;;
+      *) continue ;;
     esac
+    out+="'$work/${prefix}_${fam}.dat' using 1:2 with points $style title '$title', "
   done
   echo "$out"
 }
