@@ -195,8 +195,9 @@ void mergeCsv(const std::string& path, const std::vector<Entry>& entries,
   }
 }
 
-// The sweep nearest in error among those at least as accurate (log ratio), so the ratio
-// never flatters terralux with a less accurate configuration; the most accurate if none is.
+// The sweep nearest in error among those at least as accurate (the least accurate of them),
+// so the ratio never flatters terralux with a less accurate configuration; the most accurate
+// if none is.
 const SweepPoint& nearest(const std::vector<SweepPoint>& sweeps, double error, bool horizon) {
   auto err = [&](const SweepPoint& s) { return horizon ? s.horizon.mean : s.svf.mean; };
   const SweepPoint* best = nullptr;
