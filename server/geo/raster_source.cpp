@@ -134,7 +134,16 @@ void RasterSource::toHeights(std::vector<float>& values) const {
 
 Heightfield RasterSource::readSampled(int factor, bool* fromOverview) const {
   if (factor < 1) throw RasterError(path_ + ": sampling factor below 1");
-  const int w = (width_ + factor - 1) / factor, h = (height_ + factor - 1) / factor;
+  return readSampled(factor, 0, 0, (width_ + factor - 1) / factor,
+                     (height_ + factor - 1) / factor, fromOverview);
+}
+
+Heightfield RasterSource::readSampled(int factor, int x0, int y0, int w, int h,
+                                      bool* fromOverview) const {
+  if (factor < 1) throw RasterError(path_ + ": sampling factor below 1");
+  const int sw = (width_ + factor - 1) / factor, sh = (height_ + factor - 1) / factor;
+  if (x0 < 0 || y0 < 0 || w <= 0 || h <= 0 || x0 + w > sw || y0 + h > sh)
+    throw RasterError(path_ + ": sampled window outside the raster");
   std::vector<float> heights(static_cast<std::size_t>(w) * h);
   bool overview = false;
   {
@@ -142,26 +151,32 @@ Heightfield RasterSource::readSampled(int factor, bool* fromOverview) const {
     GDALRasterBand* band = dataset_->GetRasterBand(1);
     for (int i = 0; i < band->GetOverviewCount() && !overview; ++i) {
       GDALRasterBand* o = band->GetOverview(i);
-      if (!o || o->GetXSize() != w || o->GetYSize() != h) continue;
-      if (o->RasterIO(GF_Read, 0, 0, w, h, heights.data(), w, h, GDT_Float32, 0, 0) != CE_None)
+      if (!o || o->GetXSize() != sw || o->GetYSize() != sh) continue;
+      if (o->RasterIO(GF_Read, x0, y0, w, h, heights.data(), w, h, GDT_Float32, 0, 0) !=
+          CE_None)
         throw RasterError(path_ + ": cannot read an overview: " + detail::lastGdalError());
       overview = true;
     }
-    // No overview of that size: GDAL's nearest neighbour over the whole raster in one call
-    // (far faster than a call per row through a VRT's sources), its window moved by half a
+    // No overview of that size: GDAL's nearest neighbour over the window in one call (far
+    // faster than a call per row through a VRT's sources), the window moved by half a
     // level cell so that it picks base sample (j factor, i factor) rather than the one
     // around (j + 1/2) factor. Exact for GeoTIFFs and one-level VRTs; a nested VRT rounds
     // its inner windows and may take another sample of the same neighbourhood.
     if (!overview) {
+      // The base samples the window's picks lie in (the last may be past a partial cell).
+      const int bx0 = x0 * factor, by0 = y0 * factor;
+      const int bw = std::min(width_ - bx0, (w - 1) * factor + 1);
+      const int bh = std::min(height_ - by0, (h - 1) * factor + 1);
       GDALRasterIOExtraArg window;
       INIT_RASTERIO_EXTRA_ARG(window);
       window.eResampleAlg = GRIORA_NearestNeighbour;
       window.bFloatingPointWindowValidity = TRUE;
-      window.dfXOff = window.dfYOff = 0.5 - 0.5 * factor;
+      window.dfXOff = bx0 + 0.5 - 0.5 * factor;
+      window.dfYOff = by0 + 0.5 - 0.5 * factor;
       window.dfXSize = static_cast<double>(w) * factor;
       window.dfYSize = static_cast<double>(h) * factor;
-      if (band->RasterIO(GF_Read, 0, 0, width_, height_, heights.data(), w, h, GDT_Float32, 0,
-                         0, &window) != CE_None)
+      if (band->RasterIO(GF_Read, bx0, by0, bw, bh, heights.data(), w, h, GDT_Float32, 0, 0,
+                         &window) != CE_None)
         throw RasterError(path_ + ": cannot read band 1: " + detail::lastGdalError());
     }
   }

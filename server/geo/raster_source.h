@@ -55,6 +55,10 @@ class RasterSource {
   // nearest neighbour (another sample near it in a nested VRT), which reads only the blocks
   // holding them. `fromOverview`, when given, says which.
   Heightfield readSampled(int factor, bool* fromOverview = nullptr) const;
+  // Samples [x0, x0 + w) x [y0, y0 + h) of that sampled raster (which they must lie in): a
+  // window of the same samples as the whole, reading only the blocks under it.
+  Heightfield readSampled(int factor, int x0, int y0, int w, int h,
+                          bool* fromOverview = nullptr) const;
 
  private:
   std::string path_;

@@ -25,6 +25,14 @@ Heightfield readLevelWindow(const geo::RasterSource& raster, int level, const Wi
   return field.crop(w.x0 - bx0 / f, w.y0 - by0 / f, w.w, w.h);
 }
 
+Heightfield readClipmapWindow(const geo::RasterSource& raster, int level, const Window& w,
+                              std::int64_t maxBaseCells) {
+  const std::int64_t f = std::int64_t{1} << level;
+  if (level == 0 || (w.w + 2) * f * (w.h + 2) * f <= maxBaseCells)
+    return readLevelWindow(raster, level, w);
+  return raster.readSampled(1 << level, w.x0, w.y0, w.w, w.h);
+}
+
 const char* describe(CoarseSource source) {
   switch (source) {
     case CoarseSource::kHalved: return "halved from every base sample";

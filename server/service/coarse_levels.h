@@ -24,6 +24,14 @@ struct Window {
 Heightfield readLevelWindow(const geo::RasterSource& raster, int level, const Window& w,
                             std::pair<double, double>* range = nullptr);
 
+// Window `w` of level `level` as a tile's clipmap reads it: readLevelWindow while that reads
+// at most maxBaseCells base samples, else the same samples as the held coarse levels of a
+// large raster (its overview of the level's size, or one base sample in 2^L). So that no
+// tile of a raster of any size reads more than about maxBaseCells per level: without it
+// a level-0 tile of the globe read windows of 41,000 x 41,000 base samples (15 GiB).
+Heightfield readClipmapWindow(const geo::RasterSource& raster, int level, const Window& w,
+                              std::int64_t maxBaseCells);
+
 enum class CoarseSource {
   kHalved,    // every base sample, halved: equal to halving the whole raster
   kOverview,  // the raster's overview of the level's size (GDAL's resampling)

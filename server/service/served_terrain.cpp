@@ -97,7 +97,7 @@ Heightfield ServedTerrain::heights(int level, const Window& w, std::uint64_t* ve
     return crop(heldLevel(level), w);
   }
   if (version) *version = version_.load();  // windowed levels are never edited
-  return readLevelWindow(*raster_, level, w);
+  return readClipmapWindow(*raster_, level, w, options_.whole_read_cells);
 }
 
 std::vector<SampleRect> ServedTerrain::applyEdit(const HeightEdit& edit) {

@@ -30,7 +30,8 @@ struct TerrainOptions {
   std::size_t coarse_bytes = std::size_t{128} << 20;
   // Windowed terrains: rasters of at most this many cells build those levels from every
   // base sample before serving (equal to halving the whole raster); larger ones from their
-  // overviews, or one base sample in 2^L, and serve within seconds (coarse_levels.h).
+  // overviews, or one base sample in 2^L, and serve within seconds (coarse_levels.h). A
+  // tile's clipmap windows over this many base cells are read the same way.
   std::int64_t whole_read_cells = std::numeric_limits<std::int64_t>::max();
 };
 

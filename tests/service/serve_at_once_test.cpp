@@ -122,6 +122,44 @@ TEST(ServeAtOnce, SampledCoarseLevelsGiveTheTileOfHalvedOnes) {
   EXPECT_LT(rms, 0.02);
 }
 
+// A tile's clipmap windows below the held levels: under the read budget they halve every
+// base sample (readLevelWindow); over it they take the held levels' samples, one base
+// sample in 2^L, so that a tile of a raster of any size reads a bounded number of cells.
+TEST(ServeAtOnce, ClipmapWindowsOverTheBudgetAreSampledLikeTheHeldLevels) {
+  const auto dem = test::requireDem("N44W072.hgt");
+  if (dem.empty()) return;
+  const auto raster = std::make_shared<const geo::RasterSource>(repeatedVrt(dem, 4800));
+  TerrainOptions o;
+  o.coarse_bytes = std::size_t{1200} * 1200 * sizeof(float);
+  o.whole_read_cells = std::int64_t{200} * 200;
+  const ServedTerrain terrain("big", raster, o);
+  ASSERT_EQ(terrain.firstHeldLevel(), 2);
+  // Level 1, 30 x 30 (62 x 62 base cells with its margin): under the budget, halved.
+  const Window small{100, 200, 30, 30};
+  const Heightfield halved = terrain.heights(1, small);
+  const Heightfield exact = readLevelWindow(*raster, 1, small);
+  ASSERT_EQ(halved.width(), 30);
+  int differ = 0;
+  for (int r = 0; r < 30; ++r)
+    for (int c = 0; c < 30; ++c) differ += halved.at(c, r) != exact.at(c, r);
+  EXPECT_EQ(differ, 0);
+  // Level 1, 160 x 120 (322 x 242 base cells): over it, base sample (2 c, 2 r) each.
+  const Window large{1000, 700, 160, 120};
+  const Heightfield sampled = terrain.heights(1, large);
+  ASSERT_EQ(sampled.width(), 160);
+  ASSERT_EQ(sampled.height(), 120);
+  EXPECT_DOUBLE_EQ(sampled.dx(), 2 * raster->dx());
+  differ = 0;
+  for (int r = 0; r < 120; r += 7)
+    for (int c = 0; c < 160; c += 5)
+      differ += sampled.at(c, r) != raster->read(2 * (1000 + c), 2 * (700 + r), 1, 1).at(0, 0);
+  EXPECT_EQ(differ, 0);
+  // The last column and row of the level, where a window meets the raster's edge.
+  const Window edge{2400 - 150, 2400 - 150, 150, 150};
+  const Heightfield corner = terrain.heights(1, edge);
+  EXPECT_EQ(corner.at(149, 149), raster->read(4798, 4798, 1, 1).at(0, 0));
+}
+
 // A raster with overviews (a GeoTIFF copy of the DEM, AVERAGE overviews at 2 and 4): the
 // first held level (2) is its 1/4 overview, sample for sample.
 TEST(ServeAtOnce, CoarseLevelsComeFromTheRastersOverviews) {
