@@ -8,7 +8,8 @@ set -euo pipefail
 cd "$(dirname "$0")/../.."
 seconds=${1:-15}
 cmake -S . -B build-fuzz -G Ninja -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DTERRALUX_FUZZ=ON -DTERRALUX_WERROR=OFF -DTERRALUX_BUILD_TESTS=OFF -DTERRALUX_BUILD_BENCH=OFF >/dev/null
+  -DTERRALUX_FUZZ=ON -DTERRALUX_WERROR=OFF -DTERRALUX_BUILD_TESTS=OFF -DTERRALUX_BUILD_BENCH=OFF \
+  -DCMAKE_UNITY_BUILD=ON -DCMAKE_UNITY_BUILD_BATCH_SIZE=8 >/dev/null  # as tests/run.sh's sanitizer build
 cmake --build build-fuzz -j"$(nproc)" --target fuzz_request fuzz_edit fuzz_raster
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
