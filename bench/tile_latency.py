@@ -5,8 +5,9 @@
 
 For each terrain: N distinct level-0 tiles spread over it (cold: their horizons are
 computed; the first of them is the server's first tile), then the same tiles again (warm:
-relit only). Prints one JSON object per terrain
-with the median and the worst latency in milliseconds and the server's horizon seconds.
+relit only), then the middle tile of every coarser level (cold, the first of its level).
+Prints one JSON object per terrain with the median and the worst latency in milliseconds,
+the server's horizon seconds and each level's first tile.
 Needs the modules generated into build/client/python on PYTHONPATH.
 """
 import argparse
@@ -47,6 +48,8 @@ def main() -> int:
             tiles = [((i * 7919) % info.tiles_x, (i * info.tiles_y) // n) for i in range(n)]
             cold = [fetch(stub, name, 0, x, y) for x, y in tiles]
             warm = [fetch(stub, name, 0, x, y) for x, y in tiles]
+            by_level = [fetch(stub, name, level, t.tiles_x // 2, t.tiles_y // 2)[0]
+                        for level, t in enumerate(info.level_tiling) if level > 0]
             print(json.dumps({
                 "terrain": name, "size": [info.width, info.height], "tiles": n,
                 "first_ms": round(cold[0][0], 1),
@@ -54,6 +57,7 @@ def main() -> int:
                 "cold_ms_max": round(max(c[0] for c in cold), 1),
                 "horizon_s_median": round(statistics.median(c[1] for c in cold), 3),
                 "warm_ms_median": round(statistics.median(w[0] for w in warm), 1),
+                "first_ms_by_level": [round(cold[0][0])] + [round(ms) for ms in by_level],
             }), flush=True)
     return 0
 
