@@ -1,6 +1,10 @@
 #include "service/disk_cache.h"
 
+#include <unistd.h>
+
 #include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -95,6 +99,12 @@ std::string horizonKey(const std::string& terrain, int level, const Heightfield&
 DiskCache::DiskCache(std::filesystem::path dir, std::uintmax_t budgetBytes)
     : dir_(std::move(dir)), budget_(budgetBytes) {
   std::filesystem::create_directories(dir_);
+  // Temporary files left by writers that died (killed mid-write): none takes an hour.
+  std::error_code ec;
+  const auto old = std::filesystem::file_time_type::clock::now() - std::chrono::hours(1);
+  for (const auto& e : std::filesystem::directory_iterator(dir_, ec))
+    if (e.path().extension() == ".tmp" && e.last_write_time(ec) < old)
+      std::filesystem::remove(e.path(), ec);
 }
 
 std::filesystem::path DiskCache::pathFor(const std::string& key) const {
@@ -168,7 +178,11 @@ std::optional<HorizonField> DiskCache::load(const std::string& key, int directio
 
 void DiskCache::store(const std::string& key, const HorizonField& h) {
   const auto path = pathFor(key);
-  const auto tmp = path.string() + ".tmp";
+  // A name of this writer's own: two writers of one key (replicas without a lease, or a
+  // holder stalled past its lease) must not write into one temporary file.
+  static std::atomic<unsigned> serial{0};
+  const auto tmp = path.string() + "." + std::to_string(getpid()) + "." +
+                   std::to_string(serial++) + ".tmp";
   std::vector<double> azimuths(h.directions());
   for (int k = 0; k < h.directions(); ++k) azimuths[k] = h.azimuth(k);
   const std::size_t bytes = h.texels() * h.directions() * sizeof(float);

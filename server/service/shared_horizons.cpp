@@ -27,6 +27,7 @@ SharedHorizons::Obtained SharedHorizons::obtain(const std::string& key, int dire
     return {std::move(*h), true};
   }
   bool sawHolder = false;  // another replica held the lease while this one waited
+  std::chrono::steady_clock::time_point waitingSince;
   auto backoff = std::chrono::milliseconds(2);
   for (;;) {
     switch (leases_->acquire(key)) {
@@ -34,15 +35,15 @@ SharedHorizons::Obtained SharedHorizons::obtain(const std::string& key, int dire
         ++unshared_;
         return {computeAndStore(key, compute), false};
       case WorkLeases::Acquired::held: {
-        // The holder before may have cached it between the miss above and this lease.
-        if (auto h = disk_->load(key, directions, width, height)) {
-          leases_->release(key);
-          ++loaded_;
-          if (sawHolder) ++waited_;
-          return {std::move(*h), true};
-        }
-        if (sawHolder) ++takenOver_;
-        try {
+        try {  // whatever throws (a load's allocation too) releases the lease
+          // The holder before may have cached it between the miss above and this lease.
+          if (auto h = disk_->load(key, directions, width, height)) {
+            leases_->release(key);
+            ++loaded_;
+            if (sawHolder) ++waited_;
+            return {std::move(*h), true};
+          }
+          if (sawHolder) ++takenOver_;
           HorizonField h = computeAndStore(key, compute);
           leases_->markCached(key);  // before the release: waiters see it cached, not free
           leases_->release(key);
@@ -57,9 +58,16 @@ SharedHorizons::Obtained SharedHorizons::obtain(const std::string& key, int dire
     }
     // Another replica computes it: poll, a little less often each time, until it is cached
     // or its lease is gone (released, or expired with its holder).
+    // A live holder renews its lease even if its computation is stuck (a read that never
+    // returns): past maxWait this one computes without a lease rather than wait for ever.
+    if (!sawHolder) waitingSince = std::chrono::steady_clock::now();
     sawHolder = true;
     WorkLeases::State s = WorkLeases::State::leased;
     while (s == WorkLeases::State::leased) {
+      if (std::chrono::steady_clock::now() - waitingSince > maxWait_) {
+        ++unshared_;
+        return {computeAndStore(key, compute), false};
+      }
       std::this_thread::sleep_for(backoff);
       backoff = std::min(backoff * 2, std::chrono::milliseconds(50));
       s = leases_->state(key);

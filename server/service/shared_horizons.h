@@ -5,6 +5,7 @@
 #pragma once
 
 #include <atomic>
+#include <chrono>
 #include <functional>
 #include <string>
 
@@ -17,9 +18,11 @@ namespace terralux::service {
 class SharedHorizons {
  public:
   // disk: the cache (none: nothing is kept); leases: how replicas share its cold entries
-  // (none: a LocalLeases, every lease granted).
-  explicit SharedHorizons(DiskCache* disk = nullptr, WorkLeases* leases = nullptr)
-      : disk_(disk), leases_(leases ? leases : &local_) {}
+  // (none: a LocalLeases, every lease granted); maxWait: the longest a request waits for
+  // another holder's entry before computing it itself (counted unshared).
+  explicit SharedHorizons(DiskCache* disk = nullptr, WorkLeases* leases = nullptr,
+                          std::chrono::milliseconds maxWait = std::chrono::minutes(5))
+      : disk_(disk), leases_(leases ? leases : &local_), maxWait_(maxWait) {}
   SharedHorizons(const SharedHorizons&) = delete;
   SharedHorizons& operator=(const SharedHorizons&) = delete;
 
@@ -41,7 +44,8 @@ class SharedHorizons {
     long loaded = 0;      // entries read from the disk cache instead
     long waited = 0;      // of those, read after waiting for another replica's lease
     long taken_over = 0;  // leases taken after another holder's lapsed without caching
-    long unshared = 0;    // computations without a lease: the lease store was unreachable
+    long unshared = 0;    // computations without a lease: the lease store was unreachable,
+                          // or another holder's entry did not come within maxWait
   };
   Counts counts() const;
 
@@ -52,6 +56,7 @@ class SharedHorizons {
   DiskCache* disk_;
   LocalLeases local_;
   WorkLeases* leases_;
+  std::chrono::milliseconds maxWait_;
   std::atomic<long> computed_{0}, loaded_{0}, waited_{0}, takenOver_{0}, unshared_{0};
 };
 

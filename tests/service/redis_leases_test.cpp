@@ -50,21 +50,25 @@ class RedisLeasesTest : public ::testing::Test {
     }
   }
   static void TearDownTestSuite() {
-    if (pid_ > 0) {
-      kill(pid_, SIGTERM);
-      waitpid(pid_, nullptr, 0);
-    }
+    if (pid_ > 0) stopServer();
   }
   static void stopServer() {
     kill(pid_, SIGTERM);
     waitpid(pid_, nullptr, 0);
+    pid_ = -1;  // reaped: never signalled again (its pid may be another process's by then)
   }
   void SetUp() override { waitForServer(); }
   void waitForServer() {
+    // No redis-server (the child exited at once): every test of the suite is skipped.
+    if (unavailable_) GTEST_SKIP() << "redis-server not available";
     // A new probe each time: one that failed waits a second before it connects again.
     for (int i = 0; i < 200 && !RedisLeases(address(), "probe").reachable(); ++i) {
       int status = 0;
-      if (waitpid(pid_, &status, WNOHANG) == pid_) GTEST_SKIP() << "redis-server not available";
+      if (pid_ > 0 && waitpid(pid_, &status, WNOHANG) == pid_) {
+        pid_ = -1;
+        unavailable_ = true;
+        GTEST_SKIP() << "redis-server not available";
+      }
       std::this_thread::sleep_for(20ms);
     }
     ASSERT_TRUE(RedisLeases(address(), "probe").reachable())
@@ -79,6 +83,7 @@ class RedisLeasesTest : public ::testing::Test {
   }
   static inline int port_ = 0;
   static inline pid_t pid_ = -1;
+  static inline bool unavailable_ = false;
 };
 
 TEST_F(RedisLeasesTest, OneHolderAtATime) {

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <functional>
 #include <stdexcept>
 
@@ -105,6 +106,26 @@ TEST_F(SharedHorizonsTest, ComputesLocallyWhenNoLeaseStoreAnswers) {
   EXPECT_EQ(computed, 1);
   EXPECT_EQ(shared.counts().unshared, 1);
   EXPECT_TRUE(obtain().from_disk);  // still stored for the next
+}
+
+// A holder that stays alive (renewing its lease) but never caches the entry: the request
+// waits maxWait, then computes it itself, unshared, and stores it.
+TEST(SharedHorizonsStuckHolder, IsWaitedForAtMostMaxWait) {
+  DiskCache disk(test::scratchDir("shared_horizons_") / "stuck");
+  ScriptedLeases leases;
+  leases.onAcquire = [] { return Acquired::taken; };
+  leases.onState = [] { return State::leased; };
+  SharedHorizons shared(&disk, &leases, std::chrono::milliseconds(30));
+  int computed = 0;
+  const auto got = shared.obtain("k", 4, 3, 2, [&] {
+    ++computed;
+    return horizons(3);
+  });
+  EXPECT_FALSE(got.from_disk);
+  EXPECT_EQ(computed, 1);
+  EXPECT_EQ(shared.counts().unshared, 1);
+  EXPECT_EQ(leases.releases, 0);  // it never held the lease
+  EXPECT_TRUE(disk.load("k", 4, 3, 2).has_value());
 }
 
 TEST(SharedHorizonsWithoutDisk, ComputesEveryTime) {

@@ -35,7 +35,7 @@ start() {  # name cache-dir [args...] -> sets $port and $pid, adds the pid to $p
   local name=$1 cache=$2
   shift 2
   start_server "$out/$name.log" "${serve[@]}" --replica-name "$name" --cache-dir "$cache" \
-    --redis "127.0.0.1:$rport" --redis-lease-ms 1000 "$@"
+    --redis "127.0.0.1:$rport" --redis-lease-ms 3000 "$@"
   pids+=("$pid")
 }
 fetch() {  # port dir -> the client's JSON on stdout
@@ -92,9 +92,9 @@ done
 rcli flushall > /dev/null
 start s1 "$out/cache2"; q1=$port s1=$pid
 start s2 "$out/cache2"; q2=$port s2=$pid
-# v's leases outlive it by 3 s (the holder sets the expiry): time for s1 and s2 to find them
-# held, rather than expired already, before they take them over.
-start v "$out/cache2" --workers 1 --redis-lease-ms 3000; v=$pid
+# v's leases outlive it by 4 to 6 s (the holder sets the expiry, renewed every 2 s): time
+# for s1 and s2, slowed by a sanitizer, to find them held rather than expired already.
+start v "$out/cache2" --workers 1 --redis-lease-ms 6000; v=$pid
 # The client itself in the background (not a function's subshell): its pid is killed below.
 "$client" --server "127.0.0.1:$port" lightmap "${tiles[@]}" --parallel 4 --out "$out/fv" \
   > /dev/null 2>&1 &
