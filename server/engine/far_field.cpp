@@ -30,6 +30,32 @@ struct FarSlope {
   double distance = 1;
 };
 
+// Column x of level l (col0 removed) moved by whole turns into l's window where l wraps, so
+// that a ray crossing the antimeridian goes on on the other side.
+double wrappedColumn(const HeightLevel& l, double x) {
+  if (l.wrap <= 0) return x;
+  const int w = l.field->width();
+  const double last = l.wrap == w ? w : w - 1;  // a whole level's seam cell is inside it
+  double c = x + l.col0;
+  c -= l.wrap * std::floor(c / l.wrap);  // the level's column, in [0, wrap)
+  for (const double turns : {0.0, -1.0, 1.0}) {
+    const double candidate = c + turns * l.wrap - l.col0;
+    if (candidate >= 0 && candidate <= last) return candidate;
+  }
+  return x;
+}
+
+// Bilinear height of level l at (x, y); on a whole level that wraps, the cell past its last
+// column is the one between its last and first.
+double levelHeight(const HeightLevel& l, double x, double y) {
+  const int w = l.field->width();
+  if (l.wrap == w && x > w - 1) {
+    const double a = detail::bilinear(*l.field, w - 1, y), b = detail::bilinear(*l.field, 0, y);
+    return a + (x - (w - 1)) * (b - a);
+  }
+  return detail::bilinear(*l.field, x, y);
+}
+
 // The steepest slope beyond far.near_distance from base point (bx, by) at height h0, along
 // one azimuth, over the levels (finest first).
 FarSlope steepestFarSlope(const std::vector<HeightLevel>& levels, double bx, double by,
@@ -43,7 +69,11 @@ FarSlope steepestFarSlope(const std::vector<HeightLevel>& levels, double bx, dou
   if (std::fabs(vy) < 1e-12 / baseDy) vy = 0;
   FarSlope best;
   std::size_t level = 0;
-  for (double t = far.near_distance; t <= options.max_distance;) {
+  // Around a level that wraps, a ray east or west would go on for ever: one turn at most.
+  double reach = options.max_distance;
+  for (const HeightLevel& l : levels)
+    if (l.wrap > 0) reach = std::min(reach, static_cast<double>(l.wrap) * l.factor * baseDx);
+  for (double t = far.near_distance; t <= reach;) {
     const double step = std::max(t / far.steps_per_octave, cell * window_factor);
     while (level + 1 < levels.size() && levels[level + 1].factor * cell * kOversample <= step)
       ++level;
@@ -51,12 +81,13 @@ FarSlope steepestFarSlope(const std::vector<HeightLevel>& levels, double bx, dou
     double x = 0, y = 0;
     for (; level < levels.size(); ++level) {
       const HeightLevel& l = levels[level];
-      x = (bx + t * vx) / l.factor - l.col0;
+      x = wrappedColumn(l, (bx + t * vx) / l.factor - l.col0);
       y = (by + t * vy) / l.factor - l.row0;
-      if (x >= 0 && y >= 0 && x <= l.field->width() - 1 && y <= l.field->height() - 1) break;
+      const double last = l.wrap == l.field->width() ? l.wrap : l.field->width() - 1;
+      if (x >= 0 && y >= 0 && x <= last && y <= l.field->height() - 1) break;
     }
     if (level == levels.size()) break;  // beyond the terrain
-    const double slope = (detail::bilinear(*levels[level].field, x, y) - drop * t * t - h0) / t;
+    const double slope = (levelHeight(levels[level], x, y) - drop * t * t - h0) / t;
     if (slope > best.slope) best = {slope, t};
     t += step;
   }

@@ -16,10 +16,13 @@ namespace terralux {
 // level cell sizes are the base's times f. A level may be a window of its level: its sample
 // (0, 0) is level sample (col0, row0). Finer levels may cover less ground than coarser ones
 // (a clipmap): a ray that leaves a level's window goes on in the next coarser level.
+// A level that closes east-west (a global raster's, of whole base cells) has `wrap` level
+// samples a turn: its column c is column c + wrap; a window of it may run past either side.
 struct HeightLevel {
   const Heightfield* field;
   int factor;
   int col0 = 0, row0 = 0;
+  int wrap = 0;  // 0: the level ends at its first and last columns
 };
 
 struct FarFieldOptions {

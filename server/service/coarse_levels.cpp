@@ -8,13 +8,41 @@
 
 namespace terralux::service {
 
+Heightfield joinWrapped(int x0, int w, int width,
+                        const std::function<Heightfield(int x, int n)>& read) {
+  if (x0 >= 0 && x0 + w <= width) return read(x0, w);
+  std::vector<Heightfield> parts;
+  for (int c = 0; c < w;) {
+    const int x = ((x0 + c) % width + width) % width, n = std::min(w - c, width - x);
+    parts.push_back(read(x, n));
+    c += n;
+  }
+  const int h = parts.front().height();
+  std::vector<float> heights(static_cast<std::size_t>(w) * h);
+  std::vector<std::pair<int, int>> voids;
+  for (int c0 = 0; const Heightfield& p : parts) {
+    for (int r = 0; r < h; ++r)
+      for (int c = 0; c < p.width(); ++c) {
+        heights[static_cast<std::size_t>(r) * w + c0 + c] = p.at(c, r);  // voids filled
+        if (p.isVoid(c, r)) voids.emplace_back(c0 + c, r);
+      }
+    c0 += p.width();
+  }
+  Heightfield out(w, h, parts.front().dx(), parts.front().dy(), std::move(heights));
+  for (const auto& [c, r] : voids) out.setVoid(c, r);
+  return out;
+}
+
 Heightfield readLevelWindow(const geo::RasterSource& raster, int level, const Window& w,
-                            std::pair<double, double>* range) {
+                            std::pair<double, double>* range, bool wraps) {
   const int f = 1 << level;
-  const int bx0 = std::max(0, (w.x0 - 1) * f), by0 = std::max(0, (w.y0 - 1) * f);
-  const int bx1 = std::min(raster.width() - 1, (w.x0 + w.w) * f);
+  const int by0 = std::max(0, (w.y0 - 1) * f);
   const int by1 = std::min(raster.height() - 1, (w.y0 + w.h) * f);
-  Heightfield field = raster.read(bx0, by0, bx1 - bx0 + 1, by1 - by0 + 1);
+  const int bx0 = wraps ? (w.x0 - 1) * f : std::max(0, (w.x0 - 1) * f);
+  const int bx1 = wraps ? (w.x0 + w.w) * f : std::min(raster.width() - 1, (w.x0 + w.w) * f);
+  Heightfield field = joinWrapped(bx0, bx1 - bx0 + 1, raster.width(), [&](int x, int n) {
+    return raster.read(x, by0, n, by1 - by0 + 1);
+  });
   if (range)
     for (std::size_t i = 0; i < field.size(); ++i)
       if (!field.voidMask()[i]) {
@@ -22,15 +50,19 @@ Heightfield readLevelWindow(const geo::RasterSource& raster, int level, const Wi
         range->second = std::max<double>(range->second, field.heights()[i]);
       }
   for (int l = 0; l < level; ++l) field = halveResolution(field);
+  // bx0 is a multiple of f, so bx0 / f is exact even where it is negative.
   return field.crop(w.x0 - bx0 / f, w.y0 - by0 / f, w.w, w.h);
 }
 
 Heightfield readClipmapWindow(const geo::RasterSource& raster, int level, const Window& w,
-                              std::int64_t maxBaseCells) {
+                              std::int64_t maxBaseCells, bool wraps) {
   const std::int64_t f = std::int64_t{1} << level;
   if (level == 0 || (w.w + 2) * f * (w.h + 2) * f <= maxBaseCells)
-    return readLevelWindow(raster, level, w);
-  return raster.readSampled(1 << level, w.x0, w.y0, w.w, w.h);
+    return readLevelWindow(raster, level, w, nullptr, wraps);
+  const int width = static_cast<int>((raster.width() + f - 1) / f);
+  return joinWrapped(w.x0, w.w, width, [&](int x, int n) {
+    return raster.readSampled(1 << level, x, w.y0, n, w.h);
+  });
 }
 
 const char* describe(CoarseSource source) {

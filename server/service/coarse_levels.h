@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <utility>
 
 #include "engine/heightfield.h"
@@ -21,8 +22,10 @@ struct Window {
 // level-sample beyond on each side (clipped to the raster), halved `level` times. The margin
 // makes every sample inside the window equal to halving the whole raster.
 // `range`, when given, is widened to the valid base heights read.
+// `wraps`: the raster closes east-west (geo::wrapsEastWest) and the level is of whole base
+// cells; then the window may run past either side, and halving crosses the seam.
 Heightfield readLevelWindow(const geo::RasterSource& raster, int level, const Window& w,
-                            std::pair<double, double>* range = nullptr);
+                            std::pair<double, double>* range = nullptr, bool wraps = false);
 
 // Window `w` of level `level` as a tile's clipmap reads it: readLevelWindow while that reads
 // at most maxBaseCells base samples, else the same samples as the held coarse levels of a
@@ -30,7 +33,12 @@ Heightfield readLevelWindow(const geo::RasterSource& raster, int level, const Wi
 // tile of a raster of any size reads more than about maxBaseCells per level: without it
 // a level-0 tile of the globe read windows of 41,000 x 41,000 base samples (15 GiB).
 Heightfield readClipmapWindow(const geo::RasterSource& raster, int level, const Window& w,
-                              std::int64_t maxBaseCells);
+                              std::int64_t maxBaseCells, bool wraps = false);
+
+// Columns [x0, x0 + w) of a level `width` samples wide that closes east-west (its column c
+// is column c mod width), joined from runs of columns that lie inside it, read(x, n) each.
+Heightfield joinWrapped(int x0, int w, int width,
+                        const std::function<Heightfield(int x, int n)>& read);
 
 enum class CoarseSource {
   kHalved,    // every base sample, halved: equal to halving the whole raster

@@ -70,8 +70,12 @@ ServedTerrain::ServedTerrain(std::string name, std::shared_ptr<const geo::Raster
 }
 
 void ServedTerrain::finish() {
-  for (std::size_t i = 0; i < held_.size(); ++i)
-    farField_.push_back({&held_[i], 1 << (firstHeld_ + static_cast<int>(i))});
+  wraps_ = geo::wrapsEastWest(georef_, shapes_[0].width);
+  for (std::size_t i = 0; i < held_.size(); ++i) {
+    const int level = firstHeld_ + static_cast<int>(i);
+    farField_.push_back({&held_[i], 1 << level, 0, 0,
+                         closesEastWest(level) ? held_[i].width() : 0});
+  }
   // Windowed terrains then take the range of the base samples read while building it.
   measureHeights();
   convergenceDeg_ = geo::meridianConvergenceDeg(georef_, shapes_[0].width, shapes_[0].height);
@@ -90,14 +94,22 @@ void ServedTerrain::measureHeights() {
   maxHeight_ = hi;
 }
 
+Heightfield ServedTerrain::heldWindow(int level, const Window& w) const {
+  const Heightfield& f = heldLevel(level);
+  if (!closesEastWest(level)) return crop(f, w);
+  return joinWrapped(w.x0, w.w, f.width(),
+                     [&](int x, int n) { return f.crop(x, w.y0, n, w.h); });
+}
+
 Heightfield ServedTerrain::heights(int level, const Window& w, std::uint64_t* version) const {
   if (level >= firstHeld_) {
     std::shared_lock lock(editMutex_);
     if (version) *version = version_.load();
-    return crop(heldLevel(level), w);
+    return heldWindow(level, w);
   }
   if (version) *version = version_.load();  // windowed levels are never edited
-  return readClipmapWindow(*raster_, level, w, options_.whole_read_cells);
+  return readClipmapWindow(*raster_, level, w, options_.whole_read_cells,
+                           closesEastWest(level));
 }
 
 std::vector<SampleRect> ServedTerrain::applyEdit(const HeightEdit& edit) {

@@ -73,8 +73,17 @@ class ServedTerrain {
   int firstHeldLevel() const { return firstHeld_; }
   // A held level (level >= firstHeldLevel()).
   const Heightfield& heldLevel(int level) const { return held_[level - firstHeld_]; }
-  // Heights of a window of a level (inside it), read from the raster when not held. Voids
-  // are flagged and filled as in Heightfield.
+  // The level's columns close east-west: a global geographic raster (geo::wrapsEastWest),
+  // at a level of whole base cells (its width divides by 2^level). Its windows may then run
+  // past either side: column c is column c mod width.
+  bool closesEastWest(int level) const {
+    return wraps_ && shapes_[0].width % (1 << level) == 0;
+  }
+  // A window of a held level, inside it or, where it closes east-west, past its sides. The
+  // caller holds editMutex() shared for in-memory terrains.
+  Heightfield heldWindow(int level, const Window& w) const;
+  // Heights of a window of a level (inside it, or past its sides where it closes east-west),
+  // read from the raster when not held. Voids are flagged and filled as in Heightfield.
   // `version`, when given, is set to the version the heights are of.
   Heightfield heights(int level, const Window& w, std::uint64_t* version = nullptr) const;
   // The held levels as a height pyramid for the far field (factors relative to level 0).
@@ -121,6 +130,7 @@ class ServedTerrain {
   std::vector<HeightLevel> farField_;
   std::atomic<double> minHeight_{0}, maxHeight_{0};
   double convergenceDeg_ = 0;
+  bool wraps_ = false;  // geo::wrapsEastWest
   std::uint64_t heldDigest_ = 0;
   CoarseSource coarseSource_ = CoarseSource::kHalved;
   std::atomic<std::uint64_t> version_{1}, digest_{0};

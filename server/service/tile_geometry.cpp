@@ -25,11 +25,24 @@ HorizonOptions horizonOptionsFor(const ServedTerrain& terrain) {
 
 int tileMargin() { return relightApron(LightingParams{}); }
 
+namespace {
+
+// [x0, x0 + w) grown by `grow` each side: within [0, size) or, on a level that closes
+// east-west, past its sides (unless that would be more than the whole level).
+std::pair<int, int> grown(int x0, int w, int grow, int size, bool wraps) {
+  if (wraps && w + 2 * grow < size) return {x0 - grow, w + 2 * grow};
+  const int a = std::max(0, x0 - grow);
+  return {a, std::min(size, x0 + w + grow) - a};
+}
+
+}  // namespace
+
 Window geometryRegion(const ServedTerrain& terrain, int level, const Window& t) {
   const LevelShape& s = terrain.shape(level);
   const int m = tileMargin();
-  const int x0 = std::max(0, t.x0 - m), y0 = std::max(0, t.y0 - m);
-  return {x0, y0, std::min(s.width, t.x0 + t.w + m) - x0, std::min(s.height, t.y0 + t.h + m) - y0};
+  const auto [x0, w] = grown(t.x0, t.w, m, s.width, terrain.closesEastWest(level));
+  const int y0 = std::max(0, t.y0 - m);
+  return {x0, y0, w, std::min(s.height, t.y0 + t.h + m) - y0};
 }
 
 namespace {
@@ -37,9 +50,8 @@ namespace {
 // Windows of a level: held levels are cropped directly (the caller holds the edit lock of
 // an in-memory terrain: heights() would take it again), the others read from the raster.
 Heightfield levelWindow(const ServedTerrain& terrain, int level, const Window& w) {
-  return level >= terrain.firstHeldLevel()
-             ? terrain.heldLevel(level).crop(w.x0, w.y0, w.w, w.h)
-             : terrain.heights(level, w);
+  return level >= terrain.firstHeldLevel() ? terrain.heldWindow(level, w)
+                                           : terrain.heights(level, w);
 }
 
 // it, the far field's levels. Held by pointer: the levels point into it.
@@ -58,9 +70,9 @@ std::unique_ptr<TileSurroundings> tileSurroundings(const ServedTerrain& terrain,
   const LevelShape& s = terrain.shape(level);
   const int margin = tileMargin();
   const int apron = std::max(terrain.options().apron, margin + 1);
-  const int nx0 = std::max(0, region.x0 - apron), ny0 = std::max(0, region.y0 - apron);
-  out->near = {nx0, ny0, std::min(s.width, region.x0 + region.w + apron) - nx0,
-               std::min(s.height, region.y0 + region.h + apron) - ny0};
+  const auto [nx0, nw] = grown(region.x0, region.w, apron, s.width, terrain.closesEastWest(level));
+  const int ny0 = std::max(0, region.y0 - apron);
+  out->near = {nx0, ny0, nw, std::min(s.height, region.y0 + region.h + apron) - ny0};
   out->nearField = levelWindow(terrain, level, out->near);
   out->factor = 1 << level;
   // The region lies at least (apron - margin) samples inside the near window.
@@ -71,23 +83,26 @@ std::unique_ptr<TileSurroundings> tileSurroundings(const ServedTerrain& terrain,
   constexpr int kClipReach = 160;
   out->windows.reserve(terrain.levels());
   for (int m = level; m < terrain.levels(); ++m) {
+    // A level that closes east-west wraps (HeightLevel::wrap): rays go on past the seam.
+    const int wrap = terrain.closesEastWest(m) ? terrain.shape(m).width : 0;
     if (m >= terrain.firstHeldLevel()) {
-      out->levels.push_back({&terrain.heldLevel(m), 1 << m});
+      out->levels.push_back({&terrain.heldLevel(m), 1 << m, 0, 0, wrap});
       continue;
     }
     if (m == level) {
-      out->levels.push_back({&out->nearField, out->factor, out->near.x0, out->near.y0});
+      out->levels.push_back({&out->nearField, out->factor, out->near.x0, out->near.y0, wrap});
       continue;
     }
     const int shift = m - level;
     const LevelShape& sm = terrain.shape(m);
-    const int x0 = std::max(0, (region.x0 >> shift) - kClipReach);
+    // >> rounds towards minus infinity: a region past the west side stays past it.
+    const int rx0 = region.x0 >> shift, rx1 = ((region.x0 + region.w) >> shift) + 1;
+    const auto [x0, w] = grown(rx0, rx1 - rx0, kClipReach, sm.width, wrap > 0);
     const int y0 = std::max(0, (region.y0 >> shift) - kClipReach);
-    const Window w{x0, y0,
-                   std::min(sm.width, ((region.x0 + region.w) >> shift) + kClipReach + 1) - x0,
-                   std::min(sm.height, ((region.y0 + region.h) >> shift) + kClipReach + 1) - y0};
-    out->windows.push_back(levelWindow(terrain, m, w));
-    out->levels.push_back({&out->windows.back(), 1 << m, w.x0, w.y0});
+    const Window win{x0, y0, w,
+                     std::min(sm.height, ((region.y0 + region.h) >> shift) + kClipReach + 1) - y0};
+    out->windows.push_back(levelWindow(terrain, m, win));
+    out->levels.push_back({&out->windows.back(), 1 << m, win.x0, win.y0, wrap});
   }
   return out;
 }
@@ -122,9 +137,7 @@ ComputedGeometry computeGeometry(const ServedTerrain& terrain, int level,
   }
   if (!tile) {
     const Heightfield& f = terrain.heldLevel(level);
-    // A global raster's levels close east-west (those of whole cells of the base's).
-    const bool wraps = geo::wrapsEastWest(terrain.georef(), terrain.shape(0).width) &&
-                       (f.width() << level) == terrain.shape(0).width;
+    const bool wraps = terrain.closesEastWest(level);
     const EastWestWrap wrapping(method);
     const HorizonMethod& levelMethod = wraps ? wrapping : method;
     const std::string diskKey =

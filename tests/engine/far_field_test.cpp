@@ -148,5 +148,40 @@ TEST(FarField, CurvatureAndRefractionOnADistantSlope) {
   }
 }
 
+// A level that closes east-west (HeightLevel::wrap): a ray leaving one side goes on from the
+// other. A ridge by the east side, an observer by the west side looking west across the
+// seam: the far horizon equals that of the field turned half a turn (where the ray crosses
+// no side), whole or as a window running past the west side; without the wrap, nothing.
+TEST(FarField, ARayLeavingAWrappingLevelGoesOnFromItsOtherSide) {
+  constexpr int w = 256, h = 64;
+  constexpr double cell = 100;
+  const auto field = [&](int shift) {
+    std::vector<float> z(static_cast<std::size_t>(w) * h);
+    for (int r = 0; r < h; ++r)
+      for (int c = 0; c < w; ++c) {
+        const int x = (c + shift) % w;
+        z[static_cast<std::size_t>(r) * w + c] = x >= 240 && x < 244 ? 500.0f : 0.0f;
+      }
+    return Heightfield(w, h, cell, cell, std::move(z));
+  };
+  const Heightfield seam = field(0), turned = field(w / 2);
+  // Columns -40 to 39 of the seam field: its last 40 columns, then its first 40.
+  Heightfield window(80, h, cell, cell);
+  for (int r = 0; r < h; ++r)
+    for (int c = 0; c < 80; ++c) window.set(c, r, seam.at((c - 40 + w) % w, r));
+  FarFieldOptions far;
+  far.near_distance = 500;
+  const HorizonOptions o;
+  const double west = 1.5 * M_PI;
+  const auto at = [&](const std::vector<HeightLevel>& levels, double col) {
+    return farHorizon(levels, col, 32, 0, west, cell, cell, 1, far, o);
+  };
+  const double truth = at({{&turned, 1, 0, 0, w}}, 8 + w / 2);  // the ridge 21 to 24 cells west
+  EXPECT_NEAR(degrees(truth), degrees(std::atan(500.0 / 2100)), 0.1);
+  EXPECT_NEAR(at({{&seam, 1, 0, 0, w}}, 8), truth, 1e-12);
+  EXPECT_NEAR(at({{&window, 1, -40, 0, w}}, 8), truth, 1e-12);
+  EXPECT_NEAR(at({{&seam, 1}}, 8), 0, 1e-12);  // without the wrap: the flat ground only
+}
+
 }  // namespace
 }  // namespace terralux::test
