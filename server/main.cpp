@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <functional>
 #include <mutex>
+#include <random>
 #include <thread>
 
 #include <unistd.h>
@@ -222,8 +223,11 @@ int run(const Options& o) {
       throw UsageError("--redis needs --cache-dir: the horizons are shared through it");
     const std::chrono::milliseconds leaseMs(o.integer("redis-lease-ms"));
     try {
-      leases = std::make_unique<service::RedisLeases>(
-          o.required("redis"), limits.replica + ":" + std::to_string(getpid()), leaseMs);
+      // Name, pid and a random word: containers all run as pid 1, and two replicas given one
+      // name must still not renew or release each other's leases.
+      const std::string holder = limits.replica + ":" + std::to_string(getpid()) + ":" +
+                                 std::to_string(std::random_device{}());
+      leases = std::make_unique<service::RedisLeases>(o.required("redis"), holder, leaseMs);
     } catch (const std::invalid_argument& e) {
       throw UsageError(e.what());
     }

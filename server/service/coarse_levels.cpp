@@ -57,7 +57,15 @@ Heightfield readLevelWindow(const geo::RasterSource& raster, int level, const Wi
 Heightfield readClipmapWindow(const geo::RasterSource& raster, int level, const Window& w,
                               std::int64_t maxBaseCells, bool wraps) {
   const std::int64_t f = std::int64_t{1} << level;
-  if (level == 0 || (w.w + 2) * f * (w.h + 2) * f <= maxBaseCells)
+  // The base samples readLevelWindow reads: its margin of a level sample, clipped to the
+  // raster (but for the columns of one that wraps).
+  const auto extent = [f](std::int64_t x0, std::int64_t n, std::int64_t size, bool open) {
+    const std::int64_t a = (x0 - 1) * f, b = (x0 + n) * f;
+    return open ? b - a + 1 : std::min(size - 1, b) - std::max<std::int64_t>(0, a) + 1;
+  };
+  if (level == 0 || extent(w.x0, w.w, raster.width(), wraps) *
+                            extent(w.y0, w.h, raster.height(), false) <=
+                        maxBaseCells)
     return readLevelWindow(raster, level, w, nullptr, wraps);
   const int width = static_cast<int>((raster.width() + f - 1) / f);
   return joinWrapped(w.x0, w.w, width, [&](int x, int n) {

@@ -2,6 +2,7 @@
 
 #include <hiredis/hiredis.h>
 
+#include <cerrno>
 #include <cstdio>
 #include <stdexcept>
 
@@ -101,15 +102,19 @@ RedisLeases::Reply RedisLeases::command(const std::vector<std::string>& args) {
   }
   Connection c;
   Reply r;
-  // Twice at most: a pooled connection may be stale (Redis restarted since it was used); the
-  // command then never ran, and goes again on a new connection.
+  // Twice at most: a pooled connection may be stale (Redis restarted since it was used: the
+  // server closed it, or resets it); the command then never ran, and goes again on a new
+  // connection. A timeout is not retried: the command may have run (a SET NX that did would
+  // answer "taken" to its own holder).
   for (int attempt = 0; attempt < 2; ++attempt) {
     bool pooled = false;
     c = connect(pooled);
     if (!c) return nullptr;
     r.reset(static_cast<redisReply*>(
         redisCommandArgv(c.get(), static_cast<int>(argv.size()), argv.data(), lengths.data())));
-    if (r || !pooled) break;  // a new connection that fails: Redis is down
+    const bool closed = c->err == REDIS_ERR_EOF ||
+                        (c->err == REDIS_ERR_IO && (errno == ECONNRESET || errno == EPIPE));
+    if (r || !pooled || !closed) break;  // a new connection that fails: Redis is down
     std::lock_guard lock(poolMutex_);
     idle_.clear();  // the others date from before the break too
   }

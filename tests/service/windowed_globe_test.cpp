@@ -20,7 +20,7 @@
 namespace terralux::service {
 namespace {
 
-constexpr int kW = test::kGlobeWidth, kH = test::kGlobeHeight;  // 0.1 degree cells
+constexpr int kGlobeW = test::kGlobeWidth, kGlobeH = test::kGlobeHeight;  // 0.1 degree cells
 
 // The globe as a GeoTIFF, and as a VRT of it turned 180 degrees (its columns 1800 on first).
 struct GlobeFiles {
@@ -33,7 +33,7 @@ const GlobeFiles& globeFiles() {
     const auto dir = test::scratchDir("terralux-windowed-globe-");
     GlobeFiles f{(dir / "globe.tif").string(), (dir / "turned.vrt").string()};
     GDALDataset* ds = GetGDALDriverManager()->GetDriverByName("GTiff")->Create(
-        f.seam.c_str(), kW, kH, 1, GDT_Float32, nullptr);
+        f.seam.c_str(), kGlobeW, kGlobeH, 1, GDT_Float32, nullptr);
     double gt[6] = {-180, 0.1, 0, 90, 0, -0.1};
     ds->SetGeoTransform(gt);
     OGRSpatialReference wgs84;
@@ -46,22 +46,22 @@ const GlobeFiles& globeFiles() {
     for (int r = 660; r < 740; ++r)
       for (int c = 3540; c < 3600; ++c) {
         const double dlon = -180 + 0.1 * (c + 0.5) - 177.5, dlat = 90 - 0.1 * (r + 0.5) - 20;
-        z[static_cast<std::size_t>(r) * kW + c] +=
+        z[static_cast<std::size_t>(r) * kGlobeW + c] +=
             static_cast<float>(8000 * std::exp(-(dlon * dlon + dlat * dlat) / (0.25 * 0.25)));
       }
-    if (ds->GetRasterBand(1)->RasterIO(GF_Write, 0, 0, kW, kH, z.data(), kW, kH, GDT_Float32, 0,
-                                       0, nullptr) != CE_None)
+    if (ds->GetRasterBand(1)->RasterIO(GF_Write, 0, 0, kGlobeW, kGlobeH, z.data(), kGlobeW,
+                                       kGlobeH, GDT_Float32, 0, 0, nullptr) != CE_None)
       throw std::runtime_error("cannot write the globe");
     GDALClose(ds);
     std::ofstream vrt(f.turned);
-    vrt << "<VRTDataset rasterXSize=\"" << kW << "\" rasterYSize=\"" << kH << "\">\n"
+    vrt << "<VRTDataset rasterXSize=\"" << kGlobeW << "\" rasterYSize=\"" << kGlobeH << "\">\n"
         << "<SRS>EPSG:4326</SRS><GeoTransform>0, 0.1, 0, 90, 0, -0.1</GeoTransform>\n"
         << "<VRTRasterBand dataType=\"Float32\" band=\"1\">\n";
-    for (const auto& [src, dst] : {std::pair{kW / 2, 0}, {0, kW / 2}})
+    for (const auto& [src, dst] : {std::pair{kGlobeW / 2, 0}, {0, kGlobeW / 2}})
       vrt << "<SimpleSource><SourceFilename>" << f.seam << "</SourceFilename><SourceBand>1"
-          << "</SourceBand><SrcRect xOff=\"" << src << "\" yOff=\"0\" xSize=\"" << kW / 2
-          << "\" ySize=\"" << kH << "\"/><DstRect xOff=\"" << dst << "\" yOff=\"0\" xSize=\""
-          << kW / 2 << "\" ySize=\"" << kH << "\"/></SimpleSource>\n";
+          << "</SourceBand><SrcRect xOff=\"" << src << "\" yOff=\"0\" xSize=\"" << kGlobeW / 2
+          << "\" ySize=\"" << kGlobeH << "\"/><DstRect xOff=\"" << dst << "\" yOff=\"0\" xSize=\""
+          << kGlobeW / 2 << "\" ySize=\"" << kGlobeH << "\"/></SimpleSource>\n";
     vrt << "</VRTRasterBand></VRTDataset>\n";
     return f;
   }();
@@ -78,7 +78,8 @@ std::unique_ptr<ServedTerrain> windowedGlobe(const std::string& path, int firstH
   o.tile_size = 72;
   o.directions = 8;
   o.apron = 12;
-  o.coarse_bytes = static_cast<std::size_t>(kW >> firstHeld) * (kH >> firstHeld) * sizeof(float);
+  o.coarse_bytes =
+      static_cast<std::size_t>(kGlobeW >> firstHeld) * (kGlobeH >> firstHeld) * sizeof(float);
   return std::make_unique<ServedTerrain>("globe", std::make_shared<const geo::RasterSource>(path),
                                          o);
 }
