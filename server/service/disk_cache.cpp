@@ -176,7 +176,7 @@ std::optional<HorizonField> DiskCache::load(const std::string& key, int directio
   return field;
 }
 
-void DiskCache::store(const std::string& key, const HorizonField& h) {
+bool DiskCache::store(const std::string& key, const HorizonField& h) {
   const auto path = pathFor(key);
   // A name of this writer's own: two writers of one key (replicas without a lease, or a
   // holder stalled past its lease) must not write into one temporary file.
@@ -192,7 +192,7 @@ void DiskCache::store(const std::string& key, const HorizonField& h) {
       std::fprintf(stderr, "terralux-server: a horizon entry of %zu bytes is over the disk "
                    "cache's budget of %ju bytes: not stored (raise --cache-dir-mb)\n",
                    bytes, static_cast<std::uintmax_t>(budget_));
-    return;
+    return false;
   }
   Header hdr{};
   std::memcpy(hdr.magic, kMagic, 8);
@@ -210,19 +210,20 @@ void DiskCache::store(const std::string& key, const HorizonField& h) {
       std::error_code ec;
       std::filesystem::remove(tmp, ec);
       std::fprintf(stderr, "terralux-server: cannot write cache file %s\n", tmp.c_str());
-      return;
+      return false;
     }
   }
   std::error_code ec;
   std::filesystem::rename(tmp, path, ec);  // atomic: readers see the old file or the new
   if (ec) {
     std::filesystem::remove(tmp, ec);
-    return;
+    return false;
   }
   if (budget_ > 0) {
     touch(path);
     evict(path);
   }
+  return true;
 }
 
 }  // namespace terralux::service

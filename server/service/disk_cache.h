@@ -25,7 +25,8 @@ class DiskCache {
   // The horizons stored under `key` if present, intact and of this shape.
   std::optional<HorizonField> load(const std::string& key, int directions, int width,
                                    int height);
-  void store(const std::string& key, const HorizonField& horizons);
+  // Whether it was stored (not: over the budget, or a write that failed).
+  bool store(const std::string& key, const HorizonField& horizons);
   std::filesystem::path pathFor(const std::string& key) const;
   int corruptFiles() const { return corrupt_.load(); }
   int evictions() const;  // files removed for the budget by this process

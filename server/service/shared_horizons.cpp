@@ -11,10 +11,12 @@ SharedHorizons::Counts SharedHorizons::counts() const {
 }
 
 HorizonField SharedHorizons::computeAndStore(const std::string& key,
-                                             const std::function<HorizonField()>& compute) {
+                                             const std::function<HorizonField()>& compute,
+                                             bool* stored) {
   HorizonField h = compute();
   ++computed_;
-  if (disk_) disk_->store(key, h);
+  const bool kept = disk_ && disk_->store(key, h);
+  if (stored) *stored = kept;
   return h;
 }
 
@@ -44,8 +46,11 @@ SharedHorizons::Obtained SharedHorizons::obtain(const std::string& key, int dire
             return {std::move(*h), true};
           }
           if (sawHolder) ++takenOver_;
-          HorizonField h = computeAndStore(key, compute);
-          leases_->markCached(key);  // before the release: waiters see it cached, not free
+          bool stored = false;
+          HorizonField h = computeAndStore(key, compute, &stored);
+          // Before the release: waiters see it cached, not free. Not stored (over the disk
+          // budget, a failed write): not recorded as cached either.
+          if (stored) leases_->markCached(key);
           leases_->release(key);
           return {std::move(h), false};
         } catch (...) {

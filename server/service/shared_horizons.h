@@ -51,7 +51,8 @@ class SharedHorizons {
 
  private:
   HorizonField computeAndStore(const std::string& key,
-                               const std::function<HorizonField()>& compute);
+                               const std::function<HorizonField()>& compute,
+                               bool* stored = nullptr);
 
   DiskCache* disk_;
   LocalLeases local_;

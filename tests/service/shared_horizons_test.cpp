@@ -93,6 +93,18 @@ TEST_F(SharedHorizonsTest, TakesOverTheLeaseOfAHolderThatDied) {
   EXPECT_TRUE(disk.load("k", 4, 3, 2).has_value());  // and cached for the others
 }
 
+// An entry over the disk cache's budget is not stored, so it is not recorded as cached: the
+// others would look for its file in vain. The lease is still given back.
+TEST(SharedHorizonsOverBudget, AnEntryNotStoredIsNotMarkedCached) {
+  DiskCache disk(test::scratchDir("shared_horizons_") / "small", 64);  // bytes: none fits
+  ScriptedLeases leases;
+  SharedHorizons shared(&disk, &leases);
+  EXPECT_FALSE(shared.obtain("k", 4, 3, 2, [] { return horizons(1); }).from_disk);
+  EXPECT_FALSE(disk.load("k", 4, 3, 2).has_value());
+  EXPECT_EQ(leases.marks, 0);
+  EXPECT_EQ(leases.releases, 1);
+}
+
 TEST_F(SharedHorizonsTest, AFailedComputationReleasesItsLease) {
   EXPECT_THROW(shared.obtain("k", 4, 3, 2, []() -> HorizonField { throw std::runtime_error("x"); }),
                std::runtime_error);
