@@ -56,6 +56,10 @@ if(TERRALUX_BUILD_TOOLS)
   target_link_libraries(lightmap_accuracy PRIVATE terralux_geo terralux_lightmap_score
     terralux_warnings)
   target_include_directories(lightmap_accuracy PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+  # The sweep's horizon error and its tail against the exact reference on the real DEMs.
+  add_executable(horizon_tail horizon_tail.cpp)
+  target_link_libraries(horizon_tail PRIVATE terralux_geo terralux_warnings)
+  target_include_directories(horizon_tail PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 endif()
 
 if(TERRALUX_BUILD_TOOLS)

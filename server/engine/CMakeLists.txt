@@ -5,6 +5,7 @@ add_library(terralux_engine
   horizon.cpp
   horizon_scan.cpp
   horizon_sweep.cpp
+  sweep_near_field.cpp
   true_azimuth.cpp
   latitude_strips.cpp
   east_west_wrap.cpp
@@ -26,3 +27,8 @@ add_library(terralux_engine
 )
 target_include_directories(terralux_engine PUBLIC ${PROJECT_SOURCE_DIR}/server)
 target_link_libraries(terralux_engine PUBLIC Threads::Threads PRIVATE terralux_warnings)
+# The near field's parabola tops vectorise only with sqrt free of errno and floating-point
+# exceptions not kept precise (what the selects would raise); neither changes a result: sqrt
+# stays IEEE and nothing is reassociated, so both kernels still give the same bits.
+set_source_files_properties(sweep_near_field.cpp PROPERTIES
+  COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "engine/horizon_methods.h"
+#include "engine/sweep_near_field.h"
 
 namespace terralux {
 
@@ -73,19 +74,37 @@ double referenceHorizon(const Heightfield& f, int col, int row, double azimuth,
   const double rowStep = vy != 0 ? 1.0 / std::fabs(vy) : inf;
   const double subStep = o.reference_step * std::min(f.dx(), f.dy());
   const double start = std::min(colStep, rowStep);
+  // Between two samples the ray stays in one cell, where the bilinear surface along it is a
+  // parabola: its top is found exactly (from the height midway), not by the sub-steps.
   double nextCol = colStep, nextRow = rowStep, nextSub = start;
-  double best = -inf;
+  double best = -inf, lastD = 0, lastZ = 0;
+  auto height = [&](double d) {
+    const double x = std::clamp(col + vx * d, 0.0, f.width() - 1.0);
+    const double y = std::clamp(row + vy * d, 0.0, f.height() - 1.0);
+    return detail::bilinear(f, x, y);
+  };
+  auto visit = [&](double d) {
+    const double z = height(d);
+    best = std::max(best, (z - z0 - drop * d * d) / d);
+    // (Crossings that coincide but for rounding make a segment too short for a parabola.)
+    if (lastD > 0 && d - lastD > 1e-4 * subStep) {
+      const double length = d - lastD, zMid = height(0.5 * (lastD + d));
+      const double c = 2 * (lastZ + z - 2 * zMid) / (length * length);
+      best = std::max(best, detail::parabolaPeakSlope(lastD, lastZ, d, z, 1 / length, c, z0, drop));
+    }
+    lastD = d;
+    lastZ = z;
+  };
   for (;;) {
     const double d = std::min({nextCol, nextRow, nextSub});
     if (d > limit * (1 + 1e-12)) break;
     if (d == nextCol) nextCol += colStep;
     if (d == nextRow) nextRow += rowStep;
     if (d == nextSub) nextSub += subStep;
-    if (d < start) continue;
-    const double x = std::clamp(col + vx * d, 0.0, f.width() - 1.0);
-    const double y = std::clamp(row + vy * d, 0.0, f.height() - 1.0);
-    best = std::max(best, (detail::bilinear(f, x, y) - z0 - drop * d * d) / d);
+    if (d >= start) visit(d);
   }
+  // The ray's end (a radius short of the edge) is a sample too, as the sweep's cut is.
+  if (limit >= start && limit - lastD > 1e-4 * subStep) visit(limit);
   return std::atan(best);  // atan(-inf) = -pi/2: nothing in range
 }
 

@@ -1,5 +1,5 @@
 // scan: march each ray one cell at a time, sampling every crossing of a column or row line
-// (where the bilinear surface is exact and has its kinks), up to a short distance.
+// (where the bilinear surface is exact and has its kinks), up to a short distance, and its end.
 #include <cmath>
 
 #include "engine/horizon_methods.h"
@@ -21,26 +21,36 @@ void scanDirection(const Heightfield& f, double azimuth, double max_distance, do
       const int row = static_cast<int>(rr);
       for (int col = 0; col < w; ++col) {
         const double edge = distanceToEdge(col, row, sx, sy, w, f.height());
-        const long steps = static_cast<long>(
-            std::floor(std::min(edge, max_distance / metres) + 1e-9));
+        const double reach = std::min(edge, max_distance / metres);  // in steps
+        const long steps = static_cast<long>(std::floor(reach + 1e-9));
         const double z0 = f.at(col, row);
         double best = -std::numeric_limits<double>::infinity();
+        // A sample at t steps. (The parabola of a cell between two samples is not looked
+        // into: scan is the cheap method, and its top would cost a third bilinear look-up a
+        // step; the reference and the sweep's near field do.)
+        auto visit = [&](double t) {
+          const double z = bilinear(f, std::clamp(col + sx * t, 0.0, w - 1.0),
+                                    std::clamp(row + sy * t, 0.0, f.height() - 1.0));
+          const double d = metres * t;
+          best = std::max(best, (z - z0 - drop * d * d) / d);
+        };
         for (long j = 1; j <= steps; ++j) {
-          const double x = std::clamp(col + sx * j, 0.0, w - 1.0);
-          const double y = std::clamp(row + sy * j, 0.0, f.height() - 1.0);
-          const double d = metres * j;
-          best = std::max(best, (bilinear(f, x, y) - z0 - drop * d * d) / d);
           // The crossing of a minor grid line within this step, where the surface has a kink.
           const double minorPrev = xMajor ? row + sy * (j - 1) : col + sx * (j - 1);
           const double minorHere = xMajor ? row + sy * j : col + sx * j;
           const double crossing = minor > 0 ? std::floor(minorHere) : std::ceil(minorHere);
           const double u = minor != 0 ? (crossing - minorPrev) / (minorHere - minorPrev) : 0;
-          if (u > 1e-6 && u < 1 - 1e-6) {  // a crossing strictly inside the step
-            const double dc = metres * (j - 1 + u);
-            const double xc = std::clamp(col + sx * (j - 1 + u), 0.0, w - 1.0);
-            const double yc = std::clamp(row + sy * (j - 1 + u), 0.0, f.height() - 1.0);
-            best = std::max(best, (bilinear(f, xc, yc) - z0 - drop * dc * dc) / dc);
-          }
+          if (u > 1e-6 && u < 1 - 1e-6) visit(j - 1 + u);  // strictly inside the step
+          visit(static_cast<double>(j));
+        }
+        // The rest of the way to the radius: its crossing, if any, and its end.
+        if (reach - steps > 1e-6 && steps >= 1) {
+          const double minorPrev = xMajor ? row + sy * steps : col + sx * steps;
+          const double minorEnd = xMajor ? row + sy * reach : col + sx * reach;
+          const double crossing = minor > 0 ? std::floor(minorEnd) : std::ceil(minorEnd);
+          const double u = minor != 0 ? (crossing - minorPrev) / (minorEnd - minorPrev) : 0;
+          if (u > 1e-6 && u < 1 - 1e-6) visit(steps + u * (reach - steps));
+          visit(reach);
         }
         out[f.index(col, row)] = static_cast<float>(std::atan(best));
       }

@@ -3,11 +3,13 @@
 //
 // The grid is walked along parallel lines in the direction of view, one sample per crossing
 // of a column or row line (where the bilinear surface is linear along the grid line, so the
-// sample is exact, and where its kinks are). Walking a line from its far end, a stack keeps the upper convex hull of the samples
-// seen so far; each sample is pushed and popped at most once. A texel lies between two lines
-// one cell apart: its far field (beyond kNearSteps) is the blend of what the two lines see
-// from its column, by its distance to each (exact on planes); its near field, where half a
-// cell sideways is a large change of azimuth, is marched exactly along its own ray.
+// sample is exact, and where its kinks are). Walking a line from its far end, a stack keeps
+// the upper convex hull (sweep_hull.h) of the samples seen so far; each sample is pushed and
+// popped at most once. A texel lies between two lines one cell apart: its far field (beyond
+// kNearSteps) is the blend of what the two lines see from its column, by its distance to each,
+// each from the texel's own height moved onto the line (exact on planes); its near field,
+// where half a cell sideways is a large change of azimuth, is marched exactly along its own
+// ray, parabola tops between kinks included (sweep_near_field.cpp).
 //
 // Curvature is exact: heights become h(s) - drop s^2, s increasing along the view; the best
 // hull point is unchanged for the texel at s0 and the true slope is the transformed one plus
@@ -18,16 +20,9 @@
 #include <vector>
 
 #include "engine/horizon_methods.h"
+#include "engine/sweep_hull.h"
+#include "engine/sweep_near_field.h"
 
-// The kernels come in two builds of the same source: portable, and with AVX2 where GCC or
-// clang can target it; the AVX2 one runs where the CPU has it (__builtin_cpu_supports).
-// Neither contracts a * b + c into FMA (ISO C++ mode: -ffp-contract=off), so both round
-// alike and give the same bits (checked in horizon_test.cpp).
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
-#define TERRALUX_SWEEP_AVX2 1
-#else
-#define TERRALUX_SWEEP_AVX2 0
-#endif
 
 namespace terralux::detail {
 
@@ -44,244 +39,8 @@ bool avx2() {
 #endif
 }
 
-constexpr float kNone = -std::numeric_limits<float>::infinity();
-// Major-axis steps marched exactly per texel; the lines' hulls supply what lies beyond.
-constexpr int kNearSteps = 6;
-
-// The tangent from a viewpoint nearer than every point of an upper convex hull: the slope to
-// successive hull points, nearest first, is unimodal, so with farther(p) = "point p + 1 is
-// seen at least as high as point p" (true, then false) the answer is the first p in [0, last]
-// where it fails. A few points are walked one by one (most tangents are near), then in
-// doubling strides and by bisection (a valley's tangent to a far ridge passes hundreds).
-template <class Farther>
-[[gnu::always_inline]] inline int tangentStep(int last, Farther&& farther) {
-  constexpr int kLinearSteps = 4;
-  int p = 0;
-  for (int n = 0; n < kLinearSteps && p < last && farther(p); ++n) ++p;
-  if (p >= last || !farther(p)) return p;
-  // farther(q) holds for every q < lo; the answer is the smallest q with !farther(q), or last.
-  int lo = p + 1, hi = last;
-  for (int stride = 1;; stride *= 2) {
-    const int q = lo + (stride - 1);
-    if (q >= last) break;
-    if (!farther(q)) {
-      hi = q;
-      break;
-    }
-    lo = q + 1;
-  }
-  while (lo < hi) {
-    const int mid = lo + (hi - lo) / 2;
-    if (farther(mid))
-      lo = mid + 1;
-    else
-      hi = mid;
-  }
-  return lo;
-}
-
-// Upper convex hull of (s, z) points, s decreasing as points are added.
-class Hull {
- public:
-  explicit Hull(std::size_t capacity) : s_(capacity), z_(capacity) {}
-  void clear() { top_ = -1; }
-  std::size_t capacity() const { return s_.size(); }
-
-  // Adds (s, z), s smaller than every point so far. Points below the chord from the new
-  // point to a farther one can never be a horizon again, so they are popped for good.
-  void push(double s, double z) {
-    while (top_ > 0 &&
-           (z_[top_ - 1] - z) * (s_[top_] - s) >= (z_[top_] - z) * (s_[top_ - 1] - s))
-      --top_;
-    ++top_;
-    s_[top_] = s;
-    z_[top_] = z;
-  }
-
-  // Largest slope from (sq, zq), sq smaller than every point, to any point (-inf if none).
-  float bestSlope(double sq, double zq) const {
-    if (top_ < 0) return kNone;
-    const int i = top_ - tangentStep(top_, [&](int p) {
-      const int k = top_ - p;  // point p from the nearest, k - 1 the next farther
-      return (z_[k - 1] - zq) * (s_[k] - sq) >= (z_[k] - zq) * (s_[k - 1] - sq);
-    });
-    return static_cast<float>((z_[i] - zq) / (s_[i] - sq));
-  }
-
- private:
-  std::vector<double> s_, z_;
-  int top_ = -1;
-};
-
-// Upper convex hull of points appended in increasing s, each append undoable (latest
-// first): the far part of a radius-limited window, which shrinks from its far end.
-class PrefixHull {
- public:
-  explicit PrefixHull(std::size_t capacity) : s_(capacity), z_(capacity), undo_(capacity) {}
-  void clear() { top_ = -1, n_ = 0; }
-  std::size_t capacity() const { return s_.size(); }
-  bool empty() const { return n_ == 0; }
-  double lastS() const { return undo_[n_ - 1].appended; }  // the farthest point still in
-
-  // Adds (s, z), s larger than every point so far; the last points, on or below the chord
-  // from the one before them to the new point, leave the hull until the append is undone.
-  void append(double s, double z) {
-    int t = top_;
-    while (t > 0 && (z_[t] - z_[t - 1]) * (s - s_[t - 1]) <= (z - z_[t - 1]) * (s_[t] - s_[t - 1]))
-      --t;
-    ++t;
-    undo_[n_++] = {top_, s_[t], z_[t], s};
-    s_[t] = s;
-    z_[t] = z;
-    top_ = t;
-  }
-  void undo() {
-    const Undo& u = undo_[--n_];
-    s_[top_] = u.s;
-    z_[top_] = u.z;
-    top_ = u.top;
-  }
-
-  // As Hull::bestSlope; here the nearest point is the first.
-  float bestSlope(double sq, double zq) const {
-    if (top_ < 0) return kNone;
-    const int i = tangentStep(top_, [&](int k) {
-      return (z_[k + 1] - zq) * (s_[k] - sq) >= (z_[k] - zq) * (s_[k + 1] - sq);
-    });
-    return static_cast<float>((z_[i] - zq) / (s_[i] - sq));
-  }
-
- private:
-  struct Undo {
-    int top;
-    double s, z;      // what the append overwrote
-    double appended;  // the s it appended
-  };
-  std::vector<double> s_, z_;
-  std::vector<Undo> undo_;
-  int top_ = -1, n_ = 0;
-};
-
-// The near field of a texel, as a stencil: for an integer row b the ray b + m j meets the
-// same row offsets with the same weights at every column, so each sample is a fixed blend of
-// two grid values at fixed offsets from the texel.
-struct NearStencil {
-  struct Tap {
-    int da, db;        // offset of the first value (major, minor)
-    int dbSecond;      // minor offset of the second value (same column, or next column)
-    bool alongMajor;   // second value at (da + 1, db) instead of (da, db + 1)
-    float w;           // weight of the second value
-    float invDistance; // 1 / distance (metres)
-    float drop;        // drop * distance: the curvature term of the slope
-  };
-  std::vector<Tap> taps;
-  int reach = 0;             // largest major offset
-  int minDb = 0, maxDb = 0;  // minor offsets touched
-};
-
-// `steps` major steps of the ray, and only the taps within `reach` metres of the texel.
-NearStencil nearStencil(double m, double step, double drop, int steps = kNearSteps,
-                        double reach = std::numeric_limits<double>::infinity()) {
-  NearStencil st;
-  for (int j = 1; j <= steps; ++j) {
-    const double y0 = m * (j - 1), y1 = m * j;
-    // The minor crossing strictly inside step j (a kink of the bilinear surface).
-    const double crossing = m > 0 ? std::floor(y1) : std::ceil(y1);
-    const double u = m != 0 ? (crossing - y0) / m : 0;
-    if (u > 1e-6 && u < 1 - 1e-6 && (j - 1 + u) * step <= reach) {
-      const double d = (j - 1 + u) * step;
-      st.taps.push_back({j - 1, static_cast<int>(crossing), static_cast<int>(crossing), true,
-                         static_cast<float>(u), static_cast<float>(1 / d),
-                         static_cast<float>(drop * d)});
-    }
-    double r = std::floor(y1);
-    if (y1 - r > 1 - 1e-6) r += 1;  // within rounding of the next row: that row alone
-    const double frac = y1 - r < 1e-6 ? 0.0 : y1 - r;
-    const double d = j * step;
-    if (d > reach) break;
-    st.taps.push_back({j, static_cast<int>(r), static_cast<int>(r) + (frac > 0 ? 1 : 0), false,
-                       static_cast<float>(frac), static_cast<float>(1 / d),
-                       static_cast<float>(drop * d)});
-  }
-  for (const auto& t : st.taps) {
-    st.reach = std::max(st.reach, t.da + (t.alongMajor ? 1 : 0));
-    st.minDb = std::min(st.minDb, t.db);
-    st.maxDb = std::max({st.maxDb, t.db, t.dbSecond});
-  }
-  return st;
-}
-
-// One row b of the (a, b) grid: best = max(near-field slope, far-field blend), as angles.
-[[gnu::always_inline]] inline void finishRow(const float* grid, const float* fromBelow,
-                                             const float* fromAbove, int na, int nb, int b,
-                                             double m, double step, double drop,
-                                             const NearStencil& st, int aBegin, int aEnd,
-                                             std::vector<float>& best, std::span<float> out) {
-  const std::size_t sna = static_cast<std::size_t>(na);
-  const float* row = grid + static_cast<std::size_t>(b) * sna;
-  const float* below = fromBelow + static_cast<std::size_t>(b) * sna;
-  const float* above = fromAbove + static_cast<std::size_t>(b) * sna;
-  // Far field: the two lines blended by the texel's distance to the line below.
-  for (int a = aBegin; a < aEnd; ++a) {
-    const float fb = static_cast<float>(b - m * a);
-    const float delta = fb - std::floor(fb);
-    const float lo = below[a], hi = above[a];
-    const float both = lo + delta * (hi - lo);
-    float far = lo == kNone ? hi : hi == kNone ? lo : both;
-    far = far == kNone ? kNone : far + static_cast<float>(2.0 * drop * step) * a;
-    best[a] = far;
-  }
-  // Near field, fast where the whole stencil lies inside the grid.
-  const bool rowsInside = b + st.minDb >= 0 && b + st.maxDb <= nb - 1;
-  const int aFast = std::clamp(rowsInside ? na - st.reach : 0, aBegin, aEnd);
-  for (const auto& t : st.taps) {
-    const float* first = grid + static_cast<std::size_t>(b + t.db) * sna + t.da;
-    const float* second =
-        t.alongMajor ? first + 1 : grid + static_cast<std::size_t>(b + t.dbSecond) * sna + t.da;
-    const float w = t.w, inv = t.invDistance, c = t.drop;
-    for (int a = aBegin; a < aFast; ++a) {
-      const float z = first[a] + w * (second[a] - first[a]);
-      best[a] = std::max(best[a], (z - row[a]) * inv - c);
-    }
-  }
-  // The rest (near the edges of the grid): march each ray, stopping where it leaves.
-  for (int a = aFast; a < aEnd; ++a) {
-    for (const auto& t : st.taps) {
-      if (a + t.da + (t.alongMajor ? 1 : 0) > na - 1) break;
-      const int r1 = b + t.db, r2 = b + t.dbSecond;
-      if (r1 < 0 || r1 > nb - 1) break;
-      const float v1 = grid[static_cast<std::size_t>(r1) * sna + a + t.da];
-      float z = v1;
-      if (t.w > 0) {
-        if (!t.alongMajor && (r2 < 0 || r2 > nb - 1)) break;
-        const float v2 = t.alongMajor ? grid[static_cast<std::size_t>(r1) * sna + a + t.da + 1]
-                                      : grid[static_cast<std::size_t>(r2) * sna + a + t.da];
-        z = v1 + t.w * (v2 - v1);
-      }
-      best[a] = std::max(best[a], (z - row[a]) * t.invDistance - t.drop);
-    }
-  }
-  for (int a = aBegin; a < aEnd; ++a) out[a] = fastAtan(best[a]);
-}
-
-void finishRowPortable(const float* grid, const float* fromBelow, const float* fromAbove,
-                       int na, int nb, int b, double m, double step, double drop,
-                       const NearStencil& st, int aBegin, int aEnd, std::vector<float>& best,
-                       std::span<float> out) {
-  finishRow(grid, fromBelow, fromAbove, na, nb, b, m, step, drop, st, aBegin, aEnd, best, out);
-}
-#if TERRALUX_SWEEP_AVX2
-[[gnu::target("avx2")]] void finishRowWide(const float* grid, const float* fromBelow,
-                                           const float* fromAbove, int na, int nb, int b,
-                                           double m, double step, double drop,
-                                           const NearStencil& st, int aBegin, int aEnd,
-                                           std::vector<float>& best, std::span<float> out) {
-  finishRow(grid, fromBelow, fromAbove, na, nb, b, m, step, drop, st, aBegin, aEnd, best, out);
-}
-#else
-constexpr auto finishRowWide = finishRowPortable;
-#endif
-
+constexpr float kNone = kNoHorizonSlope;
+constexpr int kNearSteps = kSweepNearSteps;
 
 // Where the lines of one direction meet column a, the same for every line: line k meets it
 // at k + m a, so its row below is k + whole[a] with the fraction t[a] beyond (exact, from m a
@@ -326,21 +85,27 @@ struct ColumnTable {
 // prefetch of the rows 16 columns ahead gained nothing either. Hence 1.
 constexpr int kLanes = 1;
 // Columns of points held back per lane before they join the hull (kNearSteps of them).
-constexpr int kRing = 8;
+constexpr int kRing = 16;
 static_assert(kRing > kNearSteps && (kRing & (kRing - 1)) == 0);
 
+
+// A column's points of a line, in increasing s: its sample and its crossing.
 struct Pending {
   int count = 0;
   double s[2], z[2];
+  void add(double s_, double z_) {
+    s[count] = s_;
+    z[count++] = z_;
+  }
 };
 
 // A thread's scratch for walking lines, kept across calls (no allocation per line).
 struct WalkScratch {
-  std::vector<Hull> hulls;
+  std::vector<SweepHull> hulls;
   Pending ring[kRing][kLanes];
   void reserve(std::size_t capacity) {
     if (hulls.empty() || hulls.front().capacity() < capacity)
-      hulls.assign(kLanes, Hull(capacity));
+      hulls.assign(kLanes, SweepHull(capacity));
   }
 };
 
@@ -376,14 +141,37 @@ inline bool lineColumns(int na, int nb, double m, long kLo, long kHi, int& aLo, 
   return true;
 }
 
-// The far-field slope a line sees from column a, for the texels either side of it.
-[[gnu::always_inline]] inline void storeSlope(float* fromBelow, float* fromAbove,
-                                              std::size_t sna, int nb, const ColumnTable& col,
-                                              int a, int b0, float slope) {
+// The far-field slopes for the texels either side of a line at column a. The line's own
+// viewpoint, z (its height between the two texels, with curvature's drop), finds the tangent
+// point on its hull; each texel's slope to it is taken from the texel's own height moved onto
+// the line along its column's gradient. On a plane that is z, as before; where the column
+// bends (across a ridge or a gully) the line's interpolated height is not what the texel
+// stands on, and blending two lines' slopes from it left an error of delta (1 - delta) times
+// the column's second difference over the distance, most of the far field's tail on real
+// DEMs. Moved by delta along the central gradient, the viewpoint is z - delta d2h / 2, d2h
+// the second difference at the texel (0 on the grid's first and last rows).
+// `slope` is the line's, to a point 1 / inv away.
+[[gnu::always_inline]] inline void storeTexelSlopes(const float* grid, float* fromBelow,
+                                                    float* fromAbove, std::size_t sna, int nb,
+                                                    const ColumnTable& col, int a, int b0,
+                                                    double slope, double inv) {
+  const double t = col.t[a], line = b0 + t;
+  const int above = b0 + (t > 0 ? 1 : 0);  // texel at or above the line
+  const float* column = grid + a;
+  auto secondDifference = [&](int r) {
+    const int c = std::clamp(r, 1, std::max(1, nb - 2));
+    const float* g = column + static_cast<std::size_t>(c) * sna;
+    const double d2h =
+        static_cast<double>(g[-static_cast<std::ptrdiff_t>(sna)]) - 2.0 * g[0] + g[sna];
+    return r >= 1 && r <= nb - 2 ? d2h : 0.0;
+  };
   const std::size_t c = static_cast<std::size_t>(a);
-  const int above = b0 + (col.t[a] > 0 ? 1 : 0);  // texel at or above the line
-  if (above <= nb - 1) fromBelow[static_cast<std::size_t>(above) * sna + c] = slope;
-  if (above >= 1) fromAbove[static_cast<std::size_t>(above - 1) * sna + c] = slope;
+  if (above <= nb - 1)
+    fromBelow[static_cast<std::size_t>(above) * sna + c] =
+        static_cast<float>(slope + 0.5 * (above - line) * secondDifference(above) * inv);
+  if (above >= 1)
+    fromAbove[static_cast<std::size_t>(above - 1) * sna + c] = static_cast<float>(
+        slope + 0.5 * (line - (above - 1)) * secondDifference(above - 1) * inv);
 }
 
 // Where line k crosses a minor grid line between columns a and a + 1 the bilinear surface
@@ -395,8 +183,7 @@ inline bool lineColumns(int na, int nb, double m, long kLo, long kHi, int& aLo, 
   const long crossing = k + col.crossRow[a];
   if (crossing < 0 || crossing > nb - 1) return;
   const float* g = grid + static_cast<std::size_t>(crossing) * sna + static_cast<std::size_t>(a);
-  p.s[p.count] = col.sc[a];
-  p.z[p.count++] = g[0] + col.u[a] * (g[1] - g[0]) - col.dropSc[a];
+  p.add(col.sc[a], g[0] + col.u[a] * (g[1] - g[0]) - col.dropSc[a]);
 }
 
 // The lines [kFirst, kFirst + lanes) of one direction, walked together from their far ends:
@@ -426,11 +213,10 @@ inline bool lineColumns(int na, int nb, double m, long kLo, long kHi, int& aLo, 
       double z;
       int b0;
       if (lineSample(grid, sna, nb, col, kFirst + j, a, z, b0)) {
-        storeSlope(fromBelow, fromAbove, sna, nb, col, a, b0,
-                   w.hulls[j].bestSlope(col.s[a], z));
-        p.s[0] = col.s[a];
-        p.z[0] = z;
-        p.count = 1;
+        double slope, inv;  // nothing seen: the slopes stay kNone
+        if (w.hulls[j].bestSlope(col.s[a], z, slope, inv))
+          storeTexelSlopes(grid, fromBelow, fromAbove, sna, nb, col, a, b0, slope, inv);
+        p.add(col.s[a], z);
       }
       addCrossing(grid, sna, nb, col, kFirst + j, a, p);
     }
@@ -439,13 +225,13 @@ inline bool lineColumns(int na, int nb, double m, long kLo, long kHi, int& aLo, 
 
 // A thread's scratch for a radius-limited walk, kept across calls.
 struct LimitedScratch {
-  Hull near{0};
-  PrefixHull far{0};
+  SweepHull near{0};
+  SweepPrefixHull far{0};
   std::vector<Pending> points;  // per column
   void reserve(int na, int block) {
     const std::size_t capacity = 2 * static_cast<std::size_t>(block) + 2;
-    if (near.capacity() < capacity) near = Hull(capacity);
-    if (far.capacity() < capacity) far = PrefixHull(capacity);
+    if (near.capacity() < capacity) near = SweepHull(capacity);
+    if (far.capacity() < capacity) far = SweepPrefixHull(capacity);
     if (points.size() < static_cast<std::size_t>(na)) points.resize(na);
   }
 };
@@ -493,7 +279,11 @@ struct LimitedScratch {
       const double s = col.s[a];
       // The window ends between two vertices of the line (in column a + radiusSteps or the
       // next): the profile cut there, linear between them, is a candidate too.
-      float best = kNone;
+      // The largest slope and 1 / its distance, of the cut and the two hulls' tangents.
+      double best = -std::numeric_limits<double>::infinity(), inverse = 0;
+      auto consider = [&](double slope, double inv) {
+        if (slope > best) best = slope, inverse = inv;
+      };
       const int cut = a + static_cast<int>(radiusSteps);
       if (cut + 1 <= aHi) {
         double vs[4], vz[4];
@@ -506,11 +296,13 @@ struct LimitedScratch {
         for (int i = 0; i + 1 < n; ++i)
           if (vs[i] <= limit && vs[i + 1] > limit) {
             const double zc = vz[i] + (vz[i + 1] - vz[i]) * (limit - vs[i]) / (vs[i + 1] - vs[i]);
-            best = static_cast<float>((zc - z) * invRadius);  // limit - s = radius
+            consider((zc - z) * invRadius, invRadius);  // limit - s = radius
           }
       }
-      if (block > 0) best = std::max({best, w.near.bestSlope(s, z), w.far.bestSlope(s, z)});
-      storeSlope(fromBelow, fromAbove, sna, nb, col, a, b0, best);
+      double slope, inv;
+      if (block > 0 && w.near.bestSlope(s, z, slope, inv)) consider(slope, inv);
+      if (block > 0 && w.far.bestSlope(s, z, slope, inv)) consider(slope, inv);
+      if (inverse > 0) storeTexelSlopes(grid, fromBelow, fromAbove, sna, nb, col, a, b0, best, inverse);
       here.s[0] = s;
       here.z[0] = z;
       here.count = 1;
@@ -688,6 +480,7 @@ std::size_t sweep(const Heightfield& f, std::span<const double> azimuths, double
     const bool nearOnly = radiusSteps < kNearSteps + 1;
     const int block = limited && !nearOnly ? static_cast<int>(radiusSteps) - kNearSteps : 0;
     static_assert(kNearSteps >= 1);
+
     if (kLast >= kFirst) {
       const ColumnTable table(na, m, step, drop);
       const bool wide = avx2();
@@ -726,7 +519,7 @@ std::size_t sweep(const Heightfield& f, std::span<const double> azimuths, double
     const NearStencil stencil = nearOnly ? nearStencil(m, step, drop, kNearSteps + 1, radius)
                                 : nearStencil(m, step, drop, kNearSteps, radius);
     const std::span<float> out = outputs[d];
-    const auto finish = avx2() ? finishRowWide : finishRowPortable;
+    const bool wideFinish = avx2();
     if (dirty) {
       // Only the affected texels, written straight to their place in the output.
       std::atomic<std::size_t> count{0};
@@ -736,8 +529,8 @@ std::size_t sweep(const Heightfield& f, std::span<const double> azimuths, double
         for (std::size_t b = b0; b < b1; ++b) {
           const auto [aBegin, aEnd] = affected.columns(static_cast<int>(b), m);
           if (aBegin >= aEnd) continue;
-          finish(grid.get(), fromBelow.get(), fromAbove.get(), na, nb, static_cast<int>(b), m,
-                 step, drop, stencil, aBegin, aEnd, best, row);
+          finishSweepRow(wideFinish, grid.get(), fromBelow.get(), fromAbove.get(), na, nb,
+                         static_cast<int>(b), m, step, drop, stencil, aBegin, aEnd, best, row);
           for (int a = aBegin; a < aEnd; ++a) {
             const int aa = l.flip ? na - 1 - a : a;
             out[l.xMajor ? f.index(aa, static_cast<int>(b)) : f.index(static_cast<int>(b), aa)] =
@@ -757,8 +550,9 @@ std::size_t sweep(const Heightfield& f, std::span<const double> azimuths, double
         float* dst = l.xMajor && !l.flip ? out.data() + b * sna
                      : l.xMajor          ? row.data()
                                          : result.get() + b * sna;
-        finish(grid.get(), fromBelow.get(), fromAbove.get(), na, nb, static_cast<int>(b), m,
-               step, drop, stencil, 0, na, best, std::span<float>(dst, sna));
+        finishSweepRow(wideFinish, grid.get(), fromBelow.get(), fromAbove.get(), na, nb,
+                       static_cast<int>(b), m, step, drop, stencil, 0, na, best,
+                       std::span<float>(dst, sna));
         if (l.xMajor && l.flip)
           for (int a = 0; a < na; ++a) out[b * sna + (na - 1 - a)] = row[a];
       }

@@ -97,9 +97,10 @@ TEST(SweepRadius, EqualsReferenceWithTheSameRadiusOnAWall) {
 
 // On relief the sweep's far field is the blend of two lines, not the texel's own ray, and it
 // errs against the reference with or without a radius; the radius may add the cut's error
-// (the reference's last sub-step short of it, see above): the limited sweep's mean and 99th
-// percentile error against the limited reference stay within 1.3 times the unlimited sweep's
-// against the unlimited reference, on the same texels (measured 1.20 and 1.05 on the fractal).
+// (linear between two vertices of the line, where the surface is a parabola): the limited
+// sweep's mean and 99th percentile error against the limited reference stay within 1.3 times
+// the unlimited sweep's against the unlimited reference, on the same texels (measured 1.07
+// and 1.05 on the fractal, now that the reference samples the cut too).
 void expectLikeTheUnlimitedSweep(const Heightfield& f, double radius, const char* what) {
   HorizonOptions unlimited, limited;
   limited.max_distance = radius;

@@ -1,0 +1,190 @@
+// The sweep's near field: each texel's own ray over its first kSweepNearSteps major steps,
+// at every kink of the bilinear surface (taps) and at the top of each cell's parabola
+// between them (segments), as fixed stencils vectorised along a row.
+#include "engine/sweep_near_field.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "engine/math.h"
+#include "engine/sweep_hull.h"
+
+namespace terralux::detail {
+
+// `steps` major steps of the ray, and only the taps within `reach` metres of the texel.
+NearStencil nearStencil(double m, double step, double drop, int steps, double reach) {
+  NearStencil st;
+  for (int j = 1; j <= steps; ++j) {
+    const double y0 = m * (j - 1), y1 = m * j;
+    // The minor crossing strictly inside step j (a kink of the bilinear surface).
+    const double crossing = m > 0 ? std::floor(y1) : std::ceil(y1);
+    const double u = m != 0 ? (crossing - y0) / m : 0;
+    if (u > 1e-6 && u < 1 - 1e-6 && (j - 1 + u) * step <= reach) {
+      const double d = (j - 1 + u) * step;
+      st.taps.push_back({j - 1, static_cast<int>(crossing), static_cast<int>(crossing), true,
+                         static_cast<float>(u), static_cast<float>(1 / d),
+                         static_cast<float>(drop * d), static_cast<float>(d)});
+    }
+    double r = std::floor(y1);
+    if (y1 - r > 1 - 1e-6) r += 1;  // within rounding of the next row: that row alone
+    const double frac = y1 - r < 1e-6 ? 0.0 : y1 - r;
+    const double d = j * step;
+    if (d > reach) break;
+    st.taps.push_back({j, static_cast<int>(r), static_cast<int>(r) + (frac > 0 ? 1 : 0), false,
+                       static_cast<float>(frac), static_cast<float>(1 / d),
+                       static_cast<float>(drop * d), static_cast<float>(d)});
+  }
+  // Successive taps bound one cell each: the one around the ray's midpoint between them.
+  for (std::size_t i = 1; i < st.taps.size(); ++i) {
+    const NearStencil::Tap &p = st.taps[i - 1], &q = st.taps[i];
+    const double mid = 0.5 * (p.distance + q.distance) / step;  // major steps
+    NearStencil::Segment s;
+    s.from = static_cast<int>(i - 1);
+    s.to = static_cast<int>(i);
+    s.da = static_cast<int>(std::floor(mid));
+    s.db = static_cast<int>(std::floor(m * mid));
+    s.twistScale = static_cast<float>(m / (step * step));
+    s.d1 = p.distance;
+    s.d2 = q.distance;
+    s.invLength = 1.0f / (q.distance - p.distance);
+    st.segments.push_back(s);
+  }
+  for (const auto& t : st.taps) {
+    st.reach = std::max(st.reach, t.da + (t.alongMajor ? 1 : 0));
+    st.minDb = std::min(st.minDb, t.db);
+    st.maxDb = std::max({st.maxDb, t.db, t.dbSecond});
+  }
+  for (const auto& s : st.segments) {
+    st.reach = std::max(st.reach, s.da + 1);
+    st.minDb = std::min(st.minDb, s.db);
+    st.maxDb = std::max(st.maxDb, s.db + 1);
+  }
+  return st;
+}
+
+namespace {
+
+// One row b of the (a, b) grid: best = max(near-field slope, far-field blend), as angles.
+[[gnu::always_inline]] inline void finishRow(const float* grid, const float* fromBelow,
+                                             const float* fromAbove, int na, int nb, int b,
+                                             double m, double step, double drop,
+                                             const NearStencil& st, int aBegin, int aEnd,
+                                             std::vector<float>& best, std::span<float> out) {
+  const std::size_t sna = static_cast<std::size_t>(na);
+  const float* row = grid + static_cast<std::size_t>(b) * sna;
+  const float* below = fromBelow + static_cast<std::size_t>(b) * sna;
+  const float* above = fromAbove + static_cast<std::size_t>(b) * sna;
+  // Far field: the two lines blended by the texel's distance to the line below.
+  for (int a = aBegin; a < aEnd; ++a) {
+    const float fb = static_cast<float>(b - m * a);
+    const float delta = fb - std::floor(fb);
+    const float lo = below[a], hi = above[a];
+    const float both = lo + delta * (hi - lo);
+    float far = lo == kNoHorizonSlope ? hi : hi == kNoHorizonSlope ? lo : both;
+    far =
+        far == kNoHorizonSlope ? kNoHorizonSlope : far + static_cast<float>(2.0 * drop * step) * a;
+    best[a] = far;
+  }
+  // Tap t's height for the texel at column a; false where it is off the grid.
+  auto tapValue = [&](const NearStencil::Tap& t, int a, float& z) {
+    if (a + t.da + (t.alongMajor ? 1 : 0) > na - 1) return false;
+    const int r1 = b + t.db, r2 = b + t.dbSecond;
+    if (r1 < 0 || r1 > nb - 1) return false;
+    const float v1 = grid[static_cast<std::size_t>(r1) * sna + a + t.da];
+    z = v1;
+    if (t.w > 0) {
+      if (!t.alongMajor && (r2 < 0 || r2 > nb - 1)) return false;
+      const float v2 = t.alongMajor ? grid[static_cast<std::size_t>(r1) * sna + a + t.da + 1]
+                                    : grid[static_cast<std::size_t>(r2) * sna + a + t.da];
+      z = v1 + t.w * (v2 - v1);
+    }
+    return true;
+  };
+  // Near field, fast where the whole stencil lies inside the grid.
+  const bool rowsInside = b + st.minDb >= 0 && b + st.maxDb <= nb - 1;
+  const int aFast = std::clamp(rowsInside ? na - st.reach : 0, aBegin, aEnd);
+  for (const auto& t : st.taps) {
+    const float* first = grid + static_cast<std::size_t>(b + t.db) * sna + t.da;
+    const float* second =
+        t.alongMajor ? first + 1 : grid + static_cast<std::size_t>(b + t.dbSecond) * sna + t.da;
+    const float w = t.w, inv = t.invDistance, c = t.drop;
+    for (int a = aBegin; a < aFast; ++a) {
+      const float z = first[a] + w * (second[a] - first[a]);
+      best[a] = std::max(best[a], (z - row[a]) * inv - c);
+    }
+  }
+  const float dropF = static_cast<float>(drop);
+  for (const auto& s : st.segments) {
+    const NearStencil::Tap &p = st.taps[s.from], &q = st.taps[s.to];
+    const float* p1 = grid + static_cast<std::size_t>(b + p.db) * sna + p.da;
+    const float* p2 =
+        p.alongMajor ? p1 + 1 : grid + static_cast<std::size_t>(b + p.dbSecond) * sna + p.da;
+    const float* q1 = grid + static_cast<std::size_t>(b + q.db) * sna + q.da;
+    const float* q2 =
+        q.alongMajor ? q1 + 1 : grid + static_cast<std::size_t>(b + q.dbSecond) * sna + q.da;
+    const float* c0 = grid + static_cast<std::size_t>(b + s.db) * sna + s.da;  // cell corners
+    const float* c1 = c0 + sna;
+    const float pw = p.w, qw = q.w, d1 = s.d1, d2 = s.d2, invLength = s.invLength,
+                scale = s.twistScale;
+    // Only best is written, and it aliases none of the grid's rows: say so, or the alias
+    // checks for eight pointers stop the loop from vectorising.
+#pragma GCC ivdep
+    for (int a = aBegin; a < aFast; ++a) {
+      const float z1 = p1[a] + pw * (p2[a] - p1[a]), z2 = q1[a] + qw * (q2[a] - q1[a]);
+      const float twist = (c1[a + 1] - c1[a]) - (c0[a + 1] - c0[a]);
+      best[a] = std::max(
+          best[a], parabolaPeakSlope(d1, z1, d2, z2, invLength, twist * scale, row[a], dropF));
+    }
+  }
+  // The rest (near the edges of the grid): march each ray, stopping where it leaves.
+  for (int a = aFast; a < aEnd; ++a) {
+    int inside = 0;  // taps on the grid, the first ones
+    for (const auto& t : st.taps) {
+      float z;
+      if (!tapValue(t, a, z)) break;
+      best[a] = std::max(best[a], (z - row[a]) * t.invDistance - t.drop);
+      ++inside;
+    }
+    for (const auto& s : st.segments) {
+      if (s.to >= inside || a + s.da + 1 > na - 1 || b + s.db < 0 || b + s.db + 1 > nb - 1) break;
+      float z1 = 0, z2 = 0;  // both taps are inside (s.to < inside)
+      tapValue(st.taps[s.from], a, z1);
+      tapValue(st.taps[s.to], a, z2);
+      const float* c0 = grid + static_cast<std::size_t>(b + s.db) * sna + a + s.da;
+      const float twist = (c0[sna + 1] - c0[sna]) - (c0[1] - c0[0]);
+      best[a] =
+          std::max(best[a], parabolaPeakSlope(s.d1, z1, s.d2, z2, s.invLength, twist * s.twistScale,
+                                              row[a], static_cast<float>(drop)));
+    }
+  }
+  for (int a = aBegin; a < aEnd; ++a) out[a] = fastAtan(best[a]);
+}
+
+void finishRowPortable(const float* grid, const float* fromBelow, const float* fromAbove, int na,
+                       int nb, int b, double m, double step, double drop, const NearStencil& st,
+                       int aBegin, int aEnd, std::vector<float>& best, std::span<float> out) {
+  finishRow(grid, fromBelow, fromAbove, na, nb, b, m, step, drop, st, aBegin, aEnd, best, out);
+}
+#if TERRALUX_SWEEP_AVX2
+[[gnu::target("avx2")]] void finishRowWide(const float* grid, const float* fromBelow,
+                                           const float* fromAbove, int na, int nb, int b, double m,
+                                           double step, double drop, const NearStencil& st,
+                                           int aBegin, int aEnd, std::vector<float>& best,
+                                           std::span<float> out) {
+  finishRow(grid, fromBelow, fromAbove, na, nb, b, m, step, drop, st, aBegin, aEnd, best, out);
+}
+#else
+constexpr auto finishRowWide = finishRowPortable;
+#endif
+
+}  // namespace
+
+void finishSweepRow(bool wide, const float* grid, const float* fromBelow, const float* fromAbove,
+                    int na, int nb, int b, double m, double step, double drop,
+                    const NearStencil& stencil, int aBegin, int aEnd, std::vector<float>& best,
+                    std::span<float> out) {
+  (wide ? finishRowWide : finishRowPortable)(grid, fromBelow, fromAbove, na, nb, b, m, step, drop,
+                                             stencil, aBegin, aEnd, best, out);
+}
+
+}  // namespace terralux::detail
