@@ -56,40 +56,82 @@ double levelHeight(const HeightLevel& l, double x, double y) {
   return detail::bilinear(*l.field, x, y);
 }
 
-// The steepest slope beyond far.near_distance from base point (bx, by) at height h0, along
-// one azimuth, over the levels (finest first).
-FarSlope steepestFarSlope(const std::vector<HeightLevel>& levels, double bx, double by,
-                          double h0, double azimuth, double baseDx, double baseDy,
-                          int window_factor, const FarFieldOptions& far,
-                          const HorizonOptions& options) {
+// The distances a far-field ray samples, the same for every ray of one call: from
+// far.near_distance outwards in steps that grow with the distance, and the level each reads.
+struct FarSteps {
+  std::vector<double> t;
+  std::vector<std::size_t> level;  // the finest level whose cell suits the step
+};
+
+FarSteps farSteps(const std::vector<HeightLevel>& levels, double baseDx, double baseDy,
+                  int window_factor, const FarFieldOptions& far, const HorizonOptions& options) {
   const double cell = std::min(baseDx, baseDy);
-  const double drop = options.dropCoefficient();
-  double vx = std::sin(azimuth) / baseDx, vy = -std::cos(azimuth) / baseDy;  // base units / m
-  if (std::fabs(vx) < 1e-12 / baseDx) vx = 0;
-  if (std::fabs(vy) < 1e-12 / baseDy) vy = 0;
-  FarSlope best;
-  std::size_t level = 0;
   // Around a level that wraps, a ray east or west would go on for ever: one turn at most.
   double reach = options.max_distance;
   for (const HeightLevel& l : levels)
     if (l.wrap > 0) reach = std::min(reach, static_cast<double>(l.wrap) * l.factor * baseDx);
+  // A ray that never leaves the terrain still ends: a level has finitely many samples.
+  double across = 0;
+  for (const HeightLevel& l : levels)
+    across = std::max(across, (l.field->width() + l.field->height() + 2.0 * (l.col0 + l.row0)) *
+                                  l.factor * std::max(baseDx, baseDy));
+  reach = std::min(reach, 2 * across);
+  FarSteps s;
+  std::size_t level = 0;
   for (double t = far.near_distance; t <= reach;) {
     const double step = std::max(t / far.steps_per_octave, cell * window_factor);
     while (level + 1 < levels.size() && levels[level + 1].factor * cell * kOversample <= step)
       ++level;
+    s.t.push_back(t);
+    s.level.push_back(level);
+    t += step;
+  }
+  return s;
+}
+
+// One ray's base-sample offsets at each of the steps' distances.
+struct FarRay {
+  std::vector<double> dcol, drow;
+};
+
+void farRay(const FarSteps& s, double baseRow, double azimuth, double baseDx, double baseDy,
+            const FarFieldOptions& far, FarRay& ray) {
+  ray.dcol.resize(s.t.size());
+  ray.drow.resize(s.t.size());
+  if (far.paths) {
+    far.paths->offsets(baseRow, azimuth, s.t, ray.dcol, ray.drow);
+    return;
+  }
+  double vx = std::sin(azimuth) / baseDx, vy = -std::cos(azimuth) / baseDy;  // base units / m
+  if (std::fabs(vx) < 1e-12 / baseDx) vx = 0;
+  if (std::fabs(vy) < 1e-12 / baseDy) vy = 0;
+  for (std::size_t i = 0; i < s.t.size(); ++i) {
+    ray.dcol[i] = s.t[i] * vx;
+    ray.drow[i] = s.t[i] * vy;
+  }
+}
+
+// The steepest slope beyond far.near_distance from base point (bx, by) at height h0 along
+// one ray, over the levels (finest first).
+FarSlope steepestFarSlope(const std::vector<HeightLevel>& levels, const FarSteps& s,
+                          const FarRay& ray, double bx, double by, double h0, double drop) {
+  FarSlope best;
+  std::size_t level = 0;
+  for (std::size_t i = 0; i < s.t.size(); ++i) {
+    const double t = s.t[i];
+    level = std::max(level, s.level[i]);
     // Rays run outwards, so a level's window once left is left for good.
     double x = 0, y = 0;
     for (; level < levels.size(); ++level) {
       const HeightLevel& l = levels[level];
-      x = wrappedColumn(l, (bx + t * vx) / l.factor - l.col0);
-      y = (by + t * vy) / l.factor - l.row0;
+      x = wrappedColumn(l, (bx + ray.dcol[i]) / l.factor - l.col0);
+      y = (by + ray.drow[i]) / l.factor - l.row0;
       const double last = l.wrap == l.field->width() ? l.wrap : l.field->width() - 1;
       if (x >= 0 && y >= 0 && x <= last && y <= l.field->height() - 1) break;
     }
     if (level == levels.size()) break;  // beyond the terrain
     const double slope = (levelHeight(levels[level], x, y) - drop * t * t - h0) / t;
     if (slope > best.slope) best = {slope, t};
-    t += step;
   }
   return best;
 }
@@ -105,9 +147,11 @@ double farHorizon(const std::vector<HeightLevel>& levels, double baseCol, double
                   double height, double azimuth, double baseDx, double baseDy, int windowFactor,
                   const FarFieldOptions& far, const HorizonOptions& options) {
   checkFarOptions(far);
-  return std::atan(steepestFarSlope(levels, baseCol, baseRow, height, azimuth, baseDx, baseDy,
-                                    windowFactor, far, options)
-                       .slope);
+  const FarSteps s = farSteps(levels, baseDx, baseDy, windowFactor, far, options);
+  FarRay ray;
+  farRay(s, baseRow, azimuth, baseDx, baseDy, far, ray);
+  return std::atan(
+      steepestFarSlope(levels, s, ray, baseCol, baseRow, height, options.dropCoefficient()).slope);
 }
 
 void addFarField(HorizonField& horizons, const Heightfield& window, int base_col, int base_row,
@@ -128,17 +172,23 @@ void addFarField(HorizonField& horizons, const Heightfield& window, int base_col
   const std::size_t nc = cols.size(), nr = rows.size();
   std::vector<FarSlope> at(nc * nr * d);
 
-  // March each direction outwards from near_distance in steps that grow with the distance.
+  // March each direction outwards from near_distance in steps that grow with the distance;
+  // a ray's path depends on its row and azimuth only, so it serves the whole row.
+  const FarSteps steps = farSteps(levels, baseDx, baseDy, window_factor, far, options);
+  const double drop = options.dropCoefficient();
   executor.parallelFor(nr, [&](std::size_t begin, std::size_t end) {
-    for (std::size_t j = begin; j < end; ++j)
-      for (std::size_t i = 0; i < nc; ++i) {
-        const double bx = base_col + static_cast<double>(cols[i]) * window_factor;
-        const double by = base_row + static_cast<double>(rows[j]) * window_factor;
-        const double h0 = window.at(cols[i], rows[j]);
-        for (int k = 0; k < d; ++k)
-          at[(j * nc + i) * d + k] = steepestFarSlope(levels, bx, by, h0, horizons.azimuth(k),
-                                                      baseDx, baseDy, window_factor, far, options);
+    FarRay ray;
+    for (std::size_t j = begin; j < end; ++j) {
+      const double by = base_row + static_cast<double>(rows[j]) * window_factor;
+      for (int k = 0; k < d; ++k) {
+        farRay(steps, by, horizons.azimuth(k), baseDx, baseDy, far, ray);
+        for (std::size_t i = 0; i < nc; ++i) {
+          const double bx = base_col + static_cast<double>(cols[i]) * window_factor;
+          at[(j * nc + i) * d + k] =
+              steepestFarSlope(levels, steps, ray, bx, by, window.at(cols[i], rows[j]), drop);
+        }
       }
+    }
   });
 
   // Interpolate to every sample, moving each corner's slope to the sample's own height.

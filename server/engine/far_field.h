@@ -4,6 +4,7 @@
 // method; addFarField raises those horizons to what lies beyond the window.
 #pragma once
 
+#include <span>
 #include <vector>
 
 #include "engine/executor.h"
@@ -25,6 +26,20 @@ struct HeightLevel {
   int wrap = 0;  // 0: the level ends at its first and last columns
 };
 
+// How far-field rays cross the base grid. Without one (FarFieldOptions::paths null) a ray runs
+// straight in the grid at the window's cell size: on a geographic grid a straight line in
+// (longitude, latitude), which leaves the great circle of its start azimuth by about
+// d^2 |sin azimuth| tan(latitude) / 2R (docs/accuracy-and-speed.md, "Geodesic far field").
+class FarRayPaths {
+ public:
+  virtual ~FarRayPaths() = default;
+  // Base-sample offsets (dcol, drow) from a ray's start on base row `row` along `azimuth`
+  // (radians clockwise from north), at each of `distances` (metres along the ray,
+  // increasing): the same for every column of a row. Thread-safe.
+  virtual void offsets(double row, double azimuth, std::span<const double> distances,
+                       std::span<double> dcol, std::span<double> drow) const = 0;
+};
+
 struct FarFieldOptions {
   // Metres: terrain nearer than this is the near field's; the far field starts here.
   double near_distance = 0;
@@ -37,6 +52,9 @@ struct FarFieldOptions {
   // falls with distance, so the spacing may grow with it (tests/stability: a mountain just
   // beyond a 32-sample apron is 0.69 degrees mean off at spacing 8, 0.24 at 4).
   int spacing = 0;
+  // Where rays run (not owned; null: straight in the grid). Geographic rasters pass
+  // geo::GeodesicRays, so that rays follow geodesics and distances are geodesic.
+  const FarRayPaths* paths = nullptr;
 };
 
 // Window sample (c, r) lies on base sample (base_col + c * window_factor,
