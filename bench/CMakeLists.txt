@@ -86,3 +86,13 @@ if(TERRALUX_BUILD_TOOLS AND TERRALUX_BUILD_TESTS AND NOT TERRALUX_SANITIZE)
   set_tests_properties(lightmap_target PROPERTIES LABELS accuracy TIMEOUT 300
     SKIP_REGULAR_EXPRESSION "skipped:")
 endif()
+
+if(TERRALUX_BUILD_TOOLS)
+  # Straight against geodesic far-field rays on geographic rasters (docs/accuracy-and-speed.md).
+  list(APPEND CMAKE_MODULE_PATH /usr/share/cmake/geographiclib)
+  find_package(GeographicLib REQUIRED)
+  add_executable(far_field_geodesy far_field_geodesy.cpp)
+  target_include_directories(far_field_geodesy PRIVATE ${GeographicLib_INCLUDE_DIRS})
+  target_link_libraries(far_field_geodesy PRIVATE terralux_geo ${GeographicLib_LIBRARIES}
+    terralux_warnings)
+endif()

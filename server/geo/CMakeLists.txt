@@ -8,6 +8,7 @@ add_library(terralux_geo
   raster_io.cpp
   raster_source.cpp
   convergence.cpp
+  geodesic_rays.cpp
   exr_io.cpp
   sun_position.cpp
 )

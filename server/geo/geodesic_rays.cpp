@@ -1,0 +1,44 @@
+#include "geo/geodesic_rays.h"
+
+#include <GeographicLib/Geodesic.hpp>
+#include <GeographicLib/GeodesicLine.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "engine/errors.h"
+
+namespace terralux::geo {
+
+GeodesicRays::GeodesicRays(const std::array<double, 6>& g)
+    : lat0_(g[3] + g[5] / 2), dlat_(g[5]), dlon_(g[1]) {
+  if (g[2] != 0 || g[4] != 0 || !(dlon_ != 0) || !(dlat_ != 0) || !std::isfinite(lat0_))
+    throw InvalidInput("geodesic rays: a north-up geographic grid is needed");
+}
+
+void GeodesicRays::offsets(double row, double azimuth, std::span<const double> distances,
+                           std::span<double> dcol, std::span<double> drow) const {
+  using GeographicLib::Geodesic;
+  const double lat = lat0_ + dlat_ * row;
+  // A start past a pole (a row beyond the raster's edge) has no geodesic: NaN, nowhere.
+  if (!(std::fabs(lat) <= 90)) {
+    std::fill(dcol.begin(), dcol.end(), std::numeric_limits<double>::quiet_NaN());
+    std::fill(drow.begin(), drow.end(), std::numeric_limits<double>::quiet_NaN());
+    return;
+  }
+  const unsigned caps =
+      Geodesic::LATITUDE | Geodesic::LONGITUDE | Geodesic::LONG_UNROLL | Geodesic::DISTANCE_IN;
+  const GeographicLib::GeodesicLine line(Geodesic::WGS84(), lat, 0,
+                                         azimuth * 180 / 3.14159265358979323846, caps);
+  for (std::size_t i = 0; i < distances.size(); ++i) {
+    double lat2 = 0, lon2 = 0, unused = 0;
+    // Unrolled: a ray that passes a pole goes on 180 degrees of longitude away, not back.
+    line.GenPosition(false, distances[i], caps, lat2, lon2, unused, unused, unused, unused,
+                     unused, unused);
+    dcol[i] = lon2 / dlon_;
+    drow[i] = (lat2 - lat) / dlat_;
+  }
+}
+
+}  // namespace terralux::geo
