@@ -88,6 +88,9 @@ class ServedTerrain {
   Heightfield heights(int level, const Window& w, std::uint64_t* version = nullptr) const;
   // The held levels as a height pyramid for the far field (factors relative to level 0).
   const std::vector<HeightLevel>& farField() const { return farField_; }
+  // Where far-field rays run over level 0: along WGS 84 geodesics on a geographic raster,
+  // straight in the grid (null) otherwise.
+  const FarRayPaths* farRays() const { return farRays_.get(); }
 
   int tilesX(int level) const;
   int tilesY(int level) const;
@@ -128,6 +131,7 @@ class ServedTerrain {
   int firstHeld_ = 0;
   std::vector<Heightfield> held_;  // levels firstHeld_, firstHeld_ + 1, ...
   std::vector<HeightLevel> farField_;
+  std::unique_ptr<const FarRayPaths> farRays_;
   std::atomic<double> minHeight_{0}, maxHeight_{0};
   double convergenceDeg_ = 0;
   bool wraps_ = false;  // geo::wrapsEastWest

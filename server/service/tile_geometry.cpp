@@ -77,6 +77,7 @@ std::unique_ptr<TileSurroundings> tileSurroundings(const ServedTerrain& terrain,
   out->factor = 1 << level;
   // The region lies at least (apron - margin) samples inside the near window.
   out->far.near_distance = (apron - margin) * std::min(s.dx, s.dy);
+  out->far.paths = terrain.farRays();
   // A clipmap for the far field: the near window itself, then for each level not held a
   // window reaching kClipReach of its samples beyond the region (where the far field
   // moves on to the next level), then the held levels.
@@ -171,6 +172,8 @@ ComputedGeometry computeGeometry(const ServedTerrain& terrain, int level,
                                static_cast<double>(around->far.steps_per_octave),
                                static_cast<double>(around->far.spacing)};
       context = hashBytes(where, sizeof where, context);
+      // Geodesic rays give other far fields than the straight ones cached before them.
+      if (around->far.paths) context = hashBytes("geodesic", 8, context);
     }
     diskKey = horizonKey(terrain.name() + "/" + std::to_string(tile->first) + "," +
                              std::to_string(tile->second) + (far ? "" : "/near"),
