@@ -92,7 +92,8 @@ if(TERRALUX_BUILD_TOOLS)
   list(APPEND CMAKE_MODULE_PATH /usr/share/cmake/geographiclib)
   find_package(GeographicLib REQUIRED)
   add_executable(far_field_geodesy far_field_geodesy.cpp)
-  target_include_directories(far_field_geodesy PRIVATE ${GeographicLib_INCLUDE_DIRS})
+  target_include_directories(far_field_geodesy PRIVATE ${GeographicLib_INCLUDE_DIRS}
+    ${PROJECT_SOURCE_DIR}/tests)  # geodesic_scene.h
   target_link_libraries(far_field_geodesy PRIVATE terralux_geo ${GeographicLib_LIBRARIES}
     terralux_warnings)
 endif()

@@ -66,10 +66,13 @@ struct FarSteps {
 FarSteps farSteps(const std::vector<HeightLevel>& levels, double baseDx, double baseDy,
                   int window_factor, const FarFieldOptions& far, const HorizonOptions& options) {
   const double cell = std::min(baseDx, baseDy);
-  // Around a level that wraps, a ray east or west would go on for ever: one turn at most.
+  // Around a level that wraps, a straight ray east or west would go on for ever (one turn of
+  // its row at most); paths say when theirs come back.
   double reach = options.max_distance;
-  for (const HeightLevel& l : levels)
-    if (l.wrap > 0) reach = std::min(reach, static_cast<double>(l.wrap) * l.factor * baseDx);
+  if (far.paths) reach = std::min(reach, far.paths->turn());
+  else
+    for (const HeightLevel& l : levels)
+      if (l.wrap > 0) reach = std::min(reach, static_cast<double>(l.wrap) * l.factor * baseDx);
   // A ray that never leaves the terrain still ends: a level has finitely many samples.
   double across = 0;
   for (const HeightLevel& l : levels)
@@ -119,6 +122,7 @@ FarSlope steepestFarSlope(const std::vector<HeightLevel>& levels, const FarSteps
   std::size_t level = 0;
   for (std::size_t i = 0; i < s.t.size(); ++i) {
     const double t = s.t[i];
+    if (std::isnan(ray.dcol[i])) continue;  // no terrain here, more beyond
     level = std::max(level, s.level[i]);
     // Rays run outwards, so a level's window once left is left for good.
     double x = 0, y = 0;

@@ -35,9 +35,12 @@ class FarRayPaths {
   virtual ~FarRayPaths() = default;
   // Base-sample offsets (dcol, drow) from a ray's start on base row `row` along `azimuth`
   // (radians clockwise from north), at each of `distances` (metres along the ray,
-  // increasing): the same for every column of a row. Thread-safe.
+  // increasing): the same for every column of a row; NaN where the ray has no sample but
+  // goes on (over a pole, between the polar rows). Thread-safe.
   virtual void offsets(double row, double azimuth, std::span<const double> distances,
                        std::span<double> dcol, std::span<double> drow) const = 0;
+  // Metres after which a ray comes back to where it started (round the globe), or infinity.
+  virtual double turn() const = 0;
 };
 
 struct FarFieldOptions {

@@ -74,7 +74,7 @@ void ServedTerrain::finish() {
   wraps_ = geo::wrapsEastWest(georef_, shapes_[0].width);
   const auto& g = georef_.geotransform;
   if (georef_.geographic && g[2] == 0 && g[4] == 0)  // north up: rotated grids keep straight rays
-    farRays_ = std::make_unique<const geo::GeodesicRays>(g);
+    farRays_ = std::make_unique<const geo::GeodesicRays>(g, shapes_[0].height);
   for (std::size_t i = 0; i < held_.size(); ++i) {
     const int level = firstHeld_ + static_cast<int>(i);
     farField_.push_back({&held_[i], 1 << level, 0, 0,
