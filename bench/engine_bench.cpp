@@ -5,6 +5,7 @@
 #include <map>
 #include <memory>
 
+#include "engine/far_field.h"
 #include "engine/horizon.h"
 #include "engine/lighting_geometry.h"
 #include "engine/lightmap.h"
@@ -47,6 +48,26 @@ void BM_HorizonSweepRadius(benchmark::State& state) {
   o.max_distance = static_cast<double>(state.range(2)) * f.dx();
   for (auto _ : state) benchmark::DoNotOptimize(method->compute(f, o, pool));
   state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(f.size()) * o.directions);
+}
+
+// The far field of one 256 x 256 tile in the middle of a 2048 x 2048 terrain (straight rays,
+// beyond 64 samples, 16 directions, curvature), one thread: per tile. Geodesic rays, which
+// need GeographicLib, are timed beside these by bench/far_field_geodesy.
+void BM_FarFieldTile(benchmark::State& state) {
+  const Heightfield& f = terrain(2048);
+  const HeightPyramid pyramid(f);
+  std::vector<HeightLevel> levels{{&f, 1}};
+  levels.insert(levels.end(), pyramid.levels.begin(), pyramid.levels.end());
+  const Heightfield window = f.crop(896, 896, 256, 256);
+  HorizonOptions o;
+  o.curvature = true;
+  FarFieldOptions far;
+  far.near_distance = 64 * f.dx();
+  HorizonField h(o.directions, 256, 256);
+  for (int k = 0; k < o.directions; ++k) h.setAzimuth(k, 2 * kPi * k / o.directions);
+  InlineExecutor one;
+  for (auto _ : state) addFarField(h, window, 896, 896, 1, levels, far, o, one);
+  state.SetItemsProcessed(state.iterations());
 }
 
 // The reference costs O(distance) per texel-direction: it is timed on every 32nd row and
@@ -208,6 +229,7 @@ BENCHMARK(BM_HorizonSweep)->Args({1024, 1})->Args({1024, 2})->Args({4096, 1})->A
     ->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
 BENCHMARK(BM_HorizonSweepRadius)->Args({1024, 1, 100})->Args({1024, 1, 333})
     ->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
+BENCHMARK(BM_FarFieldTile)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_HorizonReference)->Args({1024, 1})->Args({1024, 2})->Args({4096, 1})
     ->Args({4096, 2})->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_HorizonScan)->Args({1024, 1})->Args({1024, 2})->Unit(benchmark::kMillisecond)

@@ -123,7 +123,7 @@ void tile() {
     std::fill(hg.plane(k).begin(), hg.plane(k).end(), -2.f);
   }
   std::vector<double> ts, tg;
-  for (int rep = 0; rep < 3; ++rep) {
+  for (int rep = 0; rep < 5; ++rep) {
     ts.push_back(seconds([&] { addFarField(hs, window, x0, y0, 1, levels, straight, o, one); }));
     tg.push_back(seconds([&] { addFarField(hg, window, x0, y0, 1, levels, geodesic, o, one); }));
   }
@@ -138,8 +138,8 @@ void tile() {
   for (const double v : diff) mean += v / diff.size();
   std::printf("\n## one 256 x 256 tile at 60 N (2048^2 at 3 arc-seconds), far field beyond 64 "
               "samples, 16 directions, one thread\n");
-  std::printf("far field per tile, median of 3: straight %.1f ms, geodesic %.1f ms\n",
-              ts[1] * 1e3, tg[1] * 1e3);
+  std::printf("far field per tile, median of 5: straight %.1f ms, geodesic %.1f ms\n",
+              ts[2] * 1e3, tg[2] * 1e3);
   std::printf("far horizon, geodesic against straight: mean %.4f, p99 %.4f, max %.4f deg\n",
               mean, diff[diff.size() * 99 / 100], diff.back());
 }
