@@ -92,44 +92,68 @@ FarSteps farSteps(const std::vector<HeightLevel>& levels, double baseDx, double 
   return s;
 }
 
-// One ray's base-sample offsets at each of the steps' distances.
-struct FarRay {
-  std::vector<double> dcol, drow;
-};
+// One ray's base-sample offsets at the steps' distances, found as far as its rays get: paths
+// may cost more than the march (a geodesic position: about 140 ns), and most rays leave the
+// terrain well before the last step.
+class FarRay {
+ public:
+  FarRay(const FarSteps& s, const FarFieldOptions& far, double baseDx, double baseDy)
+      : s_(s), paths_(far.paths), baseDx_(baseDx), baseDy_(baseDy) {}
+  void start(double baseRow, double azimuth) {
+    row_ = baseRow;
+    azimuth_ = azimuth;
+    dcol_.clear();
+    drow_.clear();
+  }
+  double dcol(std::size_t i) {
+    while (i >= dcol_.size()) extend();
+    return dcol_[i];
+  }
+  double drow(std::size_t i) { return drow_[i]; }  // after dcol(i)
 
-void farRay(const FarSteps& s, double baseRow, double azimuth, double baseDx, double baseDy,
-            const FarFieldOptions& far, FarRay& ray) {
-  ray.dcol.resize(s.t.size());
-  ray.drow.resize(s.t.size());
-  if (far.paths) {
-    far.paths->offsets(baseRow, azimuth, s.t, ray.dcol, ray.drow);
-    return;
+ private:
+  void extend() {
+    constexpr std::size_t kChunk = 32;
+    const std::size_t from = dcol_.size(), to = std::min(s_.t.size(), from + kChunk);
+    dcol_.resize(to);
+    drow_.resize(to);
+    const std::span<const double> t(s_.t.data() + from, to - from);
+    if (paths_) {
+      paths_->offsets(row_, azimuth_, t, std::span(dcol_).subspan(from),
+                      std::span(drow_).subspan(from));
+      return;
+    }
+    double vx = std::sin(azimuth_) / baseDx_, vy = -std::cos(azimuth_) / baseDy_;  // per m
+    if (std::fabs(vx) < 1e-12 / baseDx_) vx = 0;
+    if (std::fabs(vy) < 1e-12 / baseDy_) vy = 0;
+    for (std::size_t j = from; j < to; ++j) {
+      dcol_[j] = s_.t[j] * vx;
+      drow_[j] = s_.t[j] * vy;
+    }
   }
-  double vx = std::sin(azimuth) / baseDx, vy = -std::cos(azimuth) / baseDy;  // base units / m
-  if (std::fabs(vx) < 1e-12 / baseDx) vx = 0;
-  if (std::fabs(vy) < 1e-12 / baseDy) vy = 0;
-  for (std::size_t i = 0; i < s.t.size(); ++i) {
-    ray.dcol[i] = s.t[i] * vx;
-    ray.drow[i] = s.t[i] * vy;
-  }
-}
+  const FarSteps& s_;
+  const FarRayPaths* paths_;
+  double baseDx_, baseDy_, row_ = 0, azimuth_ = 0;
+  std::vector<double> dcol_, drow_;
+};
 
 // The steepest slope beyond far.near_distance from base point (bx, by) at height h0 along
 // one ray, over the levels (finest first).
 FarSlope steepestFarSlope(const std::vector<HeightLevel>& levels, const FarSteps& s,
-                          const FarRay& ray, double bx, double by, double h0, double drop) {
+                          FarRay& ray, double bx, double by, double h0, double drop) {
   FarSlope best;
   std::size_t level = 0;
   for (std::size_t i = 0; i < s.t.size(); ++i) {
     const double t = s.t[i];
-    if (std::isnan(ray.dcol[i])) continue;  // no terrain here, more beyond
+    const double dcol = ray.dcol(i), drow = ray.drow(i);
+    if (std::isnan(dcol)) continue;  // no terrain here, more beyond
     level = std::max(level, s.level[i]);
     // Rays run outwards, so a level's window once left is left for good.
     double x = 0, y = 0;
     for (; level < levels.size(); ++level) {
       const HeightLevel& l = levels[level];
-      x = wrappedColumn(l, (bx + ray.dcol[i]) / l.factor - l.col0);
-      y = (by + ray.drow[i]) / l.factor - l.row0;
+      x = wrappedColumn(l, (bx + dcol) / l.factor - l.col0);
+      y = (by + drow) / l.factor - l.row0;
       const double last = l.wrap == l.field->width() ? l.wrap : l.field->width() - 1;
       if (x >= 0 && y >= 0 && x <= last && y <= l.field->height() - 1) break;
     }
@@ -152,8 +176,8 @@ double farHorizon(const std::vector<HeightLevel>& levels, double baseCol, double
                   const FarFieldOptions& far, const HorizonOptions& options) {
   checkFarOptions(far);
   const FarSteps s = farSteps(levels, baseDx, baseDy, windowFactor, far, options);
-  FarRay ray;
-  farRay(s, baseRow, azimuth, baseDx, baseDy, far, ray);
+  FarRay ray(s, far, baseDx, baseDy);
+  ray.start(baseRow, azimuth);
   return std::atan(
       steepestFarSlope(levels, s, ray, baseCol, baseRow, height, options.dropCoefficient()).slope);
 }
@@ -181,11 +205,11 @@ void addFarField(HorizonField& horizons, const Heightfield& window, int base_col
   const FarSteps steps = farSteps(levels, baseDx, baseDy, window_factor, far, options);
   const double drop = options.dropCoefficient();
   executor.parallelFor(nr, [&](std::size_t begin, std::size_t end) {
-    FarRay ray;
+    FarRay ray(steps, far, baseDx, baseDy);
     for (std::size_t j = begin; j < end; ++j) {
       const double by = base_row + static_cast<double>(rows[j]) * window_factor;
       for (int k = 0; k < d; ++k) {
-        farRay(steps, by, horizons.azimuth(k), baseDx, baseDy, far, ray);
+        ray.start(by, horizons.azimuth(k));
         for (std::size_t i = 0; i < nc; ++i) {
           const double bx = base_col + static_cast<double>(cols[i]) * window_factor;
           at[(j * nc + i) * d + k] =
