@@ -76,7 +76,8 @@ FarSteps farSteps(const std::vector<HeightLevel>& levels, double baseDx, double 
   // A ray that never leaves the terrain still ends: a level has finitely many samples.
   double across = 0;
   for (const HeightLevel& l : levels)
-    across = std::max(across, (l.field->width() + l.field->height() + 2.0 * (l.col0 + l.row0)) *
+    across = std::max(across, (l.field->width() + l.field->height() +
+                               2.0 * (std::abs(l.col0) + std::abs(l.row0))) *
                                   l.factor * std::max(baseDx, baseDy));
   reach = std::min(reach, 2 * across);
   FarSteps s;

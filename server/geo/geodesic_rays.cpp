@@ -21,10 +21,10 @@ GeodesicRays::GeodesicRays(const std::array<double, 6>& g, int rows)
   const double north = std::max(first, last) + std::fabs(dlat_) / 2;
   const double south = std::min(first, last) - std::fabs(dlat_) / 2;
   latMax_ = north >= 90 - edge ? std::max(first, last) : std::numeric_limits<double>::infinity();
+  latMin_ = south <= -90 + edge ? std::min(first, last) : -std::numeric_limits<double>::infinity();
   double quarter = 0;
   GeographicLib::Geodesic::WGS84().Inverse(0, 0, 90, 0, quarter);
   turn_ = 4 * quarter;
-  latMin_ = south <= -90 + edge ? std::min(first, last) : -std::numeric_limits<double>::infinity();
 }
 
 void GeodesicRays::offsets(double row, double azimuth, std::span<const double> distances,
