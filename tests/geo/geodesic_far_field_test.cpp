@@ -131,7 +131,7 @@ TEST(GeodesicFarField, GoesOnPastThePoleAndStaysFiniteThere) {
   EXPECT_LT(grid / kDeg, ref / kDeg - 1);  // a straight ray leaves the raster at the pole
 
   // Every far horizon of the polar rows (89.95 and 89.85 N), 16 directions, finite and
-  // within [-90, 90] degrees.
+  // within [-90, 90] degrees; a NaN one would leave the -2 below (max() passes it by).
   const Heightfield window = band.field.crop(0, 0, PolarBand::kW, 2);
   HorizonField h(16, window.width(), window.height());
   for (int k = 0; k < h.directions(); ++k) {
@@ -145,7 +145,7 @@ TEST(GeodesicFarField, GoesOnPastThePoleAndStaysFiniteThere) {
   for (int k = 0; k < h.directions(); ++k)
     for (const float v : h.plane(k))
       if (!(std::isfinite(v) && std::fabs(v) <= 1.5708f)) ++bad;
-  EXPECT_EQ(bad, 0);
+  EXPECT_EQ(bad, 0) << "of " << h.directions() * window.size();
 }
 
 }  // namespace
