@@ -44,7 +44,7 @@ if(TERRALUX_BUILD_TOOLS)
   add_executable(geo_tests geo/sun_position_test.cpp geo/real_dem_test.cpp
     geo/raster_source_test.cpp geo/true_azimuth_test.cpp
     geo/latitude_strips_test.cpp geo/sweep_kernels_test.cpp geo/sweep_radius_test.cpp
-    geo/relight_real_dem_test.cpp)
+    geo/relight_real_dem_test.cpp geo/geodesic_far_field_test.cpp)
   target_link_libraries(geo_tests PRIVATE terralux_geo GDAL::GDAL ${GeographicLib_LIBRARIES}
     terralux_warnings GTest::gtest_main)
   target_compile_definitions(geo_tests PRIVATE TERRALUX_DEM_DIR="${TERRALUX_DEM_DIR}")
@@ -62,7 +62,7 @@ if(TERRALUX_BUILD_TOOLS)
     service/horizon_method_test.cpp service/tile_margin_test.cpp
     service/tile_request_test.cpp service/byte_budget_cache_test.cpp
     service/horizon_stream_test.cpp service/globe_seam_test.cpp
-    service/windowed_globe_test.cpp
+    service/windowed_globe_test.cpp service/geodesic_tile_test.cpp
     service/shared_horizons_test.cpp service/redis_leases_test.cpp)
   target_link_libraries(service_tests PRIVATE terralux_service terralux_client GDAL::GDAL terralux_warnings
     GTest::gtest_main)
