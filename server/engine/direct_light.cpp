@@ -45,31 +45,19 @@ DirectLight::DirectLight(const LightingGeometry& g, const LightingParams& p, Exe
   sunPlane1_ = g.horizons.plane(blend_.k1).data();
 }
 
-template <int kD>
-[[gnu::always_inline]] inline void DirectLight::rowOf(int y, int x0, int x1, Rgb* out) const {
-  const std::size_t base = static_cast<std::size_t>(y) * g_.width;
-  const float nan = std::numeric_limits<float>::quiet_NaN();
-  const std::size_t d = static_cast<std::size_t>(g_.directions);
-  for (int x = x0; x < x1; ++x) {
-    const std::size_t i = base + x;
-    Rgb& e = out[x - x0];
-    if (g_.voids[i]) {
-      e = {nan, nan, nan};
-      continue;
-    }
-    e = sun(i);
-    if (sky_) e += sky_->irradiance<kD>(g_.normals[i], g_.skyIndex.data() + i * d);
-  }
-}
-
-// The usual direction counts get their sector loop unrolled.
+// The sun first (its portable and AVX2 copies compute the same bits as relightReference's
+// sunVisibility, so no multiply-add is fused here), then the sky added to the row in cache.
 TERRALUX_AVX2_CLONES
 void DirectLight::row(int y, int x0, int x1, Rgb* out) const {
-  switch (g_.directions) {
-    case 16: return rowOf<16>(y, x0, x1, out);
-    case 8: return rowOf<8>(y, x0, x1, out);
-    default: return rowOf<0>(y, x0, x1, out);
+  const std::size_t base = static_cast<std::size_t>(y) * g_.width + x0;
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  for (int x = 0; x < x1 - x0; ++x) {
+    const std::size_t i = base + x;
+    out[x] = g_.voids[i] ? Rgb{nan, nan, nan} : sun(i);
   }
+  if (sky_)
+    sky_->addRow(g_.normals.data() + base, g_.skyIndex.data() + base * g_.directions,
+                 g_.voids.data() + base, x1 - x0, out);
 }
 
 }  // namespace terralux

@@ -46,9 +46,6 @@ class DirectLight {
   }
 
  private:
-  template <int kD>
-  void rowOf(int y, int x0, int x1, Rgb* out) const;
-
   const LightingGeometry& g_;
   LightingParams p_;
   std::optional<SkySums> sky_;

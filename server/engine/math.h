@@ -11,7 +11,9 @@ namespace terralux {
 // cannot link target_clones on member functions, so clang builds get the portable one).
 #if defined(__GNUC__) && !defined(__clang__)
 #define TERRALUX_AVX2_CLONES __attribute__((target_clones("avx2", "default")))
+#define TERRALUX_AVX512_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
 #else
+#define TERRALUX_AVX512_CLONES
 #define TERRALUX_AVX2_CLONES
 #endif
 

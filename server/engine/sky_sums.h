@@ -14,53 +14,75 @@ namespace terralux {
 // With a_k = n_x sin(phi_k) + n_y cos(phi_k), the sector sum E = sum_k a_k F_k + n_z G_k is
 //   E = n_x sum_k sin(phi_k) F_k + n_y sum_k cos(phi_k) F_k + n_z sum_k G_k,
 // so the table holds, per sector k and entry j (SkySectorTable's entries and indices), the
-// three products sin(phi_k) F, cos(phi_k) F and G. The per-texel work is D additions of one
-// 8-lane vector (and one blue G); the normal is applied once at the end. Same values as
+// nine products sin(phi_k) F, cos(phi_k) F and G in one 64-byte vector (seven zero lanes):
+// a texel costs D additions of one 16-lane vector (one AVX-512 or two AVX2 additions, each
+// with its look-up's address in one shift), and the normal is applied once at the end. The
+// per-texel work is bound by those instructions, not by the table's size (1 MB at 16
+// directions: a row's texels touch few of its lines). Same values as
 // SkySectorTable::irradiance but for float rounding (relative 1e-6, relight_test.cpp).
 class SkySums {
  public:
-  // Lanes: sin F (r, g, b), cos F (r, g, b), G (r, g); G's blue is kept apart (blue_).
-  typedef float Lanes __attribute__((vector_size(32)));
+  // Lanes: sin F (r, g, b), cos F (r, g, b), G (r, g, b), then zeros.
+  typedef float Lanes __attribute__((vector_size(64)));
+  // A vector type's alignment follows the instruction set it is compiled for (16 bytes
+  // without AVX), but the AVX-512 clone may load it with aligned moves: alignas fixes it.
+  struct alignas(64) Entry {
+    Lanes lanes;
+  };
 
   explicit SkySums(const SkySectorTable& table);
 
   int directions() const { return directions_; }
+  // Adds the irradiance to out[x] for the n texels of a row, given their normals and D table
+  // indices each ([x * D + k]); texels with voids[x] != 0 are left as they are.
+  void addRow(const Vec3* normals, const std::uint16_t* index, const std::uint8_t* voids, int n,
+              Rgb* out) const;
   // Irradiance (W/m^2 per channel, >= 0) for a unit normal and its D table indices
   // (SkySectorTable::horizonIndex of each effective horizon). kD: D known when compiled (the
   // loop unrolled), or 0 for any.
   template <int kD = 0>
   [[gnu::always_inline]] Rgb irradiance(const Vec3& n, const std::uint16_t* index) const {
-    constexpr std::size_t kE = SkySectorTable::kEntries;
+    constexpr std::size_t kE = kStride;
     const int d = kD > 0 ? kD : directions_;
-    // Two chains of additions, so that each waits on the one before it half as often.
-    Lanes even = {0, 0, 0, 0, 0, 0, 0, 0}, odd = even;
-    float blueEven = 0, blueOdd = 0;
-    const Lanes* lanes = lanes_.data();
-    const float* blue = blue_.data();
-    int k = 0;
-    for (; k + 1 < d; k += 2) {
-      const std::size_t j0 = k * kE + index[k], j1 = (k + 1) * kE + index[k + 1];
-      even += lanes[j0];
-      odd += lanes[j1];
-      blueEven += blue[j0];
-      blueOdd += blue[j1];
+    const Entry* entries = entries_.data();
+    auto lanes = [&](std::size_t j) -> const Lanes& { return entries[j].lanes; };
+    Lanes s;
+    if constexpr (kD > 0 && (kD & (kD - 1)) == 0) {
+      // A tree of additions (depth log2 D): one chain of D additions per texel would make
+      // each texel wait on its own look-ups one after the other, longer than the
+      // out-of-order window can cover with the next texels' work.
+      Lanes v[kD];
+      for (int k = 0; k < kD; ++k) v[k] = lanes(k * kE + index[k]);
+      for (int half = kD / 2; half >= 1; half /= 2)
+        for (int k = 0; k < half; ++k) v[k] += v[k + half];
+      s = v[0];
+    } else {
+      Lanes even = {}, odd = {};  // two chains, each waiting on the other half as often
+      int k = 0;
+      for (; k + 1 < d; k += 2) {
+        even += lanes(k * kE + index[k]);
+        odd += lanes((k + 1) * kE + index[k + 1]);
+      }
+      if (k < d) even += lanes(k * kE + index[k]);
+      s = even + odd;
     }
-    if (k < d) {
-      const std::size_t j = k * kE + index[k];
-      even += lanes[j];
-      blueEven += blue[j];
-    }
-    const Lanes s = even + odd;
-    const float gb = blueEven + blueOdd;
     return {std::max(n.x * s[0] + n.y * s[3] + n.z * s[6], 0.0f),
             std::max(n.x * s[1] + n.y * s[4] + n.z * s[7], 0.0f),
-            std::max(n.x * s[2] + n.y * s[5] + n.z * gb, 0.0f)};
+            std::max(n.x * s[2] + n.y * s[5] + n.z * s[8], 0.0f)};
   }
 
  private:
+  template <int kD>
+  void addRowOf(const Vec3* normals, const std::uint16_t* index, const std::uint8_t* voids,
+                int n, Rgb* out) const;
+
   int directions_;
-  std::vector<Lanes> lanes_;  // [k * kEntries + j]
-  std::vector<float> blue_;   // G's blue, [k * kEntries + j]
+  // Sector k's entries start at k * kStride: one entry more than kEntries, so that entry j
+  // of the D sectors falls in D different cache sets (at a stride of 2^16 bytes they would
+  // all share one set of the L1 and L2 caches, and a texel whose sectors have like horizons,
+  // as on flat ground, would evict its own look-ups).
+  static constexpr std::size_t kStride = SkySectorTable::kEntries + 1;
+  std::vector<Entry> entries_;  // [k * kStride + j]
 };
 
 }  // namespace terralux
