@@ -5,6 +5,9 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstring>
+#include <span>
+#include <vector>
 
 #include "engine/interreflection.h"
 #include "engine/math.h"
@@ -38,10 +41,35 @@ void rowWindowSums(const LightingGeometry& g, int y, const Rgb* row, int radius,
   }
 }
 
-// Adds sign times the window sums of a row to the column sums.
+typedef float Sums4 __attribute__((vector_size(16)));  // a row's window sums, as stored
+
+// The column sums of the window rows brought up to date, row `entering` added and `leaving`
+// taken away (either may be the zero row), in one pass; then, where `finished` is given (a
+// row whose window the columns now hold), its texels get the bounce
+//   e += albedo * (sum / count) * (1 - svf).
+// perCount[c] is 1 / c for the counts a window can have (then no division per texel), empty
+// when they are too many (a huge radius), then 1 / c is divided out.
 TERRALUX_AVX2_CLONES
-void addToColumns(std::span<double> column, const float* row, double sign) {
-  for (std::size_t j = 0; j < column.size(); ++j) column[j] += sign * row[j];
+void updateColumnsAndFinish(double* column, const float* entering, const float* leaving, int w,
+                            const std::uint8_t* voids, const float* svf, const Rgb& albedo,
+                            std::span<const double> perCount, Rgb* finished) {
+  const Sums a = {albedo.r, albedo.g, albedo.b, 0};
+  for (int x = 0; x < w; ++x) {
+    // (memcpy: the vectors' alignment differs between the copies; the memory is 16-aligned)
+    Sums4 in, out;
+    Sums c;
+    std::memcpy(&in, entering + 4 * x, sizeof in);
+    std::memcpy(&out, leaving + 4 * x, sizeof out);
+    std::memcpy(&c, column + 4 * x, sizeof c);
+    c = c + __builtin_convertvector(in, Sums) - __builtin_convertvector(out, Sums);
+    std::memcpy(column + 4 * x, &c, sizeof c);
+    if (!finished || voids[x]) continue;
+    const double count = std::max(c[3], 1.0);
+    const auto entry = static_cast<std::size_t>(count);
+    const double k = entry < perCount.size() ? perCount[entry] : 1.0 / count;
+    const Sums bounce = a * (c * k) * static_cast<double>(1.0f - svf[x]);
+    for (int ch = 0; ch < 3; ++ch) finished[x][ch] += static_cast<float>(bounce[ch]);
+  }
 }
 
 }  // namespace
@@ -61,37 +89,38 @@ void lightWithNeighbourhood(const LightingGeometry& g, int radius, const Rgb& al
   const int ring = std::min(2 * radius + 2, h);
   const std::size_t slot = static_cast<std::size_t>(ring) * w * 4;
   scratch.resize(slot * bands);
+  // 1 / count for every count a window of (2 radius + 1)^2 texels can have, when that is
+  // not many: the same value as the division, without one per texel.
+  const double window = std::min(static_cast<double>(2 * radius + 1) * (2 * radius + 1),
+                                 static_cast<double>(g.texels()));
+  std::vector<double> perCount(window <= 1 << 16 ? static_cast<std::size_t>(window) + 1 : 0);
+  for (std::size_t c = 1; c < perCount.size(); ++c) perCount[c] = 1.0 / static_cast<double>(c);
+  const std::vector<float> zeros(static_cast<std::size_t>(w) * 4, 0.0f);
   executor.parallelFor(static_cast<std::size_t>(bands), [&](std::size_t b0, std::size_t b1) {
     std::vector<double> column(static_cast<std::size_t>(w) * 4);
     std::vector<Rgb> outside(static_cast<std::size_t>(w));  // a row of another band
     for (std::size_t b = b0; b < b1; ++b) {
       float* sums = scratch.data() + slot * b;
       auto ringRow = [&](int q) { return sums + static_cast<std::size_t>(q % ring) * w * 4; };
-      auto addRow = [&](int q, double sign) { addToColumns(column, ringRow(q), sign); };
       std::fill(column.begin(), column.end(), 0.0);
       const int y0 = static_cast<int>(b) * bandRows, y1 = std::min(h, y0 + bandRows);
       const int first = std::max(0, y0 - radius), last = std::min(h, y1 + radius);
       // Row q joins the window sums; row q - radius, whose window [q - 2 radius, q] is then
       // complete, is finished.
       for (int q = first; q < y1 + radius; ++q) {
+        const float* entering = zeros.data();
         if (q < last) {
           Rgb* row = q >= y0 && q < y1 ? e.data() + static_cast<std::size_t>(q) * w : outside.data();
           direct(q, row);
           rowWindowSums(g, q, row, radius, ringRow(q));
-          addRow(q, 1);
+          entering = ringRow(q);
         }
-        if (q - 2 * radius - 1 >= first) addRow(q - 2 * radius - 1, -1);
+        const float* leaving = q - 2 * radius - 1 >= first ? ringRow(q - 2 * radius - 1) : zeros.data();
         const int r = q - radius;
-        if (r < y0) continue;
-        for (int x = 0; x < w; ++x) {
-          const std::size_t i = static_cast<std::size_t>(r) * w + x;
-          if (g.voids[i]) continue;
-          const float seen = 1.0f - g.svf[i];
-          const double* s = column.data() + 4 * x;
-          const double perCount = 1.0 / std::max(s[3], 1.0);  // one division, not three
-          for (int c = 0; c < 3; ++c)
-            e[i][c] += static_cast<float>(albedo[c] * (s[c] * perCount) * seen);
-        }
+        const std::size_t i = static_cast<std::size_t>(std::max(r, 0)) * w;
+        updateColumnsAndFinish(column.data(), entering, leaving, w, g.voids.data() + i,
+                               g.svf.data() + i, albedo, perCount,
+                               r >= y0 ? e.data() + i : nullptr);
       }
     }
   });
