@@ -1,5 +1,6 @@
 #include "engine/direct_light.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -45,19 +46,62 @@ DirectLight::DirectLight(const LightingGeometry& g, const LightingParams& p, Exe
   sunPlane1_ = g.horizons.plane(blend_.k1).data();
 }
 
+// Branch-free over the row: V is 1 or 0 clear of the disc by a margin (most texels: the 1
+// or 0 that sunVisibleFraction gives); the few texels in the penumbra are noted and done
+// after, with sunVisibleFraction as the reference does.
+template <bool kNormalTable>
+[[gnu::always_inline]] inline void DirectLight::sunRow(std::size_t base, int n, Rgb* out) const {
+  const float* p0 = sunPlane0_ + base;
+  const float* p1 = sunPlane1_ + base;
+  const bool shadows = p_.shadows;
+  constexpr int kChunk = 256;
+  int penumbra[kChunk];
+  for (int c0 = 0; c0 < n; c0 += kChunk) {
+    const int c1 = std::min(n, c0 + kChunk);
+    int count = 0;
+    for (int x = c0; x < c1; ++x) {
+      const std::size_t i = base + x;
+      const float cosine = kNormalTable ? cosByEntry_[g_.normalIndex[i]]
+                                        : std::max(0.0f, dot(g_.normals[i], s_));
+      const float h = p0[x] + blend_.t * (p1[x] - p0[x]);
+      const bool clear = !shadows || h < sunClear_;
+      const float v = clear ? 1.0f : 0.0f;
+      penumbra[count] = x;
+      count += !clear && !(h > sunHidden_) && cosine > 0;
+      out[x] = dni_ * (cosine * v);
+    }
+    for (int j = 0; j < count; ++j) {
+      const int x = penumbra[j];
+      const std::size_t i = base + x;
+      const float cosine = kNormalTable ? cosByEntry_[g_.normalIndex[i]]
+                                        : std::max(0.0f, dot(g_.normals[i], s_));
+      const float h = p0[x] + blend_.t * (p1[x] - p0[x]);
+      const float v =
+          static_cast<float>(sunVisibleFraction(p_.sun_elevation, h, p_.sun_radius));
+      out[x] = dni_ * (cosine * v);
+    }
+  }
+}
+
 // The sun first (its portable and AVX2 copies compute the same bits as relightReference's
 // sunVisibility, so no multiply-add is fused here), then the sky added to the row in cache.
 TERRALUX_AVX2_CLONES
 void DirectLight::row(int y, int x0, int x1, Rgb* out) const {
   const std::size_t base = static_cast<std::size_t>(y) * g_.width + x0;
+  const int n = x1 - x0;
+  if (!sunOn_)
+    std::fill(out, out + n, Rgb{});
+  else if (p_.normal_table)
+    sunRow<true>(base, n, out);
+  else
+    sunRow<false>(base, n, out);
   const float nan = std::numeric_limits<float>::quiet_NaN();
-  for (int x = 0; x < x1 - x0; ++x) {
-    const std::size_t i = base + x;
-    out[x] = g_.voids[i] ? Rgb{nan, nan, nan} : sun(i);
-  }
+  const std::uint8_t* voids = g_.voids.data() + base;
+  for (int x = 0; x < n; ++x)
+    if (voids[x]) out[x] = {nan, nan, nan};
   if (sky_)
-    sky_->addRow(g_.normals.data() + base, g_.skyIndex.data() + base * g_.directions,
-                 g_.voids.data() + base, x1 - x0, out);
+    sky_->addRow(g_.normals.data() + base, g_.skyIndex.data() + base * g_.directions, voids, n,
+                 out);
 }
 
 }  // namespace terralux

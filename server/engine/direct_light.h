@@ -30,22 +30,12 @@ class DirectLight {
   // Sun + sky irradiance (W/m^2 per channel) of texels [x0, x1) of row y into out[0, x1 - x0);
   // NaN on voids. The same terms as relightReference before interreflection.
   void row(int y, int x0, int x1, Rgb* out) const;
-  // The sun's irradiance on valid texel i: DNI (n . s) V, V the visible part of the disc.
-  Rgb sun(std::size_t i) const {
-    if (!sunOn_) return {};
-    const float cosine =
-        p_.normal_table ? cosByEntry_[g_.normalIndex[i]] : std::max(0.0f, dot(g_.normals[i], s_));
-    if (!(cosine > 0)) return {};
-    const float h = sunPlane0_[i] + blend_.t * (sunPlane1_[i] - sunPlane0_[i]);
-    // Clear of the disc by a margin (most texels): the 1 or 0 that sunVisibleFraction gives.
-    const float v = !p_.shadows || h < sunClear_ ? 1.0f
-                    : h > sunHidden_             ? 0.0f
-                                                 : static_cast<float>(sunVisibleFraction(
-                                                       p_.sun_elevation, h, p_.sun_radius));
-    return dni_ * (cosine * v);
-  }
-
  private:
+  // The sun's irradiance DNI (n . s) V (V the visible part of the disc) on texels
+  // [base, base + n) into out[0, n), voids included (they are overwritten).
+  template <bool kNormalTable>
+  void sunRow(std::size_t base, int n, Rgb* out) const;
+
   const LightingGeometry& g_;
   LightingParams p_;
   std::optional<SkySums> sky_;

@@ -66,9 +66,14 @@ class SkySums {
       if (k < d) even += lanes(k * kE + index[k]);
       s = even + odd;
     }
-    return {std::max(n.x * s[0] + n.y * s[3] + n.z * s[6], 0.0f),
-            std::max(n.x * s[1] + n.y * s[4] + n.z * s[7], 0.0f),
-            std::max(n.x * s[2] + n.y * s[5] + n.z * s[8], 0.0f)};
+    // The normal applied in the lanes: (t0 + t3) + t6 per channel, t = s * (nx nx nx ny ..).
+    typedef int Picks __attribute__((vector_size(64)));
+    const Lanes t = s * Lanes{n.x, n.x, n.x, n.y, n.y, n.y, n.z, n.z, n.z};
+    const Lanes u = t + __builtin_shuffle(t, Picks{3, 4, 5, 3, 4, 5, 3, 4, 5, 3, 4, 5, 3, 4, 5, 3}) +
+                    __builtin_shuffle(t, Picks{6, 7, 8, 6, 7, 8, 6, 7, 8, 6, 7, 8, 6, 7, 8, 6});
+    const Lanes zero = {};
+    const Lanes e = u < zero ? zero : u;  // std::max(u, 0) lane by lane
+    return {e[0], e[1], e[2]};
   }
 
  private:
