@@ -17,6 +17,7 @@ add_executable(engine_tests
   engine/adaptive_test.cpp
   engine/sun_test.cpp
   engine/sky_test.cpp
+  engine/sky_sums_test.cpp
   engine/lightmap_test.cpp
   engine/relight_test.cpp
   engine/window_lighting_test.cpp
