@@ -18,8 +18,9 @@ namespace {
 
 typedef double Sums __attribute__((vector_size(32)));  // r, g, b, count
 
-// Window sums along row y of its direct light `row`: lanes r, g, b, count of valid texels,
-// over columns [x - radius, x + radius] clipped to the row (running sums in double).
+// Window sums along row y of its direct light `row`: r, g, b and the count of valid texels
+// over columns [x - radius, x + radius] clipped to the row (running sums in double), in four
+// planes of w floats (sums[c * w + x]), so that the columns are summed across texels.
 TERRALUX_AVX2_CLONES
 void rowWindowSums(const LightingGeometry& g, int y, const Rgb* row, int radius, float* sums) {
   const int w = g.width;
@@ -34,41 +35,74 @@ void rowWindowSums(const LightingGeometry& g, int y, const Rgb* row, int radius,
     s += in;
   }
   for (int x = 0; x < w; ++x) {
-    for (int c = 0; c < 4; ++c) sums[4 * x + c] = static_cast<float>(s[c]);
+    for (int c = 0; c < 4; ++c) sums[c * w + x] = static_cast<float>(s[c]);
     value(x + radius + 1, in);
     value(x - radius, out);
     s += in - out;  // one addition on the running chain
   }
 }
 
-typedef float Sums4 __attribute__((vector_size(16)));  // a row's window sums, as stored
+typedef double Doubles8 __attribute__((vector_size(64)));
+typedef float Floats8 __attribute__((vector_size(32)));
 
-// The column sums of the window rows brought up to date, row `entering` added and `leaving`
-// taken away (either may be the zero row), in one pass; then, where `finished` is given (a
-// row whose window the columns now hold), its texels get the bounce
-//   e += albedo * (sum / count) * (1 - svf).
-// perCount[c] is 1 / c for the counts a window can have (then no division per texel), empty
-// when they are too many (a huge radius), then 1 / c is divided out.
-TERRALUX_AVX2_CLONES
+// The column sums (four planes of w doubles: r, g, b, count) brought up to date, row
+// `entering` added and `leaving` taken away (either may be the zero row); then, where
+// `finished` is given (a row whose window the columns now hold), its texels get the bounce
+//   e += albedo * (sum / count) * (1 - svf),
+// eight texels at a time in the lanes (the same operations in the same order as one at a
+// time: no multiply-add to fuse, so every copy gives the same bits).
+TERRALUX_AVX512_CLONES
 void updateColumnsAndFinish(double* column, const float* entering, const float* leaving, int w,
                             const std::uint8_t* voids, const float* svf, const Rgb& albedo,
-                            std::span<const double> perCount, Rgb* finished) {
-  const Sums a = {albedo.r, albedo.g, albedo.b, 0};
-  for (int x = 0; x < w; ++x) {
-    // (memcpy: the vectors' alignment differs between the copies; the memory is 16-aligned)
-    Sums4 in, out;
-    Sums c;
-    std::memcpy(&in, entering + 4 * x, sizeof in);
-    std::memcpy(&out, leaving + 4 * x, sizeof out);
-    std::memcpy(&c, column + 4 * x, sizeof c);
-    c = c + __builtin_convertvector(in, Sums) - __builtin_convertvector(out, Sums);
-    std::memcpy(column + 4 * x, &c, sizeof c);
-    if (!finished || voids[x]) continue;
-    const double count = std::max(c[3], 1.0);
-    const auto entry = static_cast<std::size_t>(count);
-    const double k = entry < perCount.size() ? perCount[entry] : 1.0 / count;
-    const Sums bounce = a * (c * k) * static_cast<double>(1.0f - svf[x]);
-    for (int ch = 0; ch < 3; ++ch) finished[x][ch] += static_cast<float>(bounce[ch]);
+                            Rgb* finished) {
+  // (memcpy: a vector type's alignment differs between the copies)
+  auto loadD = [](const double* p, Doubles8& v) { std::memcpy(&v, p, sizeof v); };
+  auto loadF = [](const float* p, Floats8& v) { std::memcpy(&v, p, sizeof v); };
+  const int wide = w / 8 * 8;
+  for (int c = 0; c < 4; ++c) {
+    double* col = column + static_cast<std::size_t>(c) * w;
+    const float* in = entering + static_cast<std::size_t>(c) * w;
+    const float* out = leaving + static_cast<std::size_t>(c) * w;
+    for (int x = 0; x < wide; x += 8) {
+      Doubles8 s;
+      Floats8 a, b;
+      loadD(col + x, s);
+      loadF(in + x, a);
+      loadF(out + x, b);
+      s = s + __builtin_convertvector(a, Doubles8) - __builtin_convertvector(b, Doubles8);
+      std::memcpy(col + x, &s, sizeof s);
+    }
+    for (int x = wide; x < w; ++x)
+      col[x] = col[x] + static_cast<double>(in[x]) - static_cast<double>(out[x]);
+  }
+  if (!finished) return;
+  const std::size_t plane = static_cast<std::size_t>(w);
+  const double* sum[4] = {column, column + plane, column + 2 * plane, column + 3 * plane};
+  const Doubles8 one = {1, 1, 1, 1, 1, 1, 1, 1};
+  const Floats8 onef = {1, 1, 1, 1, 1, 1, 1, 1};
+  for (int x = 0; x < wide; x += 8) {
+    Doubles8 n;
+    Floats8 sv;
+    loadD(sum[3] + x, n);
+    loadF(svf + x, sv);
+    const Doubles8 k = one / (n < one ? one : n);  // 1 / std::max(count, 1)
+    const Doubles8 seen = __builtin_convertvector(onef - sv, Doubles8);
+    Floats8 bounce[3];
+    for (int c = 0; c < 3; ++c) {
+      Doubles8 s;
+      loadD(sum[c] + x, s);
+      bounce[c] = __builtin_convertvector(static_cast<double>(albedo[c]) * (s * k) * seen, Floats8);
+    }
+    for (int l = 0; l < 8; ++l)
+      if (!voids[x + l])
+        for (int c = 0; c < 3; ++c) finished[x + l][c] += bounce[c][l];
+  }
+  for (int x = wide; x < w; ++x) {
+    if (voids[x]) continue;
+    const double k = 1.0 / std::max(sum[3][x], 1.0);
+    const double seen = static_cast<double>(1.0f - svf[x]);
+    for (int c = 0; c < 3; ++c)
+      finished[x][c] += static_cast<float>(static_cast<double>(albedo[c]) * (sum[c][x] * k) * seen);
   }
 }
 
@@ -89,12 +123,6 @@ void lightWithNeighbourhood(const LightingGeometry& g, int radius, const Rgb& al
   const int ring = std::min(2 * radius + 2, h);
   const std::size_t slot = static_cast<std::size_t>(ring) * w * 4;
   scratch.resize(slot * bands);
-  // 1 / count for every count a window of (2 radius + 1)^2 texels can have, when that is
-  // not many: the same value as the division, without one per texel.
-  const double window = std::min(static_cast<double>(2 * radius + 1) * (2 * radius + 1),
-                                 static_cast<double>(g.texels()));
-  std::vector<double> perCount(window <= 1 << 16 ? static_cast<std::size_t>(window) + 1 : 0);
-  for (std::size_t c = 1; c < perCount.size(); ++c) perCount[c] = 1.0 / static_cast<double>(c);
   const std::vector<float> zeros(static_cast<std::size_t>(w) * 4, 0.0f);
   executor.parallelFor(static_cast<std::size_t>(bands), [&](std::size_t b0, std::size_t b1) {
     std::vector<double> column(static_cast<std::size_t>(w) * 4);
@@ -119,7 +147,7 @@ void lightWithNeighbourhood(const LightingGeometry& g, int radius, const Rgb& al
         const int r = q - radius;
         const std::size_t i = static_cast<std::size_t>(std::max(r, 0)) * w;
         updateColumnsAndFinish(column.data(), entering, leaving, w, g.voids.data() + i,
-                               g.svf.data() + i, albedo, perCount,
+                               g.svf.data() + i, albedo,
                                r >= y0 ? e.data() + i : nullptr);
       }
     }
