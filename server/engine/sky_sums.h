@@ -17,9 +17,9 @@ namespace terralux {
 // nine products sin(phi_k) F, cos(phi_k) F and G in one 64-byte vector (seven zero lanes):
 // a texel costs D additions of one 16-lane vector (one AVX-512 or two AVX2 additions, each
 // with its look-up's address in one shift), and the normal is applied once at the end. The
-// per-texel work is bound by those instructions, not by the table's size (1 MB at 16
-// directions: a row's texels touch few of its lines). Same values as
-// SkySectorTable::irradiance but for float rounding (relative 1e-6, relight_test.cpp).
+// table is 1 MB at 16 directions; by experiment (every sector reading
+// one 64 KB table instead) that costs about a tenth of the relight, the instructions the
+// rest. Same values as SkySectorTable::irradiance but for float rounding (sky_sums_test.cpp).
 class SkySums {
  public:
   // Lanes: sin F (r, g, b), cos F (r, g, b), G (r, g, b), then zeros.
