@@ -40,11 +40,14 @@ namespace {
 // Luminous efficacy of daylight (lm/W) to turn Preetham's luminance into radiance.
 constexpr double kDaylightEfficacy = 120.0;
 
-double perez(const double c[5], double theta, double gamma) {
+// Perez et al.'s distribution: (1 + a exp(b / cos theta)) (1 + c exp(d gamma) + e cos^2 gamma),
+// its first factor passed in (it depends on the elevation alone).
+double perezFirst(const double c[5], double theta) {
   const double cosTheta = std::max(std::cos(theta), 1e-3);
-  const double cosGamma = std::cos(gamma);
-  return (1 + c[0] * std::exp(c[1] / cosTheta)) *
-         (1 + c[2] * std::exp(c[3] * gamma) + c[4] * cosGamma * cosGamma);
+  return 1 + c[0] * std::exp(c[1] / cosTheta);
+}
+double perez(const double c[5], double first, double gamma, double cosGamma) {
+  return first * (1 + c[2] * std::exp(c[3] * gamma) + c[4] * cosGamma * cosGamma);
 }
 }  // namespace
 
@@ -75,25 +78,42 @@ Sky::Sky(const SkyParams& p) : params_(p) {
   sunDirection_ = directionFromAngles(p.sun_azimuth, kHalfPi - thetaSun_);
   for (int i = 0; i < 3; ++i) {
     for (int j = 0; j < 5; ++j) coeff_[i][j] = c[i][j];
-    perezAtZenith_[i] = perez(coeff_[i], 0.0, ts);
+    perezAtZenith_[i] = perez(coeff_[i], perezFirst(coeff_[i], 0.0), ts, std::cos(ts));
   }
 }
 
 Rgb Sky::radiance(double azimuth, double elevation) const {
+  return radiance(std::sin(azimuth), std::cos(azimuth), at(elevation));
+}
+
+Sky::Elevation Sky::at(double elevation) const {
+  Elevation e;
+  e.sinRaw = std::sin(elevation);
+  const double clamped = std::max(elevation, 0.0);
+  e.cosE = std::cos(clamped);
+  e.sinE = std::sin(clamped);
+  if (params_.model == SkyModelKind::kClear)
+    for (int i = 0; i < 3; ++i) e.perezTheta[i] = perezFirst(coeff_[i], kHalfPi - clamped);
+  return e;
+}
+
+Rgb Sky::radiance(double sinAzimuth, double cosAzimuth, const Elevation& e) const {
   switch (params_.model) {
     case SkyModelKind::kUniform: return params_.uniform_radiance;
     case SkyModelKind::kOvercast: {
-      const float l = static_cast<float>(params_.overcast_zenith_radiance *
-                                         (1 + 2 * std::sin(elevation)) / 3);
+      const float l = static_cast<float>(params_.overcast_zenith_radiance * (1 + 2 * e.sinRaw) / 3);
       return {l, l, l};
     }
     case SkyModelKind::kClear: break;
   }
-  const double theta = kHalfPi - std::max(elevation, 0.0);
-  const Vec3 view = directionFromAngles(azimuth, std::max(elevation, 0.0));
+  // directionFromAngles(azimuth, max(elevation, 0)), from the sines and cosines
+  const Vec3 view = {static_cast<float>(sinAzimuth * e.cosE), static_cast<float>(cosAzimuth * e.cosE),
+                     static_cast<float>(e.sinE)};
   const double gamma = std::acos(std::clamp(static_cast<double>(dot(view, sunDirection_)), -1.0, 1.0));
+  const double cosGamma = std::cos(gamma);
   double v[3];
-  for (int i = 0; i < 3; ++i) v[i] = zenith_[i] * perez(coeff_[i], theta, gamma) / perezAtZenith_[i];
+  for (int i = 0; i < 3; ++i)
+    v[i] = zenith_[i] * perez(coeff_[i], e.perezTheta[i], gamma, cosGamma) / perezAtZenith_[i];
   const double Y = std::max(0.0, v[0]) * 1000.0 * twilight_;  // kcd/m^2 -> cd/m^2
   const double x = v[1], y = std::max(v[2], 1e-6);
   const double X = x * Y / y, Z = (1 - x - y) * Y / y;
@@ -114,7 +134,8 @@ SkySectorTable::SkySectorTable(const Sky& sky, int directions, Executor* executo
   const double width = 2 * kPi / directions;
   // The running integrals from the zenith down are smooth in h, so the sky is integrated at
   // kNodes elevations (midpoint rule, kAz azimuths across the sector) and the table entries
-  // in between are interpolated linearly (error ~1e-6 of the sector's irradiance).
+  // in between are interpolated linearly (error ~1e-6 of the sector's irradiance). The
+  // terms of each elevation and of each azimuth are computed once (the same values).
   constexpr int kNodes = 256;
   const bool varies = sky.params().model == SkyModelKind::kClear;
   const int kAz = varies ? 4 : 1;
@@ -124,6 +145,8 @@ SkySectorTable::SkySectorTable(const Sky& sky, int directions, Executor* executo
     cosE[j] = std::cos((j + 0.5) * de);
     sinE[j] = std::sin((j + 0.5) * de);
   }
+  std::vector<Sky::Elevation> nodes(kNodes);
+  for (int j = 0; j < kNodes; ++j) nodes[j] = sky.at((j + 0.5) * de);
   auto sector = [&](int k) {
     // cumulative[j]: F and G from the zenith down to elevation j * de.
     std::vector<std::array<double, 6>> cumulative(kNodes + 1);
@@ -131,11 +154,16 @@ SkySectorTable::SkySectorTable(const Sky& sky, int directions, Executor* executo
     sinAz_[k] = static_cast<float>(std::sin(centre));
     cosAz_[k] = static_cast<float>(std::cos(centre));
     cumulative[kNodes] = {0, 0, 0, 0, 0, 0};
+    double sinA[4], cosA[4];  // kAz <= 4
+    for (int a = 0; a < kAz; ++a) {
+      const double az = centre - width / 2 + (a + 0.5) * width / kAz;
+      sinA[a] = std::sin(az);
+      cosA[a] = std::cos(az);
+    }
     for (int j = kNodes - 1; j >= 0; --j) {
       std::array<double, 6> acc = cumulative[j + 1];
       for (int a = 0; a < kAz; ++a) {
-        const double az = centre - width / 2 + (a + 0.5) * width / kAz;
-        const Rgb l = sky.radiance(az, (j + 0.5) * de);
+        const Rgb l = sky.radiance(sinA[a], cosA[a], nodes[j]);
         const double w = de * width / kAz;
         for (int c = 0; c < 3; ++c) {
           acc[c] += l[c] * cosE[j] * cosE[j] * w;

@@ -42,6 +42,16 @@ class Sky {
  public:
   explicit Sky(const SkyParams& params);
   Rgb radiance(double azimuth, double elevation) const;
+  // The terms of radiance() that depend on the elevation alone, for many azimuths at one
+  // elevation (a sector table's nodes): radiance(sin az, cos az, at(e)) is radiance(az, e)
+  // bit for bit, with a third of the library calls.
+  struct Elevation {
+    double sinRaw = 0;           // sin e (the overcast sky's)
+    double cosE = 0, sinE = 0;   // of max(e, 0)
+    double perezTheta[3] = {};   // the clear sky's 1 + a exp(b / cos theta) per channel
+  };
+  Elevation at(double elevation) const;
+  Rgb radiance(double sinAzimuth, double cosAzimuth, const Elevation& e) const;
   const SkyParams& params() const { return params_; }
 
  private:
