@@ -142,14 +142,13 @@ inline bool lineColumns(int na, int nb, double m, long kLo, long kHi, int& aLo, 
 }
 
 // The far-field slopes for the texels either side of a line at column a. The line's own
-// viewpoint, z (its height between the two texels, with curvature's drop), finds the tangent
+// viewpoint (its height between the two texels, with curvature's drop) finds the tangent
 // point on its hull; each texel's slope to it is taken from the texel's own height moved onto
-// the line along its column's gradient. On a plane that is z, as before; where the column
-// bends (across a ridge or a gully) the line's interpolated height is not what the texel
-// stands on, and blending two lines' slopes from it left an error of delta (1 - delta) times
-// the column's second difference over the distance, most of the far field's tail on real
-// DEMs. Moved by delta along the central gradient, the viewpoint is z - delta d2h / 2, d2h
-// the second difference at the texel (0 on the grid's first and last rows).
+// the line along its column's gradient instead. On a plane that is the line's height, as
+// before; where the column bends (across a ridge or a gully) the line's interpolated height is
+// not what the texel stands on, and blending two lines' slopes seen from there left an error
+// of delta (1 - delta) times the column's second difference over the distance: most of the
+// far field's tail on real DEMs (bench/horizon_tail).
 // `slope` is the line's, to a point 1 / inv away.
 [[gnu::always_inline]] inline void storeTexelSlopes(const float* grid, float* fromBelow,
                                                     float* fromAbove, std::size_t sna, int nb,
@@ -158,20 +157,30 @@ inline bool lineColumns(int na, int nb, double m, long kLo, long kHi, int& aLo, 
   const double t = col.t[a], line = b0 + t;
   const int above = b0 + (t > 0 ? 1 : 0);  // texel at or above the line
   const float* column = grid + a;
-  auto secondDifference = [&](int r) {
-    const int c = std::clamp(r, 1, std::max(1, nb - 2));
-    const float* g = column + static_cast<std::size_t>(c) * sna;
-    const double d2h =
-        static_cast<double>(g[-static_cast<std::ptrdiff_t>(sna)]) - 2.0 * g[0] + g[sna];
-    return r >= 1 && r <= nb - 2 ? d2h : 0.0;
+  auto h = [&](int r) { return static_cast<double>(column[static_cast<std::size_t>(r) * sna]); };
+  // The gradient the viewpoint moves along: the smaller of the two one-sided ones where they
+  // agree in sign, else none (minmod: a crest or a gully's texel stays at its own height, and
+  // a cliff's edge does not throw it past either neighbour).
+  auto limited = [](double toLine, double away) {
+    if (toLine * away <= 0) return 0.0;
+    return std::fabs(toLine) < std::fabs(away) ? toLine : away;
   };
   const std::size_t c = static_cast<std::size_t>(a);
-  if (above <= nb - 1)
+  if (above <= nb - 1) {
+    const double down = above >= 1 ? h(above) - h(above - 1) : 0.0;
+    const double up = above + 1 <= nb - 1 ? h(above + 1) - h(above) : down;
+    const double g = above >= 1 && above + 1 <= nb - 1 ? limited(down, up) : down;
     fromBelow[static_cast<std::size_t>(above) * sna + c] =
-        static_cast<float>(slope + 0.5 * (above - line) * secondDifference(above) * inv);
-  if (above >= 1)
-    fromAbove[static_cast<std::size_t>(above - 1) * sna + c] = static_cast<float>(
-        slope + 0.5 * (line - (above - 1)) * secondDifference(above - 1) * inv);
+        static_cast<float>(slope + (above - line) * (g - down) * inv);
+  }
+  if (above >= 1) {
+    const int r = above - 1;
+    const double up = h(r + 1) - h(r);
+    const double down = r >= 1 ? h(r) - h(r - 1) : up;
+    const double g = r >= 1 ? limited(up, down) : up;
+    fromAbove[static_cast<std::size_t>(r) * sna + c] =
+        static_cast<float>(slope - (line - r) * (g - up) * inv);
+  }
 }
 
 // Where line k crosses a minor grid line between columns a and a + 1 the bilinear surface
