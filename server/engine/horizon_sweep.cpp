@@ -161,9 +161,9 @@ inline bool lineColumns(int na, int nb, double m, long kLo, long kHi, int& aLo, 
   // The gradient the viewpoint moves along: the smaller of the two one-sided ones where they
   // agree in sign, else none (minmod: a crest or a gully's texel stays at its own height, and
   // a cliff's edge does not throw it past either neighbour).
-  auto limited = [](double toLine, double away) {
-    if (toLine * away <= 0) return 0.0;
-    return std::fabs(toLine) < std::fabs(away) ? toLine : away;
+  auto limited = [](double toLine, double away) {  // selects, not branches: data decides
+    const double smaller = std::fabs(toLine) < std::fabs(away) ? toLine : away;
+    return toLine * away > 0 ? smaller : 0.0;
   };
   const std::size_t c = static_cast<std::size_t>(a);
   if (above <= nb - 1) {
