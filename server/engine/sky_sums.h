@@ -67,10 +67,11 @@ class SkySums {
       s = even + odd;
     }
     // The normal applied in the lanes: (t0 + t3) + t6 per channel, t = s * (nx nx nx ny ..).
-    typedef int Picks __attribute__((vector_size(64)));
+    // (__builtin_shufflevector, not GCC's __builtin_shuffle: clang builds the fuzz targets.)
     const Lanes t = s * Lanes{n.x, n.x, n.x, n.y, n.y, n.y, n.z, n.z, n.z};
-    const Lanes u = t + __builtin_shuffle(t, Picks{3, 4, 5, 3, 4, 5, 3, 4, 5, 3, 4, 5, 3, 4, 5, 3}) +
-                    __builtin_shuffle(t, Picks{6, 7, 8, 6, 7, 8, 6, 7, 8, 6, 7, 8, 6, 7, 8, 6});
+    const Lanes u = t +
+                    __builtin_shufflevector(t, t, 3, 4, 5, 3, 4, 5, 3, 4, 5, 3, 4, 5, 3, 4, 5, 3) +
+                    __builtin_shufflevector(t, t, 6, 7, 8, 6, 7, 8, 6, 7, 8, 6, 7, 8, 6, 7, 8, 6);
     const Lanes zero = {};
     const Lanes e = u < zero ? zero : u;  // std::max(u, 0) lane by lane
     return {e[0], e[1], e[2]};

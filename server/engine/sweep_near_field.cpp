@@ -128,7 +128,11 @@ namespace {
                 scale = s.twistScale;
     // Only best is written, and it aliases none of the grid's rows: say so, or the alias
     // checks for eight pointers stop the loop from vectorising.
+#if defined(__clang__)
+#pragma clang loop vectorize(assume_safety)
+#else
 #pragma GCC ivdep
+#endif
     for (int a = aBegin; a < aFast; ++a) {
       const float z1 = p1[a] + pw * (p2[a] - p1[a]), z2 = q1[a] + qw * (q2[a] - q1[a]);
       const float twist = (c1[a + 1] - c1[a]) - (c0[a + 1] - c0[a]);
