@@ -55,7 +55,7 @@ std::string writeGeographicRaster() {
 double medianError(const Heightfield& f, const HorizonField& h, int r0, int r1, Executor& ex) {
   HorizonOptions exact;
   exact.curvature = true;
-  exact.reference_step = 0.1;
+  // (The reference is exact between its samples: no finer steps needed.)
   const auto& geod = GeographicLib::Geodesic::WGS84();
   std::vector<double> err;
   std::mutex m;

@@ -40,7 +40,7 @@ TEST(TrueAzimuthTile, HorizonTileDirectionsAreTrueAzimuths) {
   const std::size_t n = static_cast<std::size_t>(size) * size;
   HorizonOptions exact;
   exact.curvature = true;
-  exact.reference_step = 0.1;
+  // (The reference is exact between its samples: no finer steps needed.)
   std::vector<double> atTrue, atGrid;
   for (int row = 0; row < size; row += 4)
     for (int col = 0; col < size; col += 4) {
