@@ -34,24 +34,20 @@ void scanDirection(const Heightfield& f, double azimuth, double max_distance, do
           const double d = metres * t;
           best = std::max(best, (z - z0 - drop * d * d) / d);
         };
-        for (long j = 1; j <= steps; ++j) {
-          // The crossing of a minor grid line within this step, where the surface has a kink.
-          const double minorPrev = xMajor ? row + sy * (j - 1) : col + sx * (j - 1);
-          const double minorHere = xMajor ? row + sy * j : col + sx * j;
+        // From t0 to t1 steps: the crossing of a minor grid line strictly inside, where the
+        // surface has a kink, then the sample at t1.
+        auto stepTo = [&](double t0, double t1) {
+          const double minorPrev = xMajor ? row + sy * t0 : col + sx * t0;
+          const double minorHere = xMajor ? row + sy * t1 : col + sx * t1;
           const double crossing = minor > 0 ? std::floor(minorHere) : std::ceil(minorHere);
           const double u = minor != 0 ? (crossing - minorPrev) / (minorHere - minorPrev) : 0;
-          if (u > 1e-6 && u < 1 - 1e-6) visit(j - 1 + u);  // strictly inside the step
-          visit(static_cast<double>(j));
-        }
-        // The rest of the way to the radius: its crossing, if any, and its end.
-        if (reach - steps > 1e-6 && steps >= 1) {
-          const double minorPrev = xMajor ? row + sy * steps : col + sx * steps;
-          const double minorEnd = xMajor ? row + sy * reach : col + sx * reach;
-          const double crossing = minor > 0 ? std::floor(minorEnd) : std::ceil(minorEnd);
-          const double u = minor != 0 ? (crossing - minorPrev) / (minorEnd - minorPrev) : 0;
-          if (u > 1e-6 && u < 1 - 1e-6) visit(steps + u * (reach - steps));
-          visit(reach);
-        }
+          if (u > 1e-6 && u < 1 - 1e-6) visit(t0 + u * (t1 - t0));
+          visit(t1);
+        };
+        for (long j = 1; j <= steps; ++j)
+          stepTo(static_cast<double>(j - 1), static_cast<double>(j));
+        // The rest of the way to the radius, to its end.
+        if (reach - steps > 1e-6 && steps >= 1) stepTo(static_cast<double>(steps), reach);
         out[f.index(col, row)] = static_cast<float>(std::atan(best));
       }
     }
