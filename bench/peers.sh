@@ -13,11 +13,25 @@ bake=$build/server/tools/terralux-bake diff=$build/bench/raster_diff
 for tool in grass saga_cmd "$bake" "$diff"; do
   command -v "$tool" >/dev/null || { echo "peers: $tool not found" >&2; exit 1; }
 done
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
 now() { date +%s.%N; }
 secs() { awk -v a="$1" -v b="$2" 'BEGIN { printf "%.2f", b - a }'; }
-echo "DEM: $dem ($(gdalinfo "$dem" | sed -n 's/^Size is //p') samples), $dirs directions, $dist m"
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+# A geographic DEM goes to the UTM zone of its centre first: SAGA reads its cell size and
+# RADIUS in the raster's units (degrees there), so only a metric grid compares like with like.
+# Bilinear resampling, at the resolution gdalwarp picks (it keeps the sample count).
+if gdalinfo "$dem" | grep -q '^GEOGCRS'; then
+  centre=$(gdalinfo -json "$dem" | python3 -c \
+    'import json, sys; print(*json.load(sys.stdin)["cornerCoordinates"]["center"])')
+  read -r lon lat <<<"$centre"
+  epsg=$(awk -v x="$lon" -v y="$lat" 'BEGIN { z = int((x + 180) / 6) + 1
+    printf "%d%02d", (y >= 0 ? 326 : 327), z }')
+  echo "geographic DEM: warped to EPSG:$epsg (UTM zone of its centre $lon, $lat), bilinear"
+  gdalwarp -q -t_srs "EPSG:$epsg" -r bilinear -dstnodata -32768 "$dem" "$work/utm.tif"
+  dem=$work/utm.tif
+fi
+echo "DEM: $dem ($(gdalinfo "$dem" | sed -n 's/^Size is //p') samples," \
+  "$(gdalinfo "$dem" | sed -n 's/^Pixel Size = //p') m), $dirs directions, $dist m"
 
 # terralux at the peers' radius (--max-distance, as r.horizon maxdistance and SAGA's RADIUS).
 # Curvature off: neither peer models it. The peers' azimuths are the grid's, so terralux bakes
