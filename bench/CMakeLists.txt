@@ -79,14 +79,16 @@ if(TERRALUX_BUILD_TOOLS AND TERRALUX_BUILD_TESTS AND NOT TERRALUX_SANITIZE)
     SKIP_REGULAR_EXPRESSION "skipped:")
 endif()
 
-# The default lightmap (16 directions, neighbourhood bounce) within the 2 % relative RMS
-# target against the path tracer on two real DEMs where it holds (docs/speed-accuracy.md has
-# all six: N46E008 and N49W123 miss it). 256 rays a texel (truth noise 0.3 %), every 4th
-# texel. Too slow for the sanitizer build; skipped without the DEMs outside CI.
+# The default lightmap (16 directions, neighbourhood bounce, the sun's own horizon) within the
+# 2 % relative RMS target against the path tracer on four real DEMs: N46E008 and N49W123, the
+# steepest, miss it with the sun's horizon interpolated (docs/speed-accuracy.md has all six).
+# 256 rays a texel (truth noise 0.3 %), every 4th texel. Too slow for the sanitizer build;
+# skipped without the DEMs outside CI.
 if(TERRALUX_BUILD_TOOLS AND TERRALUX_BUILD_TESTS AND NOT TERRALUX_SANITIZE)
   add_test(NAME lightmap_target
     COMMAND lightmap_accuracy ${TERRALUX_DEM_DIR} --check 0.02 --samples 256 --stride 4
-            --dem bigtujunga_utm11_30m.tif --dem svalbard_longyearbyen_20m.tif)
+            --dem bigtujunga_utm11_30m.tif --dem svalbard_longyearbyen_20m.tif
+            --dem N46E008.tif --dem N49W123.tif)
   set_tests_properties(lightmap_target PROPERTIES LABELS accuracy TIMEOUT 300
     SKIP_REGULAR_EXPRESSION "skipped:")
 endif()

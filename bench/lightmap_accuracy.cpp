@@ -10,8 +10,12 @@
 // printed, and so is the spread of the relative RMS over the four interleaved sub-grids of
 // spacing 2 S (how much the choice of texels moves it: the error has a heavy tail).
 // --per-state: a row per lighting state as well.
-// --check RMS: only the default configuration (16 directions, neighbourhood form), exits 1 if
-// any DEM's relative RMS exceeds RMS (a missing DEM: skipped outside CI, failed in CI).
+// Each configuration is scored twice: with the sun's horizon interpolated between the
+// directions ("interpolated"), and with the horizon at the sun's own azimuth ("own",
+// LightingParams::sun_horizon, one more direction swept per sun position).
+// --check RMS: only the default configuration (16 directions, neighbourhood form, the sun's
+// own horizon), exits 1 if any DEM's relative RMS exceeds RMS (a missing DEM: skipped outside
+// CI, failed in CI).
 #include <algorithm>
 #include <cstdio>
 #include <cstring>
@@ -83,8 +87,9 @@ int main(int argc, char** argv) {
   options.sky_samples = samples;
   options.bounces = bounces;
   bool failed = false;
-  std::printf("| DEM (%d^2 crop) | directions | form | lighting | rel. RMS | sub-grids | p99 "
-              "rel. | truth noise |\n|---|---|---|---|---|---|---|---|\n", size);
+  std::printf("| DEM (%d^2 crop) | directions | form | sun horizon | lighting | rel. RMS | "
+              "sub-grids | p99 rel. | truth noise |\n|---|---|---|---|---|---|---|---|---|\n",
+              size);
   for (const std::string& name : dems) {
     const std::filesystem::path path = std::filesystem::path(argv[1]) / name;
     if (!std::filesystem::exists(path)) {
@@ -104,29 +109,42 @@ int main(int argc, char** argv) {
     for (int d : directions) {
       HorizonOptions o;
       o.directions = d;
-      const LightingGeometry g(f, makeHorizonMethod("sweep")->compute(f, o, pool), pool);
+      const auto sweep = makeHorizonMethod("sweep");
+      const LightingGeometry g(f, sweep->compute(f, o, pool), pool);
+      double sunSeconds = 0;
+      const auto own = bench::sunHorizons(*sweep, f, o, states, pool, &sunSeconds);
+      std::fprintf(stderr, "lightmap_accuracy: %s: a sun's own horizon in %.1f ms\n",
+                   name.c_str(), 1e3 * sunSeconds);
+      for (const bool ownSun : check > 0 ? std::vector<bool>{true} : std::vector<bool>{false, true})
       for (InterreflectionMode form : forms) {
         const std::string formName(interreflectionName(form));
-        const bench::LightmapError e = bench::scoreLightmap(g, truth, states, form, pool);
+        const char* sunName = ownSun ? "own" : "interpolated";
+        const auto& sunPlanes = ownSun ? own : std::vector<std::vector<float>>{};
+        const bench::LightmapError e =
+            bench::scoreLightmap(g, truth, states, form, pool, sunPlanes);
         double lo = 1, hi = 0;
         for (int q = 0; q < 4; ++q) {
           const auto part = subset(truth, [&](int c, int r) {
             return ((c - 16) / stride) % 2 == q % 2 && ((r - 16) / stride) % 2 == q / 2;
           });
-          const double rms = bench::scoreLightmap(g, part, states, form, pool).rms;
+          const double rms = bench::scoreLightmap(g, part, states, form, pool, sunPlanes).rms;
           lo = std::min(lo, rms);
           hi = std::max(hi, rms);
         }
-        std::printf("| %s | %d | %s | all | %.4f | %.4f to %.4f | %.4f | %.4f |\n", name.c_str(),
-                    d, formName.c_str(), e.rms, lo, hi, e.p99, truth.noise);
+        std::printf("| %s | %d | %s | %s | all | %.4f | %.4f to %.4f | %.4f | %.4f |\n",
+                    name.c_str(), d, formName.c_str(), sunName, e.rms, lo, hi, e.p99,
+                    truth.noise);
         if (check > 0 && e.rms > check) failed = true;
         for (std::size_t s = 0; perState && s < states.size(); ++s) {
           bench::LightmapTruth one;
           one.texels = truth.texels;
           one.irradiance = {truth.irradiance[s]};
-          const bench::LightmapError es = bench::scoreLightmap(g, one, {states[s]}, form, pool);
-          std::printf("| %s | %d | %s | %s | %.4f | | %.4f | |\n", name.c_str(), d,
-                      formName.c_str(), states[s].name.c_str(), es.rms, es.p99);
+          const std::vector<std::vector<float>> oneSun =
+              ownSun ? std::vector<std::vector<float>>{own[s]} : std::vector<std::vector<float>>{};
+          const bench::LightmapError es =
+              bench::scoreLightmap(g, one, {states[s]}, form, pool, oneSun);
+          std::printf("| %s | %d | %s | %s | %s | %.4f | | %.4f | |\n", name.c_str(), d,
+                      formName.c_str(), sunName, states[s].name.c_str(), es.rms, es.p99);
         }
         std::fflush(stdout);
       }

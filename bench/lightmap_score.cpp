@@ -76,13 +76,15 @@ LightmapTruth traceTruth(const Heightfield& f, std::vector<Texel> texels,
 
 LightmapError scoreLightmap(const LightingGeometry& g, const LightmapTruth& truth,
                             const std::vector<LightingState>& states, InterreflectionMode form,
-                            Executor& executor) {
+                            Executor& executor,
+                            const std::vector<std::vector<float>>& sunHorizons) {
   LightmapError out;
   double sq = 0, ref = 0;
   std::vector<double> relative;
   for (std::size_t s = 0; s < states.size(); ++s) {
     LightingParams p = states[s].params;
     p.interreflection = form;
+    if (!sunHorizons.empty()) p.sun_horizon = sunHorizons[s];
     Lightmap lm;
     std::vector<double> times;
     for (int i = 0; i < 3; ++i) {
@@ -111,6 +113,18 @@ LightmapError scoreLightmap(const LightingGeometry& g, const LightmapTruth& trut
     std::sort(relative.begin(), relative.end());
     out.p99 = relative[static_cast<std::size_t>(0.99 * static_cast<double>(relative.size() - 1))];
   }
+  return out;
+}
+
+std::vector<std::vector<float>> sunHorizons(const HorizonMethod& method, const Heightfield& field,
+                                            const HorizonOptions& options,
+                                            const std::vector<LightingState>& states,
+                                            Executor& executor, double* seconds) {
+  std::vector<std::vector<float>> out;
+  const auto t0 = Clock::now();
+  for (const LightingState& s : states)
+    out.push_back(method.computeAlong(field, options, s.params.sun_azimuth, executor));
+  if (seconds) *seconds = since(t0) / static_cast<double>(std::max<std::size_t>(states.size(), 1));
   return out;
 }
 

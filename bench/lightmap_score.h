@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "engine/heightfield.h"
+#include "engine/horizon.h"
 #include "engine/lighting_geometry.h"
 #include "engine/lightmap.h"
 #include "reference/path_tracer.h"
@@ -47,8 +48,18 @@ struct LightmapError {
   double seconds = 0;  // one relight of the whole field (median of 3, all states' mean)
 };
 // The engine's lightmap from `geometry` under every state, with `form`, against the truth.
+// `sunHorizons`: each state's horizon at its sun's own azimuth (LightingParams::sun_horizon),
+// or empty: the sun's horizon interpolated between the geometry's directions.
 LightmapError scoreLightmap(const LightingGeometry& geometry, const LightmapTruth& truth,
                             const std::vector<LightingState>& states, InterreflectionMode form,
-                            Executor& executor);
+                            Executor& executor,
+                            const std::vector<std::vector<float>>& sunHorizons = {});
+
+// Each state's horizon at its sun's azimuth, by `method` over `field` (as the geometry's
+// horizons, `options` their options); `seconds` gets one plane's time (the states' mean).
+std::vector<std::vector<float>> sunHorizons(const HorizonMethod& method, const Heightfield& field,
+                                            const HorizonOptions& options,
+                                            const std::vector<LightingState>& states,
+                                            Executor& executor, double* seconds = nullptr);
 
 }  // namespace terralux::bench

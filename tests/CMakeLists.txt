@@ -25,6 +25,7 @@ add_executable(engine_tests
   engine/azimuth_offset_test.cpp
   engine/east_west_wrap_test.cpp
   engine/bilinear_horizon_test.cpp
+  engine/sun_horizon_test.cpp
 )
 target_link_libraries(engine_tests PRIVATE terralux_engine terralux_warnings GTest::gtest_main)
 target_include_directories(engine_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -74,6 +74,10 @@ inline void expectRelightMatchesReference(const LightingGeometry& g, Executor& e
     p.interreflection_radius = std::max(g.width, g.height) + 5;
   });
   variant("tolerance", [](LightingParams& p) { p.interreflection_tolerance = 1e-6; });
+  // Any plane of the right size will do as the sun's own horizon: both must read that one.
+  variant("the sun's own horizon", [&](LightingParams& p) {
+    p.sun_horizon = g.horizons.plane(g.directions / 2);
+  });
   InlineExecutor one;
   for (const Case& c : cases) {
     Lightmap fast, reference;

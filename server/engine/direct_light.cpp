@@ -14,11 +14,18 @@ AzimuthBlend blendFor(double azimuth, int directions) {
   return {k0, (k0 + 1) % directions, static_cast<float>(u - std::floor(u))};
 }
 
+void requireSunHorizonFits(const LightingGeometry& g, std::span<const float> sunHorizon) {
+  if (!sunHorizon.empty() && sunHorizon.size() != g.texels())
+    throw InvalidInput("lighting: the sun's horizon has " + std::to_string(sunHorizon.size()) +
+                       " values for " + std::to_string(g.texels()) + " texels");
+}
+
 void startLightmap(const LightingGeometry& g, const LightingParams& p, Lightmap& out) {
   p.validate();
   out.width = g.width;
   out.height = g.height;
   out.albedo = p.albedo;
+  requireSunHorizonFits(g, p.sun_horizon);
   out.irradiance.resize(g.texels());
   out.interreflection_bound = 0;
   out.interreflection_skipped = false;
@@ -44,6 +51,10 @@ DirectLight::DirectLight(const LightingGeometry& g, const LightingParams& p, Exe
   sunHidden_ = static_cast<float>(p.sun_elevation + p.sun_radius + 1e-6);
   sunPlane0_ = g.horizons.plane(blend_.k0).data();
   sunPlane1_ = g.horizons.plane(blend_.k1).data();
+  if (!p.sun_horizon.empty()) {  // the sun's own horizon: h = p0 + 0 (p0 - p0), exactly p0
+    sunPlane0_ = sunPlane1_ = p.sun_horizon.data();
+    blend_.t = 0;
+  }
 }
 
 // Branch-free over the row: V is 1 or 0 clear of the disc by a margin (most texels: the 1

@@ -17,6 +17,10 @@ struct AzimuthBlend {
 };
 AzimuthBlend blendFor(double azimuth, int directions);
 
+// InvalidInput unless `sunHorizon` (LightingParams::sun_horizon) is empty or has a value per
+// texel of the geometry.
+void requireSunHorizonFits(const LightingGeometry& geometry, std::span<const float> sunHorizon);
+
 // Validates the parameters (InvalidInput) and sizes the lightmap for the geometry, its
 // interreflection bound reset: the start of every relight.
 void startLightmap(const LightingGeometry& geometry, const LightingParams& params, Lightmap& out);

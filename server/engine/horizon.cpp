@@ -120,6 +120,20 @@ void markVoids(const Heightfield& field, HorizonField& out) {
   }
 }
 
+}  // namespace
+
+std::vector<float> HorizonMethod::computeAlong(const Heightfield& f, const HorizonOptions& o,
+                                               double azimuth, Executor& ex) const {
+  HorizonOptions turned = o;
+  turned.directions = 4;
+  turned.azimuth_offset = std::fmod(azimuth, 2 * kPi);
+  const HorizonField all = compute(f, turned, ex);
+  const auto plane = all.plane(0);
+  return {plane.begin(), plane.end()};
+}
+
+namespace {
+
 class ReferenceMethod final : public HorizonMethod {
  public:
   std::string_view name() const override { return "reference"; }
@@ -162,6 +176,20 @@ class SweepMethod final : public HorizonMethod {
     }
     detail::sweepDirections(f, azimuths, o.dropCoefficient(), planes, ex, o.max_distance);
     markVoids(f, out);
+    return out;
+  }
+  std::vector<float> computeAlong(const Heightfield& f, const HorizonOptions& o, double azimuth,
+                                  Executor& ex) const override {
+    o.validate();
+    std::vector<float> out(f.size());
+    const std::span<float> plane(out);
+    detail::sweepDirections(f, std::span<const double>(&azimuth, 1), o.dropCoefficient(),
+                            std::span<const std::span<float>>(&plane, 1), ex, o.max_distance);
+    if (f.hasVoids()) {
+      const auto mask = f.voidMask();
+      for (std::size_t i = 0; i < out.size(); ++i)
+        if (mask[i]) out[i] = std::numeric_limits<float>::quiet_NaN();
+    }
     return out;
   }
 };

@@ -98,6 +98,12 @@ class HorizonMethod {
   // Horizons of every sample of `field` (voids filled for occlusion, NaN in the output).
   virtual HorizonField compute(const Heightfield& field, const HorizonOptions& options,
                                Executor& executor) const = 0;
+  // The horizons of every sample along one grid azimuth (radians; NaN on voids), the values
+  // compute gives a direction there (options.directions and azimuth_offset aside): for the
+  // sun's own azimuth, which a lightmap otherwise interpolates between two directions. By
+  // default compute at 4 directions turned onto it; the sweep walks the one direction only.
+  virtual std::vector<float> computeAlong(const Heightfield& field, const HorizonOptions& options,
+                                          double azimuth, Executor& executor) const;
 };
 
 // How far (metres) rays must reach for the horizons of `field` to be those of unlimited rays:

@@ -54,11 +54,14 @@ std::vector<Rgb> Lightmap::radiance() const {
 }
 
 std::vector<float> sunVisibility(const LightingGeometry& g, double sunAzimuth,
-                                 double sunElevation, double sunRadius, Executor& executor) {
+                                 double sunElevation, double sunRadius, Executor& executor,
+                                 std::span<const float> sunHorizon) {
   const std::size_t n = g.texels();
+  requireSunHorizonFits(g, sunHorizon);
   std::vector<float> v(n);
-  const AzimuthBlend b = blendFor(sunAzimuth - g.horizons.azimuth(0), g.directions);
-  const auto p0 = g.horizons.plane(b.k0), p1 = g.horizons.plane(b.k1);
+  AzimuthBlend b = blendFor(sunAzimuth - g.horizons.azimuth(0), g.directions);
+  auto p0 = g.horizons.plane(b.k0), p1 = g.horizons.plane(b.k1);
+  if (!sunHorizon.empty()) p0 = p1 = sunHorizon, b.t = 0;  // h = p0 exactly
   executor.parallelFor(n, [&](std::size_t i0, std::size_t i1) {
     for (std::size_t i = i0; i < i1; ++i) {
       if (g.voids[i]) {

@@ -44,6 +44,11 @@ struct LightingParams {
   SampleRect interreflection_texels;
   Rgb albedo = {0.2f, 0.2f, 0.2f};         // Lambertian reflectance per channel, in [0, 1)
   bool normal_table = false;               // the seed's 256-entry normal table for n . s
+  // The horizon at the sun's own azimuth, one value per texel of the geometry (radians, from
+  // HorizonMethod::computeAlong at sun_azimuth); empty: interpolated between the two stored
+  // directions around the sun, which misplaces a low sun's shadow edges on rugged ground
+  // (docs/speed-accuracy.md). Not owned: it must outlive the relight.
+  std::span<const float> sun_horizon;
   // Throws InvalidInput naming the first bad value.
   void validate() const;
 };
@@ -69,10 +74,12 @@ Lightmap relight(const LightingGeometry& geometry, const LightingParams& params,
 void relight(const LightingGeometry& geometry, const LightingParams& params, Executor& executor,
              Lightmap& out);
 
-// The sun's visible fraction V in [0, 1] per texel from the raw horizon at the sun's azimuth
-// (interpolated between the two neighbouring directions); NaN on voids.
+// The sun's visible fraction V in [0, 1] per texel from the raw horizon at the sun's azimuth:
+// `sunHorizon` where given (as LightingParams::sun_horizon), else interpolated between the two
+// neighbouring directions; NaN on voids.
 std::vector<float> sunVisibility(const LightingGeometry& geometry, double sunAzimuth,
-                                 double sunElevation, double sunRadius, Executor& executor);
+                                 double sunElevation, double sunRadius, Executor& executor,
+                                 std::span<const float> sunHorizon = {});
 
 // sRGB transfer function of a linear value in [0, 1].
 float linearToSrgb(float linear);

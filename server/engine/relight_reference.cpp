@@ -20,7 +20,8 @@ void relightReference(const LightingGeometry& g, const LightingParams& p, Execut
   const NormalTable normalTable;
   const std::vector<float> visible =
       p.sun && p.shadows
-          ? sunVisibility(g, p.sun_azimuth, p.sun_elevation, p.sun_radius, executor)
+          ? sunVisibility(g, p.sun_azimuth, p.sun_elevation, p.sun_radius, executor,
+                          p.sun_horizon)
           : std::vector<float>(n, 1.0f);
   SkyParams skyParams = p.sky_params;
   skyParams.sun_azimuth = p.sun_azimuth;

@@ -1,7 +1,9 @@
 #include "engine/window_lighting.h"
 
 #include <algorithm>
+#include <vector>
 
+#include "engine/direct_light.h"
 #include "engine/errors.h"
 
 namespace terralux {
@@ -23,6 +25,16 @@ Lightmap relightWindow(const LightingGeometry& g, const SampleRect& w,
   InlineExecutor inline_;
   LightingParams p = params;
   p.interreflection_texels = {w.x0 - x0, w.y0 - y0, w.x1 - x0, w.y1 - y0};
+  std::vector<float> sunHorizon;  // the sun's own horizon, cut to the part as the geometry is
+  if (!params.sun_horizon.empty()) {
+    requireSunHorizonFits(g, params.sun_horizon);
+    sunHorizon.reserve(part.texels());
+    for (int r = y0; r < y1; ++r) {
+      const auto row = params.sun_horizon.begin() + static_cast<std::ptrdiff_t>(r) * g.width;
+      sunHorizon.insert(sunHorizon.end(), row + x0, row + x1);
+    }
+    p.sun_horizon = sunHorizon;
+  }
   Lightmap lit = relight(part, p, inline_);
   Lightmap out;
   out.width = w.x1 - w.x0;

@@ -105,6 +105,9 @@ const std::vector<Option>& optionSpecs() {
       Option("albedo", "R[,G,B]", "surface albedo (default 0.2)")
           .list({{"red", 0, 1, true}, {"green", 0, 1, true}, {"blue", 0, 1, true}}, true),
       Option("normal-table", "", "the seed's 256-entry normal table for the sun term"),
+      Option("sun-horizon", "HOW", "shadow, lightmap: the sun's horizon swept at its own "
+                                   "azimuth (own), or interpolated between the directions")
+          .choice("sun horizon", {"own", "interpolated"}).byDefault("own"),
       Option("quantity", "Q", "lightmap quantity: irradiance (W/m^2) or radiance (W/m^2/sr)")
           .choice("lightmap quantity", {"irradiance", "radiance"}).byDefault("irradiance"),
       Option("exposure", "X", "multiplier before 8-bit sRGB encoding (default 1/1500 for "
@@ -190,6 +193,22 @@ HorizonField gridHorizons(const HorizonMethod& method, const geo::Terrain& t,
   progress("geographic: " + std::to_string(latitudeKnots(t.row_dx, t.row_dy, tolerance).size()) +
            " runs for each row's own cell size");
   return latitudeTrueHorizons(method, t.field, t.row_dx, t.row_dy, ho, tolerance, ex);
+}
+
+// The horizon at the sun's own grid azimuth on the grid the lighting uses (padded as it is):
+// the method's one-direction walk, or on geographic and global rasters the same path as the
+// lighting's horizons turned onto it (4 directions).
+std::vector<float> sunHorizon(const HorizonMethod& method, const geo::Terrain& t,
+                              const HorizonOptions& ho, const Options& o, double gridAzimuth,
+                              int pad, Executor& ex) {
+  if (t.row_dx.empty() && pad == 0) return method.computeAlong(t.field, ho, gridAzimuth, ex);
+  HorizonOptions turned = ho;
+  turned.directions = 4;
+  turned.azimuth_offset = std::fmod(gridAzimuth, 2 * kPi);
+  HorizonField along = gridHorizons(method, t, turned, o, ex);
+  if (pad > 0) along = wrapColumns(along, pad);
+  const auto plane = along.plane(0);
+  return {plane.begin(), plane.end()};
 }
 
 geo::UtcTime parseTime(const Options& o) {
@@ -436,6 +455,16 @@ int run(const std::string& command, const Options& o) {
   const int pad = wraps ? relightApron(light) + 1 : 0;
   const LightingGeometry geometry(wraps ? wrapColumns(f, pad) : f,
                                   wraps ? wrapColumns(horizons, pad) : std::move(horizons), pool);
+  // The sun's own horizon (docs/speed-accuracy.md: interpolated between 16 directions, a low
+  // sun's shadow edges are misplaced; with its own, the lightmap error falls 2 to 4 times).
+  std::vector<float> ownSun;
+  LightingParams lit = light;
+  if (command != "svf" && o.text("sun-horizon") == "own") {
+    t0 = std::chrono::steady_clock::now();
+    ownSun = sunHorizon(*method, terrain, ho, o, light.sun_azimuth, pad, pool);
+    lit.sun_horizon = ownSun;
+    progress("the sun's own horizon in " + std::to_string(secondsSince(t0)) + " s");
+  }
   auto unpadded = [&](const auto& values) {
     using T = typename std::decay_t<decltype(values)>::value_type;
     return cropColumns(std::span<const T>(values.data(), values.size()), geometry.width, pad, w);
@@ -443,12 +472,12 @@ int run(const std::string& command, const Options& o) {
   if (command == "svf") {
     writeScalar(o, terrain, unpadded(geometry.svf), "sky_view_factor", 0, 1);
   } else if (command == "shadow") {
-    const auto v = sunVisibility(geometry, light.sun_azimuth, light.sun_elevation,
-                                 light.sun_radius, pool);
+    const auto v = sunVisibility(geometry, lit.sun_azimuth, lit.sun_elevation,
+                                 lit.sun_radius, pool, lit.sun_horizon);
     writeScalar(o, terrain, unpadded(v), "sun_visible_fraction", 0, 1);
   } else {
     t0 = std::chrono::steady_clock::now();
-    Lightmap lm = relight(geometry, light, pool);
+    Lightmap lm = relight(geometry, lit, pool);
     lm.irradiance = unpadded(lm.irradiance);
     lm.width = w;
     progress("relit in " + std::to_string(secondsSince(t0)) + " s (sun " +

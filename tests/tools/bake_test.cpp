@@ -474,7 +474,10 @@ TEST(Bake, BadArgumentsFailWithAClearMessage) {
 // bounded. The globe's northern 40 degrees (3600 x 400, with its mountains at 60 N and 89.6 N)
 // keep it fast under ASan, with four directions, rays of 100 km (9 columns; the
 // interreflection window is 16) and one knot per factor 4 of cell size; engine_tests'
-// EastWestWrap test takes the whole 3600 x 1800.
+// EastWestWrap test takes the whole 3600 x 1800. The two are compared on the rows where the
+// middle raster holds every ray's 100 km (100 columns of 11.1 km cos(lat): 84.8 N and south):
+// nearer the pole the sun's own ray (80 degrees) runs along its row for thousands of columns,
+// past the middle raster's edges, and sees the mountains at 89.6 N that only the globe has.
 TEST(Bake, GlobalRasterLightmapIsContinuousAcrossTheAntimeridian) {
   using terralux::test::globeHeight;
   using terralux::test::kGlobeWidth;
@@ -504,7 +507,9 @@ TEST(Bake, GlobalRasterLightmapIsContinuousAcrossTheAntimeridian) {
   double worst = 0, seam = 0;
   for (int b = 0; b < 3; ++b)
     for (int r = 0; r < kGlobeHeight; ++r) {
-      for (int dc = -20; dc < 20; ++dc) {
+      const double lat = 90 - 0.1 * (r + 0.5);
+      const bool held = 100 * 0.1 * 111195 * std::cos(lat * M_PI / 180) >= 100000;
+      for (int dc = -20; dc < 20 && held; ++dc) {
         const int c = (dc + kGlobeWidth) % kGlobeWidth;
         const double a = at(light[0][b], kGlobeWidth, c, r);
         const double m = at(light[1][b], kMiddle, kMiddle / 2 + dc, r);
