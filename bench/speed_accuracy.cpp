@@ -63,8 +63,12 @@ double median3(const std::function<void()>& f) {
 }
 
 // Errors of one configuration's horizons (and the lighting made from them) against the truth.
+// ownSun: every sun's horizon swept at its own azimuth (LightingParams::sun_horizon, by the
+// sweep with options `o`), its time added to each relight's.
 void score(const Heightfield& f, const Truth& truth, const bench::LightmapTruth& traced,
-           HorizonField horizons, bool normalTable, Row& row, ThreadPool& pool) {
+           HorizonField horizons, bool normalTable, bool ownSun, const HorizonOptions& o,
+           Row& row, ThreadPool& pool) {
+  const auto sweep = makeHorizonMethod("sweep");
   const bench::ErrorStats he = bench::horizonError(f, truth, horizons);
   row.horizonMean = he.mean;
   row.horizonP99 = he.p99;
@@ -82,9 +86,12 @@ void score(const Heightfield& f, const Truth& truth, const bench::LightmapTruth&
     lp.sky_params.uniform_radiance = {kSkyRadiance, kSkyRadiance, kSkyRadiance};
     lp.interreflection = InterreflectionMode::kNone;
     lp.normal_table = normalTable;
+    std::vector<float> own;
+    if (ownSun) own = sweep->computeAlong(f, o, lp.sun_azimuth, pool);
+    lp.sun_horizon = own;
     const Lightmap lm = relight(g, lp, pool);
     const std::vector<float> vis =
-        sunVisibility(g, lp.sun_azimuth, lp.sun_elevation, lp.sun_radius, pool);
+        sunVisibility(g, lp.sun_azimuth, lp.sun_elevation, lp.sun_radius, pool, own);
     for (std::size_t i = 0; i < truth.points.size(); ++i) {
       const std::size_t idx = f.index(truth.points[i].col, truth.points[i].row);
       const Vec3 n = g.normals[idx];
@@ -104,7 +111,13 @@ void score(const Heightfield& f, const Truth& truth, const bench::LightmapTruth&
   row.lightmapRms = std::sqrt(sq / ref);
   auto states = bench::scoredLightings();
   for (auto& s : states) s.params.normal_table = normalTable;
-  for (int m = 0; m < 3; ++m) row.traced[m] = bench::scoreLightmap(g, traced, states, kForms[m], pool);
+  double sunSeconds = 0;
+  const auto own = ownSun ? bench::sunHorizons(*sweep, f, o, states, pool, &sunSeconds)
+                          : std::vector<std::vector<float>>{};
+  for (int m = 0; m < 3; ++m) {
+    row.traced[m] = bench::scoreLightmap(g, traced, states, kForms[m], pool, own);
+    row.traced[m].seconds += sunSeconds;
+  }
 }
 
 // Tiles of 64 from a window with an apron, far field beyond (the windowed service's way).
@@ -154,7 +167,7 @@ int main(int argc, char** argv) {
                  name.c_str(), traced.seconds, traced.noise);
     auto run = [&](const std::string& family, const std::string& config, int d,
                    const std::function<HorizonField(const HorizonOptions&)>& compute,
-                   bool normalTable = false) {
+                   bool normalTable = false, bool ownSun = false) {
       HorizonOptions o;
       o.directions = d;
       HorizonField h;
@@ -164,7 +177,7 @@ int main(int argc, char** argv) {
       row.config = config;
       row.directions = d;
       row.seconds = median3([&] { h = compute(o); });
-      score(f, truth, traced, std::move(h), normalTable, row, pool);
+      score(f, truth, traced, std::move(h), normalTable, ownSun, o, row, pool);
       std::fprintf(stderr, "  %-10s %-26s %8.4f s  horizon %.3f/%.2f deg  svf %.4f  sun %.4f  lm %.4f"
                    "  traced %.4f/%.4f/%.4f\n",
                    family.c_str(), config.c_str(), row.seconds, row.horizonMean, row.horizonP99,
@@ -181,6 +194,9 @@ int main(int argc, char** argv) {
     for (int d : {8, 16}) run("reference", "reference D=" + std::to_string(d), d, method("reference"));
     for (int d : {4, 8, 16, 32, 64, 128}) run("sweep", "sweep D=" + std::to_string(d), d, method("sweep"));
     run("sweep", "sweep D=16 normal table", 16, method("sweep"), true);
+    for (int d : {4, 8, 16, 32, 64})
+      run("sweep own sun", "sweep D=" + std::to_string(d) + " own sun", d, method("sweep"), false,
+          true);
     for (int d : {8, 16, 32})
       for (int cells : {16, 64})
         run("scan", "scan D=" + std::to_string(d) + " " + std::to_string(cells) + " cells", d,
@@ -192,11 +208,12 @@ int main(int argc, char** argv) {
             [&, apron](const HorizonOptions& o) { return tiledWithFarField(f, o, apron, pool); });
   }
   // Pareto front per terrain, on (time, mean horizon error): nothing both faster and more
-  // accurate.
+  // accurate. The own-sun rows are sweep's horizons again (they differ in the lightmap only).
+  auto horizonsOnly = [](const Row& r) { return r.family != "sweep own sun"; };
   for (Row& r : rows) {
-    r.pareto = true;
+    r.pareto = horizonsOnly(r);
     for (const Row& q : rows)
-      if (&q != &r && q.terrain == r.terrain && q.seconds <= r.seconds &&
+      if (r.pareto && horizonsOnly(q) && &q != &r && q.terrain == r.terrain && q.seconds <= r.seconds &&
           q.horizonMean <= r.horizonMean &&
           (q.seconds < r.seconds || q.horizonMean < r.horizonMean))
         r.pareto = false;

@@ -59,7 +59,7 @@ for t, name in enumerate(terrains):
 # Lightmap error: every family with the neighbourhood bounce (the default), and sweep with
 # each form.
 for (t, fam), rs in groups.items():
-    forms = ["none", "neighbourhood", "local"] if fam == "sweep" else ["neighbourhood"]
+    forms = ["none", "neighbourhood", "local"] if fam.startswith("sweep") else ["neighbourhood"]
     for form in forms:
         lm = [r for r in rs if "normal table" not in r["config"] and r[f"lm_{form}_rel_rms"] != ""]
         if not lm:
@@ -70,6 +70,9 @@ for (t, fam), rs in groups.items():
                 f.write(f'{secs} {max(float(r[f"lm_{form}_rel_rms"]), 1e-4)} {r["directions"]}\n')
 PY
 families="reference sweep scan seed far_field"
+# The sun's own horizon changes the lightmap only (its horizons are sweep's): its own series
+# in the lightmap row.
+lmfamilies="$families sweep_own_sun"
 # The peers and terralux-bake (whole processes, bench/peers_chart.sh): large points in
 # colours of their own, no lines. Arguments: the data file prefix, the peer families.
 peerplots() {
@@ -112,13 +115,13 @@ svfplots() {
 }
 lmplots() {
   local t=$1 out="" i=1 f
-  for fam in $families; do
+  for fam in $lmfamilies; do
     for form in none neighbourhood local; do
       f="$work/lm${t}_${fam}_${form}.dat"
       [ -f "$f" ] || continue
       local style="lw 2 pt $((i + 5))"
       [ "$form" = neighbourhood ] || style="dt 2 lw 2 pt $((i + 5))"
-      out+="'$f' using 1:2 with linespoints $style title '${fam/_/ }, ${form}', "
+      out+="'$f' using 1:2 with linespoints $style title '${fam//_/ }, ${form}', "
       i=$((i + 1))
     done
   done
