@@ -126,17 +126,28 @@ inline bool lineColumns(int na, int nb, double m, long kLo, long kHi, int& aLo, 
 }
 
 // Line k's sample at column a, with curvature's drop (false where the line is off the grid):
-// its height z and b0, the row below it.
+// its height z and b0, the row below it. Within a cell outside the first or last row
+// (onGrid false) the line takes that row's height: the texels of the edge row lie between
+// such a line and one inside, and are blended from both as every other texel is. Such a
+// sample is a viewpoint only, never a point of the hull: rays end at the grid's edge.
 [[gnu::always_inline]] inline bool lineSample(const float* grid, std::size_t sna, int nb,
                                               const ColumnTable& col, long k, int a, double& z,
-                                              int& b0) {
+                                              int& b0, bool& onGrid) {
   const long row = k + col.whole[a];
   const double t = col.t[a];
-  if (!(row >= 0 && (row < nb - 1 || (row == nb - 1 && t == 0)))) return false;
+  const bool inside = row >= 0 && (row < nb - 1 || (row == nb - 1 && t == 0));
+  const bool outsideEdge = t > 0 && (row == -1 || row == nb - 1);
+  if (!inside && !outsideEdge) return false;
+  onGrid = inside;
   b0 = static_cast<int>(row);
-  const float* g = grid + static_cast<std::size_t>(b0) * sna + static_cast<std::size_t>(a);
-  z = g[0];
-  if (t > 0) z += t * (g[sna] - z);  // t > 0 implies b0 + 1 <= nb - 1
+  const float* column = grid + static_cast<std::size_t>(a);
+  if (outsideEdge) {
+    z = column[row < 0 ? 0 : static_cast<std::size_t>(nb - 1) * sna];
+  } else {
+    const float* g = column + static_cast<std::size_t>(b0) * sna;
+    z = g[0];
+    if (t > 0) z += t * (g[sna] - z);  // t > 0 implies b0 + 1 <= nb - 1
+  }
   z -= col.dropS[a];
   return true;
 }
@@ -175,7 +186,7 @@ inline bool lineColumns(int na, int nb, double m, long kLo, long kHi, int& aLo, 
   }
   if (above >= 1) {
     const int r = above - 1;
-    const double up = h(r + 1) - h(r);
+    const double up = r + 1 <= nb - 1 ? h(r + 1) - h(r) : 0.0;  // a line past the last row
     const double down = r >= 1 ? h(r) - h(r - 1) : up;
     const double g = r >= 1 ? limited(up, down) : up;
     fromAbove[static_cast<std::size_t>(r) * sna + c] =
@@ -221,11 +232,12 @@ inline bool lineColumns(int na, int nb, double m, long kLo, long kHi, int& aLo, 
       p.count = 0;
       double z;
       int b0;
-      if (lineSample(grid, sna, nb, col, kFirst + j, a, z, b0)) {
+      bool onGrid;
+      if (lineSample(grid, sna, nb, col, kFirst + j, a, z, b0, onGrid)) {
         double slope, inv;  // nothing seen: the slopes stay kNone
         if (w.hulls[j].bestSlope(col.s[a], z, slope, inv))
           storeTexelSlopes(grid, fromBelow, fromAbove, sna, nb, col, a, b0, slope, inv);
-        p.add(col.s[a], z);
+        if (onGrid) p.add(col.s[a], z);
       }
       addCrossing(grid, sna, nb, col, kFirst + j, a, p);
     }
@@ -284,7 +296,8 @@ struct LimitedScratch {
     here.count = 0;
     double z;
     int b0;
-    if (lineSample(grid, sna, nb, col, k, a, z, b0)) {
+    bool onGrid;
+    if (lineSample(grid, sna, nb, col, k, a, z, b0, onGrid)) {
       const double s = col.s[a];
       // The window ends between two vertices of the line (in column a + radiusSteps or the
       // next): the profile cut there, linear between them, is a candidate too.
@@ -314,7 +327,7 @@ struct LimitedScratch {
       if (inverse > 0) storeTexelSlopes(grid, fromBelow, fromAbove, sna, nb, col, a, b0, best, inverse);
       here.s[0] = s;
       here.z[0] = z;
-      here.count = 1;
+      here.count = onGrid ? 1 : 0;
     }
     addCrossing(grid, sna, nb, col, k, a, here);
   }
