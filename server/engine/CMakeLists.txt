@@ -5,6 +5,7 @@ add_library(terralux_engine
   horizon.cpp
   horizon_scan.cpp
   horizon_sweep.cpp
+  sweep_radius.cpp
   sweep_near_field.cpp
   true_azimuth.cpp
   latitude_strips.cpp
