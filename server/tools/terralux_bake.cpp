@@ -7,12 +7,12 @@
 #include <string>
 #include <vector>
 
+#include "bake_inputs.h"
+#include "bake_options.h"
 #include "engine/east_west_wrap.h"
 #include "engine/horizon.h"
-#include "engine/latitude_strips.h"
 #include "engine/lighting_geometry.h"
 #include "engine/lightmap.h"
-#include "engine/terrain_generator.h"
 #include "engine/true_azimuth.h"
 #include "engine/window_lighting.h"
 #include "geo/convergence.h"
@@ -24,252 +24,13 @@
 namespace terralux::tools {
 namespace {
 
-using options::Option;
 using options::Options;
 using options::UsageError;
-using options::maxThreads;
-
-
-template <class Kind>
-std::vector<std::string> namesOf(std::initializer_list<Kind> kinds, std::string_view (*name)(Kind)) {
-  std::vector<std::string> out;
-  for (Kind k : kinds) out.emplace_back(name(k));
-  return out;
-}
-
-// Every option of every command, with its range: all are checked before any work.
-const std::vector<Option>& optionSpecs() {
-  using IM = InterreflectionMode;
-  static const std::vector<Option> specs = {
-      Option("dem", "PATH", "input raster (any GDAL format), or demo[:SIZE[:SEED]] for the "
-                            "embedded procedural terrain (size in [2, 16384], default 512, 30 m cells)"),
-      Option("out", "PATH", "output: .tif (GeoTIFF), .png (8-bit preview), .exr (lightmap only)"),
-      Option("preview", "PATH", "also write an 8-bit PNG preview here"),
-      Option("format", "NAME", "GeoTIFF flavour of .tif outputs: GTiff, or COG (Cloud "
-                               "Optimized GeoTIFF, for tile servers)")
-          .choice("output format", {"GTiff", "COG"}).byDefault("GTiff"),
-      Option("co", "KEY=VALUE", "GDAL creation option for .tif outputs, as gdal_translate -co "
-                                "(replaces the default of that key; default ZSTD level 1, "
-                                "floating-point predictor)")
-          .repeatable(),
-      Option("method", "NAME", "horizon method")
-          .choice("horizon method", horizonMethodNames()).byDefault("sweep"),
-      Option("directions", "D", "horizon directions (seed always uses 8)")
-          .integer(4, 1024).byDefault(HorizonOptions{}.directions).note("at least 4 directions"),
-      Option("max-distance", "METRES",
-             "search distance (default: the whole raster; scan: 32 cells)")
-          .number(0, 1e8, true).note("max distance in metres"),
-      Option("azimuth-tolerance", "DEG",
-             "horizon: on projected rasters, each texel's bands are for its own true azimuths "
-             "within this (see docs/terralux-bake.md)")
-          .number(0, 10, true).byDefault(0.05),
-      Option("latitude-tolerance", "REL",
-             "geographic rasters: horizons blend runs at rows' cell sizes this close (relative)")
-          .number(0, 1, true).byDefault(0.01),
-      Option("no-curvature", "", "ignore earth curvature (default: on for rasters with a CRS)"),
-      Option("curvature", "", "account for earth curvature even without a CRS"),
-      Option("refraction", "K", "refraction coefficient for curvature")
-          .number(0, 1, false, true).byDefault(HorizonOptions{}.refraction),
-      Option("threads", "N", "worker threads, 0 = all cores")
-          .integer(0, maxThreads()).byDefault(0),
-      Option("sun", "AZ,EL", "sun azimuth (from true north) and elevation in degrees (shadow, "
-                             "lightmap; default for lightmap 135,35)")
-          .list({{"azimuth"}, {"elevation", -90, 90}}),
-      Option("time", "ISO8601", "UTC time (e.g. 2024-06-21T10:00Z): the sun's position at the "
-                                "raster's centre (georeferenced rasters), or for `sun`"),
-      Option("lat", "DEG", "sun: latitude").number(-90, 90).note("latitude in degrees"),
-      Option("lon", "DEG", "sun: longitude, east positive").number(-180, 360, false, true),
-      Option("height", "M", "sun: height above the ellipsoid").number(-1000, 1e5).byDefault(geo::Observer{}.height_m),
-      Option("pressure", "HPA", "sun: air pressure for refraction, 0 = none")
-          .number(0, 2000).byDefault(geo::Observer{}.pressure_hpa),
-      Option("temperature", "C", "sun: air temperature for refraction")
-          .number(-100, 100).byDefault(geo::Observer{}.temperature_c),
-      Option("delta-t", "S", "sun: TT - UT1 in seconds (default: from the leap seconds)")
-          .number(-86400, 86400),
-      Option("sun-radius", "DEG", "angular radius of the sun's disc")
-          .number(0, 45, true, true).byDefault(degrees(kSunAngularRadius)),
-      Option("sky", "MODEL", "sky model")
-          .choice("sky model", namesOf({SkyModelKind::kUniform, SkyModelKind::kOvercast,
-                                        SkyModelKind::kClear}, &skyModelName))
-          .byDefault("clear"),
-      Option("turbidity", "T", "clear-sky turbidity").number(1.7, 10).byDefault(SkyParams{}.turbidity),
-      Option("sky-radiance", "L", "uniform sky radiance W/m^2/sr, or overcast zenith radiance "
-                                  "(defaults 30 and 40)")
-          .number(0, 1e6, true),
-      Option("no-sun", "", "lightmap without direct sun"),
-      Option("no-sky", "", "lightmap without sky light"),
-      Option("interreflection", "FORM", "interreflection form")
-          .choice("interreflection form",
-                  namesOf({IM::kNone, IM::kNeighbourhood, IM::kLocal}, &interreflectionName))
-          .byDefault("neighbourhood"),
-      Option("albedo", "R[,G,B]", "surface albedo (default 0.2)")
-          .list({{"red", 0, 1, true}, {"green", 0, 1, true}, {"blue", 0, 1, true}}, true),
-      Option("normal-table", "", "the seed's 256-entry normal table for the sun term"),
-      Option("sun-horizon", "HOW", "shadow, lightmap: the sun's horizon swept at its own "
-                                   "azimuth (own), or interpolated between the directions")
-          .choice("sun horizon", {"own", "interpolated"}).byDefault("own"),
-      Option("quantity", "Q", "lightmap quantity: irradiance (W/m^2) or radiance (W/m^2/sr)")
-          .choice("lightmap quantity", {"irradiance", "radiance"}).byDefault("irradiance"),
-      Option("exposure", "X", "multiplier before 8-bit sRGB encoding (default 1/1500 for "
-                              "irradiance)")
-          .number(0, 1e6, true),
-      Option("exr-pixel", "TYPE", "EXR pixel type").choice("EXR pixel type", {"half", "float"})
-          .byDefault("half"),
-      Option("help", "", "show this help"),
-  };
-  return specs;
-}
-
-constexpr const char* kUsage =
-    "usage: terralux-bake horizon|svf|shadow|lightmap --dem PATH --out PATH [options]\n"
-    "       terralux-bake sun --time ISO8601 --lat DEG --lon DEG [--height M] [--pressure HPA]\n"
-    "                     [--temperature C]\n"
-    "       terralux-bake dem --dem PATH --out FILE.tif   (the input's heights, e.g. the demo)\n";
-
-void progress(const std::string& msg) { std::fprintf(stderr, "terralux-bake: %s\n", msg.c_str()); }
-
-double secondsSince(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
 
 std::string extensionOf(const std::string& path) {
   std::string ext = std::filesystem::path(path).extension().string();
   for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   return ext;
-}
-
-geo::Terrain loadTerrain(const std::string& dem) {
-  if (dem == "demo" || dem.rfind("demo:", 0) == 0) {
-    TerrainSpec spec;
-    if (dem.size() > 5) {
-      const std::string rest = dem.substr(5);
-      const auto colon = rest.find(':');
-      try {
-        spec.width = spec.height = std::stoi(rest.substr(0, colon));
-        if (colon != std::string::npos)
-          spec.seed = static_cast<std::uint32_t>(std::stoul(rest.substr(colon + 1)));
-      } catch (const std::exception&) {
-        throw UsageError("--dem: '" + dem + "' is not demo[:SIZE[:SEED]]");
-      }
-      if (spec.width < 2 || spec.width > 16384)
-        throw UsageError("--dem: demo size must be in [2, 16384]");
-    }
-    geo::Terrain t;
-    t.field = generateTerrain(spec);
-    t.georef.geotransform = {0, spec.cell_size, 0, 0, 0, -spec.cell_size};
-    t.description = "demo terrain " + std::to_string(spec.width) + " x " +
-                    std::to_string(spec.height) + ", seed " + std::to_string(spec.seed);
-    return t;
-  }
-  geo::requireRaster(dem);
-  return geo::readTerrain(dem);
-}
-
-HorizonOptions horizonOptions(const Options& o, const geo::Terrain& t) {
-  HorizonOptions h;
-  h.directions = static_cast<int>(o.integer("directions"));
-  h.max_distance = o.number("max-distance", h.max_distance);
-  h.curvature = t.georef.hasCrs();
-  if (o.has("curvature")) h.curvature = true;
-  if (o.has("no-curvature")) h.curvature = false;
-  if (o.has("curvature") && o.has("no-curvature"))
-    throw UsageError("--curvature and --no-curvature contradict each other");
-  h.refraction = o.number("refraction");
-  h.validate();
-  const std::string method = o.text("method");
-  if (method == "seed" && o.has("max-distance"))
-    progress("warning: seed's two directions along the sun's path search the full distance");
-  if (method == "seed" && o.has("directions"))
-    progress("warning: seed always uses its 8 directions; --directions is unused");
-  return h;
-}
-
-// Horizons along the grid on the terrain's own metric: on a geographic raster each row's cell
-// size (engine/latitude_strips.h), elsewhere the raster's one.
-HorizonField gridHorizons(const HorizonMethod& method, const geo::Terrain& t,
-                          const HorizonOptions& ho, const Options& o, Executor& ex) {
-  if (t.row_dx.empty()) return method.compute(t.field, ho, ex);
-  const double tolerance = o.number("latitude-tolerance");
-  progress("geographic: " + std::to_string(latitudeKnots(t.row_dx, t.row_dy, tolerance).size()) +
-           " runs for each row's own cell size");
-  return latitudeTrueHorizons(method, t.field, t.row_dx, t.row_dy, ho, tolerance, ex);
-}
-
-// The horizon at the sun's own grid azimuth on the grid the lighting uses (padded as it is):
-// the method's one-direction walk, or on geographic and global rasters the same path as the
-// lighting's horizons turned onto it (4 directions).
-std::vector<float> sunHorizon(const HorizonMethod& method, const geo::Terrain& t,
-                              const HorizonOptions& ho, const Options& o, double gridAzimuth,
-                              int pad, Executor& ex) {
-  if (t.row_dx.empty() && pad == 0) return method.computeAlong(t.field, ho, gridAzimuth, ex);
-  HorizonOptions turned = ho;
-  turned.directions = 4;
-  turned.azimuth_offset = std::fmod(gridAzimuth, 2 * kPi);
-  HorizonField along = gridHorizons(method, t, turned, o, ex);
-  if (pad > 0) along = wrapColumns(along, pad);
-  const auto plane = along.plane(0);
-  return {plane.begin(), plane.end()};
-}
-
-geo::UtcTime parseTime(const Options& o) {
-  try {
-    return geo::parseIso8601(o.required("time"));
-  } catch (const std::invalid_argument& e) {
-    throw UsageError(std::string("--time: ") + e.what());
-  }
-}
-
-// The sun from --sun, or from --time at the raster's centre, as {grid azimuth, elevation}:
-// azimuths are given (and computed) from true north, and a projected grid's north is off true
-// north by the meridian convergence gamma, so the grid azimuth is the true one minus gamma.
-std::vector<double> sunAngles(const Options& o, const geo::Terrain& t, bool required) {
-  if (o.has("sun") && o.has("time")) throw UsageError("give --sun or --time, not both");
-  if (required && !o.has("sun") && !o.has("time"))
-    throw UsageError("--sun AZ,EL (or --time) is required");
-  std::vector<double> sun = o.has("sun") ? o.numbers("sun") : std::vector<double>{135, 35};
-  if (o.has("time")) {
-    const auto centre = centreLatLon(t.georef, t.field.width(), t.field.height());
-    if (!centre)
-      throw UsageError("--time needs a georeferenced raster (this one has no CRS); use --sun");
-    geo::Observer where;
-    where.latitude_deg = centre->first;
-    where.longitude_deg = centre->second;
-    const geo::SunPosition p = geo::sunPosition(parseTime(o), where);
-    progress("sun at " + o.text("time") + " over " + std::to_string(where.latitude_deg) +
-             ", " + std::to_string(where.longitude_deg) + ": azimuth " +
-             std::to_string(p.azimuth_deg) + ", elevation " + std::to_string(p.elevation_deg));
-    sun = {p.azimuth_deg, p.elevation_deg};
-  }
-  const double gamma = geo::meridianConvergenceDeg(t.georef, t.field.width(), t.field.height());
-  if (gamma != 0)
-    progress("meridian convergence " + std::to_string(gamma) + " degrees: grid azimuth " +
-             std::to_string(std::fmod(sun[0] - gamma + 360.0, 360.0)));
-  sun[0] = std::fmod(sun[0] - gamma + 360.0, 360.0);
-  return sun;
-}
-
-LightingParams lightingParams(const Options& o, const std::vector<double>& sun) {
-  LightingParams p;
-  p.sun_azimuth = radians(sun[0]);
-  p.sun_elevation = radians(sun[1]);
-  p.sun_radius = radians(o.number("sun-radius"));
-  p.sun = !o.has("no-sun");
-  p.sky = !o.has("no-sky");
-  p.sky_params.model = skyModelFromName(o.text("sky"));
-  p.sky_params.turbidity = o.number("turbidity");
-  if (o.has("sky-radiance")) {
-    const float l = static_cast<float>(o.number("sky-radiance", 0));
-    p.sky_params.uniform_radiance = {l, l, l};
-    p.sky_params.overcast_zenith_radiance = l;
-  }
-  p.interreflection = interreflectionFromName(o.text("interreflection"));
-  if (o.has("albedo")) {
-    const auto a = o.numbers("albedo");
-    p.albedo = {static_cast<float>(a[0]), static_cast<float>(a[1]), static_cast<float>(a[2])};
-  }
-  p.normal_table = o.has("normal-table");
-  p.validate();
-  return p;
 }
 
 std::vector<std::uint8_t> grey8(std::span<const float> v, double lo, double hi) {
