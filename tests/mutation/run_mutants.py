@@ -48,9 +48,9 @@ MUTANTS = [
            "const double x = (sunElevation - horizon) / (0 * radius + 1e-6);",
            "the sun is a disc of the requested radius (soft shadows)"),
     Mutant("bands-in-radians", "server/tools/terralux_bake.cpp",
-           "deg[k][i] = static_cast<float>(degrees(p[i]));", "deg[k][i] = static_cast<float>(p[i]);",
+           "p[i] = static_cast<float>(degrees(p[i]));", "p[i] = static_cast<float>(p[i]);",
            "horizon bands are written in degrees", "Bake"),
-    Mutant("albedo-dropped", "server/service/tile_service.cpp",
+    Mutant("albedo-dropped", "server/service/request_translation.cpp",
            "p.albedo = {r.albedo(0), r.albedo(0), r.albedo(0)};", "(void)r;",
            "the request's albedo reaches the engine", "Service|RequestMapping"),
     Mutant("constant-bound", "server/engine/interreflection.cpp",
@@ -78,6 +78,13 @@ MUTANTS = [
     Mutant("triple-neighbourhood-bounce", "server/engine/interreflection.cpp",
            "(sum[j][ch] / count) * seen);", "(sum[j][ch] / count) * 3 * seen);",
            "the default lightmap is within 2 % of the path tracer", "lightmap_target"),
+    Mutant("sun-horizon-ignored", "server/engine/direct_light.cpp",
+           "if (!p.sun_horizon.empty()) {", "if (false) {",
+           "the relight reads the sun's own horizon where it is given", "SunHorizon|lightmap_target"),
+    Mutant("edge-line-dropped", "server/engine/sweep_lines.h",
+           "const bool outsideEdge = t > 0 && (row == -1 || row == nb - 1);",
+           "const bool outsideEdge = false;",
+           "an edge row's texels blend two lines as the interior's do", "HorizonAccuracy"),
 ]
 
 
