@@ -125,6 +125,7 @@ TileRequest tileRequestFrom(const v1::LightingParameters& r, const ServedTerrain
   }
   if (r.exposure() > 0) out.exposure = r.exposure();
   out.quantity = r.radiance() ? TileQuantity::kRadiance : TileQuantity::kIrradiance;
+  out.sun_own_horizon = r.sun_own_horizon();
   return out;
 }
 

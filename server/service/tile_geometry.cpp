@@ -191,6 +191,33 @@ ComputedGeometry computeGeometry(const ServedTerrain& terrain, int level,
           fromDisk};
 }
 
+std::vector<float> horizonAlong(const ServedTerrain& terrain, int level,
+                                const std::optional<std::pair<int, int>>& tile,
+                                const HorizonWork& work, const Window& region, double azimuth,
+                                const HorizonMethod& method, Executor& executor) {
+  if (std::holds_alternative<FlatTile>(work))
+    throw InvalidInput("horizonAlong: a flat tile has no horizons to sweep");
+  const HorizonOptions o = horizonOptionsFor(terrain);
+  if (!tile) {
+    const Heightfield& f = terrain.heldLevel(level);
+    if (terrain.closesEastWest(level)) return EastWestWrap(method).computeAlong(f, o, azimuth, executor);
+    return method.computeAlong(f, o, azimuth, executor);
+  }
+  const auto* planned = std::get_if<PlannedDirections>(&work);
+  const bool far = !planned || planned->far_field;
+  HorizonOptions turned = o;
+  turned.directions = 4;
+  turned.azimuth_offset = std::fmod(azimuth, 2 * kPi);
+  const auto around = tileSurroundings(terrain, level, region);
+  const std::vector<HeightLevel> none;
+  const HorizonField h = nearAndFarHorizons(
+      method, around->nearField, region.x0 - around->near.x0, region.y0 - around->near.y0,
+      region.w, region.h, around->near.x0 * around->factor, around->near.y0 * around->factor,
+      around->factor, far ? around->levels : none, around->far, turned, executor);
+  const auto plane = h.plane(0);
+  return {plane.begin(), plane.end()};
+}
+
 TilePilot pilotTileAt(const ServedTerrain& terrain, int level, int x, int y, Executor& executor) {
   const Window t = terrain.tileWindow(level, x, y);
   const auto around = tileSurroundings(terrain, level, geometryRegion(terrain, level, t));

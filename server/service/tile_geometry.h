@@ -60,6 +60,16 @@ ComputedGeometry computeGeometry(const ServedTerrain& terrain, int level,
                                  const HorizonMethod& method, Executor& executor,
                                  SharedHorizons& shared);
 
+// The horizon at one grid azimuth (radians) over the texels of a geometry computeGeometry
+// made for the same arguments (its region and work; not FlatTile): the sun's own horizon
+// (LightingParams::sun_horizon). In memory the level's, with the same method and options
+// (its one-direction walk where it has one); windowed the tile's, from its near window and
+// the far field beyond as its geometry's, four directions turned onto the azimuth.
+std::vector<float> horizonAlong(const ServedTerrain& terrain, int level,
+                                const std::optional<std::pair<int, int>>& tile,
+                                const HorizonWork& work, const Window& region, double azimuth,
+                                const HorizonMethod& method, Executor& executor);
+
 // The pilot of tile (x, y): what its geometry will see (geometryRegion, its apron and far
 // field), for adaptive quality. For an in-memory terrain the caller holds its edit lock.
 TilePilot pilotTileAt(const ServedTerrain& terrain, int level, int x, int y, Executor& executor);

@@ -26,6 +26,8 @@ struct TileRequest {
   TileEncoding encoding = TileEncoding::kRgbHalf;
   double exposure = v1::kDefaultExposure;  // for kSrgb8, > 0
   TileQuantity quantity = TileQuantity::kIrradiance;
+  // Each tile's sun horizon swept at the sun's own azimuth (LightingParams::sun_horizon).
+  bool sun_own_horizon = false;
 };
 
 // One tile of a request at one sun position.

@@ -1,0 +1,121 @@
+// lighting.sun_own_horizon: the service lights a tile with the horizon swept at the sun's own
+// azimuth (LightingParams::sun_horizon) instead of one interpolated between its directions.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+
+#include "client.h"
+#include "engine/window_lighting.h"
+#include "service/tile_compute.h"
+#include "both_ways.h"
+#include "test_server.h"
+
+namespace terralux::service {
+namespace {
+
+// A low sun between two of the 16 directions (78.75 is halfway from 67.5 to 90).
+constexpr double kSunAzimuth = 78.75, kSunElevation = 6;
+
+// In memory: every streamed tile equals, bit for bit, the engine's relight of that window of
+// the level with the sweep's horizon along the sun's azimuth over the whole level, and says
+// so in its quality; without the flag the same tiles differ (so the scene tests it).
+TEST(SunOwnHorizon, InMemoryTilesAreTheEnginesWithTheSunsOwnHorizon) {
+  TestServer s(2, {}, nullptr, testTerrain(128, 64));
+  const Heightfield& level = s.terrain().heldLevel(0);
+  const LightingGeometry g = levelGeometry(level);
+  InlineExecutor ex;
+  LightingParams p = protoDefaultLighting(kSunAzimuth, kSunElevation);
+  HorizonOptions o;
+  const std::vector<float> own =
+      makeHorizonMethod("sweep")->computeAlong(level, o, p.sun_azimuth, ex);
+  client::Client c(s.target());
+  double moved = 0;
+  for (const bool ownSun : {true, false}) {
+    v1::StreamLightmapsRequest req;
+    req.set_terrain("demo");
+    req.set_x1(1);
+    req.set_y1(1);
+    *req.mutable_lighting() = lighting(kSunAzimuth, kSunElevation);
+    req.mutable_lighting()->set_sun_own_horizon(ownSun);
+    p.sun_horizon = ownSun ? std::span<const float>(own) : std::span<const float>();
+    int got = 0;
+    const grpc::Status st = c.streamLightmaps(req, [&](const v1::LightmapTile& tile) {
+      ++got;
+      EXPECT_EQ(tile.quality().sun_own_horizon(), ownSun);
+      const Window w = s.terrain().tileWindow(0, tile.tile().x(), tile.tile().y());
+      const Lightmap expected = relightWindow(g, {w.x0, w.y0, w.x0 + w.w, w.y0 + w.h}, p);
+      const auto rgb = client::decodeRgb(tile);
+      ASSERT_EQ(rgb.size(), expected.irradiance.size() * 3);
+      EXPECT_EQ(std::memcmp(rgb.data(), expected.irradiance.data(), rgb.size() * 4), 0)
+          << "tile " << tile.tile().x() << "," << tile.tile().y() << (ownSun ? ", own" : "");
+      if (!ownSun) {
+        LightingParams q = p;
+        q.sun_horizon = own;
+        const Lightmap withOwn = relightWindow(g, {w.x0, w.y0, w.x0 + w.w, w.y0 + w.h}, q);
+        std::vector<float> a(rgb.begin(), rgb.end()), b;
+        for (const Rgb& v : withOwn.irradiance) b.insert(b.end(), {v.r, v.g, v.b});
+        moved = std::max(moved, worstRelative(a, b));
+      }
+    });
+    EXPECT_TRUE(st.ok()) << st.error_message();
+    EXPECT_EQ(got, 4);
+  }
+  EXPECT_GT(moved, 0.1) << "the sun's own horizon changes nothing here: the scene tests nothing";
+}
+
+// Windowed (tiles read from the raster, the far field from coarse levels): each tile's own
+// horizon comes from its window and far field, four directions turned onto the sun. Against
+// the same raster in memory with the sun's own horizon, its lightmaps are closer than the
+// windowed tiles lit with the interpolated horizon are. A wall 1500 m high and 32 columns
+// wide along the east edge, 6 to 8 km from the western tiles (past their windows, 10 to 14
+// degrees up), shades them from the sun at 6 degrees only through the far field.
+TEST(SunOwnHorizon, WindowedTilesSweepTheirOwnWindowAndFarField) {
+  TerrainSpec spec;
+  spec.width = spec.height = 300;
+  spec.seed = 3;
+  Heightfield f = generateTerrain(spec);
+  for (int r = 0; r < f.height(); ++r)
+    for (int c = 264; c < 296; ++c) f.set(c, r, f.at(c, r) + 1500);
+  BothWays b(f);
+  const ServedTerrain &memory = *b.memory, &windowed = *b.windowed;
+  GeometryCache &memoryCache = b.memoryCache, &windowedCache = b.windowedCache;
+  ASSERT_TRUE(windowed.windowed());
+  TileRequest request;
+  request.lighting = protoDefaultLighting(kSunAzimuth, kSunElevation);
+  request.encoding = TileEncoding::kRgbFloat;
+  double sqOwn = 0, sqInterpolated = 0, sqBoth = 0, ref = 0, refBoth = 0;
+  for (int ty = 0; ty < memory.tilesY(0); ++ty)
+    for (int tx = 0; tx < memory.tilesX(0); ++tx) {
+      const TileJob job = jobFor(memory, {0, tx, ty}, 0, kSunAzimuth, kSunElevation, "");
+      auto lit = [&](const ServedTerrain& t, GeometryCache& cache, bool ownSun) {
+        TileRequest r = request;
+        r.sun_own_horizon = ownSun;
+        v1::LightmapTile out;
+        computeTile(t, cache, r, job, "test", out);
+        EXPECT_EQ(out.quality().sun_own_horizon(), ownSun);
+        return client::decodeRgb(out);
+      };
+      const auto truth = lit(memory, memoryCache, true);
+      const auto own = lit(windowed, windowedCache, true);
+      const auto interpolated = lit(windowed, windowedCache, false);
+      const auto memoryInterpolated = lit(memory, memoryCache, false);
+      for (std::size_t i = 0; i < truth.size(); ++i) {
+        sqOwn += std::pow(own[i] - truth[i], 2);
+        sqInterpolated += std::pow(interpolated[i] - truth[i], 2);
+        ref += std::pow(truth[i], 2);
+        sqBoth += std::pow(interpolated[i] - memoryInterpolated[i], 2);
+        refBoth += std::pow(memoryInterpolated[i], 2);
+      }
+    }
+  const double own = std::sqrt(sqOwn / ref), interpolated = std::sqrt(sqInterpolated / ref);
+  const double both = std::sqrt(sqBoth / refBoth);
+  std::printf("windowed against in memory, relative RMS: both with the sun's own horizon %.4f,"
+              " both interpolated %.4f; windowed interpolated against in memory own %.4f\n",
+              own, both, interpolated);
+  EXPECT_LT(own, 1.5 * both);  // the windowed own horizon is as close as the windowed blend
+  EXPECT_LT(own, 0.5 * interpolated);
+}
+
+}  // namespace
+}  // namespace terralux::service
