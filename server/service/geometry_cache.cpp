@@ -72,19 +72,54 @@ TilePlan GeometryCache::plan(const ServedTerrain& terrain, int level, int x, int
   return plan;
 }
 
-GeometryCache::Result GeometryCache::get(const ServedTerrain& terrain, int level, int x, int y,
-                                         const HorizonWork& work) {
+GeometryCache::Key GeometryCache::keyFor(const ServedTerrain& terrain, int level, int x, int y,
+                                         const HorizonWork& work, Window& region) {
   Key key{terrain.name(), level, std::nullopt, work};
   // The far field can only be left out of a windowed tile's own geometry.
   if (auto* p = std::get_if<PlannedDirections>(&key.work); p && !terrain.windowed())
     p->far_field = true;
-  Window region{0, 0, terrain.shape(level).width, terrain.shape(level).height};
+  region = {0, 0, terrain.shape(level).width, terrain.shape(level).height};
   // Per tile: windowed terrains, and flat tiles; in memory, a count of directions is a
   // whole-level geometry of its own.
   if (terrain.windowed() || std::holds_alternative<FlatTile>(work)) {
     key.tile = std::make_pair(x, y);
     region = geometryRegion(terrain, level, terrain.tileWindow(level, x, y));
   }
+  return key;
+}
+
+std::shared_ptr<const std::vector<float>> GeometryCache::sunHorizon(
+    const ServedTerrain& terrain, int level, int x, int y, const HorizonWork& work,
+    std::uint64_t version, double gridAzimuth) {
+  if (std::holds_alternative<FlatTile>(work)) return nullptr;
+  Window region;
+  const SunKey key{keyFor(terrain, level, x, y, work, region), version, gridAzimuth};
+  auto claim = sunPlanes_.claim(key);
+  if (!claim.promise) return claim.future.get();  // waits, unlocked
+  try {
+    // In memory the heights are read under the edit lock, and only while they are still the
+    // version the geometry was made from (else the tile stays interpolated).
+    std::shared_lock editLock(terrain.editMutex(), std::defer_lock);
+    if (!terrain.windowed()) editLock.lock();
+    std::shared_ptr<const std::vector<float>> plane;
+    if (terrain.windowed() || terrain.version() == version)
+      plane = std::make_shared<const std::vector<float>>(
+          horizonAlong(terrain, level, key.geometry.tile, key.geometry.work, region,
+                       gridAzimuth, *method_, executor_));
+    claim.promise->set_value(plane);
+    sunPlanes_.publish(key, claim.ticket, plane ? plane->size() * sizeof(float) : 0);
+    return plane;
+  } catch (...) {
+    claim.promise->set_exception(std::current_exception());
+    sunPlanes_.abandon(key, claim.ticket);
+    throw;
+  }
+}
+
+GeometryCache::Result GeometryCache::get(const ServedTerrain& terrain, int level, int x, int y,
+                                         const HorizonWork& work) {
+  Window region;
+  const Key key = keyFor(terrain, level, x, y, work, region);
   auto claim = entries_.claim(key);
   if (!claim.promise) {
     const Versioned v = claim.future.get();  // waits, unlocked
@@ -123,6 +158,9 @@ int GeometryCache::clear(const std::string& terrain, bool tilesOnly) {
   }
   // tilesOnly drops entries still being computed too: one may have read the old heights just
   // before the edit (its requester still gets it; the cache keeps no stale copy).
+  sunPlanes_.dropIf([&](const SunKey& key, bool) {
+    return terrain.empty() || key.geometry.terrain == terrain;
+  });
   return entries_.dropIf([&](const Key& key, bool made) {
     return (terrain.empty() || key.terrain == terrain) &&
            (tilesOnly ? !std::holds_alternative<TerrainDirections>(key.work) : made);
@@ -135,6 +173,7 @@ int GeometryCache::dropTerrain(const std::string& terrain) {
     for (auto it = pilots_.begin(); it != pilots_.end();)
       it = std::get<0>(it->first) == terrain ? pilots_.erase(it) : std::next(it);
   }
+  sunPlanes_.dropIf([&](const SunKey& key, bool) { return key.geometry.terrain == terrain; });
   return entries_.dropIf([&](const Key& key, bool) { return key.terrain == terrain; });
 }
 

@@ -38,7 +38,8 @@ class GeometryCache {
   // (makeHorizonMethod; InvalidInput for an unknown one); the name is part of every disk key.
   GeometryCache(std::size_t budgetBytes, Executor& executor, DiskCache* disk = nullptr,
                 std::string_view horizonMethod = "sweep", WorkLeases* leases = nullptr)
-      : entries_(budgetBytes), executor_(executor), shared_(disk, leases),
+      : entries_(budgetBytes), sunPlanes_(budgetBytes / 16), executor_(executor),
+        shared_(disk, leases),
         method_(makeHorizonMethod(horizonMethod)) {}
 
   struct Result {
@@ -54,6 +55,16 @@ class GeometryCache {
   // the plan leaves it out) the far field; FlatTile: the tile without horizon work.
   Result get(const ServedTerrain& terrain, int level, int x, int y,
              const HorizonWork& work = TerrainDirections{});
+  // The horizon along a grid azimuth (radians: the sun's) over the texels of get()'s geometry
+  // for the same tile and work, from the terrain at `version` (that geometry's): horizonAlong
+  // in tile_geometry.h. Made once per geometry, version and azimuth, and kept within a
+  // sixteenth of the budget, so the tiles of an in-memory level at one sun position share
+  // one sweep of the level. Null for a flat tile, and where an in-memory level was edited
+  // since `version`.
+  std::shared_ptr<const std::vector<float>> sunHorizon(const ServedTerrain& terrain, int level,
+                                                       int x, int y, const HorizonWork& work,
+                                                       std::uint64_t version,
+                                                       double gridAzimuth);
   // The plan of a tile for a horizon tolerance (degrees), from the tile's pilot, made once
   // and kept whatever the tolerance; one below what the tile can get is clamped to the
   // smallest it can (TilePlan::clamped_deg). In memory, every tile of the level is piloted
@@ -96,12 +107,22 @@ class GeometryCache {
     HorizonWork work;                         // as in get()
     auto operator<=>(const Key&) const = default;
   };
+  // get()'s key for a tile and work, and the region its geometry covers.
+  static Key keyFor(const ServedTerrain& terrain, int level, int x, int y,
+                    const HorizonWork& work, Window& region);
+  struct SunKey {
+    Key geometry;
+    std::uint64_t version;
+    double azimuth;
+    auto operator<=>(const SunKey&) const = default;
+  };
   // A geometry and the terrain version it was computed from, published together.
   struct Versioned {
     std::shared_ptr<const LightingGeometry> geometry;
     std::uint64_t version = 0;
   };
   ByteBudgetCache<Key, Versioned> entries_;
+  ByteBudgetCache<SunKey, std::shared_ptr<const std::vector<float>>> sunPlanes_;
   Executor& executor_;
   SharedHorizons shared_;
   std::unique_ptr<const HorizonMethod> method_;

@@ -2,8 +2,6 @@
 
 #include <chrono>
 #include <cmath>
-#include <mutex>
-#include <shared_mutex>
 #include <span>
 
 #include "engine/window_lighting.h"
@@ -50,22 +48,12 @@ void computeTile(const ServedTerrain& terrain, GeometryCache& cache, const TileR
   const auto t1 = Clock::now();
   const Window w = terrain.tileWindow(t.level, t.x, t.y);
   const Window local{w.x0 - g.x0, w.y0 - g.y0, w.w, w.h};
-  // The sun's own horizon, over the geometry's texels: the level's in memory (read under the
-  // edit lock, and only while the level is the version its geometry was made from: an edit
-  // in between leaves this tile interpolated), the tile's own windowed.
-  std::vector<float> ownSun;
-  if (request.sun_own_horizon && !std::holds_alternative<FlatTile>(work)) {
-    std::shared_lock editLock(terrain.editMutex(), std::defer_lock);
-    if (!terrain.windowed()) editLock.lock();
-    if (terrain.windowed() || terrain.version() == g.version) {
-      const bool perTile = terrain.windowed();
-      const Window region{g.x0, g.y0, g.geometry->width, g.geometry->height};
-      ownSun = horizonAlong(terrain, t.level,
-                            perTile ? std::optional(std::make_pair(t.x, t.y)) : std::nullopt,
-                            work, region, job.grid_azimuth, cache.method(), cache.executor());
-      params.sun_horizon = ownSun;
-    }
-  }
+  // The sun's own horizon over the geometry's texels (the level's in memory, shared by the
+  // level's tiles at this sun position; the tile's windowed).
+  std::shared_ptr<const std::vector<float>> ownSun;
+  if (request.sun_own_horizon)
+    ownSun = cache.sunHorizon(terrain, t.level, t.x, t.y, work, g.version, job.grid_azimuth);
+  if (ownSun) params.sun_horizon = *ownSun;
   const Lightmap lit = relightWindow(
       *g.geometry, {local.x0, local.y0, local.x0 + local.w, local.y0 + local.h}, params);
   const std::vector<Rgb> values =
@@ -93,7 +81,7 @@ void computeTile(const ServedTerrain& terrain, GeometryCache& cache, const TileR
   quality.set_estimate_deg(tolerance ? plan.estimate_deg : 0);
   quality.set_far_field_skipped(tolerance && plan.horizons && !plan.far_field);
   quality.set_tolerance_clamped_deg(tolerance ? plan.clamped_deg : 0);
-  quality.set_sun_own_horizon(!ownSun.empty());
+  quality.set_sun_own_horizon(ownSun != nullptr);
   quality.set_interreflection_skipped(lit.interreflection_skipped);
   quality.set_interreflection_bound(lit.interreflection_bound);
 }

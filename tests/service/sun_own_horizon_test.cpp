@@ -4,8 +4,10 @@
 
 #include <cmath>
 #include <cstring>
+#include <map>
 
 #include "client.h"
+#include "engine/terrain_edit.h"
 #include "engine/window_lighting.h"
 #include "service/tile_compute.h"
 #include "both_ways.h"
@@ -62,6 +64,60 @@ TEST(SunOwnHorizon, InMemoryTilesAreTheEnginesWithTheSunsOwnHorizon) {
     EXPECT_EQ(got, 4);
   }
   EXPECT_GT(moved, 0.1) << "the sun's own horizon changes nothing here: the scene tests nothing";
+}
+
+// Level 0's tiles with the sun's own horizon, as float RGB per tile (x, y).
+std::map<std::pair<int, int>, std::string> ownSunTiles(TestServer& s) {
+  client::Client c(s.target());
+  v1::StreamLightmapsRequest req;
+  req.set_terrain("demo");
+  req.set_x1(1);
+  req.set_y1(1);
+  *req.mutable_lighting() = lighting(kSunAzimuth, kSunElevation);
+  req.mutable_lighting()->set_sun_own_horizon(true);
+  std::map<std::pair<int, int>, std::string> out;
+  EXPECT_TRUE(c.streamLightmaps(req, [&](const v1::LightmapTile& tile) {
+                 out[{tile.tile().x(), tile.tile().y()}] = tile.data();
+               }).ok());
+  return out;
+}
+
+// After an edit the same sun position sweeps the edited level: the tiles equal a server's
+// started on the edited terrain, not the planes cached before the edit (a 400 m block east of
+// tile (0, 0), in the sun's way).
+TEST(SunOwnHorizon, AnEditIsSweptAgain) {
+  ServiceLimits open;
+  open.open_mutations = true;
+  TestServer s(2, open, nullptr, testTerrain(128, 64));
+  const auto before = ownSunTiles(s);
+  v1::DeformTerrainRequest d;
+  d.set_terrain("demo");
+  d.set_x0(80);
+  d.set_y0(20);
+  d.set_width(6);
+  d.set_height(30);
+  d.set_mode(v1::DEFORM_MODE_ADD);
+  for (int i = 0; i < 6 * 30; ++i) d.add_heights(400);
+  client::Client c(s.target());
+  v1::TerrainChange change;
+  ASSERT_TRUE(c.deformTerrain(d, change).ok());
+  const auto after = ownSunTiles(s);
+
+  HeightEdit e;
+  e.rect = {80, 20, 86, 50};
+  e.mode = EditMode::kAdd;
+  e.values.assign(d.heights().begin(), d.heights().end());
+  geo::Terrain edited;
+  const auto original = testTerrain(128, 64);
+  edited.field = applyEdit(original->heldLevel(0), e);
+  TestServer fresh(2, {}, nullptr,
+                   std::make_unique<ServedTerrain>("demo", std::move(edited), original->options()));
+  const auto expected = ownSunTiles(fresh);
+  ASSERT_EQ(after.size(), 4u);
+  for (const auto& [tile, data] : after) {
+    EXPECT_EQ(data, expected.at(tile)) << "tile " << tile.first << "," << tile.second;
+  }
+  EXPECT_NE(before.at({0, 0}), after.at({0, 0})) << "the edit does not reach tile (0, 0)";
 }
 
 // Windowed (tiles read from the raster, the far field from coarse levels): each tile's own
