@@ -140,6 +140,34 @@ void BM_Relight(benchmark::State& state) {
   state.counters["directions"] = static_cast<double>(state.range(3));
 }
 
+// The relight with the sun's own horizon (LightingParams::sun_horizon), 1024^2, 16
+// directions, 2 threads, normal table: args[0] = 0 the relight alone from a plane swept
+// once (what a relight reads: one plane instead of two), 1 the plane swept each frame as
+// well (the sweep along the sun's azimuth, then the relight).
+void BM_RelightOwnSun(benchmark::State& state) {
+  ThreadPool pool(2);
+  const LightingGeometry& g = relightGeometry(1024, 16, pool);
+  const Heightfield& f = terrain(1024);
+  const auto sweep = makeHorizonMethod("sweep");
+  const bool sweepEachFrame = state.range(0) != 0;
+  LightingParams p;
+  p.normal_table = true;
+  p.sun_azimuth = radians(121.5);
+  std::vector<float> own = sweep->computeAlong(f, HorizonOptions{}, p.sun_azimuth, pool);
+  int minute = 0;
+  Lightmap out;
+  for (auto _ : state) {
+    if (sweepEachFrame) {
+      p.sun_azimuth = radians(120 + (minute++ % 60) + 0.5);
+      own = sweep->computeAlong(f, HorizonOptions{}, p.sun_azimuth, pool);
+    }
+    p.sun_horizon = own;
+    relight(g, p, pool, out);
+    benchmark::DoNotOptimize(out.irradiance.data());
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(g.texels()));
+}
+
 // A crater (radius args[1] samples, 100 m deep) in the middle of a size^2 level, 2 threads:
 // the level's lighting geometry computed again in full (args[2] = 0), or brought up to date
 // by updateGeometry from the geometry before the edit (args[2] = 1).
@@ -221,6 +249,7 @@ void BM_RelightInterreflectionTolerance(benchmark::State& state) {
 
 BENCHMARK(BM_RelightInterreflectionTolerance)->ArgsProduct({{22, 2200}, {0, 10}})
     ->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_RelightOwnSun)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_RelightSkyAndBounce)->ArgsProduct({{0, 1, 2}, {0, 1, 2}, {0, 1}})
     ->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_GeometryAfterEdit)->Args({1024, 8, 0})->Args({1024, 8, 1})->Args({1024, 32, 1})
