@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <limits>
 #include <mutex>
 #include <set>
 #include <stdexcept>
@@ -277,19 +278,24 @@ std::vector<float> decodeRgb(const v1::LightmapTile& tile) {
 }
 
 Mosaic::Mosaic(int tileSize, int x0, int y0, int x1, int y1, int levelWidth, int levelHeight)
-    : tileSize_(tileSize), x0_(x0), y0_(y0) {
+    : tileSize_(tileSize), x0_(x0), y0_(y0), x1_(x1) {
   width_ = std::min(levelWidth - x0 * tileSize, (x1 - x0 + 1) * tileSize + 1);
   height_ = std::min(levelHeight - y0 * tileSize, (y1 - y0 + 1) * tileSize + 1);
   rgb_.assign(static_cast<std::size_t>(width_) * height_ * 3, 0.0f);
+  holder_.assign(static_cast<std::size_t>(width_) * height_, std::numeric_limits<int>::max());
 }
 
 void Mosaic::place(const v1::LightmapTile& tile) {
   const std::vector<float> px = decodeRgb(tile);
   const int ox = (tile.tile().x() - x0_) * tileSize_, oy = (tile.tile().y() - y0_) * tileSize_;
+  const int rank = (tile.tile().y() - y0_) * (x1_ - x0_ + 1) + (tile.tile().x() - x0_);
   for (int r = 0; r < tile.height(); ++r)
     for (int c = 0; c < tile.width(); ++c) {
       const int x = ox + c, y = oy + r;
       if (x < 0 || y < 0 || x >= width_ || y >= height_) continue;
+      int& holder = holder_[static_cast<std::size_t>(y) * width_ + x];
+      if (rank > holder) continue;  // an earlier tile's shared edge
+      holder = rank;
       for (int ch = 0; ch < 3; ++ch)
         rgb_[(static_cast<std::size_t>(y) * width_ + x) * 3 + ch] =
             px[(static_cast<std::size_t>(r) * tile.width() + c) * 3 + ch];

@@ -97,6 +97,9 @@ class Mosaic {
   // The image spans tiles [x0, x1] x [y0, y1] of size tile_size at a level whose grid is
   // levelWidth x levelHeight samples.
   Mosaic(int tileSize, int x0, int y0, int x1, int y1, int levelWidth, int levelHeight);
+  // Neighbouring tiles share their edge samples; where their values differ (a windowed
+  // terrain lights each tile from its own window) the first tile in row-major order holds
+  // it, whatever order the tiles come in, so a mosaic is the same from run to run.
   void place(const v1::LightmapTile& tile);
   int width() const { return width_; }
   int height() const { return height_; }
@@ -104,8 +107,9 @@ class Mosaic {
   int placed() const { return placed_; }
 
  private:
-  int tileSize_, x0_, y0_, width_, height_, placed_ = 0;
+  int tileSize_, x0_, y0_, x1_, width_, height_, placed_ = 0;
   std::vector<float> rgb_;
+  std::vector<int> holder_;  // per sample: the row-major rank of the tile whose value it holds
 };
 
 // A half-float RGB OpenEXR image (rgb: 3 floats per pixel, row 0 north). Written under a
