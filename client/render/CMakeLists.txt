@@ -9,6 +9,7 @@ add_library(terralux_render
   gl_context.cpp
   gl_program.cpp
   gpu_relight.cpp
+  gpu_relight_shaders.cpp
   sky_states.cpp
   client_lighting.cpp
   palette.cpp
