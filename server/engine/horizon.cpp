@@ -124,12 +124,7 @@ void markVoids(const Heightfield& field, HorizonField& out) {
 
 std::vector<float> HorizonMethod::computeAlong(const Heightfield& f, const HorizonOptions& o,
                                                double azimuth, Executor& ex) const {
-  HorizonOptions turned = o;
-  turned.directions = 4;
-  turned.azimuth_offset = std::fmod(azimuth, 2 * kPi);
-  const HorizonField all = compute(f, turned, ex);
-  const auto plane = all.plane(0);
-  return {plane.begin(), plane.end()};
+  return compute(f, o.turnedOnto(azimuth), ex).planeCopy(0);
 }
 
 namespace {

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <limits>
 #include <memory>
 #include <span>
@@ -14,6 +15,7 @@
 #include "engine/big_buffer.h"
 #include "engine/executor.h"
 #include "engine/heightfield.h"
+#include "engine/math.h"
 
 namespace terralux {
 
@@ -40,6 +42,15 @@ struct HorizonOptions {
   double azimuth_offset = 0;
 
   double effectiveRadius() const { return earth_radius / (1.0 - refraction); }
+  // These options with the fewest directions (4) and direction 0 at `azimuth` (radians): for
+  // the horizons along one azimuth by a computation of whole fields (computeAlong's default,
+  // and the callers that wrap a method: latitude strips, far fields).
+  HorizonOptions turnedOnto(double azimuth) const {
+    HorizonOptions turned = *this;
+    turned.directions = 4;
+    turned.azimuth_offset = std::fmod(azimuth, 2 * kPi);
+    return turned;
+  }
   // 1 / (2 R_eff), or 0 without curvature: the drop of a point at distance d is d^2 times this.
   double dropCoefficient() const { return curvature ? 0.5 / effectiveRadius() : 0.0; }
   // Throws InvalidInput naming the first bad value.
@@ -71,6 +82,10 @@ class HorizonField {
 
   std::span<float> plane(int k) { return {angles_.get() + k * texels(), texels()}; }
   std::span<const float> plane(int k) const { return {angles_.get() + k * texels(), texels()}; }
+  std::vector<float> planeCopy(int k) const {
+    const auto p = plane(k);
+    return {p.begin(), p.end()};
+  }
   float at(int k, int col, int row) const {
     return angles_[k * texels() + static_cast<std::size_t>(row) * width_ + col];
   }

@@ -205,17 +205,13 @@ std::vector<float> horizonAlong(const ServedTerrain& terrain, int level,
   }
   const auto* planned = std::get_if<PlannedDirections>(&work);
   const bool far = !planned || planned->far_field;
-  HorizonOptions turned = o;
-  turned.directions = 4;
-  turned.azimuth_offset = std::fmod(azimuth, 2 * kPi);
   const auto around = tileSurroundings(terrain, level, region);
   const std::vector<HeightLevel> none;
   const HorizonField h = nearAndFarHorizons(
       method, around->nearField, region.x0 - around->near.x0, region.y0 - around->near.y0,
       region.w, region.h, around->near.x0 * around->factor, around->near.y0 * around->factor,
-      around->factor, far ? around->levels : none, around->far, turned, executor);
-  const auto plane = h.plane(0);
-  return {plane.begin(), plane.end()};
+      around->factor, far ? around->levels : none, around->far, o.turnedOnto(azimuth), executor);
+  return h.planeCopy(0);
 }
 
 TilePilot pilotTileAt(const ServedTerrain& terrain, int level, int x, int y, Executor& executor) {

@@ -86,13 +86,8 @@ std::vector<float> sunHorizon(const HorizonMethod& method, const geo::Terrain& t
                               const HorizonOptions& ho, const Options& o, double gridAzimuth,
                               int pad, Executor& ex) {
   if (t.row_dx.empty() && pad == 0) return method.computeAlong(t.field, ho, gridAzimuth, ex);
-  HorizonOptions turned = ho;
-  turned.directions = 4;
-  turned.azimuth_offset = std::fmod(gridAzimuth, 2 * kPi);
-  HorizonField along = gridHorizons(method, t, turned, o, ex);
-  if (pad > 0) along = wrapColumns(along, pad);
-  const auto plane = along.plane(0);
-  return {plane.begin(), plane.end()};
+  HorizonField along = gridHorizons(method, t, ho.turnedOnto(gridAzimuth), o, ex);
+  return (pad > 0 ? wrapColumns(along, pad) : along).planeCopy(0);
 }
 
 geo::UtcTime parseTime(const Options& o) {
