@@ -93,6 +93,19 @@ if(TERRALUX_BUILD_TOOLS AND TERRALUX_BUILD_TESTS AND NOT TERRALUX_SANITIZE)
     SKIP_REGULAR_EXPRESSION "skipped:")
 endif()
 
+# The sweep's horizon tail within issue 16's targets (p95 <= 0.1, p99 <= 0.25 degrees at 16
+# directions against the exact reference) on the two steepest DEMs, the only ones that missed
+# them with an 8-step march (docs/accuracy-and-speed.md has all six): 512^2 crops, every 6th
+# interior texel and every border texel. Too slow for the sanitizer build; skipped without
+# the DEMs outside CI.
+if(TERRALUX_BUILD_TOOLS AND TERRALUX_BUILD_TESTS AND NOT TERRALUX_SANITIZE)
+  add_test(NAME horizon_tail_target
+    COMMAND horizon_tail ${TERRALUX_DEM_DIR} --check 0.1,0.25 --stride 6
+            --dem N46E008.tif --dem N49W123.tif)
+  set_tests_properties(horizon_tail_target PROPERTIES LABELS accuracy TIMEOUT 300
+    SKIP_REGULAR_EXPRESSION "skipped:")
+endif()
+
 if(TERRALUX_BUILD_TOOLS)
   # Straight against geodesic far-field rays on geographic rasters (docs/accuracy-and-speed.md).
   list(APPEND CMAKE_MODULE_PATH /usr/share/cmake/geographiclib)

@@ -3,12 +3,14 @@
 // first sample one cell out along the major axis as DESIGN.md states) on every real DEM
 // (issue 16 item 3: target p95 <= 0.1 and p99 <= 0.25 degrees at 16 directions).
 //   horizon_tail DEM_DIR [--dem FILE]... [--size N] [--stride S] [--directions D]
-//                [--method NAME]
+//                [--method NAME] [--check P95,P99]
 // Each DEM: its central N x N samples (default 512, the whole raster where smaller), horizons
 // by the method (default sweep, no curvature), scored at every S-th texel (default 3) of the
 // interior (2 or more texels from the raster's edge) and at every texel of the outer two
 // rows and columns, in all D directions (default 16); voids are left out. Prints median, p95,
 // p99 and max |error| in degrees per DEM, and the method's wall time on 2 threads.
+// --check P95,P99: exits 1 unless every DEM's interior and border are within both (the
+// ctest horizon_tail_target; issue 16's targets are 0.1,0.25).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -65,12 +67,17 @@ Errors score(const Heightfield& f, const HorizonField& h, const HorizonOptions& 
   return e;
 }
 
-void printRow(const std::string& dem, const char* part, std::vector<double> v, double seconds) {
+struct Tail {
+  double p95, p99;
+};
+
+Tail printRow(const std::string& dem, const char* part, std::vector<double> v, double seconds) {
   const double mx = v.empty() ? 0 : *std::max_element(v.begin(), v.end());
   const double median = percentileOf(v, 0.5), p95 = percentileOf(v, 0.95),
                p99 = percentileOf(v, 0.99);
   std::printf("| %s | %s | %zu | %.4f | %.4f | %.4f | %.3f | %.3f |\n", dem.c_str(), part, v.size(),
               median, p95, p99, mx, seconds);
+  return {p95, p99};
 }
 
 }  // namespace
@@ -86,6 +93,7 @@ int main(int argc, char** argv) {
   int size = 512, stride = 3;
   HorizonOptions o;
   std::string method = "sweep";
+  Tail check{0, 0};
   for (int i = 2; i < argc; ++i) {
     const bool more = i + 1 < argc;
     if (!std::strcmp(argv[i], "--dem") && more)
@@ -98,7 +106,14 @@ int main(int argc, char** argv) {
       o.directions = std::stoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--method") && more)
       method = argv[++i];
-    else if (!std::strcmp(argv[i], "--truth-step") && more)
+    else if (!std::strcmp(argv[i], "--check") && more) {
+      if (std::sscanf(argv[++i], "%lf,%lf", &check.p95, &check.p99) != 2 || check.p95 <= 0 ||
+          check.p99 <= 0) {
+        std::fprintf(stderr, "horizon_tail: --check wants P95,P99 in degrees, got '%s'\n",
+                     argv[i]);
+        return 1;
+      }
+    } else if (!std::strcmp(argv[i], "--truth-step") && more)
       o.reference_step = std::stod(argv[++i]);
     else {
       std::fprintf(stderr, "horizon_tail: unknown or incomplete option '%s'\n", argv[i]);
@@ -123,7 +138,8 @@ int main(int argc, char** argv) {
     const std::filesystem::path path = std::filesystem::path(argv[1]) / name;
     if (!std::filesystem::exists(path)) {
       std::fprintf(stderr, "horizon_tail: %s\n", test::demMissing(path).c_str());
-      failed = failed || test::inCi();
+      if (test::inCi()) failed = true;
+      else std::printf("skipped: %s\n", name.c_str());
       continue;
     }
     const geo::Terrain t = geo::readTerrain(path.string());
@@ -134,8 +150,14 @@ int main(int argc, char** argv) {
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     const Errors e = score(f, horizons, o, stride, pool);
-    printRow(name, "interior", e.interior, seconds);
-    printRow(name, "border", e.border, seconds);
+    for (const auto& [part, errors] : {std::pair{"interior", &e.interior}, {"border", &e.border}}) {
+      const Tail tail = printRow(name, part, *errors, seconds);
+      if (check.p95 > 0 && (tail.p95 > check.p95 || tail.p99 > check.p99)) {
+        std::fprintf(stderr, "horizon_tail: %s %s: p95 %.4f, p99 %.4f over %.4f, %.4f\n",
+                     name.c_str(), part, tail.p95, tail.p99, check.p95, check.p99);
+        failed = true;
+      }
+    }
     std::fflush(stdout);
   }
   return failed ? 1 : 0;

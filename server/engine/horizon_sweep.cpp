@@ -38,7 +38,7 @@ bool avx2() {
 }
 
 constexpr float kNone = kNoHorizonSlope;
-constexpr int kNearSteps = kSweepNearSteps;
+constexpr int kNearSteps = kSweepNearSteps;  // the longest march; sweepNearSteps(m) per direction
 
 // Lines walked side by side, each with its own hull: at one column they touch neighbouring
 // rows, so a group shares cache lines of the grid and the outputs. Measured (engine_bench,
@@ -46,8 +46,8 @@ constexpr int kNearSteps = kSweepNearSteps;
 // 4096^2, where the walk's time goes to the hull's comparisons, not to memory; a software
 // prefetch of the rows 16 columns ahead gained nothing either. Hence 1.
 constexpr int kLanes = 1;
-// Columns of points held back per lane before they join the hull (kNearSteps of them).
-constexpr int kRing = 16;
+// Columns of points held back per lane before they join the hull (up to kNearSteps).
+constexpr int kRing = 32;
 static_assert(kRing > kNearSteps && (kRing & (kRing - 1)) == 0);
 
 
@@ -63,11 +63,12 @@ struct WalkScratch {
 
 // The lines [kFirst, kFirst + lanes) of one direction, walked together from their far ends:
 // fills fromBelow / fromAbove with the far-field slope each line sees from each column it
-// crosses. Each lane keeps its own hull, exactly as if it were walked alone.
+// crosses, from the points `nearSteps` or more columns ahead (the march covers the rest).
+// Each lane keeps its own hull, exactly as if it were walked alone.
 [[gnu::always_inline]] inline void walkGroup(const float* grid, int na, int nb, double m,
-                                             const ColumnTable& col, long kFirst, int lanes,
-                                             float* fromBelow, float* fromAbove,
-                                             WalkScratch& w) {
+                                             const ColumnTable& col, int nearSteps,
+                                             long kFirst, int lanes, float* fromBelow,
+                                             float* fromAbove, WalkScratch& w) {
   const std::size_t sna = static_cast<std::size_t>(na);
   int aLo, aHi;
   if (!lineColumns(na, nb, m, kFirst, kFirst + lanes - 1, aLo, aHi)) return;
@@ -75,9 +76,9 @@ struct WalkScratch {
   for (auto& slot : w.ring)
     for (auto& p : slot) p.count = 0;
   for (int a = aHi; a >= aLo; --a) {
-    // The hulls hold the points kNearSteps or more columns ahead, no nearer.
-    if (a + kNearSteps <= aHi) {
-      const Pending* far = w.ring[(a + kNearSteps) & (kRing - 1)];
+    // The hulls hold the points nearSteps or more columns ahead, no nearer.
+    if (a + nearSteps <= aHi) {
+      const Pending* far = w.ring[(a + nearSteps) & (kRing - 1)];
       for (int j = 0; j < lanes; ++j)
         for (int i = far[j].count - 1; i >= 0; --i) w.hulls[j].push(far[j].s[i], far[j].z[i]);
     }
@@ -102,16 +103,16 @@ struct WalkScratch {
 // The whole-grid walk, compiled twice: portable, and for AVX2 (picked at run time, see
 // useKernels).
 void walkGroupPortable(const float* grid, int na, int nb, double m, const ColumnTable& col,
-                       long kFirst, int lanes, float* fromBelow, float* fromAbove,
-                       WalkScratch& w) {
-  walkGroup(grid, na, nb, m, col, kFirst, lanes, fromBelow, fromAbove, w);
+                       int nearSteps, long kFirst, int lanes, float* fromBelow,
+                       float* fromAbove, WalkScratch& w) {
+  walkGroup(grid, na, nb, m, col, nearSteps, kFirst, lanes, fromBelow, fromAbove, w);
 }
 #if TERRALUX_SWEEP_AVX2
 [[gnu::target("avx2")]] void walkGroupWide(const float* grid, int na, int nb, double m,
-                                           const ColumnTable& col, long kFirst, int lanes,
-                                           float* fromBelow, float* fromAbove,
-                                           WalkScratch& w) {
-  walkGroup(grid, na, nb, m, col, kFirst, lanes, fromBelow, fromAbove, w);
+                                           const ColumnTable& col, int nearSteps,
+                                           long kFirst, int lanes, float* fromBelow,
+                                           float* fromAbove, WalkScratch& w) {
+  walkGroup(grid, na, nb, m, col, nearSteps, kFirst, lanes, fromBelow, fromAbove, w);
 }
 #else
 constexpr auto walkGroupWide = walkGroupPortable;
@@ -255,6 +256,8 @@ std::size_t sweep(const Heightfield& f, std::span<const double> azimuths, double
     const bool limited = radiusSteps < na;
     const bool nearOnly = radiusSteps < kNearSteps + 1;
     const int block = limited && !nearOnly ? static_cast<int>(radiusSteps) - kNearSteps : 0;
+    // The radius walk holds kNearSteps back in every direction.
+    const int nearSteps = limited ? kNearSteps : sweepNearSteps(m);
     static_assert(kNearSteps >= 1);
 
     if (kLast >= kFirst) {
@@ -284,16 +287,18 @@ std::size_t sweep(const Heightfield& f, std::span<const double> azimuths, double
             const long k0 = kFirst + static_cast<long>(g) * kLanes;
             const int lanes = static_cast<int>(std::min<long>(kLanes, kLast + 1 - k0));
             const auto walk = wide ? walkGroupWide : walkGroupPortable;
-            walk(grid.get(), na, nb, m, table, k0, lanes, fromBelow.get(), fromAbove.get(),
-                 scratchLanes);
+            walk(grid.get(), na, nb, m, table, nearSteps, k0, lanes, fromBelow.get(),
+                 fromAbove.get(), scratchLanes);
           }
         });
       }
     }
 
     // Per texel: near field, far field, angle; rows land in the output's own layout.
-    const NearStencil stencil = nearOnly ? nearStencil(m, step, drop, kNearSteps + 1, radius)
-                                : nearStencil(m, step, drop, kNearSteps, radius);
+    // Within a radius the march is the whole answer: tops all the way.
+    const NearStencil stencil =
+        nearOnly ? nearStencil(m, step, drop, kNearSteps + 1, radius, kNearSteps + 1)
+                 : nearStencil(m, step, drop, nearSteps, radius);
     const std::span<float> out = outputs[d];
     const bool wideFinish = avx2();
     if (dirty) {

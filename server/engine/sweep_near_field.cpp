@@ -5,14 +5,24 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 #include "engine/math.h"
 #include "engine/sweep_hull.h"
 
+// Before a loop whose written arrays alias none of what it reads: say so, or the alias
+// checks for its many pointers stop it from vectorising.
+#if defined(__clang__)
+#define TERRALUX_WRITES_ALIAS_NOTHING _Pragma("clang loop vectorize(assume_safety)")
+#else
+#define TERRALUX_WRITES_ALIAS_NOTHING _Pragma("GCC ivdep")
+#endif
+
 namespace terralux::detail {
 
 // `steps` major steps of the ray, and only the taps within `reach` metres of the texel.
-NearStencil nearStencil(double m, double step, double drop, int steps, double reach) {
+NearStencil nearStencil(double m, double step, double drop, int steps, double reach,
+                        int peakSteps) {
   NearStencil st;
   for (int j = 1; j <= steps; ++j) {
     const double y0 = m * (j - 1), y1 = m * j;
@@ -37,6 +47,7 @@ NearStencil nearStencil(double m, double step, double drop, int steps, double re
   // Successive taps bound one cell each: the one around the ray's midpoint between them.
   for (std::size_t i = 1; i < st.taps.size(); ++i) {
     const NearStencil::Tap &p = st.taps[i - 1], &q = st.taps[i];
+    if (q.distance > (peakSteps + 1e-6) * step) break;
     const double mid = 0.5 * (p.distance + q.distance) / step;  // major steps
     NearStencil::Segment s;
     s.from = static_cast<int>(i - 1);
@@ -49,6 +60,7 @@ NearStencil nearStencil(double m, double step, double drop, int steps, double re
     s.invLength = 1.0f / (q.distance - p.distance);
     st.segments.push_back(s);
   }
+  if (st.taps.size() > NearStencil::kMaxTaps) throw std::logic_error("nearStencil: too many taps");
   for (const auto& t : st.taps) {
     st.reach = std::max(st.reach, t.da + (t.alongMajor ? 1 : 0));
     st.minDb = std::min(st.minDb, t.db);
@@ -103,41 +115,41 @@ namespace {
   // Near field, fast where the whole stencil lies inside the grid.
   const bool rowsInside = b + st.minDb >= 0 && b + st.maxDb <= nb - 1;
   const int aFast = std::clamp(rowsInside ? na - st.reach : 0, aBegin, aEnd);
-  for (const auto& t : st.taps) {
-    const float* first = grid + static_cast<std::size_t>(b + t.db) * sna + t.da;
-    const float* second =
-        t.alongMajor ? first + 1 : grid + static_cast<std::size_t>(b + t.dbSecond) * sna + t.da;
-    const float w = t.w, inv = t.invDistance, c = t.drop;
-    for (int a = aBegin; a < aFast; ++a) {
-      const float z = first[a] + w * (second[a] - first[a]);
-      best[a] = std::max(best[a], (z - row[a]) * inv - c);
-    }
-  }
+  // In chunks of columns: each tap's heights are kept for the parabola tops between taps,
+  // which read them rather than interpolate them again.
   const float dropF = static_cast<float>(drop);
-  for (const auto& s : st.segments) {
-    const NearStencil::Tap &p = st.taps[s.from], &q = st.taps[s.to];
-    const float* p1 = grid + static_cast<std::size_t>(b + p.db) * sna + p.da;
-    const float* p2 =
-        p.alongMajor ? p1 + 1 : grid + static_cast<std::size_t>(b + p.dbSecond) * sna + p.da;
-    const float* q1 = grid + static_cast<std::size_t>(b + q.db) * sna + q.da;
-    const float* q2 =
-        q.alongMajor ? q1 + 1 : grid + static_cast<std::size_t>(b + q.dbSecond) * sna + q.da;
-    const float* c0 = grid + static_cast<std::size_t>(b + s.db) * sna + s.da;  // cell corners
-    const float* c1 = c0 + sna;
-    const float pw = p.w, qw = q.w, d1 = s.d1, d2 = s.d2, invLength = s.invLength,
-                scale = s.twistScale;
-    // Only best is written, and it aliases none of the grid's rows: say so, or the alias
-    // checks for eight pointers stop the loop from vectorising.
-#if defined(__clang__)
-#pragma clang loop vectorize(assume_safety)
-#else
-#pragma GCC ivdep
-#endif
-    for (int a = aBegin; a < aFast; ++a) {
-      const float z1 = p1[a] + pw * (p2[a] - p1[a]), z2 = q1[a] + qw * (q2[a] - q1[a]);
-      const float twist = (c1[a + 1] - c1[a]) - (c0[a + 1] - c0[a]);
-      best[a] = std::max(
-          best[a], parabolaPeakSlope(d1, z1, d2, z2, invLength, twist * scale, row[a], dropF));
+  constexpr int kChunk = 64;
+  float tapZ[NearStencil::kMaxTaps][kChunk];
+  for (int a0 = aBegin; a0 < aFast; a0 += kChunk) {
+    const int n = std::min(kChunk, aFast - a0);
+    float* bestChunk = best.data() + a0;
+    const float* rowChunk = row + a0;
+    for (std::size_t ti = 0; ti < st.taps.size(); ++ti) {
+      const NearStencil::Tap& t = st.taps[ti];
+      const float* first = grid + static_cast<std::size_t>(b + t.db) * sna + t.da + a0;
+      const float* second = t.alongMajor
+                                ? first + 1
+                                : grid + static_cast<std::size_t>(b + t.dbSecond) * sna + t.da + a0;
+      const float w = t.w, inv = t.invDistance, c = t.drop;
+      float* z = tapZ[ti];
+      TERRALUX_WRITES_ALIAS_NOTHING
+      for (int i = 0; i < n; ++i) {
+        z[i] = first[i] + w * (second[i] - first[i]);
+        bestChunk[i] = std::max(bestChunk[i], (z[i] - rowChunk[i]) * inv - c);
+      }
+    }
+    for (const auto& s : st.segments) {
+      const float* z1 = tapZ[s.from];
+      const float* z2 = tapZ[s.to];
+      const float* c0 = grid + static_cast<std::size_t>(b + s.db) * sna + s.da + a0;  // corners
+      const float* c1 = c0 + sna;
+      const float d1 = s.d1, d2 = s.d2, invLength = s.invLength, scale = s.twistScale;
+      TERRALUX_WRITES_ALIAS_NOTHING
+      for (int i = 0; i < n; ++i) {
+        const float twist = (c1[i + 1] - c1[i]) - (c0[i + 1] - c0[i]);
+        bestChunk[i] = std::max(bestChunk[i], parabolaPeakSlope(d1, z1[i], d2, z2[i], invLength,
+                                                                twist * scale, rowChunk[i], dropF));
+      }
     }
   }
   // The rest (near the edges of the grid): march each ray, stopping where it leaves.

@@ -21,9 +21,22 @@ namespace terralux::detail {
 
 // Major-axis steps marched exactly per texel; the lines' hulls supply what lies beyond. The
 // far field's blend of two lines errs by about their sideways offset over the distance, so
-// the march's length sets the tail: 8 rather than 6 took p95 on the real DEMs down by a
-// quarter for 7 % more time (bench/horizon_tail, docs/accuracy-and-speed.md).
-inline constexpr int kSweepNearSteps = 8;
+// the march's length sets the tail: 16 rather than 8 took p95 on N46E008 from 0.154 to 0.091
+// degrees (bench/horizon_tail, docs/accuracy-and-speed.md).
+inline constexpr int kSweepNearSteps = 16;
+// Steps over which the march also takes each cell's parabola top. A top rises above its two
+// kinks by a height that shrinks as the ray leaves the texel, and it costs four times a kink:
+// tops out to 16 steps took p95 on N46E008 only 0.008 lower than tops out to 8, for 15 % of
+// the sweep's time. The far field's hulls take none either.
+inline constexpr int kSweepPeakSteps = 8;
+// Where the lines run through the texels (axis directions, m = 0, and diagonals, m = +-1)
+// a texel's far field is its own line's, with nothing blended: its march need only reach
+// as far as the parabola tops, and along an axis, where the surface is linear between
+// samples, there are none: one step, and the line's hull is the rest.
+inline int sweepNearSteps(double m) {
+  if (m == 0) return 1;
+  return std::fabs(m) == 1 ? kSweepPeakSteps : kSweepNearSteps;
+}
 
 // The near field of a texel, as a stencil: for an integer row b the ray b + m j meets the
 // same row offsets with the same weights at every column, so each sample is a fixed blend of
@@ -48,15 +61,19 @@ struct NearStencil {
     float twistScale;         // m / step^2: the parabola's coefficient per unit of twist
     float d1, d2, invLength;  // the taps' distances (metres), 1 / (d2 - d1)
   };
+  // No more than two taps a step (a crossing and a column): at most 2 (steps + 1).
+  static constexpr int kMaxTaps = 2 * (kSweepNearSteps + 1);
   std::vector<Tap> taps;
-  std::vector<Segment> segments;
+  std::vector<Segment> segments;  // the first ones, between successive taps
   int reach = 0;             // largest major offset
   int minDb = 0, maxDb = 0;  // minor offsets touched
 };
 
-// `steps` major steps of the ray, and only the taps within `reach` metres of the texel.
+// `steps` major steps of the ray, and only the taps within `reach` metres of the texel; the
+// parabola tops over the first `peakSteps` of them.
 NearStencil nearStencil(double m, double step, double drop, int steps = kSweepNearSteps,
-                        double reach = std::numeric_limits<double>::infinity());
+                        double reach = std::numeric_limits<double>::infinity(),
+                        int peakSteps = kSweepPeakSteps);
 
 // One row b of the (a, b) grid, columns [aBegin, aEnd): the angle of the larger of the near
 // field's slope and the far field's (fromBelow / fromAbove: what the lines either side see,
