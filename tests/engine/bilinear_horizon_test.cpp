@@ -29,6 +29,30 @@ TEST(BilinearHorizon, TheTopOfASaddleCellOnTheRayIsSeen) {
     EXPECT_NEAR(horizonsAt(m, f, c, r, o)[1], expected, 1e-5) << m;
 }
 
+// The same cell tilted: its far corner on the ray raised by E, so along the ray the surface
+// is 2 H u (1 - u) + E u^2 and the cell's two kinks differ. The top is found by sampling that
+// function densely, not from the methods' closed form.
+TEST(BilinearHorizon, TheTopOfATiltedSaddleCellOnTheRayIsSeen) {
+  constexpr double kCell = 10, kH = 40, kE = 12;
+  Heightfield f(64, 64, kCell, kCell);
+  const int c = 20, r = 40;
+  f.set(c + 3, r - 2, kH);
+  f.set(c + 2, r - 3, kH);
+  f.set(c + 3, r - 3, kE);  // the exit corner, on the ray
+  HorizonOptions o;
+  o.directions = 8;
+  const double length = std::sqrt(2.0) * kCell;
+  double best = 0;
+  for (int i = 0; i <= 1000000; ++i) {
+    const double u = i * 1e-6;
+    best = std::max(best, (2 * kH * u * (1 - u) + kE * u * u) / ((2 + u) * length));
+  }
+  const double expected = std::atan(best);
+  ASSERT_GT(expected, std::atan(kE / (3 * length)) + 0.05);  // the top, well above the kink
+  for (const auto& m : exactMethods())  // the sweep's fastAtan errs by up to 1.2e-5
+    EXPECT_NEAR(horizonsAt(m, f, c, r, o)[1], expected, 2e-5) << m;
+}
+
 // A crest along the rows (z = -A |row - 32|) and, 100 columns east, a wall of 500 m across
 // all rows. Looking 80 degrees east of north, every texel on the crest sees the wall's top,
 // and so does each of the sweep's lines either side of it, from its own height on the flank:
