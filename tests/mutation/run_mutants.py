@@ -85,6 +85,14 @@ MUTANTS = [
            "const bool outsideEdge = t > 0 && (row == -1 || row == nb - 1);",
            "const bool outsideEdge = false;",
            "an edge row's texels blend two lines as the interior's do", "HorizonAccuracy"),
+    Mutant("short-near-march", "server/engine/sweep_near_field.h",
+           "return std::fabs(m) == 1 ? kSweepPeakSteps : kSweepNearSteps;",
+           "return kSweepPeakSteps;",
+           "the sweep's horizon tail meets p95 <= 0.1, p99 <= 0.25 degrees on the steep DEMs",
+           "horizon_tail_target"),
+    Mutant("tops-read-one-tap", "server/engine/sweep_near_field.cpp",
+           "const float* z2 = tapZ[s.to];", "const float* z2 = tapZ[s.from];",
+           "a cell's parabola top runs through both of its kinks", "BilinearHorizon"),
 ]
 
 
