@@ -140,8 +140,9 @@ def main():
             os.rmdir(tree)
         run(["git", "worktree", "add", "--detach", tree, "HEAD"], repo)
     build = os.path.join(tree, "build")
-    configure = ["cmake", "-S", ".", "-B", "build", "-G", "Ninja", "-DCMAKE_BUILD_TYPE=RelWithDebInfo",
-                 "-DTERRALUX_BUILD_BENCH=OFF"]
+    # With bench/: the accuracy targets on real DEMs (lightmap_target, horizon_tail_target) are
+    # ctests there.
+    configure = ["cmake", "-S", ".", "-B", "build", "-G", "Ninja", "-DCMAKE_BUILD_TYPE=RelWithDebInfo"]
     if shutil.which("ccache"):
         configure.append("-DCMAKE_CXX_COMPILER_LAUNCHER=ccache")
     logpath = os.path.join(tempfile.gettempdir(), "terralux-mutants.log")
