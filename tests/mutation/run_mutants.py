@@ -142,7 +142,11 @@ def main():
     build = os.path.join(tree, "build")
     # With bench/: the accuracy targets on real DEMs (lightmap_target, horizon_tail_target) are
     # ctests there.
-    configure = ["cmake", "-S", ".", "-B", "build", "-G", "Ninja", "-DCMAKE_BUILD_TYPE=RelWithDebInfo"]
+    # The shared DEMs beside the repository, not beside the worktree: without them those
+    # ctests skip, and a mutant they should catch survives.
+    dems = os.path.realpath(os.path.join(repo, "..", "shared", "data", "dem"))
+    configure = ["cmake", "-S", ".", "-B", "build", "-G", "Ninja", "-DCMAKE_BUILD_TYPE=RelWithDebInfo",
+                 f"-DTERRALUX_DEM_DIR={dems}"]
     if shutil.which("ccache"):
         configure.append("-DCMAKE_CXX_COMPILER_LAUNCHER=ccache")
     logpath = os.path.join(tempfile.gettempdir(), "terralux-mutants.log")
