@@ -8,7 +8,8 @@
 // by the method (default sweep, no curvature), scored at every S-th texel (default 3) of the
 // interior (2 or more texels from the raster's edge) and at every texel of the outer two
 // rows and columns, in all D directions (default 16); voids are left out. Prints median, p95,
-// p99 and max |error| in degrees per DEM, and the method's wall time on 2 threads.
+// p99 and max |error| in degrees per DEM, and the method's wall time on 2 threads; on stderr,
+// where each maximum lies.
 // --check P95,P99: exits 1 unless every DEM's interior and border are within both (the
 // ctest horizon_tail_target; issue 16's targets are 0.1,0.25).
 #include <algorithm>
@@ -35,8 +36,15 @@ double percentileOf(std::vector<double>& v, double q) {
   return v[i];
 }
 
+// The texel and direction of a part's largest error, with both angles (degrees).
+struct Worst {
+  double error = -1, method = 0, truth = 0, azimuth = 0;
+  int column = 0, row = 0;
+};
+
 struct Errors {
   std::vector<double> interior, border;
+  Worst worstInterior, worstBorder;
 };
 
 // |method - reference| in degrees at the scored texels.
@@ -49,20 +57,31 @@ Errors score(const Heightfield& f, const HorizonField& h, const HorizonOptions& 
     for (int c = 0; c < w; ++c)
       if (!f.isVoid(c, r) && (isBorder(c, r) || (c % stride == 0 && r % stride == 0)))
         texels.emplace_back(c, r);
-  std::vector<double> err(texels.size() * static_cast<std::size_t>(o.directions));
+  const std::size_t n = texels.size() * static_cast<std::size_t>(o.directions);
+  std::vector<double> err(n), truths(n);
   pool.parallelFor(texels.size(), [&](std::size_t i0, std::size_t i1) {
     for (std::size_t i = i0; i < i1; ++i)
       for (int k = 0; k < o.directions; ++k) {
         const auto [c, r] = texels[i];
-        const double truth = referenceHorizon(f, c, r, h.azimuth(k), o);
-        err[i * o.directions + k] = std::fabs(h.at(k, c, r) - truth) * 180 / M_PI;
+        const std::size_t j = i * o.directions + k;
+        truths[j] = referenceHorizon(f, c, r, h.azimuth(k), o);
+        err[j] = std::fabs(h.at(k, c, r) - truths[j]) * 180 / M_PI;
       }
   });
   Errors e;
   for (std::size_t i = 0; i < texels.size(); ++i) {
-    auto& to = isBorder(texels[i].first, texels[i].second) ? e.border : e.interior;
+    const auto [c, r] = texels[i];
+    const bool border = isBorder(c, r);
+    auto& to = border ? e.border : e.interior;
     to.insert(to.end(), err.begin() + static_cast<std::ptrdiff_t>(i * o.directions),
               err.begin() + static_cast<std::ptrdiff_t>((i + 1) * o.directions));
+    Worst& worst = border ? e.worstBorder : e.worstInterior;
+    for (int k = 0; k < o.directions; ++k) {
+      const std::size_t j = i * o.directions + k;
+      if (err[j] > worst.error)
+        worst = {err[j], h.at(k, c, r) * 180 / M_PI, truths[j] * 180 / M_PI,
+                 h.azimuth(k) * 180 / M_PI, c, r};
+    }
   }
   return e;
 }
@@ -150,8 +169,20 @@ int main(int argc, char** argv) {
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     const Errors e = score(f, horizons, o, stride, pool);
-    for (const auto& [part, errors] : {std::pair{"interior", &e.interior}, {"border", &e.border}}) {
-      const Tail tail = printRow(name, part, *errors, seconds);
+    struct Part {
+      const char* name;
+      const std::vector<double>* errors;
+      const Worst* worst;
+    };
+    for (const Part& p : {Part{"interior", &e.interior, &e.worstInterior},
+                          Part{"border", &e.border, &e.worstBorder}}) {
+      const char* part = p.name;
+      const Tail tail = printRow(name, part, *p.errors, seconds);
+      if (p.worst->error >= 0)
+        std::fprintf(stderr, "horizon_tail: %s %s: max at column %d, row %d, azimuth %.2f: %s %.3f, "
+                     "reference %.3f degrees\n", name.c_str(), part, p.worst->column,
+                     p.worst->row, p.worst->azimuth, method.c_str(), p.worst->method,
+                     p.worst->truth);
       if (check.p95 > 0 && (tail.p95 > check.p95 || tail.p99 > check.p99)) {
         std::fprintf(stderr, "horizon_tail: %s %s: p95 %.4f, p99 %.4f over %.4f, %.4f\n",
                      name.c_str(), part, tail.p95, tail.p99, check.p95, check.p99);

@@ -75,8 +75,11 @@ MUTANTS = [
     Mutant("tracer-loses-bounces", "tests/reference/path_tracer.cpp",
            "gather(y, hit.normal, bounces - 1, rng);", "gather(y, hit.normal, bounces - 20, rng);",
            "every traced path is followed to its last bounce (white furnace)", "PathTracer"),
-    Mutant("triple-neighbourhood-bounce", "server/engine/interreflection.cpp",
-           "(sum[j][ch] / count) * seen);", "(sum[j][ch] / count) * 3 * seen);",
+    # The default relight's bounce: the one-pass form (addInterreflection's runs only with a
+    # tolerance, and tripling it there leaves lightmap_target green).
+    Mutant("triple-neighbourhood-bounce", "server/engine/neighbourhood_pass.cpp",
+           "static_cast<double>(albedo[c]) * (s * k) * seen",
+           "static_cast<double>(albedo[c]) * 3 * (s * k) * seen",
            "the default lightmap is within 2 % of the path tracer", "lightmap_target"),
     Mutant("sun-horizon-ignored", "server/engine/direct_light.cpp",
            "if (!p.sun_horizon.empty()) {", "if (false) {",
