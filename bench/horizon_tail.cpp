@@ -79,8 +79,12 @@ Errors score(const Heightfield& f, const HorizonField& h, const HorizonOptions& 
     for (int k = 0; k < o.directions; ++k) {
       const std::size_t j = i * o.directions + k;
       if (err[j] > worst.error)
-        worst = {err[j], h.at(k, c, r) * 180 / M_PI, truths[j] * 180 / M_PI,
-                 h.azimuth(k) * 180 / M_PI, c, r};
+        worst = {err[j],
+                 h.at(k, c, r) * 180 / M_PI,
+                 truths[j] * 180 / M_PI,
+                 h.azimuth(k) * 180 / M_PI,
+                 c,
+                 r};
     }
   }
   return e;
@@ -128,8 +132,7 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--check") && more) {
       if (std::sscanf(argv[++i], "%lf,%lf", &check.p95, &check.p99) != 2 || check.p95 <= 0 ||
           check.p99 <= 0) {
-        std::fprintf(stderr, "horizon_tail: --check wants P95,P99 in degrees, got '%s'\n",
-                     argv[i]);
+        std::fprintf(stderr, "horizon_tail: --check wants P95,P99 in degrees, got '%s'\n", argv[i]);
         return 1;
       }
     } else if (!std::strcmp(argv[i], "--truth-step") && more)
@@ -157,8 +160,10 @@ int main(int argc, char** argv) {
     const std::filesystem::path path = std::filesystem::path(argv[1]) / name;
     if (!std::filesystem::exists(path)) {
       std::fprintf(stderr, "horizon_tail: %s\n", test::demMissing(path).c_str());
-      if (test::inCi()) failed = true;
-      else std::printf("skipped: %s\n", name.c_str());
+      if (test::inCi())
+        failed = true;
+      else
+        std::printf("skipped: %s\n", name.c_str());
       continue;
     }
     const geo::Terrain t = geo::readTerrain(path.string());
@@ -179,10 +184,11 @@ int main(int argc, char** argv) {
       const char* part = p.name;
       const Tail tail = printRow(name, part, *p.errors, seconds);
       if (p.worst->error >= 0)
-        std::fprintf(stderr, "horizon_tail: %s %s: max at column %d, row %d, azimuth %.2f: %s %.3f, "
-                     "reference %.3f degrees\n", name.c_str(), part, p.worst->column,
-                     p.worst->row, p.worst->azimuth, method.c_str(), p.worst->method,
-                     p.worst->truth);
+        std::fprintf(stderr,
+                     "horizon_tail: %s %s: max at column %d, row %d, azimuth %.2f: %s %.3f, "
+                     "reference %.3f degrees\n",
+                     name.c_str(), part, p.worst->column, p.worst->row, p.worst->azimuth,
+                     method.c_str(), p.worst->method, p.worst->truth);
       if (check.p95 > 0 && (tail.p95 > check.p95 || tail.p99 > check.p99)) {
         std::fprintf(stderr, "horizon_tail: %s %s: p95 %.4f, p99 %.4f over %.4f, %.4f\n",
                      name.c_str(), part, tail.p95, tail.p99, check.p95, check.p99);

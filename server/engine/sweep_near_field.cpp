@@ -152,15 +152,21 @@ namespace {
       }
     }
   }
-  // The rest (near the edges of the grid): march each ray, stopping where it leaves.
+  // The rest (near the edges of the grid): march each ray, stopping where it leaves. A ray
+  // that leaves within the march has seen all it can: its lines, which may run on inside the
+  // grid past where it left, are not its far field (the reference ends rays at the edge too;
+  // blending a line that went on put a texel two rows from the edge at 25 degrees against
+  // 4.3 on N46E008 at 40 directions).
   for (int a = aFast; a < aEnd; ++a) {
     int inside = 0;  // taps on the grid, the first ones
+    float nearest = kNoHorizonSlope;
     for (const auto& t : st.taps) {
       float z;
       if (!tapValue(t, a, z)) break;
-      best[a] = std::max(best[a], (z - row[a]) * t.invDistance - t.drop);
+      nearest = std::max(nearest, (z - row[a]) * t.invDistance - t.drop);
       ++inside;
     }
+    best[a] = inside < static_cast<int>(st.taps.size()) ? nearest : std::max(best[a], nearest);
     for (const auto& s : st.segments) {
       if (s.to >= inside || a + s.da + 1 > na - 1 || b + s.db < 0 || b + s.db + 1 > nb - 1) break;
       float z1 = 0, z2 = 0;  // both taps are inside (s.to < inside)

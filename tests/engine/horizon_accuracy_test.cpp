@@ -86,6 +86,38 @@ TEST(HorizonAccuracy, SweepEdgeTexelsMatchReferenceAsTheInteriorDoes) {
   EXPECT_LT(e, 1.5 * i);
 }
 
+// A ray that leaves the grid within the sweep's exact march has seen all it can; the lines
+// beside it may run on inside the grid and see farther, and blending them in put such texels
+// tens of degrees above the reference (21 degrees on N46E008 at 40 directions, where the
+// known edge errors were). Texels within 3 cells of the edge, 40 directions, this fractal:
+// the largest error was 22.4 degrees and p99.9 6.6; now 1.8 and 0.87.
+TEST(HorizonAccuracy, SweepRaysLeavingTheGridSeeOnlyWhatTheyCross) {
+  TerrainSpec spec;
+  spec.width = 160;
+  spec.height = 120;
+  spec.seed = 12;
+  const Heightfield f = generateTerrain(spec);
+  ThreadPool pool;
+  HorizonOptions o;
+  o.directions = 40;
+  const HorizonField h = makeHorizonMethod("sweep")->compute(f, o, pool);
+  std::vector<double> near;
+  for (int r = 0; r < f.height(); ++r)
+    for (int c = 0; c < f.width(); ++c) {
+      if (std::min({r, c, f.height() - 1 - r, f.width() - 1 - c}) > 2) continue;
+      for (int k = 0; k < h.directions(); ++k)
+        near.push_back(
+            degrees(std::fabs(h.at(k, c, r) - referenceHorizon(f, c, r, h.azimuth(k), o))));
+    }
+  std::sort(near.begin(), near.end());
+  const double largest = near.back(),
+               p999 = near[static_cast<std::size_t>(0.999 * (near.size() - 1))];
+  std::printf("sweep vs reference within 3 cells of the edge: p99.9 %.4f, max %.4f degrees\n", p999,
+              largest);
+  EXPECT_LT(largest, 3.0);
+  EXPECT_LT(p999, 1.5);
+}
+
 // With curvature on the sweep's transform must agree with the reference's exact drop.
 TEST(HorizonAccuracy, SweepMatchesReferenceWithCurvature) {
   TerrainSpec spec;
