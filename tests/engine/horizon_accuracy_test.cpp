@@ -52,18 +52,23 @@ TEST(HorizonAccuracy, SweepMatchesReferenceOnFractalTerrain) {
   EXPECT_LT(s.p99, 0.5);
 }
 
-// The texels of the outermost rows and columns, whose rays run into the terrain, are as close
-// to the reference as the interior's: an edge row's texel lies between a line inside and one
-// within a cell outside the grid, which takes the edge row's height (as a viewpoint only, not
-// a point of the hull). Without that line it had the inside line's slope alone, a whole
-// blend's worth off: p99 1.12 degrees on this fractal, 2.7 times the interior's 0.41; now
-// 0.50, 1.22 times.
-TEST(HorizonAccuracy, SweepEdgeTexelsMatchReferenceAsTheInteriorDoes) {
+// The edge tests' fractal: not square, so that rows and columns end differently.
+Heightfield edgeFractal() {
   TerrainSpec spec;
   spec.width = 160;
   spec.height = 120;
   spec.seed = 12;
-  const Heightfield f = generateTerrain(spec);
+  return generateTerrain(spec);
+}
+
+// The texels of the outermost rows and columns, whose rays run into the terrain, are as close
+// to the reference as the interior's: an edge row's texel lies between a line inside and one
+// within a cell outside the grid, which takes the edge row's height (as a viewpoint only, not
+// a point of the hull). Without that line it had the inside line's slope alone, a whole
+// blend's worth off: p99 1.12 degrees on this fractal, 2.7 times the interior's 0.41; then
+// 0.50, 1.22 times; with the 16-step march 0.28 against 0.24.
+TEST(HorizonAccuracy, SweepEdgeTexelsMatchReferenceAsTheInteriorDoes) {
+  const Heightfield f = edgeFractal();
   ThreadPool pool;
   HorizonOptions o;
   const HorizonField h = makeHorizonMethod("sweep")->compute(f, o, pool);
@@ -92,11 +97,7 @@ TEST(HorizonAccuracy, SweepEdgeTexelsMatchReferenceAsTheInteriorDoes) {
 // known edge errors were). Texels within 3 cells of the edge, 40 directions, this fractal:
 // the largest error was 22.4 degrees and p99.9 6.6; now 1.8 and 0.87.
 TEST(HorizonAccuracy, SweepRaysLeavingTheGridSeeOnlyWhatTheyCross) {
-  TerrainSpec spec;
-  spec.width = 160;
-  spec.height = 120;
-  spec.seed = 12;
-  const Heightfield f = generateTerrain(spec);
+  const Heightfield f = edgeFractal();
   ThreadPool pool;
   HorizonOptions o;
   o.directions = 40;
