@@ -299,6 +299,21 @@ std::size_t sweep(const Heightfield& f, std::span<const double> azimuths, double
     const NearStencil stencil =
         nearOnly ? nearStencil(m, step, drop, kNearSteps + 1, radius, kNearSteps + 1)
                  : nearStencil(m, step, drop, nearSteps, radius);
+    // Where lines are blended, the rows whose rays leave the grid sideways within
+    // kSweepEdgeSteps march to the edge and take no far field (cutAtEdge).
+    std::vector<NearStencil> toEdge;
+    if (!limited && nearSteps == kNearSteps) {
+      const NearStencil edge = nearStencil(m, step, drop, kSweepEdgeSteps);
+      toEdge.resize(static_cast<std::size_t>(nb));
+      for (int b = 0; b < nb; ++b)
+        if (b + edge.minDb < 0 || b + edge.maxDb > nb - 1)
+          toEdge[static_cast<std::size_t>(b)] = cutAtEdge(edge, b, nb);
+    }
+    // Row b's stencil, and whether it takes the lines' far field.
+    auto rowStencil = [&](std::size_t b) -> std::pair<const NearStencil*, bool> {
+      if (b < toEdge.size() && !toEdge[b].taps.empty()) return {&toEdge[b], false};
+      return {&stencil, true};
+    };
     const std::span<float> out = outputs[d];
     const bool wideFinish = avx2();
     if (dirty) {
@@ -310,8 +325,10 @@ std::size_t sweep(const Heightfield& f, std::span<const double> azimuths, double
         for (std::size_t b = b0; b < b1; ++b) {
           const auto [aBegin, aEnd] = affected.columns(static_cast<int>(b), m);
           if (aBegin >= aEnd) continue;
+          const auto [st, farField] = rowStencil(b);
           finishSweepRow(wideFinish, grid.get(), fromBelow.get(), fromAbove.get(), na, nb,
-                         static_cast<int>(b), m, step, drop, stencil, aBegin, aEnd, best, row);
+                         static_cast<int>(b), m, step, drop, *st, farField, aBegin, aEnd, best,
+                         row);
           for (int a = aBegin; a < aEnd; ++a) {
             const int aa = l.flip ? na - 1 - a : a;
             out[l.xMajor ? f.index(aa, static_cast<int>(b)) : f.index(static_cast<int>(b), aa)] =
@@ -331,8 +348,9 @@ std::size_t sweep(const Heightfield& f, std::span<const double> azimuths, double
         float* dst = l.xMajor && !l.flip ? out.data() + b * sna
                      : l.xMajor          ? row.data()
                                          : result.get() + b * sna;
+        const auto [st, farField] = rowStencil(b);
         finishSweepRow(wideFinish, grid.get(), fromBelow.get(), fromAbove.get(), na, nb,
-                       static_cast<int>(b), m, step, drop, stencil, 0, na, best,
+                       static_cast<int>(b), m, step, drop, *st, farField, 0, na, best,
                        std::span<float>(dst, sna));
         if (l.xMajor && l.flip)
           for (int a = 0; a < na; ++a) out[b * sna + (na - 1 - a)] = row[a];

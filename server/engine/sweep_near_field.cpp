@@ -20,6 +20,25 @@
 
 namespace terralux::detail {
 
+namespace {
+
+// The largest major offset and the minor offsets that a stencil's taps and tops touch.
+void measureExtent(NearStencil& st) {
+  st.reach = st.minDb = st.maxDb = 0;
+  for (const auto& t : st.taps) {
+    st.reach = std::max(st.reach, t.da + (t.alongMajor ? 1 : 0));
+    st.minDb = std::min(st.minDb, t.db);
+    st.maxDb = std::max({st.maxDb, t.db, t.dbSecond});
+  }
+  for (const auto& s : st.segments) {
+    st.reach = std::max(st.reach, s.da + 1);
+    st.minDb = std::min(st.minDb, s.db);
+    st.maxDb = std::max(st.maxDb, s.db + 1);
+  }
+}
+
+}  // namespace
+
 // `steps` major steps of the ray, and only the taps within `reach` metres of the texel.
 NearStencil nearStencil(double m, double step, double drop, int steps, double reach,
                         int peakSteps) {
@@ -60,18 +79,27 @@ NearStencil nearStencil(double m, double step, double drop, int steps, double re
     s.invLength = 1.0f / (q.distance - p.distance);
     st.segments.push_back(s);
   }
-  if (st.taps.size() > NearStencil::kMaxTaps) throw std::logic_error("nearStencil: too many taps");
-  for (const auto& t : st.taps) {
-    st.reach = std::max(st.reach, t.da + (t.alongMajor ? 1 : 0));
-    st.minDb = std::min(st.minDb, t.db);
-    st.maxDb = std::max({st.maxDb, t.db, t.dbSecond});
-  }
-  for (const auto& s : st.segments) {
-    st.reach = std::max(st.reach, s.da + 1);
-    st.minDb = std::min(st.minDb, s.db);
-    st.maxDb = std::max(st.maxDb, s.db + 1);
-  }
+  if (!st.segments.empty() && st.segments.back().to >= NearStencil::kMaxTopTaps)
+    throw std::logic_error("nearStencil: parabola tops past the taps kept for them");
+  measureExtent(st);
   return st;
+}
+
+NearStencil cutAtEdge(const NearStencil& st, int b, int nb) {
+  auto onGrid = [&](const NearStencil::Tap& t) {
+    const int r2 = t.w > 0 && !t.alongMajor ? b + t.dbSecond : b + t.db;
+    return b + t.db >= 0 && b + t.db <= nb - 1 && r2 >= 0 && r2 <= nb - 1;
+  };
+  std::size_t n = 0;
+  while (n < st.taps.size() && onGrid(st.taps[n])) ++n;
+  NearStencil cut;
+  if (n == st.taps.size()) return cut;  // does not leave: no taps, the far field stays
+  cut.taps.assign(st.taps.begin(), st.taps.begin() + static_cast<std::ptrdiff_t>(n));
+  for (const auto& s : st.segments)
+    if (static_cast<std::size_t>(s.to) < n && b + s.db >= 0 && b + s.db + 1 <= nb - 1)
+      cut.segments.push_back(s);
+  measureExtent(cut);
+  return cut;
 }
 
 namespace {
@@ -80,8 +108,9 @@ namespace {
 [[gnu::always_inline]] inline void finishRow(const float* grid, const float* fromBelow,
                                              const float* fromAbove, int na, int nb, int b,
                                              double m, double step, double drop,
-                                             const NearStencil& st, int aBegin, int aEnd,
-                                             std::vector<float>& best, std::span<float> out) {
+                                             const NearStencil& st, bool farField, int aBegin,
+                                             int aEnd, std::vector<float>& best,
+                                             std::span<float> out) {
   const std::size_t sna = static_cast<std::size_t>(na);
   const float* row = grid + static_cast<std::size_t>(b) * sna;
   const float* below = fromBelow + static_cast<std::size_t>(b) * sna;
@@ -95,7 +124,7 @@ namespace {
     float far = lo == kNoHorizonSlope ? hi : hi == kNoHorizonSlope ? lo : both;
     far =
         far == kNoHorizonSlope ? kNoHorizonSlope : far + static_cast<float>(2.0 * drop * step) * a;
-    best[a] = far;
+    best[a] = farField ? far : kNoHorizonSlope;
   }
   // Tap t's height for the texel at column a; false where it is off the grid.
   auto tapValue = [&](const NearStencil::Tap& t, int a, float& z) {
@@ -119,7 +148,8 @@ namespace {
   // which read them rather than interpolate them again.
   const float dropF = static_cast<float>(drop);
   constexpr int kChunk = 64;
-  float tapZ[NearStencil::kMaxTaps][kChunk];
+  float tapZ[NearStencil::kMaxTopTaps][kChunk];
+  const std::size_t keptTaps = std::min<std::size_t>(st.taps.size(), NearStencil::kMaxTopTaps);
   for (int a0 = aBegin; a0 < aFast; a0 += kChunk) {
     const int n = std::min(kChunk, aFast - a0);
     float* bestChunk = best.data() + a0;
@@ -131,11 +161,19 @@ namespace {
                                 ? first + 1
                                 : grid + static_cast<std::size_t>(b + t.dbSecond) * sna + t.da + a0;
       const float w = t.w, inv = t.invDistance, c = t.drop;
-      float* z = tapZ[ti];
-      TERRALUX_WRITES_ALIAS_NOTHING
-      for (int i = 0; i < n; ++i) {
-        z[i] = first[i] + w * (second[i] - first[i]);
-        bestChunk[i] = std::max(bestChunk[i], (z[i] - rowChunk[i]) * inv - c);
+      if (ti < keptTaps) {
+        float* z = tapZ[ti];
+        TERRALUX_WRITES_ALIAS_NOTHING
+        for (int i = 0; i < n; ++i) {
+          z[i] = first[i] + w * (second[i] - first[i]);
+          bestChunk[i] = std::max(bestChunk[i], (z[i] - rowChunk[i]) * inv - c);
+        }
+      } else {  // past the tops (the march to the edge): the same, nothing kept
+        TERRALUX_WRITES_ALIAS_NOTHING
+        for (int i = 0; i < n; ++i) {
+          const float z = first[i] + w * (second[i] - first[i]);
+          bestChunk[i] = std::max(bestChunk[i], (z - rowChunk[i]) * inv - c);
+        }
       }
     }
     for (const auto& s : st.segments) {
@@ -184,16 +222,19 @@ namespace {
 
 void finishRowPortable(const float* grid, const float* fromBelow, const float* fromAbove, int na,
                        int nb, int b, double m, double step, double drop, const NearStencil& st,
-                       int aBegin, int aEnd, std::vector<float>& best, std::span<float> out) {
-  finishRow(grid, fromBelow, fromAbove, na, nb, b, m, step, drop, st, aBegin, aEnd, best, out);
+                       bool farField, int aBegin, int aEnd, std::vector<float>& best,
+                       std::span<float> out) {
+  finishRow(grid, fromBelow, fromAbove, na, nb, b, m, step, drop, st, farField, aBegin, aEnd, best,
+            out);
 }
 #if TERRALUX_SWEEP_AVX2
 [[gnu::target("avx2")]] void finishRowWide(const float* grid, const float* fromBelow,
                                            const float* fromAbove, int na, int nb, int b, double m,
                                            double step, double drop, const NearStencil& st,
-                                           int aBegin, int aEnd, std::vector<float>& best,
-                                           std::span<float> out) {
-  finishRow(grid, fromBelow, fromAbove, na, nb, b, m, step, drop, st, aBegin, aEnd, best, out);
+                                           bool farField, int aBegin, int aEnd,
+                                           std::vector<float>& best, std::span<float> out) {
+  finishRow(grid, fromBelow, fromAbove, na, nb, b, m, step, drop, st, farField, aBegin, aEnd, best,
+            out);
 }
 #else
 constexpr auto finishRowWide = finishRowPortable;
@@ -203,10 +244,10 @@ constexpr auto finishRowWide = finishRowPortable;
 
 void finishSweepRow(bool wide, const float* grid, const float* fromBelow, const float* fromAbove,
                     int na, int nb, int b, double m, double step, double drop,
-                    const NearStencil& stencil, int aBegin, int aEnd, std::vector<float>& best,
-                    std::span<float> out) {
+                    const NearStencil& stencil, bool farField, int aBegin, int aEnd,
+                    std::vector<float>& best, std::span<float> out) {
   (wide ? finishRowWide : finishRowPortable)(grid, fromBelow, fromAbove, na, nb, b, m, step, drop,
-                                             stencil, aBegin, aEnd, best, out);
+                                             stencil, farField, aBegin, aEnd, best, out);
 }
 
 }  // namespace terralux::detail

@@ -37,6 +37,10 @@ inline int sweepNearSteps(double m) {
   if (m == 0) return 1;
   return std::fabs(m) == 1 ? kSweepPeakSteps : kSweepNearSteps;
 }
+// Where two lines are blended, rows whose rays leave the grid sideways within this many
+// steps are marched all the way to the edge instead: the lines either side run on inside the
+// grid and see farther than the ray can (sweep_near_field.cpp, cutAtEdge).
+inline constexpr int kSweepEdgeSteps = 64;
 
 // The near field of a texel, as a stencil: for an integer row b the ray b + m j meets the
 // same row offsets with the same weights at every column, so each sample is a fixed blend of
@@ -61,12 +65,13 @@ struct NearStencil {
     float twistScale;         // m / step^2: the parabola's coefficient per unit of twist
     float d1, d2, invLength;  // the taps' distances (metres), 1 / (d2 - d1)
   };
-  // No more than two taps a step (a crossing and a column): at most 2 (steps + 1).
-  static constexpr int kMaxTaps = 2 * (kSweepNearSteps + 1);
+  // The taps whose heights the parabola tops read are kept per chunk of texels: no more
+  // than two taps a step (a crossing and a column), tops over at most kSweepNearSteps + 1.
+  static constexpr int kMaxTopTaps = 2 * (kSweepNearSteps + 1);
   std::vector<Tap> taps;
   std::vector<Segment> segments;  // the first ones, between successive taps
-  int reach = 0;             // largest major offset
-  int minDb = 0, maxDb = 0;  // minor offsets touched
+  int reach = 0;                  // largest major offset
+  int minDb = 0, maxDb = 0;       // minor offsets touched
 };
 
 // `steps` major steps of the ray, and only the taps within `reach` metres of the texel; the
@@ -75,13 +80,19 @@ NearStencil nearStencil(double m, double step, double drop, int steps = kSweepNe
                         double reach = std::numeric_limits<double>::infinity(),
                         int peakSteps = kSweepPeakSteps);
 
+// The leading taps (and their tops) of `st` whose rows lie on a grid of nb rows from row b:
+// the whole ray within the grid when it leaves sideways within the stencil. Empty (no taps)
+// when it does not leave, so that row keeps its far field.
+NearStencil cutAtEdge(const NearStencil& st, int b, int nb);
+
 // One row b of the (a, b) grid, columns [aBegin, aEnd): the angle of the larger of the near
 // field's slope and the far field's (fromBelow / fromAbove: what the lines either side see,
-// blended by the texel's distance to them). `wide`: the AVX2 build.
+// blended by the texel's distance to them; none when farField is false, where the stencil
+// is the whole ray). `wide`: the AVX2 build.
 void finishSweepRow(bool wide, const float* grid, const float* fromBelow, const float* fromAbove,
                     int na, int nb, int b, double m, double step, double drop,
-                    const NearStencil& stencil, int aBegin, int aEnd, std::vector<float>& best,
-                    std::span<float> out);
+                    const NearStencil& stencil, bool farField, int aBegin, int aEnd,
+                    std::vector<float>& best, std::span<float> out);
 
 // The largest slope (z(d) - z0) / d - drop d over the open part of a ray between distances
 // d1 < d2 (invLength = 1 / (d2 - d1)) where the terrain along it is the parabola through

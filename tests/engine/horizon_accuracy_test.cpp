@@ -91,32 +91,43 @@ TEST(HorizonAccuracy, SweepEdgeTexelsMatchReferenceAsTheInteriorDoes) {
   EXPECT_LT(e, 1.5 * i);
 }
 
-// A ray that leaves the grid within the sweep's exact march has seen all it can; the lines
-// beside it may run on inside the grid and see farther, and blending them in put such texels
-// tens of degrees above the reference (21 degrees on N46E008 at 40 directions, where the
-// known edge errors were). Texels within 3 cells of the edge, 40 directions, this fractal:
-// the largest error was 22.4 degrees and p99.9 6.6; now 1.8 and 0.87.
+// A ray that leaves the grid has seen all it can; the lines beside it may run on inside the
+// grid and see farther, and blending them in put such texels tens of degrees above the
+// reference (21 degrees on N46E008 at 40 directions, where the known edge errors were). So
+// a ray that leaves within the march takes no far field, and rows whose rays leave sideways
+// within kSweepEdgeSteps march to the edge. This fractal at 40 directions: within 3 cells
+// of the edge max 22.4 and p99.9 6.6 degrees before either, now 1.8 and 0.80; 3 to 24 cells
+// in, max 8.7 and p99.9 0.91 without the march to the edge, now 2.3 and 0.49.
 TEST(HorizonAccuracy, SweepRaysLeavingTheGridSeeOnlyWhatTheyCross) {
   const Heightfield f = edgeFractal();
   ThreadPool pool;
   HorizonOptions o;
   o.directions = 40;
   const HorizonField h = makeHorizonMethod("sweep")->compute(f, o, pool);
-  std::vector<double> near;
+  std::vector<double> edge, ring;  // within 3 cells of the edge; 3 to 24 cells in
   for (int r = 0; r < f.height(); ++r)
     for (int c = 0; c < f.width(); ++c) {
-      if (std::min({r, c, f.height() - 1 - r, f.width() - 1 - c}) > 2) continue;
+      const int in = std::min({r, c, f.height() - 1 - r, f.width() - 1 - c});
+      if (in >= 24) continue;
       for (int k = 0; k < h.directions(); ++k)
-        near.push_back(
-            degrees(std::fabs(h.at(k, c, r) - referenceHorizon(f, c, r, h.azimuth(k), o))));
+        (in < 3 ? edge : ring)
+            .push_back(
+                degrees(std::fabs(h.at(k, c, r) - referenceHorizon(f, c, r, h.azimuth(k), o))));
     }
-  std::sort(near.begin(), near.end());
-  const double largest = near.back(),
-               p999 = near[static_cast<std::size_t>(0.999 * (near.size() - 1))];
-  std::printf("sweep vs reference within 3 cells of the edge: p99.9 %.4f, max %.4f degrees\n", p999,
-              largest);
-  EXPECT_LT(largest, 3.0);
-  EXPECT_LT(p999, 1.5);
+  auto tail = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return std::pair{v[static_cast<std::size_t>(0.999 * (v.size() - 1))], v.back()};
+  };
+  const auto [edgeP999, edgeMax] = tail(edge);
+  const auto [ringP999, ringMax] = tail(ring);
+  std::printf(
+      "sweep vs reference, p99.9 and max: within 3 cells of the edge %.4f, %.4f; 3 to 24 "
+      "cells in %.4f, %.4f degrees\n",
+      edgeP999, edgeMax, ringP999, ringMax);
+  EXPECT_LT(edgeMax, 3.0);
+  EXPECT_LT(edgeP999, 1.5);
+  EXPECT_LT(ringMax, 4.0);
+  EXPECT_LT(ringP999, 0.7);
 }
 
 // With curvature on the sweep's transform must agree with the reference's exact drop.
