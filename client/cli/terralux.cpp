@@ -2,7 +2,7 @@
 //   terralux --server ADDR info
 //   terralux --server ADDR lightmap --terrain NAME (--sun AZ,EL | --time ISO8601 [--lat DEG
 //            --lon DEG]) --out DIR [--level L] [--tiles X0,Y0,X1,Y1] [--sky MODEL] [--no-sky]
-//            [--no-sun] [--sun-own-horizon] [--horizon-tolerance DEG]
+//            [--no-sun] [--sun-horizon own|interpolated] [--horizon-tolerance DEG]
 //            [--interreflection-tolerance F]
 //   terralux --server ADDR timelapse --terrain NAME --time T0 --time-end T1 --steps N --out DIR
 //            (or --sun AZ,EL --to-azimuth AZ instead of the times)
@@ -64,8 +64,10 @@ const std::vector<Option>& specs() {
           .byDefault("clear"),
       Option("no-sky", "", "no sky light"),
       Option("no-sun", "", "no direct sun"),
-      Option("sun-own-horizon", "", "each tile's sun horizon swept at the sun's own azimuth "
-                                    "(one direction more per tile and step), not interpolated"),
+      Option("sun-horizon", "KIND", "the sun's horizon: own (swept at the sun's azimuth, one "
+                                    "direction more per tile and step) or interpolated")
+          .choice("sun horizon", terralux::client::sunHorizonNames())
+          .byDefault("own"),
       // The tolerances' ranges are the service's to check (its message comes back), so that
       // the end-to-end test sees the service refuse them.
       Option("horizon-tolerance", "DEG", "adaptive quality: per tile, the fewest directions "
@@ -152,7 +154,8 @@ int lightmap(Client& client, const Args& a, bool timelapse) {
   req.mutable_lighting()->set_sky(terralux::client::skyFromName(a.text("sky")));
   req.mutable_lighting()->set_disable_sky(a.has("no-sky"));
   req.mutable_lighting()->set_disable_sun(a.has("no-sun"));
-  req.mutable_lighting()->set_sun_own_horizon(a.has("sun-own-horizon"));
+  req.mutable_lighting()->set_sun_horizon(
+      terralux::client::sunHorizonFromName(a.text("sun-horizon")));
   if (a.has("horizon-tolerance"))
     req.mutable_lighting()->set_horizon_tolerance_deg(a.number("horizon-tolerance"));
   if (a.has("interreflection-tolerance"))
@@ -340,7 +343,7 @@ int main(int argc, char** argv) {
           "       terralux --server HOST:PORT lightmap --terrain NAME --out DIR\n"
           "                (--sun AZ,EL | --time ISO8601 [--lat DEG --lon DEG])\n"
           "                [--level L] [--tiles X0,Y0,X1,Y1] [--sky MODEL] [--no-sky] [--no-sun]\n"
-          "                [--sun-own-horizon]  (the sun's horizon at its own azimuth)\n"
+          "                [--sun-horizon own|interpolated]  (default own)\n"
           "                [--parallel N [--attempts K]]  (N calls at once over all replicas)\n"
           "                [--horizon-tolerance DEG] [--interreflection-tolerance F]\n"
           "                (adaptive quality: per tile, the least work within the tolerance)\n"

@@ -25,6 +25,12 @@ const Table<v1::Interreflection>& interreflections() {
   return t;
 }
 
+const Table<v1::SunHorizon>& sunHorizons() {
+  static const Table<v1::SunHorizon> t = {{"own", v1::SUN_HORIZON_OWN},
+                                          {"interpolated", v1::SUN_HORIZON_INTERPOLATED}};
+  return t;
+}
+
 template <class E>
 std::vector<std::string> namesOf(const Table<E>& t) {
   std::vector<std::string> out;
@@ -51,7 +57,16 @@ const std::vector<std::string>& interreflectionNames() {
   return n;
 }
 
+const std::vector<std::string>& sunHorizonNames() {
+  static const std::vector<std::string> n = namesOf(sunHorizons());
+  return n;
+}
+
 v1::SkyModel skyFromName(const std::string& name) { return lookup(skies(), name, "sky model"); }
+
+v1::SunHorizon sunHorizonFromName(const std::string& name) {
+  return lookup(sunHorizons(), name, "sun horizon");
+}
 
 v1::Interreflection interreflectionFromName(const std::string& name) {
   return lookup(interreflections(), name, "interreflection");

@@ -53,6 +53,10 @@ const std::vector<Option>& specs() {
       Option("no-sun", "", "sky light only (an overcast look)"),
       Option("no-sky", "", "sun only: shadows are black"),
       Option("no-shadows", "", "the sun lights every texel facing it"),
+      Option("sun-horizon", "KIND", "the server's lightmaps: the sun's horizon own (swept at "
+                                    "its azimuth) or interpolated (as --gpu-relight does)")
+          .choice("sun horizon", client::sunHorizonNames())
+          .byDefault("own"),
       Option("sky", "MODEL", "sky model").choice("sky model", client::skyNames())
           .byDefault("clear"),
       Option("interreflection", "MODE", "interreflection")
@@ -134,6 +138,7 @@ Lighting lightingFrom(const Options& o) {
   l.params.set_disable_sun(o.has("no-sun"));
   l.params.set_disable_sky(o.has("no-sky"));
   l.params.set_disable_shadows(o.has("no-shadows"));
+  l.params.set_sun_horizon(client::sunHorizonFromName(o.text("sun-horizon")));
   l.params.set_sky(client::skyFromName(o.text("sky")));
   l.params.set_interreflection(client::interreflectionFromName(o.text("interreflection")));
   applyLighting(l);

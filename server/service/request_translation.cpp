@@ -105,6 +105,8 @@ LightingParams lightingFromRequest(const v1::LightingParameters& r, const Served
   if (!(r.interreflection_tolerance() >= 0 && r.interreflection_tolerance() < 1))
     throw InvalidInput("lighting.interreflection_tolerance must be in [0, 1) (0: always)");
   p.interreflection_tolerance = r.interreflection_tolerance();
+  if (!v1::SunHorizon_IsValid(r.sun_horizon()))
+    throw InvalidInput("lighting.sun_horizon: unknown value " + std::to_string(r.sun_horizon()));
   if (!v1::Encoding_IsValid(r.encoding()))
     throw InvalidInput("lighting.encoding: unknown encoding " + std::to_string(r.encoding()));
   if (r.exposure() < 0 || !std::isfinite(r.exposure()))
@@ -125,7 +127,7 @@ TileRequest tileRequestFrom(const v1::LightingParameters& r, const ServedTerrain
   }
   if (r.exposure() > 0) out.exposure = r.exposure();
   out.quantity = r.radiance() ? TileQuantity::kRadiance : TileQuantity::kIrradiance;
-  out.sun_own_horizon = r.sun_own_horizon();
+  out.sun_own_horizon = r.sun_horizon() != v1::SUN_HORIZON_INTERPOLATED;
   return out;
 }
 

@@ -26,8 +26,9 @@ struct TileRequest {
   TileEncoding encoding = TileEncoding::kRgbHalf;
   double exposure = v1::kDefaultExposure;  // for kSrgb8, > 0
   TileQuantity quantity = TileQuantity::kIrradiance;
-  // Each tile's sun horizon swept at the sun's own azimuth (LightingParams::sun_horizon).
-  bool sun_own_horizon = false;
+  // Each tile's sun horizon swept at the sun's own azimuth (LightingParams::sun_horizon);
+  // false: interpolated between the terrain's directions.
+  bool sun_own_horizon = true;
 };
 
 // One tile of a request at one sun position.

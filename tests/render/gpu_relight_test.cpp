@@ -112,6 +112,7 @@ class Scene {
     l.set_disable_sky(!c.sky);
     l.set_disable_shadows(!c.shadows);
     l.set_encoding(v1::ENCODING_RGB_FLOAT);
+    l.set_sun_horizon(v1::SUN_HORIZON_INTERPOLATED);  // as the GPU relight takes it
     std::vector<float> all, allServer;
     for (const TileKey& k : tiles) {
       v1::GetLightmapRequest lr;

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # terralux-view --gpu-relight end to end on the demo terrain: after the tiles arrived, an hour
 # later costs no RPC (counted by the client library) and the picture equals the one drawn
-# from the server's lightmaps for the same time; the window runs with it.
+# from the server's lightmaps for the same time, with the sun's horizon interpolated as the
+# GPU relight takes it; the window runs with it.
 #   view_gpu_relight_test.sh TERRALUX_SERVER TERRALUX_VIEW START_SERVER_SH
 set -euo pipefail
 server=$1 view=$2
@@ -13,7 +14,7 @@ common=(--server "127.0.0.1:$port" --terrain demo --time 2024-06-21T08:00:00Z --
 
 "$view" "${common[@]}" --gpu-relight --snapshot "$out/gpu.png" > "$out/gpu.json" 2> "$out/gpu.log" ||
   { cat "$out/gpu.log"; exit 1; }
-"$view" "${common[@]}" --snapshot "$out/server.png" > "$out/server.json" 2> "$out/server.log" ||
+"$view" "${common[@]}" --sun-horizon interpolated --snapshot "$out/server.png" > "$out/server.json" 2> "$out/server.log" ||
   { cat "$out/server.log"; exit 1; }
 cat "$out/gpu.json" "$out/server.json"
 grep -q '"rpcs": 0}' "$out/gpu.json" || { echo "the GPU relight made RPCs for a new time"; exit 1; }

@@ -41,12 +41,21 @@ v1::LightmapTile fetchTile(client::Client& c, const v1::LightingParameters& l) {
 struct Expected {
   LightingParams params;
   bool radiance = false;  // albedo / pi * E instead of E
+  bool ownSun = true;     // the sun's horizon swept at its azimuth over the level (default)
 };
 
-// The tile the engine computes for `e` on the whole level, cut to the tile's window.
-std::vector<float> engineTile(const LightingGeometry& level, const Expected& e) {
+// The tile the engine computes for `e` on the whole level (its heights and geometry), cut to
+// the tile's window.
+std::vector<float> engineTile(const Heightfield& heights, const LightingGeometry& level,
+                              const Expected& e) {
   InlineExecutor ex;
-  std::vector<Rgb> values = cut(relight(level, e.params, ex).irradiance, level.width, kWindow);
+  LightingParams p = e.params;
+  std::vector<float> own;
+  if (e.ownSun) {
+    own = makeHorizonMethod("sweep")->computeAlong(heights, HorizonOptions{}, p.sun_azimuth, ex);
+    p.sun_horizon = own;
+  }
+  std::vector<Rgb> values = cut(relight(level, p, ex).irradiance, level.width, kWindow);
   if (e.radiance)
     for (Rgb& v : values) v = v * e.params.albedo * static_cast<float>(1 / kPi);
   return floats(values);
@@ -179,6 +188,18 @@ std::vector<Row> rows(double height) {
          r.set_sun_radius_deg(4);
          e.params.sun_radius = radians(4);
        }},
+      // A low sun between two of the 16 directions, where the two horizons differ.
+      {"sun_horizon = interpolated",
+       [](auto& r, auto& e) {
+         r.mutable_sun()->set_azimuth_deg(78.75);
+         r.mutable_sun()->set_elevation_deg(6);
+         e.params.sun_azimuth = radians(78.75);
+         e.params.sun_elevation = radians(6);
+       },
+       [](auto& r, auto& e) {
+         r.set_sun_horizon(v1::SUN_HORIZON_INTERPOLATED);
+         e.ownSun = false;
+       }},
       {"normal_table", {},
        [](auto& r, auto& e) {
          r.set_normal_table(true);
@@ -231,7 +252,8 @@ TEST(RequestMapping, EveryLightingFieldReachesTheEngine) {
     const std::vector<float> got = client::decodeRgb(fetchTile(c, with));
     const std::vector<float> other =
         row.given ? client::decodeRgb(fetchTile(c, without)) : plain;
-    const double error = worstRelative(engineTile(level, expected), got);
+    const double error =
+        worstRelative(engineTile(s.terrain().heldLevel(0), level, expected), got);
     const double effect = worstRelative(other, got);
     std::printf("  %-34s against the engine %.1e, the field's effect %.3g\n", row.field, error,
                 effect);
@@ -254,7 +276,7 @@ TEST(RequestMapping, AHorizonToleranceLightsWithTheDirectionsItReports) {
   const Heightfield& f = s.terrain().heldLevel(0);
   const Expected e{protoDefaultLighting(135, 30)};
   const std::vector<float> got = client::decodeRgb(tile);
-  const double error = worstRelative(engineTile(levelGeometry(f, directions), e), got);
+  const double error = worstRelative(engineTile(f, levelGeometry(f, directions), e), got);
   const double effect = worstRelative(client::decodeRgb(fetchTile(c, lighting())), got);
   std::printf("  %d directions: against the engine %.1e, against 16 directions %.3g\n",
               directions, error, effect);
@@ -374,7 +396,9 @@ TEST(RequestMapping, AnAzimuthSeriesLightsEachStepAtItsSun) {
                  const double azimuth = 100 + 50.0 * t.step();
                  EXPECT_NEAR(t.sun_azimuth_deg(), azimuth, 1e-9);
                  const Expected e{protoDefaultLighting(azimuth, 30)};
-                 EXPECT_LT(worstRelative(engineTile(level, e), client::decodeRgb(t)), 1e-5)
+                 EXPECT_LT(worstRelative(engineTile(s.terrain().heldLevel(0), level, e),
+                                         client::decodeRgb(t)),
+                           1e-5)
                      << "step " << t.step();
                }).ok());
   EXPECT_EQ(tiles, 3);

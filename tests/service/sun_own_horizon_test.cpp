@@ -1,5 +1,6 @@
-// lighting.sun_own_horizon: the service lights a tile with the horizon swept at the sun's own
-// azimuth (LightingParams::sun_horizon) instead of one interpolated between its directions.
+// lighting.sun_horizon: the service lights a tile with the horizon swept at the sun's own
+// azimuth (LightingParams::sun_horizon; the default) or one interpolated between its
+// directions (SUN_HORIZON_INTERPOLATED).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -21,7 +22,8 @@ constexpr double kSunAzimuth = 78.75, kSunElevation = 6;
 
 // In memory: every streamed tile equals, bit for bit, the engine's relight of that window of
 // the level with the sweep's horizon along the sun's azimuth over the whole level, and says
-// so in its quality; without the flag the same tiles differ (so the scene tests it).
+// so in its quality, whether OWN is asked for or nothing is; INTERPOLATED's tiles are the
+// engine's interpolated relight and differ (so the scene tests it).
 TEST(SunOwnHorizon, InMemoryTilesAreTheEnginesWithTheSunsOwnHorizon) {
   TestServer s(2, {}, nullptr, testTerrain(128, 64));
   const Heightfield& level = s.terrain().heldLevel(0);
@@ -33,13 +35,16 @@ TEST(SunOwnHorizon, InMemoryTilesAreTheEnginesWithTheSunsOwnHorizon) {
       makeHorizonMethod("sweep")->computeAlong(level, o, p.sun_azimuth, ex);
   client::Client c(s.target());
   double moved = 0;
-  for (const bool ownSun : {true, false}) {
+  // Unset is the default: the sun's own horizon.
+  for (const v1::SunHorizon kind :
+       {v1::SUN_HORIZON_UNSPECIFIED, v1::SUN_HORIZON_OWN, v1::SUN_HORIZON_INTERPOLATED}) {
+    const bool ownSun = kind != v1::SUN_HORIZON_INTERPOLATED;
     v1::StreamLightmapsRequest req;
     req.set_terrain("demo");
     req.set_x1(1);
     req.set_y1(1);
     *req.mutable_lighting() = lighting(kSunAzimuth, kSunElevation);
-    req.mutable_lighting()->set_sun_own_horizon(ownSun);
+    if (kind != v1::SUN_HORIZON_UNSPECIFIED) req.mutable_lighting()->set_sun_horizon(kind);
     p.sun_horizon = ownSun ? std::span<const float>(own) : std::span<const float>();
     int got = 0;
     const grpc::Status st = c.streamLightmaps(req, [&](const v1::LightmapTile& tile) {
@@ -66,6 +71,19 @@ TEST(SunOwnHorizon, InMemoryTilesAreTheEnginesWithTheSunsOwnHorizon) {
   EXPECT_GT(moved, 0.1) << "the sun's own horizon changes nothing here: the scene tests nothing";
 }
 
+// A value the service does not know is refused, not read as either.
+TEST(SunOwnHorizon, AnUnknownSunHorizonIsRefused) {
+  TestServer s(1, {}, nullptr, testTerrain(64, 64));
+  client::Client c(s.target());
+  v1::StreamLightmapsRequest req;
+  req.set_terrain("demo");
+  *req.mutable_lighting() = lighting(kSunAzimuth, kSunElevation);
+  req.mutable_lighting()->set_sun_horizon(static_cast<v1::SunHorizon>(7));
+  const grpc::Status st = c.streamLightmaps(req, [](const v1::LightmapTile&) {});
+  EXPECT_EQ(st.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(st.error_message().find("sun_horizon"), std::string::npos) << st.error_message();
+}
+
 // Level 0's tiles with the sun's own horizon, as float RGB per tile (x, y).
 std::map<std::pair<int, int>, std::string> ownSunTiles(TestServer& s) {
   client::Client c(s.target());
@@ -74,7 +92,7 @@ std::map<std::pair<int, int>, std::string> ownSunTiles(TestServer& s) {
   req.set_x1(1);
   req.set_y1(1);
   *req.mutable_lighting() = lighting(kSunAzimuth, kSunElevation);
-  req.mutable_lighting()->set_sun_own_horizon(true);
+  req.mutable_lighting()->set_sun_horizon(v1::SUN_HORIZON_OWN);
   std::map<std::pair<int, int>, std::string> out;
   EXPECT_TRUE(c.streamLightmaps(req, [&](const v1::LightmapTile& tile) {
                  out[{tile.tile().x(), tile.tile().y()}] = tile.data();

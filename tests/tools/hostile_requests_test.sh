@@ -27,7 +27,7 @@ start_server "$out/server.log" --tile-size 64 --in-memory-mb 0 --allow-open-muta
   --terrain overflow="$out/overflow.asc" --terrain windowed="$out/windowed.tif"
 
 PYTHONPATH="$pythonpath" /usr/bin/python3 - "$port" "$out" <<'PY'
-import json, math, os, sys
+import json, math, os, struct, sys
 import grpc
 from terralux.v1 import terralux_pb2 as pb, terralux_pb2_grpc as rpc
 
@@ -80,8 +80,23 @@ expect("deform mode 99", call(stub.DeformTerrain, pb.DeformTerrainRequest(
     terrain="overflow", x0=0, y0=0, width=1, height=1, heights=[1.0], mode=99)),
     grpc.StatusCode.INVALID_ARGUMENT, "mode")
 
-# Heights whose differences overflow: an error with a reason, never an OK tile of NaN.
-expect("+-3e38 checkerboard", lightmap("overflow"), grpc.StatusCode.INTERNAL, "non-finite")
+# Heights whose differences overflow: an error with a reason, never an OK tile of NaN. With
+# the sun's horizon interpolated the lightmap comes out non-finite and is refused.
+interpolated = pb.LightingParameters()
+interpolated.CopyFrom(sun)
+interpolated.sun_horizon = pb.SUN_HORIZON_INTERPOLATED
+expect("+-3e38 checkerboard, interpolated sun horizon", lightmap("overflow", interpolated),
+       grpc.StatusCode.INTERNAL, "non-finite")
+# With the sun's own horizon (the default) it is refused the same way or every value is finite.
+try:
+    tile = stub.GetLightmap(pb.GetLightmapRequest(terrain="overflow", tile=pb.TileId(x=0, y=0),
+                                                  lighting=sun), timeout=60)
+    values = struct.unpack(f"<{len(tile.data) // 2}e", tile.data)  # RGB half floats
+    assert values and all(math.isfinite(v) for v in values), "+-3e38 checkerboard: an OK tile of NaN"
+    print(f"+-3e38 checkerboard, own sun horizon: OK, {len(values)} finite values")
+except grpc.RpcError as e:
+    expect("+-3e38 checkerboard, own sun horizon", (e.code(), e.details() or ""),
+           grpc.StatusCode.INTERNAL, "non-finite")
 
 PY
 
