@@ -13,7 +13,11 @@
 // Before a loop whose written arrays alias none of what it reads: say so, or the alias
 // checks for its many pointers stop it from vectorising.
 #if defined(__clang__)
+#if __has_feature(address_sanitizer)
+#define TERRALUX_WRITES_ALIAS_NOTHING  // instrumented loops do not vectorise; asking warns
+#else
 #define TERRALUX_WRITES_ALIAS_NOTHING _Pragma("clang loop vectorize(assume_safety)")
+#endif
 #else
 #define TERRALUX_WRITES_ALIAS_NOTHING _Pragma("GCC ivdep")
 #endif
