@@ -120,7 +120,8 @@ namespace {
   const float* below = fromBelow + static_cast<std::size_t>(b) * sna;
   const float* above = fromAbove + static_cast<std::size_t>(b) * sna;
   // Far field: the two lines blended by the texel's distance to the line below.
-  for (int a = aBegin; a < aEnd; ++a) {
+  if (!farField) std::fill(best.begin() + aBegin, best.begin() + aEnd, kNoHorizonSlope);
+  for (int a = aBegin; farField && a < aEnd; ++a) {
     const float fb = static_cast<float>(b - m * a);
     const float delta = fb - std::floor(fb);
     const float lo = below[a], hi = above[a];
@@ -128,7 +129,7 @@ namespace {
     float far = lo == kNoHorizonSlope ? hi : hi == kNoHorizonSlope ? lo : both;
     far =
         far == kNoHorizonSlope ? kNoHorizonSlope : far + static_cast<float>(2.0 * drop * step) * a;
-    best[a] = farField ? far : kNoHorizonSlope;
+    best[a] = far;
   }
   // Tap t's height for the texel at column a; false where it is off the grid.
   auto tapValue = [&](const NearStencil::Tap& t, int a, float& z) {
@@ -152,7 +153,7 @@ namespace {
   // which read them rather than interpolate them again.
   const float dropF = static_cast<float>(drop);
   constexpr int kChunk = 64;
-  float tapZ[NearStencil::kMaxTopTaps][kChunk];
+  float tapZ[NearStencil::kMaxTopTaps][kChunk], unkept[kChunk];
   const std::size_t keptTaps = std::min<std::size_t>(st.taps.size(), NearStencil::kMaxTopTaps);
   for (int a0 = aBegin; a0 < aFast; a0 += kChunk) {
     const int n = std::min(kChunk, aFast - a0);
@@ -165,19 +166,11 @@ namespace {
                                 ? first + 1
                                 : grid + static_cast<std::size_t>(b + t.dbSecond) * sna + t.da + a0;
       const float w = t.w, inv = t.invDistance, c = t.drop;
-      if (ti < keptTaps) {
-        float* z = tapZ[ti];
-        TERRALUX_WRITES_ALIAS_NOTHING
-        for (int i = 0; i < n; ++i) {
-          z[i] = first[i] + w * (second[i] - first[i]);
-          bestChunk[i] = std::max(bestChunk[i], (z[i] - rowChunk[i]) * inv - c);
-        }
-      } else {  // past the tops (the march to the edge): the same, nothing kept
-        TERRALUX_WRITES_ALIAS_NOTHING
-        for (int i = 0; i < n; ++i) {
-          const float z = first[i] + w * (second[i] - first[i]);
-          bestChunk[i] = std::max(bestChunk[i], (z - rowChunk[i]) * inv - c);
-        }
+      float* z = ti < keptTaps ? tapZ[ti] : unkept;  // past the tops (the march to the edge)
+      TERRALUX_WRITES_ALIAS_NOTHING
+      for (int i = 0; i < n; ++i) {
+        z[i] = first[i] + w * (second[i] - first[i]);
+        bestChunk[i] = std::max(bestChunk[i], (z[i] - rowChunk[i]) * inv - c);
       }
     }
     for (const auto& s : st.segments) {
