@@ -7,6 +7,7 @@ add_library(terralux_engine
   horizon_sweep.cpp
   sweep_radius.cpp
   sweep_near_field.cpp
+  sweep_walk_lanes.cpp
   true_azimuth.cpp
   latitude_strips.cpp
   east_west_wrap.cpp

@@ -5,11 +5,13 @@
 // of a column or row line (where the bilinear surface is linear along the grid line, so the
 // sample is exact, and where its kinks are). Walking a line from its far end, a stack keeps
 // the upper convex hull (sweep_hull.h) of the samples seen so far; each sample is pushed and
-// popped at most once. A texel lies between two lines one cell apart: its far field (beyond
-// kNearSteps) is the blend of what the two lines see from its column, by its distance to each,
-// each from the texel's own height moved onto the line (exact on planes); its near field,
-// where half a cell sideways is a large change of azimuth, is marched exactly along its own
-// ray, parabola tops between kinks included (sweep_near_field.cpp).
+// popped at most once; where the CPU has AVX2, four neighbouring lines are walked at once,
+// one per vector lane (sweep_walk_lanes.cpp). A texel lies between two lines one cell apart:
+// its far field (beyond kNearSteps) is the blend of what the two lines see from its column,
+// by its distance to each, each from the texel's own height moved onto the line (exact on
+// planes); its near field, where half a cell sideways is a large change of azimuth, is
+// marched exactly along its own ray, parabola tops between kinks included
+// (sweep_near_field.cpp).
 //
 // Curvature is exact: heights become h(s) - drop s^2, s increasing along the view; the best
 // hull point is unchanged for the texel at s0 and the true slope is the transformed one plus
@@ -40,82 +42,66 @@ bool avx2() {
 constexpr float kNone = kNoHorizonSlope;
 constexpr int kNearSteps = kSweepNearSteps;  // the longest march; sweepNearSteps(m) per direction
 
-// Lines walked side by side, each with its own hull: at one column they touch neighbouring
-// rows, so a group shares cache lines of the grid and the outputs. Measured (engine_bench,
-// CPU time, 1 thread): 4 and 8 lanes were 10 to 15 % slower at 1024^2 and no faster at
-// 4096^2, where the walk's time goes to the hull's comparisons, not to memory; a software
-// prefetch of the rows 16 columns ahead gained nothing either. Hence 1.
-constexpr int kLanes = 1;
-// Columns of points held back per lane before they join the hull (up to kNearSteps).
+// Columns of points held back before they join the hull (up to kNearSteps).
 constexpr int kRing = 32;
 static_assert(kRing > kNearSteps && (kRing & (kRing - 1)) == 0);
 
-
 // A thread's scratch for walking lines, kept across calls (no allocation per line).
 struct WalkScratch {
-  std::vector<SweepHull> hulls;
-  Pending ring[kRing][kLanes];
+  SweepHull hull{0};
+  Pending ring[kRing];
+  LaneScratch lanes;
   void reserve(std::size_t capacity) {
-    if (hulls.empty() || hulls.front().capacity() < capacity)
-      hulls.assign(kLanes, SweepHull(capacity));
+    if (hull.capacity() < capacity) hull = SweepHull(capacity);
   }
 };
 
-// The lines [kFirst, kFirst + lanes) of one direction, walked together from their far ends:
-// fills fromBelow / fromAbove with the far-field slope each line sees from each column it
-// crosses, from the points `nearSteps` or more columns ahead (the march covers the rest).
-// Each lane keeps its own hull, exactly as if it were walked alone.
-[[gnu::always_inline]] inline void walkGroup(const float* grid, int na, int nb, double m,
-                                             const ColumnTable& col, int nearSteps,
-                                             long kFirst, int lanes, float* fromBelow,
-                                             float* fromAbove, WalkScratch& w) {
+// Line k of one direction, walked from its far end: fills fromBelow / fromAbove with the
+// far-field slope it sees from each column it crosses, from the points `nearSteps` or more
+// columns ahead (the march covers the rest). Four lines at once: walkFourLines.
+[[gnu::always_inline]] inline void walkLine(const float* grid, int na, int nb, double m,
+                                            const ColumnTable& col, int nearSteps, long k,
+                                            float* fromBelow, float* fromAbove, WalkScratch& w) {
   const std::size_t sna = static_cast<std::size_t>(na);
   int aLo, aHi;
-  if (!lineColumns(na, nb, m, kFirst, kFirst + lanes - 1, aLo, aHi)) return;
-  for (int j = 0; j < lanes; ++j) w.hulls[j].clear();
-  for (auto& slot : w.ring)
-    for (auto& p : slot) p.count = 0;
+  if (!lineColumns(na, nb, m, k, k, aLo, aHi)) return;
+  SweepHull& hull = w.hull;
+  hull.clear();
+  for (auto& p : w.ring) p.count = 0;
   for (int a = aHi; a >= aLo; --a) {
-    // The hulls hold the points nearSteps or more columns ahead, no nearer.
+    // The hull holds the points nearSteps or more columns ahead, no nearer.
     if (a + nearSteps <= aHi) {
-      const Pending* far = w.ring[(a + nearSteps) & (kRing - 1)];
-      for (int j = 0; j < lanes; ++j)
-        for (int i = far[j].count - 1; i >= 0; --i) w.hulls[j].push(far[j].s[i], far[j].z[i]);
+      const Pending& far = w.ring[(a + nearSteps) & (kRing - 1)];
+      for (int i = far.count - 1; i >= 0; --i) hull.push(far.s[i], far.z[i]);
     }
-    Pending* here = w.ring[a & (kRing - 1)];
-    for (int j = 0; j < lanes; ++j) {
-      Pending& p = here[j];
-      p.count = 0;
-      double z;
-      int b0;
-      bool onGrid;
-      if (lineSample(grid, sna, nb, col, kFirst + j, a, z, b0, onGrid)) {
-        double slope, inv;  // nothing seen: the slopes stay kNone
-        if (w.hulls[j].bestSlope(col.s[a], z, slope, inv))
-          storeTexelSlopes(grid, fromBelow, fromAbove, sna, nb, col, a, b0, slope, inv);
-        if (onGrid) p.add(col.s[a], z);
-      }
-      addCrossing(grid, sna, nb, col, kFirst + j, a, p);
+    Pending& p = w.ring[a & (kRing - 1)];
+    p.count = 0;
+    double z;
+    int b0;
+    bool onGrid;
+    if (lineSample(grid, sna, nb, col, k, a, z, b0, onGrid)) {
+      double slope, inv;  // nothing seen: the slopes stay kNone
+      if (hull.bestSlope(col.s[a], z, slope, inv))
+        storeTexelSlopes(grid, fromBelow, fromAbove, sna, nb, col, a, b0, slope, inv);
+      if (onGrid) p.add(col.s[a], z);
     }
+    addCrossing(grid, sna, nb, col, k, a, p);
   }
 }
 
 // The whole-grid walk, compiled twice: portable, and for AVX2 (picked at run time, see
-// useKernels).
-void walkGroupPortable(const float* grid, int na, int nb, double m, const ColumnTable& col,
-                       int nearSteps, long kFirst, int lanes, float* fromBelow,
-                       float* fromAbove, WalkScratch& w) {
-  walkGroup(grid, na, nb, m, col, nearSteps, kFirst, lanes, fromBelow, fromAbove, w);
+// avx2()).
+void walkLinePortable(const float* grid, int na, int nb, double m, const ColumnTable& col,
+                      int nearSteps, long k, float* fromBelow, float* fromAbove,
+                      WalkScratch& w) {
+  walkLine(grid, na, nb, m, col, nearSteps, k, fromBelow, fromAbove, w);
 }
 #if TERRALUX_SWEEP_AVX2
-[[gnu::target("avx2")]] void walkGroupWide(const float* grid, int na, int nb, double m,
-                                           const ColumnTable& col, int nearSteps,
-                                           long kFirst, int lanes, float* fromBelow,
-                                           float* fromAbove, WalkScratch& w) {
-  walkGroup(grid, na, nb, m, col, nearSteps, kFirst, lanes, fromBelow, fromAbove, w);
+[[gnu::target("avx2")]] void walkLineWide(const float* grid, int na, int nb, double m,
+                                          const ColumnTable& col, int nearSteps, long k,
+                                          float* fromBelow, float* fromAbove, WalkScratch& w) {
+  walkLine(grid, na, nb, m, col, nearSteps, k, fromBelow, fromAbove, w);
 }
-#else
-constexpr auto walkGroupWide = walkGroupPortable;
 #endif
 
 // How a direction maps onto the grid: a the major axis (one sample per step, running with
@@ -216,6 +202,9 @@ std::size_t sweep(const Heightfield& f, std::span<const double> azimuths, double
   std::stable_sort(order.begin(), order.end(),
                    [&](std::size_t x, std::size_t y) { return key(x) < key(y); });
   int gridKey = -1;
+  // The same grid by columns, for the four-lane walk (AVX2, whole-grid walks only).
+  ColumnGrid byColumn;
+  bool byColumnCurrent = false;
 
   for (std::size_t d : order) {
     const Layout l = layoutFor(f, azimuths[d]);
@@ -234,6 +223,7 @@ std::size_t sweep(const Heightfield& f, std::span<const double> azimuths, double
                                                  : f.index(static_cast<int>(b), aa)];
           }
       });
+      byColumnCurrent = false;
     }
     executor.parallelFor(texels, [&](std::size_t i0, std::size_t i1) {
       std::fill(fromBelow.get() + i0, fromBelow.get() + i1, kNone);
@@ -263,6 +253,10 @@ std::size_t sweep(const Heightfield& f, std::span<const double> azimuths, double
     if (kLast >= kFirst) {
       const ColumnTable table(na, m, step, drop);
       const bool wide = avx2();
+      if (wide && !limited && !byColumnCurrent) {
+        byColumn.fill(grid.get(), na, nb, executor);
+        byColumnCurrent = true;
+      }
       if (limited) {
         // nearOnly: the near stencil has every vertex within the radius; the lines give the
         // window's cut only (block 0: no hulls).
@@ -278,17 +272,31 @@ std::size_t sweep(const Heightfield& f, std::span<const double> azimuths, double
           }
         });
       } else {
-        const long lines = kLast - kFirst + 1, groups = (lines + kLanes - 1) / kLanes;
+        // Groups of four lines, each group one walk in AVX2 lanes (the last lines alone).
+        constexpr long kGroup = 4;
+        const long lines = kLast - kFirst + 1, groups = (lines + kGroup - 1) / kGroup;
         executor.parallelFor(static_cast<std::size_t>(groups),
                              [&](std::size_t g0, std::size_t g1) {
-          thread_local WalkScratch scratchLanes;
-          scratchLanes.reserve(2 * sna);  // column samples and minor crossings
+          thread_local WalkScratch scratchLines;
+          scratchLines.reserve(2 * sna);  // column samples and minor crossings
           for (std::size_t g = g0; g < g1; ++g) {
-            const long k0 = kFirst + static_cast<long>(g) * kLanes;
-            const int lanes = static_cast<int>(std::min<long>(kLanes, kLast + 1 - k0));
-            const auto walk = wide ? walkGroupWide : walkGroupPortable;
-            walk(grid.get(), na, nb, m, table, nearSteps, k0, lanes, fromBelow.get(),
-                 fromAbove.get(), scratchLanes);
+            const long k0 = kFirst + static_cast<long>(g) * kGroup;
+#if TERRALUX_SWEEP_AVX2
+            if (wide && k0 + kGroup - 1 <= kLast) {
+              walkFourLines(byColumn, na, nb, m, table, nearSteps, k0, fromBelow.get(),
+                            fromAbove.get(), scratchLines.lanes);
+              continue;
+            }
+#endif
+            for (long k = k0; k < std::min(k0 + kGroup, kLast + 1); ++k) {
+#if TERRALUX_SWEEP_AVX2
+              const auto walk = wide ? walkLineWide : walkLinePortable;
+#else
+              const auto walk = walkLinePortable;
+#endif
+              walk(grid.get(), na, nb, m, table, nearSteps, k, fromBelow.get(),
+                   fromAbove.get(), scratchLines);
+            }
           }
         });
       }

@@ -9,6 +9,8 @@
 #include <limits>
 #include <vector>
 
+#include "engine/big_buffer.h"
+#include "engine/executor.h"
 #include "engine/sweep_hull.h"
 #include "engine/sweep_near_field.h"
 
@@ -181,6 +183,36 @@ void walkLineLimitedWide(const float* grid, int na, int nb, double m, const Colu
                          float* fromBelow, float* fromAbove, LimitedScratch& w);
 #else
 inline constexpr auto walkLineLimitedWide = walkLineLimitedPortable;
+#endif
+
+// The (a, b) grid stored by columns, kPad rows of the edge rows' values either side: the
+// rows four neighbouring lines meet at one column are then one unaligned load, for any lines
+// within a few cells of the grid (walkFourLines).
+struct ColumnGrid {
+  static constexpr int kPad = 16;
+  std::unique_ptr<float[], BigDeleter> data;
+  std::size_t capacity = 0, ld = 0;
+  int na = 0, nb = 0;
+  void fill(const float* grid, int na, int nb, Executor& executor);
+  // Row 0 of column a; rows -kPad to nb + kPad - 1 may be read.
+  const float* column(int a) const { return data.get() + static_cast<std::size_t>(a) * ld + kPad; }
+  float* column(int a) { return data.get() + static_cast<std::size_t>(a) * ld + kPad; }
+};
+
+// A thread's hull stacks for walkFourLines, kept across calls: point i of lane j at 4 i + j.
+struct LaneScratch {
+  std::vector<double> s, z;
+  void reserve(int na) {
+    const std::size_t n = 4 * (2 * static_cast<std::size_t>(na) + 2);  // samples and crossings
+    if (s.size() < n) s.resize(n), z.resize(n);
+  }
+};
+
+// The whole-grid walk of lines [k0, k0 + 4) in the four lanes of an AVX2 vector
+// (sweep_walk_lanes.cpp): the same bits as walking each alone.
+#if TERRALUX_SWEEP_AVX2
+void walkFourLines(const ColumnGrid& byColumn, int na, int nb, double m, const ColumnTable& col,
+                   int nearSteps, long k0, float* fromBelow, float* fromAbove, LaneScratch& w);
 #endif
 
 }  // namespace terralux::detail
