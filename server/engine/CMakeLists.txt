@@ -8,6 +8,7 @@ add_library(terralux_engine
   sweep_radius.cpp
   sweep_near_field.cpp
   sweep_walk_lanes.cpp
+  sweep_radius_lanes.cpp
   true_azimuth.cpp
   latitude_strips.cpp
   east_west_wrap.cpp

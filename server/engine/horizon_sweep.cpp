@@ -92,8 +92,7 @@ struct WalkScratch {
 // The whole-grid walk, compiled twice: portable, and for AVX2 (picked at run time, see
 // avx2()).
 void walkLinePortable(const float* grid, int na, int nb, double m, const ColumnTable& col,
-                      int nearSteps, long k, float* fromBelow, float* fromAbove,
-                      WalkScratch& w) {
+                      int nearSteps, long k, float* fromBelow, float* fromAbove, WalkScratch& w) {
   walkLine(grid, na, nb, m, col, nearSteps, k, fromBelow, fromAbove, w);
 }
 #if TERRALUX_SWEEP_AVX2
@@ -134,7 +133,7 @@ Layout layoutFor(const Heightfield& f, double azimuth) {
 // samples are wanted: the lines that pass within reach of it, and per row b the columns
 // [aBegin, aEnd) whose texels are written by those lines alone.
 struct Affected {
-  long kLo = 0, kHi = -1;  // lines walked
+  long kLo = 0, kHi = -1;    // lines walked
   double cLo = 0, cHi = -1;  // texels with b - m a in [cLo, cHi] and a <= aMax are finished
   int aMax = -1;
   // The columns of row b to finish.
@@ -202,7 +201,7 @@ std::size_t sweep(const Heightfield& f, std::span<const double> azimuths, double
   std::stable_sort(order.begin(), order.end(),
                    [&](std::size_t x, std::size_t y) { return key(x) < key(y); });
   int gridKey = -1;
-  // The same grid by columns, for the four-lane walk (AVX2, whole-grid walks only).
+  // The same grid by columns, for the four-lane walks (AVX2).
   ColumnGrid byColumn;
   bool byColumnCurrent = false;
 
@@ -253,30 +252,38 @@ std::size_t sweep(const Heightfield& f, std::span<const double> azimuths, double
     if (kLast >= kFirst) {
       const ColumnTable table(na, m, step, drop);
       const bool wide = avx2();
-      if (wide && !limited && !byColumnCurrent) {
+      if (wide && !byColumnCurrent) {
         byColumn.fill(grid.get(), na, nb, executor);
         byColumnCurrent = true;
       }
       if (limited) {
         // nearOnly: the near stencil has every vertex within the radius; the lines give the
         // window's cut only (block 0: no hulls).
-        executor.parallelFor(static_cast<std::size_t>(kLast - kFirst + 1),
-                             [&](std::size_t l0, std::size_t l1) {
+        constexpr long kGroup = 4;  // lines per walk in AVX2 lanes (the last lines alone)
+        const long lines = kLast - kFirst + 1, groups = (lines + kGroup - 1) / kGroup;
+        executor.parallelFor(static_cast<std::size_t>(groups), [&](std::size_t g0, std::size_t g1) {
           thread_local LimitedScratch scratchLimited;
           scratchLimited.reserve(na, block);
-          for (std::size_t line = l0; line < l1; ++line) {
-            const long k = kFirst + static_cast<long>(line);
-            const auto walk = wide ? walkLineLimitedWide : walkLineLimitedPortable;
-            walk(grid.get(), na, nb, m, table, k, radius, radiusSteps, block, fromBelow.get(),
-                 fromAbove.get(), scratchLimited);
+          for (std::size_t g = g0; g < g1; ++g) {
+            const long k0 = kFirst + static_cast<long>(g) * kGroup;
+#if TERRALUX_SWEEP_AVX2
+            if (wide && k0 + kGroup - 1 <= kLast) {
+              walkFourLinesLimited(byColumn, na, nb, m, table, k0, radius, radiusSteps, block,
+                                   fromBelow.get(), fromAbove.get());
+              continue;
+            }
+#endif
+            for (long k = k0; k < std::min(k0 + kGroup, kLast + 1); ++k) {
+              const auto walk = wide ? walkLineLimitedWide : walkLineLimitedPortable;
+              walk(grid.get(), na, nb, m, table, k, radius, radiusSteps, block, fromBelow.get(),
+                   fromAbove.get(), scratchLimited);
+            }
           }
         });
       } else {
-        // Groups of four lines, each group one walk in AVX2 lanes (the last lines alone).
-        constexpr long kGroup = 4;
+        constexpr long kGroup = 4;  // lines per walk in AVX2 lanes (the last lines alone)
         const long lines = kLast - kFirst + 1, groups = (lines + kGroup - 1) / kGroup;
-        executor.parallelFor(static_cast<std::size_t>(groups),
-                             [&](std::size_t g0, std::size_t g1) {
+        executor.parallelFor(static_cast<std::size_t>(groups), [&](std::size_t g0, std::size_t g1) {
           thread_local WalkScratch scratchLines;
           scratchLines.reserve(2 * sna);  // column samples and minor crossings
           for (std::size_t g = g0; g < g1; ++g) {
@@ -294,8 +301,8 @@ std::size_t sweep(const Heightfield& f, std::span<const double> azimuths, double
 #else
               const auto walk = walkLinePortable;
 #endif
-              walk(grid.get(), na, nb, m, table, nearSteps, k, fromBelow.get(),
-                   fromAbove.get(), scratchLines);
+              walk(grid.get(), na, nb, m, table, nearSteps, k, fromBelow.get(), fromAbove.get(),
+                   scratchLines);
             }
           }
         });
@@ -368,22 +375,21 @@ std::size_t sweep(const Heightfield& f, std::span<const double> azimuths, double
     if (!l.xMajor) {
       // result is (a = row, b = col); transpose in blocks that stay in cache.
       constexpr int kBlock = 64;
-      executor.parallelFor(static_cast<std::size_t>((h + kBlock - 1) / kBlock),
-                           [&](std::size_t i0, std::size_t i1) {
-                             for (std::size_t bi = i0; bi < i1; ++bi) {
-                               const int r0 = static_cast<int>(bi) * kBlock;
-                               const int r1 = std::min(h, r0 + kBlock);
-                               for (int c0 = 0; c0 < w; c0 += kBlock) {
-                                 const int c1 = std::min(w, c0 + kBlock);
-                                 for (int r = r0; r < r1; ++r) {
-                                   const int a = l.flip ? h - 1 - r : r;
-                                   for (int c = c0; c < c1; ++c)
-                                     out[f.index(c, r)] =
-                                         result[static_cast<std::size_t>(c) * sna + a];
-                                 }
-                               }
-                             }
-                           });
+      executor.parallelFor(
+          static_cast<std::size_t>((h + kBlock - 1) / kBlock), [&](std::size_t i0, std::size_t i1) {
+            for (std::size_t bi = i0; bi < i1; ++bi) {
+              const int r0 = static_cast<int>(bi) * kBlock;
+              const int r1 = std::min(h, r0 + kBlock);
+              for (int c0 = 0; c0 < w; c0 += kBlock) {
+                const int c1 = std::min(w, c0 + kBlock);
+                for (int r = r0; r < r1; ++r) {
+                  const int a = l.flip ? h - 1 - r : r;
+                  for (int c = c0; c < c1; ++c)
+                    out[f.index(c, r)] = result[static_cast<std::size_t>(c) * sna + a];
+                }
+              }
+            }
+          });
     }
   }
   return finished;

@@ -42,6 +42,26 @@ TERRALUX_LANES __m256d limited(__m256d toLine, __m256d away) {
                        _mm256_cmp_pd(_mm256_mul_pd(toLine, away), _mm256_setzero_pd(), _CMP_GT_OQ));
 }
 
+// The lanes of `walking`, which tangentStep's linear steps left unfinished, finish alone:
+// pointOf(j, zq of lane j) is lane j's tangent point, whose s and z go into (sC, zC).
+template <class PointOf>
+TERRALUX_LANES void finishAlone(__m256d walking, __m256d zq, const double* s, const double* z,
+                                __m256d& sC, __m256d& zC, PointOf&& pointOf) {
+  alignas(32) double zqs[4], sCs[4], zCs[4];
+  _mm256_store_pd(zqs, zq);
+  _mm256_store_pd(sCs, sC);
+  _mm256_store_pd(zCs, zC);
+  const int bits = _mm256_movemask_pd(walking);
+  for (int j = 0; j < 4; ++j) {
+    if (!(bits >> j & 1)) continue;
+    const std::size_t at = 4 * static_cast<std::size_t>(pointOf(j, zqs[j])) + j;
+    sCs[j] = s[at];
+    zCs[j] = z[at];
+  }
+  sC = _mm256_load_pd(sCs);
+  zC = _mm256_load_pd(zCs);
+}
+
 // Four upper convex hulls, one per lane, as SweepHull keeps one. The top three points of
 // each are held in registers as well as in memory: a pop or a tangent step takes the next
 // point from a register and reads the one after it, which is not needed until the step
@@ -120,32 +140,22 @@ struct LaneHulls {
       read(_mm256_sub_epi64(k, wide(2)), walking, sNN, zNN);
     }
     alignas(32) long tops[4];
-    alignas(32) double zqs[4], sCs[4], zCs[4];
     _mm256_store_si256(reinterpret_cast<__m256i*>(tops), top);
-    _mm256_store_pd(zqs, zq);
-    _mm256_store_pd(sCs, sC);
-    _mm256_store_pd(zCs, zC);
-    const int bits = _mm256_movemask_pd(walking);
-    for (int j = 0; j < 4; ++j) {
-      if (!(bits >> j & 1)) continue;
+    finishAlone(walking, zq, s, z, sC, zC, [&](int j, double zqj) {
       const int last = static_cast<int>(tops[j]);
-      const double* ls = s + j;
-      const double* lz = z + j;
-      const int i = last - tangentStep(last, [&](int p) {
-                      const std::size_t c = 4 * static_cast<std::size_t>(last - p);
-                      return (lz[c - 4] - zqs[j]) * (ls[c] - sqScalar) >=
-                             (lz[c] - zqs[j]) * (ls[c - 4] - sqScalar);
-                    });
-      sCs[j] = ls[4 * static_cast<std::size_t>(i)];
-      zCs[j] = lz[4 * static_cast<std::size_t>(i)];
-    }
-    sC = _mm256_load_pd(sCs);
-    zC = _mm256_load_pd(zCs);
+      auto at = [j, last](int p) { return 4 * static_cast<std::size_t>(last - p) + j; };
+      return last - tangentStep(last, [&](int p) {  // point p from the top, p + 1 below it
+               return (z[at(p + 1)] - zqj) * (s[at(p)] - sqScalar) >=
+                      (z[at(p)] - zqj) * (s[at(p + 1)] - sqScalar);
+             });
+    });
   }
 };
 
 // A column's points of the four lines, held back until they join the hulls.
-struct LanePending {
+// (alignas: outside an AVX2 build GCC aligns __m256d to 16 only, and std::vector<LanePending>
+// would allocate for that.)
+struct alignas(32) LanePending {
   __m256d zSample, zCrossing;
   __m256d sample, crossing;  // masks: which lanes have the point
 };

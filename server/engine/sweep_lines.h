@@ -213,6 +213,10 @@ struct LaneScratch {
 #if TERRALUX_SWEEP_AVX2
 void walkFourLines(const ColumnGrid& byColumn, int na, int nb, double m, const ColumnTable& col,
                    int nearSteps, long k0, float* fromBelow, float* fromAbove, LaneScratch& w);
+// The same for the radius-limited walk (sweep_radius_lanes.cpp).
+void walkFourLinesLimited(const ColumnGrid& byColumn, int na, int nb, double m,
+                          const ColumnTable& col, long k0, double radius, double radiusSteps,
+                          int block, float* fromBelow, float* fromAbove);
 #endif
 
 }  // namespace terralux::detail
