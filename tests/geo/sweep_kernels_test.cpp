@@ -5,6 +5,9 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "dem_path.h"
 #include "engine/horizon.h"
@@ -65,6 +68,19 @@ TEST(SweepKernels, Avx2AndPortableAgreeBitForBitOnAnalyticScenes) {
                    return std::max(0.0, 900 - std::hypot(x - 1000, y - 1000));
                  }),
                  o, "cone");
+}
+
+// The four-lane walks take four neighbouring lines at once, so grids of one to a few rows or
+// columns put every lane but one off the grid or beside its edge.
+TEST(SweepKernels, Avx2AndPortableAgreeBitForBitOnGridsOfAFewRowsOrColumns) {
+  HorizonOptions o;
+  o.directions = 24;
+  auto rough = [](double x, double y) {
+    return 40 * std::sin(x / 13 + 0.7) * std::cos(y / 9) + 0.3 * std::fabs(x - y);
+  };
+  for (const auto& [w, h] : std::vector<std::pair<int, int>>{
+           {1, 9}, {9, 1}, {2, 2}, {2, 11}, {11, 3}, {5, 5}, {3, 40}, {40, 4}})
+    expectSameBits(field(w, h, 10, rough), o, std::to_string(w) + " x " + std::to_string(h));
 }
 
 TEST(SweepKernels, Avx2AndPortableAgreeBitForBitOnARealDem) {
