@@ -23,6 +23,7 @@ echo "| run | read s | horizons s | write s | wall s | peak RSS MB | file MB |"
 echo "|---|---|---|---|---|---|---|"
 [ -n "${BASE:-}" ] && one "before (DEFLATE 1, pixel-interleaved)" "$BASE"
 one "ZSTD 1 + PREDICTOR=3 (default)" "$bake"
+GDAL_CACHEMAX=128 one "same, 128 MB block cache (the reader's; before streaming)" "$bake"
 one "DEFLATE 1 + PREDICTOR=3" "$bake" --co COMPRESS=DEFLATE --co ZLEVEL=1
 one "ZSTD 3 + PREDICTOR=3" "$bake" --co ZSTD_LEVEL=3
 one "LZW + PREDICTOR=3" "$bake" --co COMPRESS=LZW

@@ -248,6 +248,12 @@ void writeGeoTiff(const std::string& path, int width, int height,
   });
 }
 
+void streamRasterWrites(const WriteOptions& o) {
+  registerGdal();
+  if (o.format != "COG" && !CPLGetConfigOption("GDAL_CACHEMAX", nullptr))
+    GDALSetCacheMax64(kStreamingCacheBytes);
+}
+
 void writePng(const std::string& path, int width, int height, int channels,
               std::span<const std::uint8_t> pixels) {
   registerGdal();

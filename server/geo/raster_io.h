@@ -3,6 +3,7 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
 #include <optional>
 #include <utility>
 #include <span>
@@ -92,6 +93,15 @@ void writeGeoTiff(const std::string& path, int width, int height,
                   const std::vector<std::span<const float>>& bands,
                   const std::vector<std::string>& descriptions, const Georeference& georef,
                   const WriteOptions& options = {});
+
+// GDAL's block cache down to kStreamingCacheBytes, unless GDAL_CACHEMAX says otherwise, for
+// GeoTIFF output: for a process whose reading is done, so that the tiles writeGeoTiff hands
+// GDAL go on to the compressors (NUM_THREADS) and the file while later ones are copied in,
+// instead of waiting in the cache for the end. Nothing for COG, whose driver copies from
+// memory and reads its output back for the overviews (a small cache slowed it by 5 to 15 %).
+// Global to GDAL: not for a process that still reads through it.
+inline constexpr std::int64_t kStreamingCacheBytes = std::int64_t{8} << 20;
+void streamRasterWrites(const WriteOptions& options);
 
 // An 8-bit PNG with 1 (grey) or 3 (RGB) interleaved channels.
 void writePng(const std::string& path, int width, int height, int channels,

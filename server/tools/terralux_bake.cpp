@@ -107,6 +107,7 @@ int run(const std::string& command, const Options& o) {
     const std::string out = o.required("out");
     const geo::WriteOptions written = writeOptions(o);
     const geo::Terrain t = loadTerrain(o.required("dem"));
+    geo::streamRasterWrites(written);  // read: from here the block cache only holds writes back
     std::vector<float> z(t.field.heights().begin(), t.field.heights().end());
     for (std::size_t i = 0; i < z.size(); ++i)
       if (t.field.voidMask()[i]) z[i] = NAN;
@@ -134,6 +135,9 @@ int run(const std::string& command, const Options& o) {
 
   auto t0 = std::chrono::steady_clock::now();
   const geo::Terrain terrain = loadTerrain(dem);
+  // Read: from here on GDAL's block cache would only hold the results' tiles back from the
+  // compressors (bigtujunga's 16 bands: written in 0.31 s with the reader's 128 MB, 0.19 s).
+  geo::streamRasterWrites(written);
   const Heightfield& f = terrain.field;
   // A global raster closes east-west: horizons see across the antimeridian.
   const bool wraps = geo::wrapsEastWest(terrain.georef, f.width());
