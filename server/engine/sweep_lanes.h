@@ -152,6 +152,13 @@ struct LaneHulls {
   }
 };
 
+// The tangent slope and 1 / its distance from (sq, zq) to the tangent point (sC, zC).
+TERRALUX_LANES void slopeTo(double sq, __m256d zq, __m256d sC, __m256d zC, __m256d& slope,
+                            __m256d& inv) {
+  inv = _mm256_div_pd(_mm256_set1_pd(1.0), _mm256_sub_pd(sC, _mm256_set1_pd(sq)));
+  slope = _mm256_mul_pd(_mm256_sub_pd(zC, zq), inv);
+}
+
 // A column's points of the four lines, held back until they join the hulls.
 // (alignas: outside an AVX2 build GCC aligns __m256d to 16 only, and std::vector<LanePending>
 // would allocate for that.)

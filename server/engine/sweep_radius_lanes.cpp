@@ -110,13 +110,6 @@ TERRALUX_LANES void consider(__m256d slope, __m256d inv, __m256d mask, __m256d& 
   inverse = _mm256_blendv_pd(inverse, inv, better);
 }
 
-// The tangent slope and 1 / its distance from (sq, zq) to the tangent point (sC, zC).
-TERRALUX_LANES void slopeTo(double sq, __m256d zq, __m256d sC, __m256d zC, __m256d& slope,
-                            __m256d& inv) {
-  inv = _mm256_div_pd(_mm256_set1_pd(1.0), _mm256_sub_pd(sC, _mm256_set1_pd(sq)));
-  slope = _mm256_mul_pd(_mm256_sub_pd(zC, zq), inv);
-}
-
 }  // namespace
 
 [[gnu::target("avx2")]] void walkFourLinesLimited(const ColumnGrid& byColumn, int na, int nb,

@@ -65,11 +65,9 @@ using namespace lanes;
     if (any(p.valid)) {
       const __m256d seeing = _mm256_and_pd(p.valid, hulls.nonEmpty());
       if (any(seeing)) {
-        __m256d sC, zC;
+        __m256d sC, zC, slope, inv;
         hulls.tangent(col.s[a], p.z, seeing, sC, zC);
-        const __m256d sq = _mm256_set1_pd(col.s[a]);
-        const __m256d inv = _mm256_div_pd(_mm256_set1_pd(1.0), _mm256_sub_pd(sC, sq));
-        const __m256d slope = _mm256_mul_pd(_mm256_sub_pd(zC, p.z), inv);
+        slopeTo(col.s[a], p.z, sC, zC, slope, inv);
         storeLaneSlopes(column, fromBelow, fromAbove, sna, nb, a, p, slope, inv, seeing);
       }
       here.zSample = p.z;
