@@ -4,6 +4,8 @@
 // the lanes give the scalar walk's bits; only the control flow is shared.
 #pragma once
 
+#include <cstdint>
+
 #include "engine/sweep_lines.h"
 
 #if TERRALUX_SWEEP_AVX2
@@ -108,7 +110,7 @@ struct LaneHulls {
     s1 = _mm256_blendv_pd(s1, s0, mask), z1 = _mm256_blendv_pd(z1, z0, mask);
     s0 = _mm256_blendv_pd(s0, sv, mask), z0 = _mm256_blendv_pd(z0, zNew, mask);
     // The stack in memory: four scalar stores (AVX2 has no scatter).
-    alignas(32) long at[4];
+    alignas(32) std::int64_t at[4];
     alignas(32) double zs[4];
     _mm256_store_si256(reinterpret_cast<__m256i*>(at), slots(top));
     _mm256_store_pd(zs, zNew);
@@ -139,7 +141,7 @@ struct LaneHulls {
       sN = _mm256_blendv_pd(sN, sNN, walking), zN = _mm256_blendv_pd(zN, zNN, walking);
       read(_mm256_sub_epi64(k, wide(2)), walking, sNN, zNN);
     }
-    alignas(32) long tops[4];
+    alignas(32) std::int64_t tops[4];
     _mm256_store_si256(reinterpret_cast<__m256i*>(tops), top);
     finishAlone(walking, zq, s, z, sC, zC, [&](int j, double zqj) {
       const int last = static_cast<int>(tops[j]);

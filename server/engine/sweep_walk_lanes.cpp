@@ -48,6 +48,7 @@ using namespace lanes;
   w.reserve(na);
   LaneHulls hulls(w.s.data(), w.z.data());
   constexpr int kRing = 32;  // columns of points held back (more than nearSteps)
+  static_assert(kRing > kSweepNearSteps && (kRing & (kRing - 1)) == 0);
   LanePending ring[kRing];
   for (auto& p : ring) p.sample = p.crossing = _mm256_setzero_pd();
   for (int a = aHi; a >= aLo; --a) {
