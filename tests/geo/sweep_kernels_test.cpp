@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "dem_path.h"
+#include "engine/executor.h"
 #include "engine/horizon.h"
 #include "engine/horizon_methods.h"
 #include "geo/raster_io.h"
@@ -81,6 +82,35 @@ TEST(SweepKernels, Avx2AndPortableAgreeBitForBitOnGridsOfAFewRowsOrColumns) {
   for (const auto& [w, h] : std::vector<std::pair<int, int>>{
            {1, 9}, {9, 1}, {2, 2}, {2, 11}, {11, 3}, {5, 5}, {3, 40}, {40, 4}})
     expectSameBits(field(w, h, 10, rough), o, std::to_string(w) + " x " + std::to_string(h));
+}
+
+// An edit's update sweeps only the texels that can see the changed samples, over the lines
+// that pass near them: the four-lane walk then starts and ends inside the grid.
+TEST(SweepKernels, Avx2AndPortableAgreeBitForBitOnAnEditsUpdate) {
+  if (!detail::sweepKernelsAreAvx2()) GTEST_SKIP() << "no AVX2 on this CPU: one build only";
+  const Heightfield f = field(90, 70, 10, [](double x, double y) {
+    return 200 * std::sin(x / 90) * std::cos(y / 60) + 0.4 * y;
+  });
+  std::vector<double> azimuths;
+  for (int k = 0; k < 24; ++k) azimuths.push_back(2 * M_PI * k / 24);
+  auto update = [&](detail::SweepKernels k) {
+    std::vector<std::vector<float>> planes(azimuths.size(), std::vector<float>(f.size(), 7.0f));
+    std::vector<std::span<float>> out(planes.begin(), planes.end());
+    detail::useSweepKernels(k);
+    ThreadPool pool(2);
+    const std::size_t n =
+        detail::sweepDirectionsSeeing(f, azimuths, 1e-7, out, SampleRect{30, 20, 41, 29}, pool);
+    detail::useSweepKernels(detail::SweepKernels::kBest);
+    return std::pair{n, planes};
+  };
+  const auto [nWide, wide] = update(detail::SweepKernels::kBest);
+  const auto [nPortable, portable] = update(detail::SweepKernels::kPortable);
+  EXPECT_EQ(nWide, nPortable);
+  EXPECT_GT(nWide, 0u);
+  EXPECT_LT(nWide, f.size() * azimuths.size());  // an update, not the whole sweep
+  for (std::size_t k = 0; k < azimuths.size(); ++k)
+    EXPECT_EQ(std::memcmp(wide[k].data(), portable[k].data(), f.size() * sizeof(float)), 0)
+        << "azimuth " << k;
 }
 
 TEST(SweepKernels, Avx2AndPortableAgreeBitForBitOnARealDem) {
