@@ -250,8 +250,14 @@ void writeGeoTiff(const std::string& path, int width, int height,
 
 void streamRasterWrites(const WriteOptions& o) {
   registerGdal();
-  if (o.format != "COG" && !CPLGetConfigOption("GDAL_CACHEMAX", nullptr))
-    GDALSetCacheMax64(kStreamingCacheBytes);
+  if (o.format == "COG" || CPLGetConfigOption("GDAL_CACHEMAX", nullptr)) return;
+  // writeGeoTiff writes a band at a time: only band-interleaved tiles are finished when they
+  // leave the cache. A pixel-interleaved tile holds every band, and evicted half-written it
+  // is read back and appended again for each band (bigtujunga's 16 bands: 3.9 s and 352 MB
+  // against 0.67 s and 39 MB with the cache kept).
+  const CreationOptions options(o);
+  const char* interleave = CSLFetchNameValue(options.list, "INTERLEAVE");
+  if (interleave && EQUAL(interleave, "BAND")) GDALSetCacheMax64(kStreamingCacheBytes);
 }
 
 void writePng(const std::string& path, int width, int height, int channels,

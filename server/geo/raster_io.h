@@ -95,11 +95,12 @@ void writeGeoTiff(const std::string& path, int width, int height,
                   const WriteOptions& options = {});
 
 // GDAL's block cache down to kStreamingCacheBytes, unless GDAL_CACHEMAX says otherwise, for
-// GeoTIFF output: for a process whose reading is done, so that the tiles writeGeoTiff hands
-// GDAL go on to the compressors (NUM_THREADS) and the file while later ones are copied in,
-// instead of waiting in the cache for the end. Nothing for COG, whose driver copies from
-// memory and reads its output back for the overviews (a small cache slowed it by 5 to 15 %).
-// Global to GDAL: not for a process that still reads through it.
+// band-interleaved GeoTIFF output (the default): for a process whose reading is done, so that
+// the tiles writeGeoTiff hands GDAL go on to the compressors (NUM_THREADS) and the file while
+// later ones are copied in, instead of waiting in the cache for the end. Nothing for COG,
+// whose driver copies from memory and reads its output back for the overviews (a small cache
+// slowed it by 4 to 20 %), nor for INTERLEAVE=PIXEL, whose tiles are finished only by the
+// last band. Global to GDAL: not for a process that still reads through it.
 inline constexpr std::int64_t kStreamingCacheBytes = std::int64_t{8} << 20;
 void streamRasterWrites(const WriteOptions& options);
 

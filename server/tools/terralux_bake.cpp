@@ -136,7 +136,8 @@ int run(const std::string& command, const Options& o) {
   auto t0 = std::chrono::steady_clock::now();
   const geo::Terrain terrain = loadTerrain(dem);
   // Read: from here on GDAL's block cache would only hold the results' tiles back from the
-  // compressors (bigtujunga's 16 bands: written in 0.31 s with the reader's 128 MB, 0.19 s).
+  // compressors (bigtujunga's 16 bands: written in 0.30 to 0.33 s with the reader's 128 MB,
+  // 0.17 to 0.18 s with 8).
   geo::streamRasterWrites(written);
   const Heightfield& f = terrain.field;
   // A global raster closes east-west: horizons see across the antimeridian.

@@ -9,7 +9,7 @@
 
 #include "dem_path.h"
 #include "globe_terrain.h"
-#include "scratch_dir.h"
+#include "tools/bake_run.h"
 
 #include <algorithm>
 #include <cmath>
@@ -23,41 +23,7 @@
 namespace {
 
 namespace fs = std::filesystem;
-
-struct BakeRun {
-  int status;
-  std::string err;
-};
-
-fs::path scratch() { return terralux::test::scratchDir("terralux-bake-test-"); }
-
-BakeRun bake(const std::string& args) {
-  const fs::path errFile = scratch() / "stderr.txt";
-  const std::string cmd = std::string(TERRALUX_BAKE) + " " + args + " 2>" + errFile.string();
-  const int raw = std::system(cmd.c_str());
-  std::ifstream in(errFile);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, ss.str()};
-}
-
-struct Closer {
-  void operator()(GDALDataset* d) const { GDALClose(d); }
-};
-std::unique_ptr<GDALDataset, Closer> open(const fs::path& p) {
-  GDALAllRegister();
-  return std::unique_ptr<GDALDataset, Closer>(
-      static_cast<GDALDataset*>(GDALOpen(p.c_str(), GA_ReadOnly)));
-}
-
-std::vector<float> band(GDALDataset* ds, int b) {
-  const int w = ds->GetRasterXSize(), h = ds->GetRasterYSize();
-  std::vector<float> v(static_cast<std::size_t>(w) * h);
-  EXPECT_EQ(ds->GetRasterBand(b)->RasterIO(GF_Read, 0, 0, w, h, v.data(), w, h, GDT_Float32, 0,
-                                           0),
-            CE_None);
-  return v;
-}
+using namespace terralux::test;
 
 // A Float32 GeoTIFF DEM of w x h samples, heights from height(col, row); epsg 0 leaves it
 // without a CRS (a local grid in metres).
@@ -122,52 +88,6 @@ TEST(Bake, HorizonWritesOneBandPerDirectionInDegrees) {
   }
 }
 
-std::string imageStructure(GDALDataset* ds, const char* key) {
-  const char* v = ds->GetMetadataItem(key, "IMAGE_STRUCTURE");
-  return v ? v : "";
-}
-
-// The default codec, and --co replacing it key by key as gdal_translate -co would.
-TEST(Bake, CreationOptionsReachTheFile) {
-  const fs::path plain = scratch() / "plain.tif", lzw = scratch() / "lzw.tif";
-  BakeRun r = bake("horizon --dem demo:64 --directions 4 --out " + plain.string());
-  ASSERT_EQ(r.status, 0) << r.err;
-  r = bake("horizon --dem demo:64 --directions 4 --co COMPRESS=LZW --co PREDICTOR=2 --out " +
-           lzw.string());
-  ASSERT_EQ(r.status, 0) << r.err;
-  auto a = open(plain), b = open(lzw);
-  ASSERT_TRUE(a && b);
-  EXPECT_EQ(imageStructure(a.get(), "COMPRESSION"), "ZSTD");
-  EXPECT_EQ(imageStructure(a.get(), "PREDICTOR"), "3");
-  EXPECT_EQ(imageStructure(a.get(), "INTERLEAVE"), "BAND");
-  EXPECT_EQ(imageStructure(b.get(), "COMPRESSION"), "LZW");
-  EXPECT_EQ(imageStructure(b.get(), "PREDICTOR"), "2");
-  EXPECT_EQ(band(a.get(), 2), band(b.get(), 2));  // lossless either way
-}
-
-// --format COG: GDAL's COG layout (IMAGE_STRUCTURE LAYOUT=COG, set only when the file was
-// laid out as a COG), with the same values, descriptions and nodata as the plain GeoTIFF.
-TEST(Bake, CogFormatWritesACloudOptimizedGeoTiff) {
-  const fs::path plain = scratch() / "plain.tif", cog = scratch() / "cog.tif";
-  const std::string args = "horizon --dem demo:300 --directions 4 --out ";
-  BakeRun r = bake(args + plain.string());
-  ASSERT_EQ(r.status, 0) << r.err;
-  r = bake(args + cog.string() + " --format COG --co BLOCKSIZE=128");
-  ASSERT_EQ(r.status, 0) << r.err;
-  auto a = open(plain), b = open(cog);
-  ASSERT_TRUE(a && b);
-  EXPECT_EQ(imageStructure(a.get(), "LAYOUT"), "");
-  EXPECT_EQ(imageStructure(b.get(), "LAYOUT"), "COG");
-  EXPECT_EQ(imageStructure(b.get(), "COMPRESSION"), "ZSTD");
-  int bx = 0, by = 0;
-  b->GetRasterBand(1)->GetBlockSize(&bx, &by);
-  EXPECT_EQ(bx, 128);
-  EXPECT_GE(b->GetRasterBand(1)->GetOverviewCount(), 1);  // 300 > 128: overviews for tiles
-  ASSERT_EQ(b->GetRasterCount(), 4);
-  EXPECT_STREQ(b->GetRasterBand(2)->GetDescription(), "azimuth=90");
-  EXPECT_EQ(b->GetRasterBand(1)->GetNoDataValue(), -9999.0);
-  for (int k = 1; k <= 4; ++k) EXPECT_EQ(band(a.get(), k), band(b.get(), k)) << k;
-}
 
 // On a plane rising eastwards with slope s (z = s x on a local grid of 10 m cells, no CRS, so
 // no curvature) the terrain seen along azimuth phi rises at s sin(phi) per metre at every
