@@ -8,8 +8,8 @@
 namespace terralux::detail {
 
 #if TERRALUX_SWEEP_AVX2
-using namespace lanes;
-
+// (In lanes, not at this namespace's scope: a unity build puts other files after this one.)
+namespace lanes {
 namespace {
 
 // Four SweepPrefixHulls: point i of lane j at 4 i + j, undo record n of lane j at 4 n + j.
@@ -103,7 +103,7 @@ struct LimitedLaneScratch {
 };
 
 // Where the slope beats the best so far, it is the best (scalar consider()).
-TERRALUX_LANES void consider(__m256d slope, __m256d inv, __m256d mask, __m256d& best,
+TERRALUX_LANES void considerLanes(__m256d slope, __m256d inv, __m256d mask, __m256d& best,
                              __m256d& inverse) {
   const __m256d better = _mm256_and_pd(mask, _mm256_cmp_pd(slope, best, _CMP_GT_OQ));
   best = _mm256_blendv_pd(best, slope, better);
@@ -111,11 +111,13 @@ TERRALUX_LANES void consider(__m256d slope, __m256d inv, __m256d mask, __m256d& 
 }
 
 }  // namespace
+}  // namespace lanes
 
 [[gnu::target("avx2")]] void walkFourLinesLimited(const ColumnGrid& byColumn, int na, int nb,
                                                   double m, const ColumnTable& col, long k0,
                                                   double radius, double radiusSteps, int block,
                                                   float* fromBelow, float* fromAbove) {
+  using namespace lanes;
   int aLo, aHi;
   if (!lineColumns(na, nb, m, k0, k0 + 3, aLo, aHi)) return;
   const std::size_t sna = static_cast<std::size_t>(na);
@@ -194,7 +196,7 @@ TERRALUX_LANES void consider(__m256d slope, __m256d inv, __m256d mask, __m256d& 
                                                _mm256_sub_pd(_mm256_set1_pd(limit), sLo)),
                                  _mm256_sub_pd(sUp, sLo)));
           const __m256d ir = _mm256_set1_pd(invRadius);  // limit - s = radius
-          consider(_mm256_mul_pd(_mm256_sub_pd(zCut, p.z), ir), ir, cand, best, inverse);
+          considerLanes(_mm256_mul_pd(_mm256_sub_pd(zCut, p.z), ir), ir, cand, best, inverse);
         }
       }
       if (block > 0) {
@@ -203,13 +205,13 @@ TERRALUX_LANES void consider(__m256d slope, __m256d inv, __m256d mask, __m256d& 
         if (any(seeingNear)) {
           near.tangent(s, p.z, seeingNear, sC, zC);
           slopeTo(s, p.z, sC, zC, slope, inv);
-          consider(slope, inv, seeingNear, best, inverse);
+          considerLanes(slope, inv, seeingNear, best, inverse);
         }
         const __m256d seeingFar = _mm256_and_pd(p.valid, far.nonEmpty());
         if (any(seeingFar)) {
           far.tangent(s, p.z, seeingFar, sC, zC);
           slopeTo(s, p.z, sC, zC, slope, inv);
-          consider(slope, inv, seeingFar, best, inverse);
+          considerLanes(slope, inv, seeingFar, best, inverse);
         }
       }
       const __m256d store =

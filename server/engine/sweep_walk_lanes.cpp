@@ -37,29 +37,28 @@ void ColumnGrid::fill(const float* grid, int na_, int nb_, Executor& executor) {
 }
 
 #if TERRALUX_SWEEP_AVX2
-using namespace lanes;
-
 [[gnu::target("avx2")]] void walkFourLines(const ColumnGrid& byColumn, int na, int nb, double m,
                                            const ColumnTable& col, int nearSteps, long k0,
                                            float* fromBelow, float* fromAbove, LaneScratch& w) {
+  using namespace lanes;
   int aLo, aHi;
   if (!lineColumns(na, nb, m, k0, k0 + 3, aLo, aHi)) return;
   const std::size_t sna = static_cast<std::size_t>(na);
   w.reserve(na);
   LaneHulls hulls(w.s.data(), w.z.data());
-  constexpr int kRing = 32;  // columns of points held back (more than nearSteps)
-  static_assert(kRing > kSweepNearSteps && (kRing & (kRing - 1)) == 0);
-  LanePending ring[kRing];
+  constexpr int kHeld = 32;  // columns of points held back (more than nearSteps)
+  static_assert(kHeld > kSweepNearSteps && (kHeld & (kHeld - 1)) == 0);
+  LanePending ring[kHeld];
   for (auto& p : ring) p.sample = p.crossing = _mm256_setzero_pd();
   for (int a = aHi; a >= aLo; --a) {
     // The hulls hold the points nearSteps or more columns ahead, no nearer.
     if (a + nearSteps <= aHi) {
       const int ahead = a + nearSteps;
-      const LanePending& far = ring[ahead & (kRing - 1)];
+      const LanePending& far = ring[ahead & (kHeld - 1)];
       if (any(far.crossing)) hulls.push(col.sc[ahead], far.zCrossing, far.crossing);
       if (any(far.sample)) hulls.push(col.s[ahead], far.zSample, far.sample);
     }
-    LanePending& here = ring[a & (kRing - 1)];
+    LanePending& here = ring[a & (kHeld - 1)];
     const float* column = byColumn.column(a);
     const LaneSample p = sampleLanes(column, col, nb, k0, a);
     here.sample = _mm256_setzero_pd();
