@@ -50,7 +50,6 @@ static_assert(kRing > kNearSteps && (kRing & (kRing - 1)) == 0);
 struct WalkScratch {
   SweepHull hull{0};
   Pending ring[kRing];
-  LaneScratch lanes;
   void reserve(std::size_t capacity) {
     if (hull.capacity() < capacity) hull = SweepHull(capacity);
   }
@@ -101,7 +100,27 @@ void walkLinePortable(const float* grid, int na, int nb, double m, const ColumnT
                                           float* fromBelow, float* fromAbove, WalkScratch& w) {
   walkLine(grid, na, nb, m, col, nearSteps, k, fromBelow, fromAbove, w);
 }
+#else
+constexpr auto walkLineWide = walkLinePortable;
 #endif
+
+// Lines [kFirst, kLast] over the executor in groups of four: fourLines(k0) for a whole group
+// where the AVX2 kernels run (a walk in four lanes), oneLine(k) for each line of the others.
+template <class FourLines, class OneLine>
+void walkInGroups(long kFirst, long kLast, bool wide, Executor& executor,
+                  const FourLines& fourLines, const OneLine& oneLine) {
+  constexpr long kGroup = 4;
+  const long groups = (kLast - kFirst + kGroup) / kGroup;
+  executor.parallelFor(static_cast<std::size_t>(groups), [&](std::size_t g0, std::size_t g1) {
+    for (std::size_t g = g0; g < g1; ++g) {
+      const long k0 = kFirst + static_cast<long>(g) * kGroup;
+      if (wide && k0 + kGroup - 1 <= kLast)
+        fourLines(k0);
+      else
+        for (long k = k0; k < std::min(k0 + kGroup, kLast + 1); ++k) oneLine(k);
+    }
+  });
+}
 
 // How a direction maps onto the grid: a the major axis (one sample per step, running with
 // the view), b the minor axis.
@@ -256,56 +275,45 @@ std::size_t sweep(const Heightfield& f, std::span<const double> azimuths, double
         byColumn.fill(grid.get(), na, nb, executor);
         byColumnCurrent = true;
       }
+      // Each thread's scratch for the single-line walks is kept across calls.
       if (limited) {
         // nearOnly: the near stencil has every vertex within the radius; the lines give the
         // window's cut only (block 0: no hulls).
-        constexpr long kGroup = 4;  // lines per walk in AVX2 lanes (the last lines alone)
-        const long lines = kLast - kFirst + 1, groups = (lines + kGroup - 1) / kGroup;
-        executor.parallelFor(static_cast<std::size_t>(groups), [&](std::size_t g0, std::size_t g1) {
-          thread_local LimitedScratch scratchLimited;
-          scratchLimited.reserve(na, block);
-          for (std::size_t g = g0; g < g1; ++g) {
-            const long k0 = kFirst + static_cast<long>(g) * kGroup;
+        walkInGroups(
+            kFirst, kLast, wide, executor,
+            [&](long k0) {
 #if TERRALUX_SWEEP_AVX2
-            if (wide && k0 + kGroup - 1 <= kLast) {
               walkFourLinesLimited(byColumn, na, nb, m, table, k0, radius, radiusSteps, block,
                                    fromBelow.get(), fromAbove.get());
-              continue;
-            }
-#endif
-            for (long k = k0; k < std::min(k0 + kGroup, kLast + 1); ++k) {
-              const auto walk = wide ? walkLineLimitedWide : walkLineLimitedPortable;
-              walk(grid.get(), na, nb, m, table, k, radius, radiusSteps, block, fromBelow.get(),
-                   fromAbove.get(), scratchLimited);
-            }
-          }
-        });
-      } else {
-        constexpr long kGroup = 4;  // lines per walk in AVX2 lanes (the last lines alone)
-        const long lines = kLast - kFirst + 1, groups = (lines + kGroup - 1) / kGroup;
-        executor.parallelFor(static_cast<std::size_t>(groups), [&](std::size_t g0, std::size_t g1) {
-          thread_local WalkScratch scratchLines;
-          scratchLines.reserve(2 * sna);  // column samples and minor crossings
-          for (std::size_t g = g0; g < g1; ++g) {
-            const long k0 = kFirst + static_cast<long>(g) * kGroup;
-#if TERRALUX_SWEEP_AVX2
-            if (wide && k0 + kGroup - 1 <= kLast) {
-              walkFourLines(byColumn, na, nb, m, table, nearSteps, k0, fromBelow.get(),
-                            fromAbove.get(), scratchLines.lanes);
-              continue;
-            }
-#endif
-            for (long k = k0; k < std::min(k0 + kGroup, kLast + 1); ++k) {
-#if TERRALUX_SWEEP_AVX2
-              const auto walk = wide ? walkLineWide : walkLinePortable;
 #else
-              const auto walk = walkLinePortable;
+              (void)k0;
 #endif
-              walk(grid.get(), na, nb, m, table, nearSteps, k, fromBelow.get(), fromAbove.get(),
-                   scratchLines);
-            }
-          }
-        });
+            },
+            [&](long k) {
+              thread_local LimitedScratch lineScratch;
+              lineScratch.reserve(na, block);
+              (wide ? walkLineLimitedWide : walkLineLimitedPortable)(
+                  grid.get(), na, nb, m, table, k, radius, radiusSteps, block, fromBelow.get(),
+                  fromAbove.get(), lineScratch);
+            });
+      } else {
+        walkInGroups(
+            kFirst, kLast, wide, executor,
+            [&](long k0) {
+#if TERRALUX_SWEEP_AVX2
+              walkFourLines(byColumn, na, nb, m, table, nearSteps, k0, fromBelow.get(),
+                            fromAbove.get());
+#else
+              (void)k0;
+#endif
+            },
+            [&](long k) {
+              thread_local WalkScratch lineScratch;
+              lineScratch.reserve(2 * sna);  // column samples and minor crossings
+              (wide ? walkLineWide : walkLinePortable)(grid.get(), na, nb, m, table, nearSteps, k,
+                                                       fromBelow.get(), fromAbove.get(),
+                                                       lineScratch);
+            });
       }
     }
 

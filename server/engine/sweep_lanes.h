@@ -263,7 +263,7 @@ TERRALUX_LANES void storeLaneSlopes(const float* column, float* fromBelow, float
 // addCrossing in four lanes: the crossing's height and which lanes have one on the grid.
 TERRALUX_LANES void crossingLanes(const ColumnGrid& byColumn, const ColumnTable& col, int nb,
                                   long k0, int a, __m256d& z, __m256d& onGrid) {
-  onGrid = _mm256_setzero_pd();
+  z = onGrid = _mm256_setzero_pd();
   if (col.crossRow[a] == ColumnTable::kNoCrossing) return;
   const long first = k0 + col.crossRow[a];
   const __m256i crossing = _mm256_add_epi64(wide(first), _mm256_setr_epi64x(0, 1, 2, 3));
@@ -276,6 +276,18 @@ TERRALUX_LANES void crossingLanes(const ColumnGrid& byColumn, const ColumnTable&
   z = _mm256_sub_pd(
       _mm256_add_pd(_mm256_cvtps_pd(f0), _mm256_mul_pd(_mm256_set1_pd(col.u[a]), rise)),
       _mm256_set1_pd(col.dropSc[a]));
+}
+
+// Column a's points of the four lines, as the scalar walks hold them: the sample where it is
+// on the grid (outside it, a viewpoint only; sampleLanes' inside is within its valid), and the
+// crossing.
+TERRALUX_LANES LanePending pointsOf(const LaneSample& p, const ColumnGrid& byColumn,
+                                    const ColumnTable& col, int nb, long k0, int a) {
+  LanePending points;
+  points.zSample = p.z;
+  points.sample = p.inside;
+  crossingLanes(byColumn, col, nb, k0, a, points.zCrossing, points.crossing);
+  return points;
 }
 
 }  // namespace terralux::detail::lanes

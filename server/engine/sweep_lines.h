@@ -199,20 +199,11 @@ struct ColumnGrid {
   float* column(int a) { return data.get() + static_cast<std::size_t>(a) * ld + kPad; }
 };
 
-// A thread's hull stacks for walkFourLines, kept across calls: point i of lane j at 4 i + j.
-struct LaneScratch {
-  std::vector<double> s, z;
-  void reserve(int na) {
-    const std::size_t n = 4 * (2 * static_cast<std::size_t>(na) + 2);  // samples and crossings
-    if (s.size() < n) s.resize(n), z.resize(n);
-  }
-};
-
 // The whole-grid walk of lines [k0, k0 + 4) in the four lanes of an AVX2 vector
 // (sweep_walk_lanes.cpp): the same bits as walking each alone.
 #if TERRALUX_SWEEP_AVX2
 void walkFourLines(const ColumnGrid& byColumn, int na, int nb, double m, const ColumnTable& col,
-                   int nearSteps, long k0, float* fromBelow, float* fromAbove, LaneScratch& w);
+                   int nearSteps, long k0, float* fromBelow, float* fromAbove);
 // The same for the radius-limited walk (sweep_radius_lanes.cpp).
 void walkFourLinesLimited(const ColumnGrid& byColumn, int na, int nb, double m,
                           const ColumnTable& col, long k0, double radius, double radiusSteps,

@@ -104,7 +104,7 @@ struct LimitedLaneScratch {
 
 // Where the slope beats the best so far, it is the best (scalar consider()).
 TERRALUX_LANES void considerLanes(__m256d slope, __m256d inv, __m256d mask, __m256d& best,
-                             __m256d& inverse) {
+                                  __m256d& inverse) {
   const __m256d better = _mm256_and_pd(mask, _mm256_cmp_pd(slope, best, _CMP_GT_OQ));
   best = _mm256_blendv_pd(best, slope, better);
   inverse = _mm256_blendv_pd(inverse, inv, better);
@@ -157,10 +157,8 @@ TERRALUX_LANES void considerLanes(__m256d slope, __m256d inv, __m256d mask, __m2
     const double limit = col.s[a] + radius;
     for (int j = 0; j < 4; ++j)
       while (!far.empty(j) && far.lastS(j) > limit) far.undoLast(j);
-    LanePending& here = points[a];
     const float* column = byColumn.column(a);
     const LaneSample p = sampleLanes(column, col, nb, k0, a);
-    here.sample = _mm256_setzero_pd();
     if (any(p.valid)) {
       const double s = col.s[a];
       __m256d best = _mm256_set1_pd(-std::numeric_limits<double>::infinity());
@@ -218,10 +216,8 @@ TERRALUX_LANES void considerLanes(__m256d slope, __m256d inv, __m256d mask, __m2
           _mm256_and_pd(p.valid, _mm256_cmp_pd(inverse, _mm256_setzero_pd(), _CMP_GT_OQ));
       if (any(store))
         storeLaneSlopes(column, fromBelow, fromAbove, sna, nb, a, p, best, inverse, store);
-      here.zSample = p.z;
-      here.sample = p.inside;
     }
-    crossingLanes(byColumn, col, nb, k0, a, here.zCrossing, here.crossing);
+    points[a] = pointsOf(p, byColumn, col, nb, k0, a);
   }
 }
 

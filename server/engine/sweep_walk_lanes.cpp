@@ -39,13 +39,16 @@ void ColumnGrid::fill(const float* grid, int na_, int nb_, Executor& executor) {
 #if TERRALUX_SWEEP_AVX2
 [[gnu::target("avx2")]] void walkFourLines(const ColumnGrid& byColumn, int na, int nb, double m,
                                            const ColumnTable& col, int nearSteps, long k0,
-                                           float* fromBelow, float* fromAbove, LaneScratch& w) {
+                                           float* fromBelow, float* fromAbove) {
   using namespace lanes;
   int aLo, aHi;
   if (!lineColumns(na, nb, m, k0, k0 + 3, aLo, aHi)) return;
   const std::size_t sna = static_cast<std::size_t>(na);
-  w.reserve(na);
-  LaneHulls hulls(w.s.data(), w.z.data());
+  // A thread's hull stacks, kept across calls: a sample and a crossing per column and lane.
+  thread_local std::vector<double> stackS, stackZ;
+  const std::size_t capacity = 4 * (2 * sna + 2);
+  if (stackS.size() < capacity) stackS.resize(capacity), stackZ.resize(capacity);
+  LaneHulls hulls(stackS.data(), stackZ.data());
   constexpr int kHeld = 32;  // columns of points held back (more than nearSteps)
   static_assert(kHeld > kSweepNearSteps && (kHeld & (kHeld - 1)) == 0);
   LanePending ring[kHeld];
@@ -58,22 +61,16 @@ void ColumnGrid::fill(const float* grid, int na_, int nb_, Executor& executor) {
       if (any(far.crossing)) hulls.push(col.sc[ahead], far.zCrossing, far.crossing);
       if (any(far.sample)) hulls.push(col.s[ahead], far.zSample, far.sample);
     }
-    LanePending& here = ring[a & (kHeld - 1)];
     const float* column = byColumn.column(a);
     const LaneSample p = sampleLanes(column, col, nb, k0, a);
-    here.sample = _mm256_setzero_pd();
-    if (any(p.valid)) {
-      const __m256d seeing = _mm256_and_pd(p.valid, hulls.nonEmpty());
-      if (any(seeing)) {
-        __m256d sC, zC, slope, inv;
-        hulls.tangent(col.s[a], p.z, seeing, sC, zC);
-        slopeTo(col.s[a], p.z, sC, zC, slope, inv);
-        storeLaneSlopes(column, fromBelow, fromAbove, sna, nb, a, p, slope, inv, seeing);
-      }
-      here.zSample = p.z;
-      here.sample = p.inside;
+    const __m256d seeing = _mm256_and_pd(p.valid, hulls.nonEmpty());
+    if (any(seeing)) {
+      __m256d sC, zC, slope, inv;
+      hulls.tangent(col.s[a], p.z, seeing, sC, zC);
+      slopeTo(col.s[a], p.z, sC, zC, slope, inv);
+      storeLaneSlopes(column, fromBelow, fromAbove, sna, nb, a, p, slope, inv, seeing);
     }
-    crossingLanes(byColumn, col, nb, k0, a, here.zCrossing, here.crossing);
+    ring[a & (kHeld - 1)] = pointsOf(p, byColumn, col, nb, k0, a);
   }
 }
 
