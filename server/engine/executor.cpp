@@ -23,7 +23,10 @@ void ThreadPool::runChunks() {
   std::unique_lock lock(mutex_);
   while (next_ < n_) {
     const std::size_t begin = next_;
-    const std::size_t end = std::min(n_, begin + chunk_);
+    // Guided: a share of what is left, never under chunk_. Large chunks early keep the hand-outs
+    // few; small ones at the end leave no thread long alone with the last of the work.
+    const std::size_t share = (n_ - begin) / (static_cast<std::size_t>(threads_) * 4);
+    const std::size_t end = std::min(n_, begin + std::max(chunk_, share));
     next_ = end;
     const auto* body = body_;
     lock.unlock();
@@ -62,8 +65,8 @@ void ThreadPool::parallelFor(std::size_t n,
     body_ = &body;
     n_ = n;
     next_ = 0;
-    // Several chunks per thread so that uneven chunks balance out.
-    chunk_ = std::max<std::size_t>(1, n / (static_cast<std::size_t>(threads_) * 8));
+    // The smallest chunk: a 32nd of a thread's share, so that uneven chunks balance out.
+    chunk_ = std::max<std::size_t>(1, n / (static_cast<std::size_t>(threads_) * 32));
     ++generation_;
   }
   wake_.notify_all();

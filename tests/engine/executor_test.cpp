@@ -25,6 +25,25 @@ TEST(ThreadPool, VisitsEveryIndexOnce) {
   }
 }
 
+// Chunks shrink as the loop ends (guided): few hand-outs, and a last one small enough that
+// no thread is left long alone with it.
+TEST(ThreadPool, ChunksShrinkTowardsTheEnd) {
+  ThreadPool pool(2);
+  const std::size_t n = 100003;
+  std::mutex m;
+  std::vector<std::pair<std::size_t, std::size_t>> chunks;
+  pool.parallelFor(n, [&](std::size_t b, std::size_t e) {
+    std::lock_guard lock(m);
+    chunks.emplace_back(b, e);
+  });
+  std::sort(chunks.begin(), chunks.end());
+  ASSERT_FALSE(chunks.empty());
+  EXPECT_EQ(chunks.back().second, n);
+  EXPECT_LE(chunks.size(), 32u);                                      // few hand-outs
+  EXPECT_GE(chunks.front().second - chunks.front().first, n / 10);    // large at first
+  EXPECT_LE(chunks.back().second - chunks.back().first, n / 64 + 1);  // small at the end
+}
+
 // True when `parties` chunks of one parallelFor are all running at the same moment: each
 // chunk waits (at most `patience`, so that a serial executor fails instead of hanging) until
 // all have arrived. With n = parties the pool hands out chunks of one index, and a thread takes
