@@ -21,37 +21,72 @@ LightingGeometry::LightingGeometry(const Heightfield& field, HorizonField h, Exe
   derive({}, executor);
 }
 
+namespace {
+
+// sin and cos of each direction's azimuth, for a_k = n_x sin(phi_k) + n_y cos(phi_k).
+struct DirectionTrig {
+  std::vector<double> sinAz, cosAz;
+  explicit DirectionTrig(const HorizonField& horizons)
+      : sinAz(horizons.directions()), cosAz(horizons.directions()) {
+    for (int k = 0; k < horizons.directions(); ++k) {
+      sinAz[k] = std::sin(horizons.azimuth(k));
+      cosAz[k] = std::cos(horizons.azimuth(k));
+    }
+  }
+};
+
+// Texel i's sky view factor, handing each direction's effective horizon max(h_k, t_k, 0) to
+// effective(k, value) on the way. The SVF's sector terms are summed here, with a_k and the
+// effective horizons at hand (skyViewFactor would compute a_k's sines again: a third of this
+// loop's time).
+template <class Effective>
+float texelSky(const HorizonField& horizons, const DirectionTrig& trig, const Vec3& nrm,
+               bool isVoid, std::size_t i, Effective&& effective) {
+  double svfSum = 0;
+  for (int k = 0; k < horizons.directions(); ++k) {
+    const double a = nrm.x * trig.sinAz[k] + nrm.y * trig.cosAz[k];
+    // The texel's own tangent plane (fastAtan: within 1.2e-5 rad, a tenth of a table step).
+    const double tangent = fastAtan(static_cast<float>(-a / nrm.z));
+    const double raw = horizons.plane(k)[i];
+    // Voids get the tangent plane so that the arithmetic stays finite; they are masked.
+    const double hk = std::isfinite(raw) ? raw : tangent;
+    const float e = static_cast<float>(std::max({hk, tangent, 0.0}));
+    effective(k, e);
+    svfSum += skyViewSector(a, nrm.z, e);
+  }
+  return isVoid ? std::numeric_limits<float>::quiet_NaN()
+                : skyViewFromSectors(svfSum, horizons.directions());
+}
+
+}  // namespace
+
 void LightingGeometry::derive(std::span<const std::uint8_t> only, Executor& executor) {
   const NormalTable table;
-  std::vector<double> sinAz(directions), cosAz(directions);
-  for (int k = 0; k < directions; ++k) {
-    sinAz[k] = std::sin(horizons.azimuth(k));
-    cosAz[k] = std::cos(horizons.azimuth(k));
-  }
+  const DirectionTrig trig(horizons);
   executor.parallelFor(texels(), [&](std::size_t i0, std::size_t i1) {
-    std::vector<float> effective(directions);
     for (std::size_t i = i0; i < i1; ++i) {
       if (!only.empty() && !only[i]) continue;
-      const Vec3& nrm = normals[i];
-      normalIndex[i] = table.index(nrm);
-      // The SVF's sector terms are summed here, with a_k and the effective horizons at hand
-      // (skyViewFactor would compute a_k's sines again: a third of this loop's time).
-      double svfSum = 0;
-      for (int k = 0; k < directions; ++k) {
-        const double a = nrm.x * sinAz[k] + nrm.y * cosAz[k];
-        // The texel's own tangent plane (fastAtan: within 1.2e-5 rad, a tenth of a table step).
-        const double tangent = fastAtan(static_cast<float>(-a / nrm.z));
-        const double raw = horizons.plane(k)[i];
-        // Voids get the tangent plane so that the arithmetic stays finite; they are masked.
-        const double hk = std::isfinite(raw) ? raw : tangent;
-        effective[k] = static_cast<float>(std::max({hk, tangent, 0.0}));
-        skyIndex[i * directions + k] = SkySectorTable::horizonIndex(effective[k]);
-        svfSum += skyViewSector(a, nrm.z, effective[k]);
-      }
-      svf[i] = voids[i] ? std::numeric_limits<float>::quiet_NaN()
-                        : skyViewFromSectors(svfSum, directions);
+      normalIndex[i] = table.index(normals[i]);
+      std::uint16_t* sky = skyIndex.data() + i * directions;
+      svf[i] = texelSky(horizons, trig, normals[i], voids[i], i,
+                        [&](int k, float e) { sky[k] = SkySectorTable::horizonIndex(e); });
     }
   });
+}
+
+BigVector<float> skyViewFactors(const Heightfield& field, const HorizonField& horizons,
+                                Executor& executor) {
+  if (horizons.width() != field.width() || horizons.height() != field.height())
+    throw InvalidInput("sky view factor: horizons and heightfield differ in size");
+  const BigVector<Vec3> normals = computeNormals(field);
+  const DirectionTrig trig(horizons);
+  const auto voids = field.voidMask();
+  BigVector<float> svf(field.size());
+  executor.parallelFor(field.size(), [&](std::size_t i0, std::size_t i1) {
+    for (std::size_t i = i0; i < i1; ++i)
+      svf[i] = texelSky(horizons, trig, normals[i], voids[i] != 0, i, [](int, float) {});
+  });
+  return svf;
 }
 
 LightingGeometry LightingGeometry::window(int x0, int y0, int w, int h) const {

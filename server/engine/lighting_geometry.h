@@ -36,4 +36,9 @@ struct LightingGeometry {
   void derive(std::span<const std::uint8_t> only, Executor& executor);
 };
 
+// The sky view factor alone, the same values as LightingGeometry's svf without the sky
+// indices and normal-table entries that it would not use (terralux-bake svf).
+BigVector<float> skyViewFactors(const Heightfield& field, const HorizonField& horizons,
+                                Executor& executor);
+
 }  // namespace terralux

@@ -87,7 +87,7 @@ std::vector<float> sunHorizon(const HorizonMethod& method, const geo::Terrain& t
                               int pad, Executor& ex) {
   if (t.row_dx.empty() && pad == 0) return method.computeAlong(t.field, ho, gridAzimuth, ex);
   HorizonField along = gridHorizons(method, t, ho.turnedOnto(gridAzimuth), o, ex);
-  return (pad > 0 ? wrapColumns(along, pad) : along).planeCopy(0);
+  return pad > 0 ? wrapColumns(along, pad).planeCopy(0) : along.planeCopy(0);
 }
 
 geo::UtcTime parseTime(const Options& o) {

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -216,16 +217,32 @@ int run(const std::string& command, const Options& o) {
   // Lighting works on the grid: normals and the sun's grid azimuth (sunAngles) share its frame.
   HorizonField horizons = gridHorizons(*method, terrain, ho, o, pool);
   progress("horizons done in " + std::to_string(secondsSince(t0)) + " s");
+  if (command == "svf") {
+    // Normals and the sky view factor only; a global raster padded by one column each side
+    // for the normals' neighbours, and cropped back.
+    // Two calls: `wraps ? wrapColumns(horizons, pad) : horizons` would copy unwrapped horizons.
+    const int pad = wraps ? 1 : 0;
+    const auto svf = wraps ? skyViewFactors(wrapColumns(f, pad), wrapColumns(horizons, pad), pool)
+                           : skyViewFactors(f, horizons, pool);
+    writeScalar(o, terrain,
+                cropColumns(std::span<const float>(svf.data(), svf.size()), w + 2 * pad, pad, w),
+                "sky_view_factor", 0, 1);
+    progress("wrote " + out);
+    return 0;
+  }
   // A global raster is lit padded with the other side's columns (the normals' neighbours and
   // the interreflection window), and cropped back.
   const int pad = wraps ? relightApron(light) + 1 : 0;
-  const LightingGeometry geometry(wraps ? wrapColumns(f, pad) : f,
+  // (wrapped is bound by name: `wraps ? wrapColumns(f, pad) : f` would copy an unwrapped f.)
+  std::optional<Heightfield> wrapped;
+  if (wraps) wrapped = wrapColumns(f, pad);
+  const LightingGeometry geometry(wraps ? *wrapped : f,
                                   wraps ? wrapColumns(horizons, pad) : std::move(horizons), pool);
   // The sun's own horizon (docs/speed-accuracy.md: interpolated between 16 directions, a low
   // sun's shadow edges are misplaced; with its own, the lightmap error falls 2 to 4 times).
   std::vector<float> ownSun;
   LightingParams lit = light;
-  if (command != "svf" && o.text("sun-horizon") == "own") {
+  if (o.text("sun-horizon") == "own") {
     t0 = std::chrono::steady_clock::now();
     ownSun = sunHorizon(*method, terrain, ho, o, light.sun_azimuth, pad, pool);
     lit.sun_horizon = ownSun;
@@ -235,9 +252,7 @@ int run(const std::string& command, const Options& o) {
     using T = typename std::decay_t<decltype(values)>::value_type;
     return cropColumns(std::span<const T>(values.data(), values.size()), geometry.width, pad, w);
   };
-  if (command == "svf") {
-    writeScalar(o, terrain, unpadded(geometry.svf), "sky_view_factor", 0, 1);
-  } else if (command == "shadow") {
+  if (command == "shadow") {
     const auto v = sunVisibility(geometry, lit.sun_azimuth, lit.sun_elevation,
                                  lit.sun_radius, pool, lit.sun_horizon);
     writeScalar(o, terrain, unpadded(v), "sun_visible_fraction", 0, 1);

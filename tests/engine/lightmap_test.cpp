@@ -39,6 +39,30 @@ TEST(Lightmap, UniformSkyEqualsLPiSvf) {
     ASSERT_NEAR(lm.irradiance[i].g, 25 * kPi * g.svf[i], 2e-3 * 25 * kPi) << i;
 }
 
+// The sky view factor alone (terralux-bake svf) is the lighting geometry's, value for value,
+// on more than one thread, and NaN on voids.
+TEST(Lightmap, SkyViewFactorsAloneAreTheGeometrys) {
+  Heightfield f = smallTerrain();
+  for (int c = 40; c < 44; ++c) f.setVoid(c, 50);
+  InlineExecutor ex;
+  const auto method = makeHorizonMethod("sweep");
+  const HorizonOptions o;
+  const LightingGeometry g(f, method->compute(f, o, ex), ex);
+  ThreadPool pool(2);
+  const BigVector<float> alone = skyViewFactors(f, method->compute(f, o, ex), pool);
+  ASSERT_EQ(alone.size(), g.svf.size());
+  std::size_t voids = 0;
+  for (std::size_t i = 0; i < alone.size(); ++i) {
+    if (f.voidMask()[i]) {
+      ++voids;
+      EXPECT_TRUE(std::isnan(alone[i])) << i;
+    } else {
+      ASSERT_EQ(alone[i], g.svf[i]) << i;
+    }
+  }
+  EXPECT_EQ(voids, 4u);
+}
+
 // Sun only on flat open ground: E = DNI sin(e), the textbook cosine law.
 TEST(Lightmap, SunOnFlatGroundFollowsTheCosineLaw) {
   const LightingGeometry g = geometryOf(Heightfield(32, 32, 10, 10));
