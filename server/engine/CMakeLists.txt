@@ -32,6 +32,8 @@ target_include_directories(terralux_engine PUBLIC ${PROJECT_SOURCE_DIR}/server)
 target_link_libraries(terralux_engine PUBLIC Threads::Threads PRIVATE terralux_warnings)
 # The near field's parabola tops vectorise only with sqrt free of errno and floating-point
 # exceptions not kept precise (what the selects would raise); neither changes a result: sqrt
-# stays IEEE and nothing is reassociated, so both kernels still give the same bits.
+# stays IEEE and nothing is reassociated, so every build still gives the same bits. No
+# contraction into FMA, which the AVX-512 target has and the portable and AVX2 ones do not
+# (with it, the AVX-512 finish differed from the portable one in 14,647 of 142,008 values).
 set_source_files_properties(sweep_near_field.cpp PROPERTIES
-  COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")
+  COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math;-ffp-contract=off")

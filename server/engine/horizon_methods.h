@@ -24,11 +24,13 @@ void sweepDirections(const Heightfield& field, std::span<const double> azimuths,
 std::size_t sweepDirectionsSeeing(const Heightfield& field, std::span<const double> azimuths,
                                   double drop, std::span<const std::span<float>> outputs,
                                   const SampleRect& dirty, Executor& executor);
-// The sweep's kernels: the best the CPU runs (AVX2 where it has it), or the portable build of
-// the same source, which gives the same bits; for tests and benchmarks comparing the two.
-enum class SweepKernels { kBest, kPortable };
+// The sweep's kernels: the best the CPU runs (AVX2 where it has it, and the finish in AVX-512
+// where it has that), AVX2 alone, or the portable build of the same source; all give the same
+// bits. For tests and benchmarks comparing them.
+enum class SweepKernels { kBest, kAvx2, kPortable };
 void useSweepKernels(SweepKernels kernels);
-bool sweepKernelsAreAvx2();  // whether the sweep runs its AVX2 kernels now
+bool sweepKernelsAreAvx2();    // whether the sweep runs its AVX2 kernels now
+bool sweepKernelsAreAvx512();  // whether its finish runs in AVX-512 now
 // Sets mask[texel] to 1 for the texels that sweepDirectionsSeeing would write.
 void markTexelsSeeing(const Heightfield& field, std::span<const double> azimuths,
                       const SampleRect& dirty, std::span<std::uint8_t> mask);

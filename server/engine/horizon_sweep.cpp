@@ -28,15 +28,30 @@ namespace terralux::detail {
 
 namespace {
 
-std::atomic<bool> portableOnly{false};
+std::atomic<SweepKernels> chosenKernels{SweepKernels::kBest};
 
 bool avx2() {
 #if TERRALUX_SWEEP_AVX2
   static const bool has = __builtin_cpu_supports("avx2");
-  return has && !portableOnly.load(std::memory_order_relaxed);
+  return has && chosenKernels.load(std::memory_order_relaxed) != SweepKernels::kPortable;
 #else
   return false;
 #endif
+}
+
+bool avx512() {
+#if TERRALUX_SWEEP_AVX2
+  static const bool has = __builtin_cpu_supports("avx512f") &&
+                          __builtin_cpu_supports("avx512vl") &&
+                          __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512dq");
+  return has && avx2() && chosenKernels.load(std::memory_order_relaxed) == SweepKernels::kBest;
+#else
+  return false;
+#endif
+}
+
+FinishKernel finishKernel() {
+  return avx512() ? FinishKernel::kAvx512 : avx2() ? FinishKernel::kAvx2 : FinishKernel::kPortable;
 }
 
 constexpr float kNone = kNoHorizonSlope;
@@ -338,7 +353,7 @@ std::size_t sweep(const Heightfield& f, std::span<const double> azimuths, double
       return {&stencil, true};
     };
     const std::span<float> out = outputs[d];
-    const bool wideFinish = avx2();
+    const FinishKernel finishBuild = finishKernel();
     if (dirty) {
       // Only the affected texels, written straight to their place in the output.
       std::atomic<std::size_t> count{0};
@@ -349,7 +364,7 @@ std::size_t sweep(const Heightfield& f, std::span<const double> azimuths, double
           const auto [aBegin, aEnd] = affected.columns(static_cast<int>(b), m);
           if (aBegin >= aEnd) continue;
           const auto [st, farField] = rowStencil(b);
-          finishSweepRow(wideFinish, grid.get(), fromBelow.get(), fromAbove.get(), na, nb,
+          finishSweepRow(finishBuild, grid.get(), fromBelow.get(), fromAbove.get(), na, nb,
                          static_cast<int>(b), m, step, drop, *st, farField, aBegin, aEnd, best,
                          row);
           for (int a = aBegin; a < aEnd; ++a) {
@@ -372,7 +387,7 @@ std::size_t sweep(const Heightfield& f, std::span<const double> azimuths, double
                      : l.xMajor          ? row.data()
                                          : result.get() + b * sna;
         const auto [st, farField] = rowStencil(b);
-        finishSweepRow(wideFinish, grid.get(), fromBelow.get(), fromAbove.get(), na, nb,
+        finishSweepRow(finishBuild, grid.get(), fromBelow.get(), fromAbove.get(), na, nb,
                        static_cast<int>(b), m, step, drop, *st, farField, 0, na, best,
                        std::span<float>(dst, sna));
         if (l.xMajor && l.flip)
@@ -405,9 +420,11 @@ std::size_t sweep(const Heightfield& f, std::span<const double> azimuths, double
 
 }  // namespace
 
-void useSweepKernels(SweepKernels k) { portableOnly = k == SweepKernels::kPortable; }
+void useSweepKernels(SweepKernels k) { chosenKernels = k; }
 
 bool sweepKernelsAreAvx2() { return avx2(); }
+
+bool sweepKernelsAreAvx512() { return avx512(); }
 
 void sweepDirections(const Heightfield& f, std::span<const double> azimuths, double drop,
                      std::span<const std::span<float>> outputs, Executor& executor,

@@ -225,7 +225,7 @@ void finishRowPortable(const float* grid, const float* fromBelow, const float* f
             out);
 }
 #if TERRALUX_SWEEP_AVX2
-[[gnu::target("avx2")]] void finishRowWide(const float* grid, const float* fromBelow,
+[[gnu::target("avx2")]] void finishRowAvx2(const float* grid, const float* fromBelow,
                                            const float* fromAbove, int na, int nb, int b, double m,
                                            double step, double drop, const NearStencil& st,
                                            bool farField, int aBegin, int aEnd,
@@ -233,18 +233,37 @@ void finishRowPortable(const float* grid, const float* fromBelow, const float* f
   finishRow(grid, fromBelow, fromAbove, na, nb, b, m, step, drop, st, farField, aBegin, aEnd, best,
             out);
 }
+// Sixteen floats a vector: the whole sweep about 6 % faster on a Zen 4 EPYC (docs/
+// accuracy-and-speed.md). clang takes no vector width in a target attribute.
+#if defined(__clang__)
+#define TERRALUX_AVX512_TARGET "avx2,avx512f,avx512vl,avx512bw,avx512dq"
 #else
-constexpr auto finishRowWide = finishRowPortable;
+#define TERRALUX_AVX512_TARGET "avx2,avx512f,avx512vl,avx512bw,avx512dq,prefer-vector-width=512"
+#endif
+[[gnu::target(TERRALUX_AVX512_TARGET)]] void finishRowAvx512(
+    const float* grid, const float* fromBelow, const float* fromAbove, int na, int nb, int b,
+    double m, double step, double drop, const NearStencil& st, bool farField, int aBegin,
+    int aEnd, std::vector<float>& best, std::span<float> out) {
+  finishRow(grid, fromBelow, fromAbove, na, nb, b, m, step, drop, st, farField, aBegin, aEnd, best,
+            out);
+}
+#undef TERRALUX_AVX512_TARGET
+#else
+constexpr auto finishRowAvx2 = finishRowPortable;
+constexpr auto finishRowAvx512 = finishRowPortable;
 #endif
 
 }  // namespace
 
-void finishSweepRow(bool wide, const float* grid, const float* fromBelow, const float* fromAbove,
-                    int na, int nb, int b, double m, double step, double drop,
-                    const NearStencil& stencil, bool farField, int aBegin, int aEnd,
+void finishSweepRow(FinishKernel kernel, const float* grid, const float* fromBelow,
+                    const float* fromAbove, int na, int nb, int b, double m, double step,
+                    double drop, const NearStencil& stencil, bool farField, int aBegin, int aEnd,
                     std::vector<float>& best, std::span<float> out) {
-  (wide ? finishRowWide : finishRowPortable)(grid, fromBelow, fromAbove, na, nb, b, m, step, drop,
-                                             stencil, farField, aBegin, aEnd, best, out);
+  const auto rowFinish = kernel == FinishKernel::kAvx512 ? finishRowAvx512
+                         : kernel == FinishKernel::kAvx2 ? finishRowAvx2
+                                                         : finishRowPortable;
+  rowFinish(grid, fromBelow, fromAbove, na, nb, b, m, step, drop, stencil, farField, aBegin, aEnd,
+         best, out);
 }
 
 }  // namespace terralux::detail

@@ -7,10 +7,11 @@
 #include <span>
 #include <vector>
 
-// The kernels come in two builds of the same source: portable, and with AVX2 where GCC or
-// clang can target it; the AVX2 one runs where the CPU has it (__builtin_cpu_supports).
-// Neither contracts a * b + c into FMA (ISO C++ mode: -ffp-contract=off) and sqrt is IEEE in
-// both, so both round alike and give the same bits (checked in sweep_kernels_test.cpp).
+// The kernels come in builds of the same source: portable, and with AVX2 where GCC or clang
+// can target it (the per-texel finish with AVX-512 too); each runs where the CPU has it
+// (__builtin_cpu_supports). None contracts a * b + c into FMA (the portable and AVX2 targets
+// have none; sweep_near_field.cpp is compiled -ffp-contract=off for the AVX-512 one) and sqrt
+// is IEEE in all, so all round alike and give the same bits (sweep_kernels_test.cpp).
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
 #define TERRALUX_SWEEP_AVX2 1
 #else
@@ -88,8 +89,9 @@ NearStencil cutAtEdge(const NearStencil& st, int b, int nb);
 // One row b of the (a, b) grid, columns [aBegin, aEnd): the angle of the larger of the near
 // field's slope and the far field's (fromBelow / fromAbove: what the lines either side see,
 // blended by the texel's distance to them; none when farField is false, where the stencil
-// is the whole ray). `wide`: the AVX2 build.
-void finishSweepRow(bool wide, const float* grid, const float* fromBelow, const float* fromAbove,
+// is the whole ray), in the build given.
+enum class FinishKernel { kPortable, kAvx2, kAvx512 };
+void finishSweepRow(FinishKernel kernel, const float* grid, const float* fromBelow, const float* fromAbove,
                     int na, int nb, int b, double m, double step, double drop,
                     const NearStencil& stencil, bool farField, int aBegin, int aEnd,
                     std::vector<float>& best, std::span<float> out);

@@ -1,5 +1,6 @@
-// The sweep's two builds of its kernels (AVX2 and portable, horizon_sweep.cpp) give the same
-// bits, on analytic scenes and on a real DEM, with and without curvature and a radius.
+// The sweep's builds of its kernels (portable, AVX2, and the finish in AVX-512: horizon_sweep.cpp,
+// sweep_near_field.cpp) give the same bits, on analytic scenes and on a real DEM, with and
+// without curvature and a radius.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -45,16 +46,29 @@ std::size_t differing(const HorizonField& a, const HorizonField& b) {
   return n;
 }
 
+// The builds other than the portable one that this CPU runs: the best (with the AVX-512
+// finish where there is AVX-512) and, where that differs from it, AVX2 alone.
+std::vector<detail::SweepKernels> wideBuilds() {
+  if (detail::sweepKernelsAreAvx512())
+    return {detail::SweepKernels::kBest, detail::SweepKernels::kAvx2};
+  return {detail::SweepKernels::kBest};
+}
+
+const char* nameOf(detail::SweepKernels k) {
+  return k == detail::SweepKernels::kAvx2 ? "AVX2" : "best";
+}
+
 void expectSameBits(const Heightfield& f, HorizonOptions o, const std::string& what) {
   if (!detail::sweepKernelsAreAvx2()) GTEST_SKIP() << "no AVX2 on this CPU: one build only";
   for (double radius : {std::numeric_limits<double>::infinity(), 1500.0, 55.0})
     for (bool curvature : {false, true}) {
       o.curvature = curvature;
       o.max_distance = radius;
-      const HorizonField wide = sweepWith(detail::SweepKernels::kBest, f, o);
       const HorizonField portable = sweepWith(detail::SweepKernels::kPortable, f, o);
-      EXPECT_EQ(differing(wide, portable), 0u)
-          << what << ", curvature " << curvature << ", radius " << radius;
+      for (detail::SweepKernels k : wideBuilds())
+        EXPECT_EQ(differing(sweepWith(k, f, o), portable), 0u)
+            << what << ", " << nameOf(k) << " kernels, curvature " << curvature << ", radius "
+            << radius;
     }
 }
 
@@ -103,14 +117,16 @@ TEST(SweepKernels, Avx2AndPortableAgreeBitForBitOnAnEditsUpdate) {
     detail::useSweepKernels(detail::SweepKernels::kBest);
     return std::pair{n, planes};
   };
-  const auto [nWide, wide] = update(detail::SweepKernels::kBest);
   const auto [nPortable, portable] = update(detail::SweepKernels::kPortable);
-  EXPECT_EQ(nWide, nPortable);
-  EXPECT_GT(nWide, 0u);
-  EXPECT_LT(nWide, f.size() * azimuths.size());  // an update, not the whole sweep
-  for (std::size_t k = 0; k < azimuths.size(); ++k)
-    EXPECT_EQ(std::memcmp(wide[k].data(), portable[k].data(), f.size() * sizeof(float)), 0)
-        << "azimuth " << k;
+  for (detail::SweepKernels build : wideBuilds()) {
+    const auto [nWide, wide] = update(build);
+    EXPECT_EQ(nWide, nPortable);
+    EXPECT_GT(nWide, 0u);
+    EXPECT_LT(nWide, f.size() * azimuths.size());  // an update, not the whole sweep
+    for (std::size_t k = 0; k < azimuths.size(); ++k)
+      EXPECT_EQ(std::memcmp(wide[k].data(), portable[k].data(), f.size() * sizeof(float)), 0)
+          << nameOf(build) << " kernels, azimuth " << k;
+  }
 }
 
 TEST(SweepKernels, Avx2AndPortableAgreeBitForBitOnARealDem) {
