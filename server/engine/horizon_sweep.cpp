@@ -278,9 +278,10 @@ std::size_t sweep(const Heightfield& f, std::span<const double> azimuths, double
     const double radius = maxDistance * (1 + 1e-12), radiusSteps = radius / step;
     const bool limited = radiusSteps < na;
     const bool nearOnly = radiusSteps < kNearSteps + 1;
-    const int block = limited && !nearOnly ? static_cast<int>(radiusSteps) - kNearSteps : 0;
-    // The radius walk holds kNearSteps back in every direction.
-    const int nearSteps = limited ? kNearSteps : sweepNearSteps(m);
+    // Within a radius too, the march is as long as the direction needs: a step on the axes
+    // and the tops' steps on the diagonals, where the lines run through the texels.
+    const int nearSteps = sweepNearSteps(m);
+    const int block = limited && !nearOnly ? static_cast<int>(radiusSteps) - nearSteps : 0;
     static_assert(kNearSteps >= 1);
 
     if (kLast >= kFirst) {
@@ -298,8 +299,8 @@ std::size_t sweep(const Heightfield& f, std::span<const double> azimuths, double
             kFirst, kLast, wide, executor,
             [&](long k0) {
 #if TERRALUX_SWEEP_AVX2
-              walkFourLinesLimited(byColumn, na, nb, m, table, k0, radius, radiusSteps, block,
-                                   fromBelow.get(), fromAbove.get());
+              walkFourLinesLimited(byColumn, na, nb, m, table, nearSteps, k0, radius,
+                                   radiusSteps, block, fromBelow.get(), fromAbove.get());
 #else
               (void)k0;
 #endif
@@ -308,8 +309,8 @@ std::size_t sweep(const Heightfield& f, std::span<const double> azimuths, double
               thread_local LimitedScratch lineScratch;
               lineScratch.reserve(na, block);
               (wide ? walkLineLimitedWide : walkLineLimitedPortable)(
-                  grid.get(), na, nb, m, table, k, radius, radiusSteps, block, fromBelow.get(),
-                  fromAbove.get(), lineScratch);
+                  grid.get(), na, nb, m, table, nearSteps, k, radius, radiusSteps, block,
+                  fromBelow.get(), fromAbove.get(), lineScratch);
             });
       } else {
         walkInGroups(

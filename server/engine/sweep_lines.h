@@ -175,11 +175,12 @@ struct LimitedScratch {
 // The radius-limited walk of line k (sweep_radius.cpp), compiled twice as the whole-grid walk
 // is: portable, and for AVX2 (the same bits).
 void walkLineLimitedPortable(const float* grid, int na, int nb, double m,
-                             const ColumnTable& col, long k, double radius, double radiusSteps,
-                             int block, float* fromBelow, float* fromAbove, LimitedScratch& w);
+                             const ColumnTable& col, int nearSteps, long k, double radius,
+                             double radiusSteps, int block, float* fromBelow, float* fromAbove,
+                             LimitedScratch& w);
 #if TERRALUX_SWEEP_AVX2
 void walkLineLimitedWide(const float* grid, int na, int nb, double m, const ColumnTable& col,
-                         long k, double radius, double radiusSteps, int block,
+                         int nearSteps, long k, double radius, double radiusSteps, int block,
                          float* fromBelow, float* fromAbove, LimitedScratch& w);
 #else
 inline constexpr auto walkLineLimitedWide = walkLineLimitedPortable;
@@ -206,8 +207,8 @@ void walkFourLines(const ColumnGrid& byColumn, int na, int nb, double m, const C
                    int nearSteps, long k0, float* fromBelow, float* fromAbove);
 // The same for the radius-limited walk (sweep_radius_lanes.cpp).
 void walkFourLinesLimited(const ColumnGrid& byColumn, int na, int nb, double m,
-                          const ColumnTable& col, long k0, double radius, double radiusSteps,
-                          int block, float* fromBelow, float* fromAbove);
+                          const ColumnTable& col, int nearSteps, long k0, double radius,
+                          double radiusSteps, int block, float* fromBelow, float* fromAbove);
 #endif
 
 }  // namespace terralux::detail

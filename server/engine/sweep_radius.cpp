@@ -7,15 +7,15 @@ namespace terralux::detail {
 namespace {
 
 // As horizon_sweep.cpp's walk for one line, seeing only the points within `radius` metres
-// along the line. With n = kSweepNearSteps, the window of column a, columns a + n to
-// a + radius / step, spans two blocks of `block` = floor(radius / step) - n columns: its near
+// along the line. With n = nearSteps (the near march's steps), the window of column a,
+// columns a + n to a + radius / step, spans two blocks of `block` = floor(radius / step) - n columns: its near
 // part is the suffix of the block of a + n (a hull pushed as the walk goes, emptied at each
 // block), its far part a prefix of the next block (a hull of that block appended in
 // increasing s, whose farthest points are undone as they leave the window). Both exact, so
 // their best is.
 [[gnu::always_inline]] inline void walkLineLimited(const float* grid, int na, int nb, double m,
-                                                   const ColumnTable& col, long k,
-                                                   double radius, double radiusSteps,
+                                                   const ColumnTable& col, int nearSteps,
+                                                   long k, double radius, double radiusSteps,
                                                    int block, float* fromBelow,
                                                    float* fromAbove, LimitedScratch& w) {
   const std::size_t sna = static_cast<std::size_t>(na);
@@ -26,7 +26,7 @@ namespace {
   const double invRadius = 1 / radius;
   int pushedBlock = -1;
   for (int a = aHi; a >= aLo; --a) {
-    const int first = a + kSweepNearSteps;
+    const int first = a + nearSteps;
     if (block > 0 && first <= aHi) {
       const int q = first / block;
       if (q != pushedBlock) {
@@ -86,17 +86,20 @@ namespace {
 }  // namespace
 
 void walkLineLimitedPortable(const float* grid, int na, int nb, double m,
-                             const ColumnTable& col, long k, double radius, double radiusSteps,
-                             int block, float* fromBelow, float* fromAbove, LimitedScratch& w) {
-  walkLineLimited(grid, na, nb, m, col, k, radius, radiusSteps, block, fromBelow, fromAbove, w);
+                             const ColumnTable& col, int nearSteps, long k, double radius,
+                             double radiusSteps, int block, float* fromBelow, float* fromAbove,
+                             LimitedScratch& w) {
+  walkLineLimited(grid, na, nb, m, col, nearSteps, k, radius, radiusSteps, block, fromBelow,
+                  fromAbove, w);
 }
 #if TERRALUX_SWEEP_AVX2
 [[gnu::target("avx2")]] void walkLineLimitedWide(const float* grid, int na, int nb, double m,
-                                                 const ColumnTable& col, long k, double radius,
-                                                 double radiusSteps, int block,
+                                                 const ColumnTable& col, int nearSteps, long k,
+                                                 double radius, double radiusSteps, int block,
                                                  float* fromBelow, float* fromAbove,
                                                  LimitedScratch& w) {
-  walkLineLimited(grid, na, nb, m, col, k, radius, radiusSteps, block, fromBelow, fromAbove, w);
+  walkLineLimited(grid, na, nb, m, col, nearSteps, k, radius, radiusSteps, block, fromBelow,
+                  fromAbove, w);
 }
 #endif
 

@@ -114,8 +114,9 @@ TERRALUX_LANES void considerLanes(__m256d slope, __m256d inv, __m256d mask, __m2
 }  // namespace lanes
 
 [[gnu::target("avx2")]] void walkFourLinesLimited(const ColumnGrid& byColumn, int na, int nb,
-                                                  double m, const ColumnTable& col, long k0,
-                                                  double radius, double radiusSteps, int block,
+                                                  double m, const ColumnTable& col,
+                                                  int nearSteps, long k0, double radius,
+                                                  double radiusSteps, int block,
                                                   float* fromBelow, float* fromAbove) {
   using namespace lanes;
   int aLo, aHi;
@@ -130,7 +131,7 @@ TERRALUX_LANES void considerLanes(__m256d slope, __m256d inv, __m256d mask, __m2
   const double invRadius = 1 / radius;
   int pushedBlock = -1;
   for (int a = aHi; a >= aLo; --a) {
-    const int first = a + kSweepNearSteps;
+    const int first = a + nearSteps;
     if (block > 0 && first <= aHi) {
       const int q = first / block;
       if (q != pushedBlock) {
