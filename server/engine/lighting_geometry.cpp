@@ -74,19 +74,26 @@ void LightingGeometry::derive(std::span<const std::uint8_t> only, Executor& exec
   });
 }
 
+BigVector<float> skyViewFactors(std::span<const Vec3> normals, std::span<const std::uint8_t> voids,
+                                const HorizonField& horizons, Executor& executor) {
+  const std::size_t n = horizons.texels();
+  if (normals.size() != n || voids.size() != n)
+    throw InvalidInput("sky view factor: normals, voids and horizons differ in size");
+  const DirectionTrig trig(horizons);
+  BigVector<float> svf(n);
+  executor.parallelFor(n, [&](std::size_t i0, std::size_t i1) {
+    for (std::size_t i = i0; i < i1; ++i)
+      svf[i] = texelSky(horizons, trig, normals[i], voids[i] != 0, i, [](int, float) {});
+  });
+  return svf;
+}
+
 BigVector<float> skyViewFactors(const Heightfield& field, const HorizonField& horizons,
                                 Executor& executor) {
   if (horizons.width() != field.width() || horizons.height() != field.height())
     throw InvalidInput("sky view factor: horizons and heightfield differ in size");
   const BigVector<Vec3> normals = computeNormals(field);
-  const DirectionTrig trig(horizons);
-  const auto voids = field.voidMask();
-  BigVector<float> svf(field.size());
-  executor.parallelFor(field.size(), [&](std::size_t i0, std::size_t i1) {
-    for (std::size_t i = i0; i < i1; ++i)
-      svf[i] = texelSky(horizons, trig, normals[i], voids[i] != 0, i, [](int, float) {});
-  });
-  return svf;
+  return skyViewFactors(normals, field.voidMask(), horizons, executor);
 }
 
 LightingGeometry LightingGeometry::window(int x0, int y0, int w, int h) const {

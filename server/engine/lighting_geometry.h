@@ -40,5 +40,9 @@ struct LightingGeometry {
 // indices and normal-table entries that it would not use (terralux-bake svf).
 BigVector<float> skyViewFactors(const Heightfield& field, const HorizonField& horizons,
                                 Executor& executor);
+// The same from the texels' unit normals and void mask (one each per texel of `horizons`):
+// for normals taken elsewhere, as a global raster's across its seam.
+BigVector<float> skyViewFactors(std::span<const Vec3> normals, std::span<const std::uint8_t> voids,
+                                const HorizonField& horizons, Executor& executor);
 
 }  // namespace terralux

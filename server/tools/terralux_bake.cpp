@@ -218,15 +218,19 @@ int run(const std::string& command, const Options& o) {
   HorizonField horizons = gridHorizons(*method, terrain, ho, o, pool);
   progress("horizons done in " + std::to_string(secondsSince(t0)) + " s");
   if (command == "svf") {
-    // Normals and the sky view factor only; a global raster padded by one column each side
-    // for the normals' neighbours, and cropped back.
-    // Two calls: `wraps ? wrapColumns(horizons, pad) : horizons` would copy unwrapped horizons.
-    const int pad = wraps ? 1 : 0;
-    const auto svf = wraps ? skyViewFactors(wrapColumns(f, pad), wrapColumns(horizons, pad), pool)
-                           : skyViewFactors(f, horizons, pool);
-    writeScalar(o, terrain,
-                cropColumns(std::span<const float>(svf.data(), svf.size()), w + 2 * pad, pad, w),
-                "sky_view_factor", 0, 1);
+    // Normals and the sky view factor only. A global raster's normals see across its seam:
+    // taken on the grid padded by a column each side and cropped back (the horizons, already
+    // swept around the globe, need no padding).
+    BigVector<float> svf;
+    if (wraps) {
+      const auto padded = computeNormals(wrapColumns(f, 1));
+      const auto normals = cropColumns(std::span<const Vec3>(padded.data(), padded.size()),
+                                       w + 2, 1, w);
+      svf = skyViewFactors(normals, f.voidMask(), horizons, pool);
+    } else {
+      svf = skyViewFactors(f, horizons, pool);
+    }
+    writeScalar(o, terrain, std::span<const float>(svf.data(), svf.size()), "sky_view_factor", 0, 1);
     progress("wrote " + out);
     return 0;
   }

@@ -452,3 +452,51 @@ TEST(Bake, GlobalRasterLightmapIsContinuousAcrossTheAntimeridian) {
         ASSERT_TRUE(std::isfinite(v) && v >= 0 && v < 3000) << v << " at row " << r << " column " << c;
       }
 }
+
+// The same scene's sky view factor (`svf`, which takes its normals across the seam and its
+// horizons from the sweep around the globe): either side of the antimeridian, the texels of
+// the same columns in the middle of the raster that does not wrap.
+TEST(Bake, GlobalRasterSkyViewFactorIsContinuousAcrossTheAntimeridian) {
+  using terralux::test::globeHeight;
+  using terralux::test::kGlobeWidth;
+  const fs::path dir = scratch();
+  constexpr int kMiddle = 200, kGlobeHeight = 400;
+  const double gt[6] = {-180, 0.1, 0, 90, 0, -0.1}, middleGt[6] = {170, 0.1, 0, 90, 0, -0.1};
+  writeDem(dir / "globe.tif", kGlobeWidth, kGlobeHeight, gt, 4326,
+           [](int c, int r) { return globeHeight(c, r); });
+  writeDem(dir / "middle.tif", kMiddle, kGlobeHeight, middleGt, 4326,
+           [](int c, int r) { return globeHeight((kGlobeWidth - kMiddle / 2 + c) % kGlobeWidth, r); });
+  std::vector<float> svf[2];
+  for (int i = 0; i < 2; ++i) {
+    const std::string name = i == 0 ? "globe" : "middle";
+    const BakeRun r = bake("svf --dem " + (dir / (name + ".tif")).string() + " --out " +
+                           (dir / (name + "_svf.tif")).string() +
+                           " --directions 4 --max-distance 100000 --latitude-tolerance 1"
+                           " --threads 2");
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_EQ(r.err.find("wraps east-west") != std::string::npos, i == 0) << r.err;
+    auto ds = open(dir / (name + "_svf.tif"));
+    ASSERT_TRUE(ds);
+    svf[i] = band(ds.get(), 1);
+  }
+  auto at = [](const std::vector<float>& v, int width, int c, int r) {
+    return v[static_cast<std::size_t>(r) * width + c];
+  };
+  double worst = 0, seam = 0;
+  for (int r = 0; r < kGlobeHeight; ++r) {
+    const double lat = 90 - 0.1 * (r + 0.5);
+    if (100 * 0.1 * 111195 * std::cos(lat * M_PI / 180) < 100000) continue;  // as above
+    for (int dc = -20; dc < 20; ++dc) {
+      const int c = (dc + kGlobeWidth) % kGlobeWidth;
+      const double g = at(svf[0], kGlobeWidth, c, r), m = at(svf[1], kMiddle, kMiddle / 2 + dc, r);
+      ASSERT_TRUE(std::isfinite(g)) << "column " << c << " row " << r;
+      worst = std::max(worst, std::fabs(g - m));
+    }
+    seam = std::max(seam, std::fabs(double(at(svf[0], kGlobeWidth, 0, r)) -
+                                    at(svf[0], kGlobeWidth, kGlobeWidth - 1, r)));
+  }
+  std::printf("sky view factor at the seam against the raster's middle: largest difference %.3g,"
+              " seam's columns apart by up to %.3g\n", worst, seam);
+  EXPECT_LT(worst, 1e-6);
+  EXPECT_GT(seam, 1e-5) << "the seam's columns see alike: the scene does not test it";
+}
