@@ -37,3 +37,8 @@ target_link_libraries(terralux_engine PUBLIC Threads::Threads PRIVATE terralux_w
 # (with it, the AVX-512 finish differed from the portable one in 14,647 of 142,008 values).
 set_source_files_properties(sweep_near_field.cpp PROPERTIES
   COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math;-ffp-contract=off")
+# The walks' portable builds against their AVX2 lanes (intrinsics, never fused): no
+# contraction either, so that a build with -march=native or x86-64-v3 (FMA everywhere) still
+# gives every build the same bits.
+set_source_files_properties(horizon_sweep.cpp sweep_radius.cpp sweep_walk_lanes.cpp
+  sweep_radius_lanes.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
