@@ -26,7 +26,7 @@ std::size_t sweepDirectionsSeeing(const Heightfield& field, std::span<const doub
                                   const SampleRect& dirty, Executor& executor);
 // The sweep's kernels: the best the CPU runs (AVX2 where it has it, and the finish in AVX-512
 // where it has that), AVX2 alone, or the portable build of the same source; all give the same
-// bits. For tests and benchmarks comparing them.
+// bits. For tests comparing them.
 enum class SweepKernels { kBest, kAvx2, kPortable };
 void useSweepKernels(SweepKernels kernels);
 bool sweepKernelsAreAvx2();    // whether the sweep runs its AVX2 kernels now

@@ -7,10 +7,10 @@
 // the upper convex hull (sweep_hull.h) of the samples seen so far; each sample is pushed and
 // popped at most once; where the CPU has AVX2, four neighbouring lines are walked at once,
 // one per vector lane (sweep_walk_lanes.cpp). A texel lies between two lines one cell apart:
-// its far field (beyond kNearSteps) is the blend of what the two lines see from its column,
-// by its distance to each, each from the texel's own height moved onto the line (exact on
-// planes); its near field, where half a cell sideways is a large change of azimuth, is
-// marched exactly along its own ray, parabola tops between kinks included
+// its far field (beyond the near march, sweepNearSteps) is the blend of what the two lines
+// see from its column, by its distance to each, each from the texel's own height moved onto
+// the line (exact on planes); its near field, where half a cell sideways is a large change
+// of azimuth, is marched exactly along its own ray, parabola tops between kinks included
 // (sweep_near_field.cpp).
 //
 // Curvature is exact: heights become h(s) - drop s^2, s increasing along the view; the best

@@ -263,7 +263,7 @@ void finishSweepRow(FinishKernel kernel, const float* grid, const float* fromBel
                          : kernel == FinishKernel::kAvx2 ? finishRowAvx2
                                                          : finishRowPortable;
   rowFinish(grid, fromBelow, fromAbove, na, nb, b, m, step, drop, stencil, farField, aBegin, aEnd,
-         best, out);
+            best, out);
 }
 
 }  // namespace terralux::detail

@@ -91,9 +91,9 @@ NearStencil cutAtEdge(const NearStencil& st, int b, int nb);
 // blended by the texel's distance to them; none when farField is false, where the stencil
 // is the whole ray), in the build given.
 enum class FinishKernel { kPortable, kAvx2, kAvx512 };
-void finishSweepRow(FinishKernel kernel, const float* grid, const float* fromBelow, const float* fromAbove,
-                    int na, int nb, int b, double m, double step, double drop,
-                    const NearStencil& stencil, bool farField, int aBegin, int aEnd,
+void finishSweepRow(FinishKernel kernel, const float* grid, const float* fromBelow,
+                    const float* fromAbove, int na, int nb, int b, double m, double step,
+                    double drop, const NearStencil& stencil, bool farField, int aBegin, int aEnd,
                     std::vector<float>& best, std::span<float> out);
 
 // The largest slope (z(d) - z0) / d - drop d over the open part of a ray between distances

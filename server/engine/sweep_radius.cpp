@@ -8,11 +8,11 @@ namespace {
 
 // As horizon_sweep.cpp's walk for one line, seeing only the points within `radius` metres
 // along the line. With n = nearSteps (the near march's steps), the window of column a,
-// columns a + n to a + radius / step, spans two blocks of `block` = floor(radius / step) - n columns: its near
-// part is the suffix of the block of a + n (a hull pushed as the walk goes, emptied at each
-// block), its far part a prefix of the next block (a hull of that block appended in
-// increasing s, whose farthest points are undone as they leave the window). Both exact, so
-// their best is.
+// columns a + n to a + radius / step, spans two blocks of `block` = floor(radius / step) - n
+// columns: its near part is the suffix of the block of a + n (a hull pushed as the walk
+// goes, emptied at each block), its far part a prefix of the next block (a hull of that block
+// appended in increasing s, whose farthest points are undone as they leave the window). Both
+// exact, so their best is.
 [[gnu::always_inline]] inline void walkLineLimited(const float* grid, int na, int nb, double m,
                                                    const ColumnTable& col, int nearSteps,
                                                    long k, double radius, double radiusSteps,
