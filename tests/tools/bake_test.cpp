@@ -387,6 +387,25 @@ TEST(Bake, BadArgumentsFailWithAClearMessage) {
 
 }  // namespace
 
+namespace {
+
+// The globe's northern 400 rows (globe.tif, wraps) and the 200 columns about its antimeridian
+// as a raster that does not wrap (middle.tif), in a fresh directory.
+constexpr int kMiddle = 200, kGlobeRows = 400;
+fs::path writeGlobeAndMiddle() {
+  using terralux::test::globeHeight;
+  using terralux::test::kGlobeWidth;
+  const fs::path dir = scratch();
+  const double gt[6] = {-180, 0.1, 0, 90, 0, -0.1}, middleGt[6] = {170, 0.1, 0, 90, 0, -0.1};
+  writeDem(dir / "globe.tif", kGlobeWidth, kGlobeRows, gt, 4326,
+           [](int c, int r) { return globeHeight(c, r); });
+  writeDem(dir / "middle.tif", kMiddle, kGlobeRows, middleGt, 4326,
+           [](int c, int r) { return globeHeight((kGlobeWidth - kMiddle / 2 + c) % kGlobeWidth, r); });
+  return dir;
+}
+
+}  // namespace
+
 // A global raster (globe_terrain.h, 0.1 degree, longitudes -180 to 180) closes east-west:
 // lightmap texels either side of the antimeridian are those of the same columns in the middle
 // of a raster that does not wrap (the globe's 200 columns from 170 E to 170 W, contiguous), and
@@ -399,15 +418,8 @@ TEST(Bake, BadArgumentsFailWithAClearMessage) {
 // nearer the pole the sun's own ray (80 degrees) runs along its row for thousands of columns,
 // past the middle raster's edges, and sees the mountains at 89.6 N that only the globe has.
 TEST(Bake, GlobalRasterLightmapIsContinuousAcrossTheAntimeridian) {
-  using terralux::test::globeHeight;
   using terralux::test::kGlobeWidth;
-  const fs::path dir = scratch();
-  constexpr int kMiddle = 200, kGlobeHeight = 400;
-  const double gt[6] = {-180, 0.1, 0, 90, 0, -0.1}, middleGt[6] = {170, 0.1, 0, 90, 0, -0.1};
-  writeDem(dir / "globe.tif", kGlobeWidth, kGlobeHeight, gt, 4326,
-           [](int c, int r) { return globeHeight(c, r); });
-  writeDem(dir / "middle.tif", kMiddle, kGlobeHeight, middleGt, 4326,
-           [](int c, int r) { return globeHeight((kGlobeWidth - kMiddle / 2 + c) % kGlobeWidth, r); });
+  const fs::path dir = writeGlobeAndMiddle();
   std::vector<std::vector<float>> light[2];
   for (int i = 0; i < 2; ++i) {
     const std::string name = i == 0 ? "globe" : "middle";
@@ -426,7 +438,7 @@ TEST(Bake, GlobalRasterLightmapIsContinuousAcrossTheAntimeridian) {
   };
   double worst = 0, seam = 0;
   for (int b = 0; b < 3; ++b)
-    for (int r = 0; r < kGlobeHeight; ++r) {
+    for (int r = 0; r < kGlobeRows; ++r) {
       const double lat = 90 - 0.1 * (r + 0.5);
       const bool held = 100 * 0.1 * 111195 * std::cos(lat * M_PI / 180) >= 100000;
       for (int dc = -20; dc < 20 && held; ++dc) {
@@ -445,7 +457,7 @@ TEST(Bake, GlobalRasterLightmapIsContinuousAcrossTheAntimeridian) {
   EXPECT_GT(seam, 1.0) << "the seam's columns are lit alike: the scene does not test it";
   // The row at 89.95 N (and the last, 50.05 N), every column: finite, within what sun and sky
   // can give.
-  for (int r : {0, kGlobeHeight - 1})
+  for (int r : {0, kGlobeRows - 1})
     for (int b = 0; b < 3; ++b)
       for (int c = 0; c < kGlobeWidth; ++c) {
         const float v = at(light[0][b], kGlobeWidth, c, r);
@@ -457,15 +469,8 @@ TEST(Bake, GlobalRasterLightmapIsContinuousAcrossTheAntimeridian) {
 // horizons from the sweep around the globe): either side of the antimeridian, the texels of
 // the same columns in the middle of the raster that does not wrap.
 TEST(Bake, GlobalRasterSkyViewFactorIsContinuousAcrossTheAntimeridian) {
-  using terralux::test::globeHeight;
   using terralux::test::kGlobeWidth;
-  const fs::path dir = scratch();
-  constexpr int kMiddle = 200, kGlobeHeight = 400;
-  const double gt[6] = {-180, 0.1, 0, 90, 0, -0.1}, middleGt[6] = {170, 0.1, 0, 90, 0, -0.1};
-  writeDem(dir / "globe.tif", kGlobeWidth, kGlobeHeight, gt, 4326,
-           [](int c, int r) { return globeHeight(c, r); });
-  writeDem(dir / "middle.tif", kMiddle, kGlobeHeight, middleGt, 4326,
-           [](int c, int r) { return globeHeight((kGlobeWidth - kMiddle / 2 + c) % kGlobeWidth, r); });
+  const fs::path dir = writeGlobeAndMiddle();
   std::vector<float> svf[2];
   for (int i = 0; i < 2; ++i) {
     const std::string name = i == 0 ? "globe" : "middle";
@@ -483,7 +488,7 @@ TEST(Bake, GlobalRasterSkyViewFactorIsContinuousAcrossTheAntimeridian) {
     return v[static_cast<std::size_t>(r) * width + c];
   };
   double worst = 0, seam = 0;
-  for (int r = 0; r < kGlobeHeight; ++r) {
+  for (int r = 0; r < kGlobeRows; ++r) {
     const double lat = 90 - 0.1 * (r + 0.5);
     if (100 * 0.1 * 111195 * std::cos(lat * M_PI / 180) < 100000) continue;  // as above
     for (int dc = -20; dc < 20; ++dc) {
