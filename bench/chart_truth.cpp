@@ -61,9 +61,12 @@ Truth groundTruth(const Heightfield& f, Executor& pool) {
   HorizonOptions o;
   const auto normals = computeNormals(f);
   pool.parallelFor(n, [&](std::size_t b, std::size_t e) {
-    std::mt19937 rng(static_cast<unsigned>(b));
     std::uniform_real_distribution<double> u(0, 1);
     for (std::size_t i = b; i < e; ++i) {
+      // Seeded per texel: the truth is then the same whatever the pool's chunks (seeded per
+      // chunk, it moved with the thread count and the chunking: the chart's SVF errors
+      // moved by about 4 % when ThreadPool's chunks became guided).
+      std::mt19937 rng(static_cast<unsigned>(i));
       const Texel p = t.points[i];
       for (int k = 0; k < kTruthDirections; ++k)
         t.horizon[i * kTruthDirections + k] =
