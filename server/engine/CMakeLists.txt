@@ -5,6 +5,7 @@ add_library(terralux_engine
   horizon.cpp
   horizon_scan.cpp
   horizon_sweep.cpp
+  sweep_layout.cpp
   sweep_radius.cpp
   sweep_near_field.cpp
   sweep_walk_lanes.cpp
