@@ -404,6 +404,24 @@ fs::path writeGlobeAndMiddle() {
   return dir;
 }
 
+// `command` with `options` baked on both rasters of writeGlobeAndMiddle: the first `bands`
+// bands of each output into out[0] (the globe, which says it wraps) and out[1] (the middle).
+void bakeGlobeAndMiddle(const fs::path& dir, const std::string& command,
+                        const std::string& options, int bands,
+                        std::vector<std::vector<float>> (&out)[2]) {
+  for (int i = 0; i < 2; ++i) {
+    const std::string name = i == 0 ? "globe" : "middle";
+    const fs::path written = dir / (name + "_" + command + ".tif");
+    const BakeRun r = bake(command + " --dem " + (dir / (name + ".tif")).string() + " --out " +
+                           written.string() + " " + options);
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_EQ(r.err.find("wraps east-west") != std::string::npos, i == 0) << r.err;
+    auto ds = open(written);
+    ASSERT_TRUE(ds);
+    for (int b = 1; b <= bands; ++b) out[i].push_back(band(ds.get(), b));
+  }
+}
+
 }  // namespace
 
 // A global raster (globe_terrain.h, 0.1 degree, longitudes -180 to 180) closes east-west:
@@ -421,18 +439,11 @@ TEST(Bake, GlobalRasterLightmapIsContinuousAcrossTheAntimeridian) {
   using terralux::test::kGlobeWidth;
   const fs::path dir = writeGlobeAndMiddle();
   std::vector<std::vector<float>> light[2];
-  for (int i = 0; i < 2; ++i) {
-    const std::string name = i == 0 ? "globe" : "middle";
-    const BakeRun r = bake("lightmap --dem " + (dir / (name + ".tif")).string() + " --out " +
-                           (dir / (name + "_lm.tif")).string() +
-                           " --directions 4 --max-distance 100000 --latitude-tolerance 1"
-                           " --sun 80,15 --sky uniform --threads 2");
-    ASSERT_EQ(r.status, 0) << r.err;
-    EXPECT_EQ(r.err.find("wraps east-west") != std::string::npos, i == 0) << r.err;
-    auto ds = open(dir / (name + "_lm.tif"));
-    ASSERT_TRUE(ds);
-    for (int b = 1; b <= 3; ++b) light[i].push_back(band(ds.get(), b));
-  }
+  bakeGlobeAndMiddle(dir, "lightmap",
+                     "--directions 4 --max-distance 100000 --latitude-tolerance 1"
+                     " --sun 80,15 --sky uniform --threads 2",
+                     3, light);
+  ASSERT_FALSE(HasFatalFailure());
   auto at = [](const std::vector<float>& v, int width, int c, int r) {
     return v[static_cast<std::size_t>(r) * width + c];
   };
@@ -471,19 +482,12 @@ TEST(Bake, GlobalRasterLightmapIsContinuousAcrossTheAntimeridian) {
 TEST(Bake, GlobalRasterSkyViewFactorIsContinuousAcrossTheAntimeridian) {
   using terralux::test::kGlobeWidth;
   const fs::path dir = writeGlobeAndMiddle();
-  std::vector<float> svf[2];
-  for (int i = 0; i < 2; ++i) {
-    const std::string name = i == 0 ? "globe" : "middle";
-    const BakeRun r = bake("svf --dem " + (dir / (name + ".tif")).string() + " --out " +
-                           (dir / (name + "_svf.tif")).string() +
-                           " --directions 4 --max-distance 100000 --latitude-tolerance 1"
-                           " --threads 2");
-    ASSERT_EQ(r.status, 0) << r.err;
-    EXPECT_EQ(r.err.find("wraps east-west") != std::string::npos, i == 0) << r.err;
-    auto ds = open(dir / (name + "_svf.tif"));
-    ASSERT_TRUE(ds);
-    svf[i] = band(ds.get(), 1);
-  }
+  std::vector<std::vector<float>> bands[2];
+  bakeGlobeAndMiddle(dir, "svf",
+                     "--directions 4 --max-distance 100000 --latitude-tolerance 1 --threads 2", 1,
+                     bands);
+  ASSERT_FALSE(HasFatalFailure());
+  const std::vector<float>* svf[2] = {&bands[0][0], &bands[1][0]};
   auto at = [](const std::vector<float>& v, int width, int c, int r) {
     return v[static_cast<std::size_t>(r) * width + c];
   };
@@ -493,12 +497,13 @@ TEST(Bake, GlobalRasterSkyViewFactorIsContinuousAcrossTheAntimeridian) {
     if (100 * 0.1 * 111195 * std::cos(lat * M_PI / 180) < 100000) continue;  // as above
     for (int dc = -20; dc < 20; ++dc) {
       const int c = (dc + kGlobeWidth) % kGlobeWidth;
-      const double g = at(svf[0], kGlobeWidth, c, r), m = at(svf[1], kMiddle, kMiddle / 2 + dc, r);
+      const double g = at(*svf[0], kGlobeWidth, c, r);
+      const double m = at(*svf[1], kMiddle, kMiddle / 2 + dc, r);
       ASSERT_TRUE(std::isfinite(g)) << "column " << c << " row " << r;
       worst = std::max(worst, std::fabs(g - m));
     }
-    seam = std::max(seam, std::fabs(double(at(svf[0], kGlobeWidth, 0, r)) -
-                                    at(svf[0], kGlobeWidth, kGlobeWidth - 1, r)));
+    seam = std::max(seam, std::fabs(double(at(*svf[0], kGlobeWidth, 0, r)) -
+                                    at(*svf[0], kGlobeWidth, kGlobeWidth - 1, r)));
   }
   std::printf("sky view factor at the seam against the raster's middle: largest difference %.3g,"
               " seam's columns apart by up to %.3g\n", worst, seam);
