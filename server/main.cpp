@@ -17,6 +17,7 @@
 #include <unistd.h>
 
 #include "engine/terrain_generator.h"
+#include "service/listener.h"
 #include "service/redis_leases.h"
 #include "service/tile_service.h"
 #include "options.h"
@@ -78,6 +79,13 @@ const std::vector<Option>& specs() {
       Option("max-unary-per-client", "N", "GetLightmap and GetHorizonTile calls one client (peer "
                                           "address) may have waiting for a worker at once")
           .integer(1, 1 << 16).byDefault(service::ServiceLimits{}.max_unary_per_client),
+      Option("max-connections", "N", "connections open at once, at most (default: as many as "
+                                     "the descriptor limit leaves room for); more are closed "
+                                     "at once")
+          .integer(1, 1 << 24),
+      Option("idle-timeout", "S", "a connection that has sent nothing (no HTTP/2 preface) for S "
+                                  "seconds is closed, and one with no calls for 6 S")
+          .integer(1, 3600).byDefault(5),
       Option("help", "", "show this help"),
   };
   return s;
@@ -191,7 +199,8 @@ class SignalWatcher {
 
 int run(const Options& o) {
   SignalWatcher signals;
-  const std::string listen = o.text("listen");
+  // Bound first: a port in use is said before minutes of loading terrains, not after.
+  service::Listener listener(o.text("listen"));
   service::TerrainOptions terrainOptions;
   terrainOptions.tile_size = static_cast<int>(o.integer("tile-size"));
   terrainOptions.directions = static_cast<int>(o.integer("directions"));
@@ -282,24 +291,39 @@ int run(const Options& o) {
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;
-  int port = 0;
-  builder.AddListeningPort(listen, credentials(o), &port);
+  // Connections come from our own listener (listener.h), which keeps descriptors below the
+  // cap; silent and idle ones are closed by gRPC within seconds, so that they free theirs.
+  const int idleMs = static_cast<int>(o.integer("idle-timeout")) * 1000;
+  builder.AddChannelArgument(GRPC_ARG_SERVER_HANDSHAKE_TIMEOUT_MS, idleMs);
+  builder.AddChannelArgument(GRPC_ARG_MAX_CONNECTION_IDLE_MS, 6 * idleMs);
+  builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_TIME_MS, 60000);
+  builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_TIMEOUT_MS, 20000);
+  auto acceptor = builder.experimental().AddExternalConnectionAcceptor(
+      grpc::ServerBuilder::experimental_type::ExternalConnectionType::FROM_FD, credentials(o));
   builder.RegisterService(&tiles);
   builder.SetMaxSendMessageSize(64 << 20);
   std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
-  if (!server || port == 0) {
-    std::fprintf(stderr, "terralux-server: error: cannot listen on %s\n", listen.c_str());
+  if (!server) {
+    std::fprintf(stderr, "terralux-server: error: cannot start the gRPC server\n");
     return 1;
   }
-  const std::string host = listen.substr(0, listen.rfind(':'));
-  std::fprintf(stderr, "terralux-server: listening on %s:%d, %d workers, cache %zu MiB\n",
-               host.c_str(), port, pool.workers(), cacheMb);
+  const int limit = service::descriptorLimit();
+  int cap = service::defaultDescriptorCap(limit);
+  if (o.has("max-connections"))
+    cap = static_cast<int>(std::min<std::int64_t>(cap, service::openDescriptors() +
+                                                           o.integer("max-connections")));
+  listener.setCap(cap);
+  listener.start(std::move(acceptor));
+  std::fprintf(stderr, "terralux-server: listening on %s:%d, %d workers, cache %zu MiB, "
+               "descriptors up to %d of %d\n",
+               listener.host().c_str(), listener.port(), pool.workers(), cacheMb, cap, limit);
 
   // From now on SIGTERM / SIGINT stop accepting calls, let streams in flight finish for up
   // to 8 s (then they end with UNAVAILABLE; clients retry elsewhere), cut unary calls off at
   // 10 s, and exit.
   signals.serving([&](int sig) {
     std::fprintf(stderr, "terralux-server: signal %d, shutting down\n", sig);
+    listener.stop();
     tiles.beginShutdown(std::chrono::seconds(8));
     server->Shutdown(std::chrono::system_clock::now() + std::chrono::seconds(10));
   });

@@ -24,6 +24,7 @@ add_library(terralux_service
   request_log.cpp
   request_translation.cpp
   sky_table.cpp
+  listener.cpp
 )
 target_include_directories(terralux_service PUBLIC ${PROJECT_SOURCE_DIR}/server)
 target_link_libraries(terralux_service PUBLIC terralux_geo terralux_proto

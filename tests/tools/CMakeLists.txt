@@ -101,3 +101,9 @@ add_test(NAME replicas_redis
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/replicas_redis_test.sh $<TARGET_FILE:terralux-server>
           $<TARGET_FILE:terralux> $<TARGET_FILE:terralux-bake>)
 set_tests_properties(replicas_redis PROPERTIES LABELS tools TIMEOUT 120 SKIP_RETURN_CODE 77)
+
+# Descriptors exhausted by silent connections, then freed: the server accepts again.
+add_test(NAME descriptors
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/descriptors_test.sh $<TARGET_FILE:terralux-server>
+          ${PROJECT_BINARY_DIR}/client/python)
+set_tests_properties(descriptors PROPERTIES LABELS tools TIMEOUT 60)
