@@ -79,6 +79,10 @@ const std::vector<Option>& specs() {
       Option("max-unary-per-client", "N", "GetLightmap and GetHorizonTile calls one client (peer "
                                           "address) may have waiting for a worker at once")
           .integer(1, 1 << 16).byDefault(service::ServiceLimits{}.max_unary_per_client),
+      Option("memory-budget-mb", "M", "memory that calls in progress may hold together (replies "
+                                      "being made or waiting for slow readers), every client's; "
+                                      "calls past it are refused")
+          .integer(16, 1 << 22).byDefault(static_cast<std::int64_t>(service::ServiceLimits{}.memory_budget_bytes >> 20)),
       Option("max-connections", "N", "connections open at once, at most (default: as many as "
                                      "the descriptor limit leaves room for); more are closed "
                                      "at once")
@@ -214,6 +218,7 @@ int run(const Options& o) {
   limits.max_stream_tiles = static_cast<int>(o.integer("max-stream-tiles"));
   limits.max_streams_per_client = static_cast<int>(o.integer("max-streams-per-client"));
   limits.max_unary_per_client = static_cast<int>(o.integer("max-unary-per-client"));
+  limits.memory_budget_bytes = static_cast<std::size_t>(o.integer("memory-budget-mb")) << 20;
   char hostName[256] = "terralux";
   gethostname(hostName, sizeof hostName - 1);
   limits.replica = o.text("replica-name", hostName);

@@ -25,6 +25,8 @@ add_library(terralux_service
   request_translation.cpp
   sky_table.cpp
   listener.cpp
+  memory_budget.cpp
+  call_bounds.cpp
 )
 target_include_directories(terralux_service PUBLIC ${PROJECT_SOURCE_DIR}/server)
 target_link_libraries(terralux_service PUBLIC terralux_geo terralux_proto

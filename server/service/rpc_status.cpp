@@ -29,7 +29,10 @@ grpc::Status failedTile(const std::exception& e, std::uint64_t id, std::string& 
 }
 
 grpc::Status checkSize(const google::protobuf::Message& reply, std::size_t limit) {
-  const std::size_t bytes = reply.ByteSizeLong();
+  return checkSize(reply.ByteSizeLong(), limit);
+}
+
+grpc::Status checkSize(std::size_t bytes, std::size_t limit) {
   if (bytes <= limit) return grpc::Status::OK;
   return {grpc::StatusCode::RESOURCE_EXHAUSTED,
           "the reply would be " + std::to_string(bytes) + " bytes, over the message limit of " +

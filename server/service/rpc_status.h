@@ -29,12 +29,16 @@ grpc::Status failedTile(const std::exception& e, std::uint64_t id, std::string& 
 // RESOURCE_EXHAUSTED when a reply would not fit in one message: said to the client and logged
 // as what it is, rather than failing inside gRPC after the handler returned OK.
 grpc::Status checkSize(const google::protobuf::Message& reply, std::size_t limit);
+// The same before any work, for a reply that will take `bytes` (call_bounds.h).
+grpc::Status checkSize(std::size_t bytes, std::size_t limit);
 
 // Looks up the terrain and checks the tile; a non-OK status names the problem.
 grpc::Status checkTile(const TerrainRegistry& terrains, const std::string& name,
                        const v1::TileId& tile, const ServedTerrain** out);
 
 // The client of a call: its peer address without the port ("ipv4:10.0.0.7", "ipv6:[::1]").
+// Limits count per client; the workers take turns per client, then per connection within
+// it (context.peer(), with the port).
 std::string clientOf(const grpc::ServerContextBase& context);
 
 // A stream refused before it started.

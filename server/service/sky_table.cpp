@@ -67,12 +67,12 @@ void fillSectors(const SkySectorTable& table, int entries, v1::SkyState& state) 
 
 }  // namespace
 
-grpc::Status fillSkyTable(const TerrainRegistry& terrains, int maxSteps, std::size_t maxBytes,
-                          const v1::GetSkyTableRequest& request, v1::SkyTable* out) {
+grpc::Status checkSkyTable(const TerrainRegistry& terrains, int maxSteps, std::size_t maxBytes,
+                           const v1::GetSkyTableRequest& request, std::size_t* replyBytes) {
   const ServedTerrain* terrain = terrains.find(request.terrain());
   if (!terrain)
     return {grpc::StatusCode::NOT_FOUND, "unknown terrain '" + shownName(request.terrain()) + "'"};
-  const int entries = request.entries() == 0 ? 65 : request.entries();
+  const long entries = request.entries() == 0 ? 65 : request.entries();
   if (entries < 2 || entries > SkySectorTable::kEntries)
     return invalid("entries must be in [2, 1024] (0: 65)");
   if (request.steps() < 0) return invalid("steps must be >= 0");
@@ -80,6 +80,31 @@ grpc::Status fillSkyTable(const TerrainRegistry& terrains, int maxSteps, std::si
     return {grpc::StatusCode::RESOURCE_EXHAUSTED, "steps " + std::to_string(request.steps()) +
                                                       " over the limit of " +
                                                       std::to_string(maxSteps)};
+  const long states = static_cast<long>(request.steps()) + 1, d = terrain->directions();
+  if (states * d > kMaxSkySectorTables)
+    return {grpc::StatusCode::RESOURCE_EXHAUSTED,
+            std::to_string(states) + " states of " + std::to_string(d) +
+                " directions are " + std::to_string(states * d) +
+                " sector tables, over the limit of " + std::to_string(kMaxSkySectorTables) +
+                " a call; ask for fewer steps"};
+  // Each state: its sectors (packed floats) and a few scalars; the table: a header.
+  const std::size_t bytes =
+      static_cast<std::size_t>(states) * (static_cast<std::size_t>(d) * entries * 6 * 4 + 96) + 256;
+  if (bytes > maxBytes)
+    return {grpc::StatusCode::RESOURCE_EXHAUSTED,
+            "the reply would be about " + std::to_string(bytes) +
+                " bytes, over the message limit of " + std::to_string(maxBytes) +
+                "; ask for fewer steps or entries"};
+  if (replyBytes) *replyBytes = bytes;
+  return grpc::Status::OK;
+}
+
+grpc::Status fillSkyTable(const TerrainRegistry& terrains, int maxSteps, std::size_t maxBytes,
+                          const v1::GetSkyTableRequest& request, v1::SkyTable* out) {
+  if (grpc::Status s = checkSkyTable(terrains, maxSteps, maxBytes, request, nullptr); !s.ok())
+    return s;
+  const ServedTerrain* terrain = terrains.find(request.terrain());
+  const int entries = request.entries() == 0 ? 65 : request.entries();
   LightingParams params;
   std::vector<StateSun> suns;
   try {

@@ -8,6 +8,7 @@
 #include <tuple>
 
 #include "geo/sun_position.h"
+#include "service/call_bounds.h"
 #include "service/horizon_tile.h"
 #include "service/rpc_status.h"
 #include "service/stream_reactor.h"
@@ -111,13 +112,15 @@ class TileService::TileStream final : public StreamReactor<Reply>, public OpenSt
   using Base = StreamReactor<Reply>;
   using Base::end, Base::write, Base::finish, Base::mutex_, Base::ending_, Base::writing_,
       Base::finished_, Base::written_;
+  // replyBytes: the most one of its replies takes (call_bounds.h), for the memory budget.
   TileStream(TileService& service, grpc::CallbackServerContext* context, std::uint64_t id,
              Clock::time_point t0, const char* rpc, const std::string& terrainName,
-             std::size_t count, Make make)
+             std::size_t count, std::size_t replyBytes, Make make)
       : service_(service), id_(id), t0_(t0), rpc_(rpc), terrainName_(terrainName),
-        client_(clientOf(*context)), count_(count), make_(std::move(make)),
+        client_(clientOf(*context)), connection_(context->peer()), count_(count), make_(std::move(make)),
         window_(2 * static_cast<std::size_t>(std::max(1, service.workers_.workers()))) {
-    const grpc::Status s = service_.openStream(*context, slot_);
+    grpc::Status s = service_.openStream(*context, slot_);
+    if (s.ok()) s = service_.reserve(streamBytes(replyBytes, window_), held_);
     {
       std::lock_guard lock(service_.streamsMutex_);
       service_.open_.insert(this);
@@ -177,7 +180,7 @@ class TileService::TileStream final : public StreamReactor<Reply>, public OpenSt
            "the server is shutting down; " + std::to_string(written_) + " of " +
                std::to_string(count_) + " tiles were sent"});
     while (!ending_ && next_ < count_ && outstanding_ + done_.size() < window_) {
-      if (!service_.workers_.submit([this, i = next_] { run(i); }, client_, id_)) {
+      if (!service_.workers_.submit([this, i = next_] { run(i); }, client_, id_, connection_)) {
         end(kShuttingDown);
         break;
       }
@@ -208,11 +211,12 @@ class TileService::TileStream final : public StreamReactor<Reply>, public OpenSt
   const std::uint64_t id_;
   const Clock::time_point t0_;
   const char* rpc_;
-  const std::string terrainName_, client_;
+  const std::string terrainName_, client_, connection_;  // connection_: the worker pool's flow
   const std::size_t count_;
   const Make make_;
   const std::size_t window_;
   std::optional<Slot> slot_;
+  std::optional<MemoryBudget::Reservation> held_;  // until OnDone
   std::size_t next_ = 0;               // guarded by mutex_: the next job to queue
   int outstanding_ = 0;                // guarded by mutex_: jobs queued or running
   std::deque<Reply> done_;             // guarded by mutex_: finished, not yet written
@@ -233,11 +237,17 @@ grpc::ServerWriteReactor<v1::LightmapTile>* TileService::StreamLightmaps(
     log_.write({"StreamLightmaps", request->terrain(), 0, status, since(t0), requestId, ""});
     return new Refused<v1::LightmapTile>(status);
   }
+  const std::size_t reply = lightmapReplyBytes(largestTileSamples(*terrain), tileRequest.encoding);
+  if (tileRequest.encoding != TileEncoding::kExr)
+    if (const grpc::Status s = checkSize(reply, limits_.max_message_bytes); !s.ok()) {
+      log_.write({"StreamLightmaps", request->terrain(), 0, s, since(t0), requestId, ""});
+      return new Refused<v1::LightmapTile>(s);
+    }
   auto shared = std::make_shared<const std::pair<TileRequest, std::vector<TileJob>>>(
       std::move(tileRequest), std::move(jobs));
   const std::size_t count = shared->second.size();
   return new TileStream<v1::LightmapTile>(
-      *this, context, requestId, t0, "StreamLightmaps", request->terrain(), count,
+      *this, context, requestId, t0, "StreamLightmaps", request->terrain(), count, reply,
       [this, terrain, shared](std::size_t i, v1::LightmapTile& tile) {
         computeTile(*terrain, cache_, shared->first, shared->second[i], limits_.replica, tile);
       });
@@ -263,6 +273,12 @@ grpc::ServerWriteReactor<v1::HorizonTile>* TileService::StreamHorizonTiles(
                        ") of level " + std::to_string(t.level()) + " is asked for twice");
   }
   if (status.ok() && shuttingDown_) status = kShuttingDown;
+  std::size_t reply = 0;
+  if (status.ok()) {
+    reply = horizonReplyBytes(largestTileSamples(*terrain), terrain->directions(),
+                              request->half_float(), request->with_elevation());
+    status = checkSize(reply, limits_.max_message_bytes);
+  }
   if (!status.ok()) {
     log_.write({"StreamHorizonTiles", request->terrain(), 0, status, since(t0), requestId, ""});
     return new Refused<v1::HorizonTile>(status);
@@ -270,7 +286,7 @@ grpc::ServerWriteReactor<v1::HorizonTile>* TileService::StreamHorizonTiles(
   auto asked = std::make_shared<const v1::StreamHorizonTilesRequest>(*request);
   return new TileStream<v1::HorizonTile>(
       *this, context, requestId, t0, "StreamHorizonTiles", request->terrain(),
-      static_cast<std::size_t>(request->tiles_size()),
+      static_cast<std::size_t>(request->tiles_size()), reply,
       [this, terrain, asked](std::size_t i, v1::HorizonTile& tile) {
         v1::GetHorizonTileRequest one;
         one.set_terrain(asked->terrain());

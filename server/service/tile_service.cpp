@@ -9,8 +9,10 @@
 #include <memory>
 #include <mutex>
 
+#include "engine/sky.h"
 #include "engine/window_lighting.h"
 #include "geo/sun_position.h"
+#include "service/call_bounds.h"
 #include "service/horizon_tile.h"
 #include "service/rpc_status.h"
 #include "service/sky_table.h"
@@ -62,7 +64,14 @@ grpc::ServerUnaryReactor* answered(grpc::CallbackServerContext* context, const g
 TileService::TileService(TerrainRegistry& terrains, GeometryCache& cache,
                          WorkerPool& workers, ServiceLimits limits, RequestLog::Sink log)
     : terrains_(terrains), cache_(cache), workers_(workers), limits_(limits),
-      log_(std::move(log)) {}
+      memory_(limits.memory_budget_bytes), log_(std::move(log)) {}
+
+grpc::Status TileService::reserve(std::size_t bytes,
+                                  std::optional<MemoryBudget::Reservation>& held) {
+  held = memory_.reserve(bytes);
+  if (held) return grpc::Status::OK;
+  return {grpc::StatusCode::RESOURCE_EXHAUSTED, memory_.refusal(bytes)};
+}
 
 grpc::ServerUnaryReactor* TileService::ListTerrains(grpc::CallbackServerContext* context,
                                                     const v1::ListTerrainsRequest*,
@@ -95,11 +104,13 @@ class TileService::UnaryJob final : public grpc::ServerUnaryReactor {
  public:
   using Work = std::function<grpc::Status(std::uint64_t id, std::string& detail)>;
   UnaryJob(TileService& service, grpc::CallbackServerContext* context, const char* rpc,
-           std::string terrain, std::uint64_t id, Work work)
+           std::string terrain, std::uint64_t id, std::size_t bytes, Work work)
       : service_(service), context_(context), rpc_(rpc), terrain_(std::move(terrain)), id_(id),
         t0_(Clock::now()), work_(std::move(work)) {
     grpc::Status s = service_.openUnary(*context_, slot_);
-    if (s.ok() && !service_.workers_.trySubmit([this] { run(); }, clientOf(*context_), id_))
+    if (s.ok()) s = service_.reserve(bytes, held_);
+    if (s.ok() && !service_.workers_.trySubmit([this] { run(); }, clientOf(*context_), id_,
+                                                context_->peer()))
       s = {grpc::StatusCode::RESOURCE_EXHAUSTED,
            "the server's work queue is full; try again later"};
     if (!s.ok()) end(s);
@@ -122,7 +133,16 @@ class TileService::UnaryJob final : public grpc::ServerUnaryReactor {
       ++service_.dropped_;
       return end({grpc::StatusCode::DEADLINE_EXCEEDED, "the deadline passed in the queue"});
     }
-    const grpc::Status s = work_(id_, detail_);
+    grpc::Status s;
+    try {
+      s = work_(id_, detail_);
+    } catch (const std::bad_alloc&) {
+      detail_ = "out of memory";
+      s = {grpc::StatusCode::RESOURCE_EXHAUSTED,
+           "the server ran out of memory for this call (request " + std::to_string(id_) + ")"};
+    } catch (const std::exception& e) {
+      s = failedTile(e, id_, detail_);
+    }
     if (context_->IsCancelled()) ++service_.abandoned_;
     end(s);
   }
@@ -140,12 +160,14 @@ class TileService::UnaryJob final : public grpc::ServerUnaryReactor {
   Work work_;
   std::string detail_;
   std::optional<Slot> slot_;
+  // Until gRPC is done with the reply (OnDone), not only until the work is.
+  std::optional<MemoryBudget::Reservation> held_;
 };
 
 grpc::ServerUnaryReactor* TileService::onWorker(grpc::CallbackServerContext* context,
                                                 const char* rpc, const std::string& terrain,
-                                                UnaryJob::Work work) {
-  return new UnaryJob(*this, context, rpc, terrain, log_.nextId(), std::move(work));
+                                                std::size_t bytes, UnaryJob::Work work) {
+  return new UnaryJob(*this, context, rpc, terrain, log_.nextId(), bytes, std::move(work));
 }
 
 grpc::ServerUnaryReactor* TileService::refused(grpc::CallbackServerContext* context,
@@ -168,8 +190,14 @@ grpc::ServerUnaryReactor* TileService::GetLightmap(grpc::CallbackServerContext* 
       s = invalid(e.what());
     }
   }
+  std::size_t reply = 0;
+  if (s.ok()) {
+    const v1::TileId& t = request->tile();
+    reply = lightmapReplyBytes(tileSamples(*terrain, t.level(), t.x(), t.y()), tileRequest.encoding);
+    if (tileRequest.encoding != TileEncoding::kExr) s = checkSize(reply, limits_.max_message_bytes);
+  }
   if (!s.ok()) return refused(context, "GetLightmap", request->terrain(), s);
-  return onWorker(context, "GetLightmap", request->terrain(),
+  return onWorker(context, "GetLightmap", request->terrain(), unaryLightmapBytes(*terrain, reply),
                   [=, this](std::uint64_t id, std::string& detail) -> grpc::Status {
     const v1::TileId& tile = request->tile();
     const TileJob job = jobFor(*terrain, {tile.level(), tile.x(), tile.y()}, 0,
@@ -190,9 +218,16 @@ grpc::ServerUnaryReactor* TileService::GetHorizonTile(grpc::CallbackServerContex
                                                       const v1::GetHorizonTileRequest* request,
                                                       v1::HorizonTile* response) {
   const ServedTerrain* terrain = nullptr;
-  const grpc::Status s = checkTile(terrains_, request->terrain(), request->tile(), &terrain);
+  grpc::Status s = checkTile(terrains_, request->terrain(), request->tile(), &terrain);
+  std::size_t reply = 0;
+  if (s.ok()) {
+    const v1::TileId& t = request->tile();
+    reply = horizonReplyBytes(tileSamples(*terrain, t.level(), t.x(), t.y()),
+                              terrain->directions(), request->half_float(), false);
+    s = checkSize(reply, limits_.max_message_bytes);
+  }
   if (!s.ok()) return refused(context, "GetHorizonTile", request->terrain(), s);
-  return onWorker(context, "GetHorizonTile", request->terrain(),
+  return onWorker(context, "GetHorizonTile", request->terrain(), unaryReplyBytes(reply),
                   [=, this](std::uint64_t id, std::string& detail) -> grpc::Status {
     try {
       fillHorizonTile(cache_, *terrain, *request, response);
@@ -207,27 +242,38 @@ grpc::ServerUnaryReactor* TileService::GetHorizonTile(grpc::CallbackServerContex
 grpc::ServerUnaryReactor* TileService::GetSkyTable(grpc::CallbackServerContext* context,
                                                    const v1::GetSkyTableRequest* request,
                                                    v1::SkyTable* response) {
-  return onWorker(context, "GetSkyTable", request->terrain(),
+  std::size_t reply = 0;
+  const grpc::Status s =
+      checkSkyTable(terrains_, limits_.max_steps, limits_.max_message_bytes, *request, &reply);
+  if (!s.ok()) return refused(context, "GetSkyTable", request->terrain(), s);
+  // The reply, and the engine's whole table of one state at a time.
+  const std::size_t table = static_cast<std::size_t>(terrains_.find(request->terrain())->directions()) *
+                            SkySectorTable::kEntries * 6 * sizeof(float);
+  return onWorker(context, "GetSkyTable", request->terrain(), unaryReplyBytes(reply) + table,
                   [=, this](std::uint64_t, std::string&) {
     return fillSkyTable(terrains_, limits_.max_steps, limits_.max_message_bytes, *request, response);
   });
 }
 
+// On a worker like the tiles: a windowed terrain's heights are read from its raster, which
+// must not hold up one of gRPC's callback threads.
 grpc::ServerUnaryReactor* TileService::GetElevationTile(grpc::CallbackServerContext* context,
                                                         const v1::GetElevationTileRequest* request,
                                                         v1::ElevationTile* response) {
-  const std::uint64_t requestId = log_.nextId();
-  std::string detail;
   const ServedTerrain* terrain = nullptr;
   grpc::Status s = checkTile(terrains_, request->terrain(), request->tile(), &terrain);
-  if (s.ok()) try {
-    fillElevationTile(*terrain, request->tile(), response);
-  } catch (const std::exception& e) {
-    s = failedTile(e, requestId, detail);
+  std::size_t reply = 0;
+  if (s.ok()) {
+    const v1::TileId& t = request->tile();
+    reply = elevationReplyBytes(tileSamples(*terrain, t.level(), t.x(), t.y()));
+    s = checkSize(reply, limits_.max_message_bytes);
   }
-  if (s.ok()) s = checkSize(*response, limits_.max_message_bytes);
-  log_.write({"GetElevationTile", request->terrain(), s.ok() ? 1 : 0, s, 0, requestId, detail});
-  return answered(context, s);
+  if (!s.ok()) return refused(context, "GetElevationTile", request->terrain(), s);
+  return onWorker(context, "GetElevationTile", request->terrain(), unaryReplyBytes(reply),
+                  [=](std::uint64_t, std::string&) {
+    fillElevationTile(*terrain, request->tile(), response);
+    return grpc::Status::OK;
+  });
 }
 
 grpc::Status TileService::authorise(const grpc::ServerContextBase& context) const {

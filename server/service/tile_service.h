@@ -14,6 +14,7 @@
 #include "service/request_log.h"
 #include "service/request_translation.h"
 #include "service/geometry_cache.h"
+#include "service/memory_budget.h"
 #include "service/terrain_registry.h"
 #include "service/worker_pool.h"
 #include "terralux/v1/terralux.grpc.pb.h"
@@ -39,6 +40,8 @@ struct ServiceLimits {
   // The largest reply the server sends (its gRPC max send size); a larger one is refused with
   // RESOURCE_EXHAUSTED by the service itself, so that the log says what the client got.
   std::size_t max_message_bytes = std::size_t{64} << 20;
+  // What calls in progress may hold together, every client's (memory_budget.h).
+  std::size_t memory_budget_bytes = std::size_t{512} << 20;
 };
 
 class TileService final : public v1::Terralux::CallbackService {
@@ -94,6 +97,8 @@ class TileService final : public v1::Terralux::CallbackService {
   // Tiles computed whose caller had gone by the time they were done (cancelled or past its
   // deadline while a worker ran it): work a caller can waste, for the load measurements.
   long abandonedTiles() const { return abandoned_.load(); }
+  // The memory that calls in progress hold, for tests and the shutdown's summary.
+  const MemoryBudget& memory() const { return memory_; }
 
  private:
   // A stream of tiles made on the workers (StreamLightmaps, StreamHorizonTiles); open ones
@@ -130,11 +135,14 @@ class TileService final : public v1::Terralux::CallbackService {
   grpc::Status openUnary(const grpc::ServerContextBase& context, std::optional<Slot>& slot);
   grpc::Status openSlot(const grpc::ServerContextBase& context, std::map<std::string, int>& counts,
                         int limit, const char* what, std::optional<Slot>& slot);
-  // Runs `work` on a worker for the calling client, unless admission refuses it; the call
+  // Runs `work` on a worker for the calling client, unless admission refuses it (the
+  // client's limit, the queue, or `bytes` that the memory budget cannot hold); the call
   // finishes from there with the status `work` returns, logged as `rpc` with `tiles` on OK.
   grpc::ServerUnaryReactor* onWorker(grpc::CallbackServerContext* context, const char* rpc,
-                                     const std::string& terrain,
+                                     const std::string& terrain, std::size_t bytes,
                                      std::function<grpc::Status(std::uint64_t id, std::string& detail)> work);
+  // `bytes` of the memory budget for a call, or RESOURCE_EXHAUSTED naming the budget.
+  grpc::Status reserve(std::size_t bytes, std::optional<MemoryBudget::Reservation>& held);
   // A call refused at once with `s`, logged.
   grpc::ServerUnaryReactor* refused(grpc::CallbackServerContext* context, const char* rpc,
                                     const std::string& terrain, const grpc::Status& s);
@@ -142,6 +150,7 @@ class TileService final : public v1::Terralux::CallbackService {
   GeometryCache& cache_;
   WorkerPool& workers_;
   ServiceLimits limits_;
+  MemoryBudget memory_;
   std::atomic<long> dropped_{0}, computed_{0}, abandoned_{0};
   // steady_clock time (ns since its epoch) after which streams end; 0 while serving.
   std::atomic<std::int64_t> shutdownAt_{0};

@@ -15,6 +15,8 @@
 #include <tuple>
 
 #include "client.h"
+#include "stream_readers.h"
+#include "worker_gate.h"
 #include "test_server.h"
 
 namespace terralux::service {
@@ -57,58 +59,6 @@ v1::GetLightmapRequest oneTile() {
   *r.mutable_lighting() = cheapLighting();
   return r;
 }
-
-// Waits (bounded) for `count` events.
-struct Countdown {
-  void add() {
-    std::lock_guard lock(mutex);
-    ++done;
-    changed.notify_all();
-  }
-  bool waitFor(int count, std::chrono::seconds limit) {
-    std::unique_lock lock(mutex);
-    return changed.wait_for(lock, limit, [&] { return done >= count; });
-  }
-  std::mutex mutex;
-  std::condition_variable changed;
-  int done = 0;
-};
-
-// One stream read by the callback API (no thread per call): it records each tile, and may
-// cancel after `cancelAfter` tiles or stop reading after `stopAfter`.
-struct Reader final : grpc::ClientReadReactor<v1::LightmapTile> {
-  Reader(v1::Terralux::Stub& stub, const v1::StreamLightmapsRequest& request, Countdown& started,
-         Countdown& finished, int cancelAfter, int stopAfter)
-      : started_(started), finished_(finished), cancelAfter_(cancelAfter), stopAfter_(stopAfter) {
-    stub.async()->StreamLightmaps(&context, &request, this);
-    StartRead(&tile_);
-    StartCall();
-  }
-  void OnReadDone(bool ok) override {
-    if (!ok) return;
-    const int n = ++got;
-    if (!seen.insert({tile_.tile().x(), tile_.tile().y(), tile_.step()}).second) ++twice;
-    if (n == 1) started_.add();
-    if (n == cancelAfter_) context.TryCancel();
-    if (n == stopAfter_) return;  // reads no more: the server's writes to it back up
-    StartRead(&tile_);
-  }
-  void OnDone(const grpc::Status& s) override {
-    status = s;
-    finished_.add();
-  }
-
-  grpc::ClientContext context;
-  std::atomic<int> got{0};
-  int twice = 0;
-  std::set<std::tuple<int, int, int>> seen;
-  grpc::Status status;
-
- private:
-  v1::LightmapTile tile_;
-  Countdown &started_, &finished_;
-  int cancelAfter_, stopAfter_;
-};
 
 TEST(Flood, TwoHundredStreamsOnTwoWorkersKeepTheirThreadsBoundedAndAnotherClientServed) {
   constexpr int kStreams = 200, kCancelled = 25, kStopped = 10, kChannels = 4;
@@ -248,19 +198,8 @@ TEST(Flood, CancelledCallsAreDroppedBeforeTheyStart) {
   const auto server = floodServer(limits, 256);
   TestServer& s = *server;
   // Both workers held by jobs of the test's own until it lets them go.
-  std::mutex mutex;
-  std::condition_variable opened;
-  bool open = false;
-  for (int i = 0; i < 2; ++i)
-    s.pool.submit(
-        [&] {
-          std::unique_lock lock(mutex);
-          opened.wait(lock, [&] { return open; });
-        },
-        "gate", 0);
-  for (int i = 0; i < 200 && s.pool.busy() < 2; ++i)
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  ASSERT_EQ(s.pool.busy(), 2);
+  WorkerGate gate(s.pool);
+  ASSERT_TRUE(gate.held());
   auto flooder = stub(s.target());
   UnaryFlood flood(*flooder, oneTile(), kCalls);
   // The ones over the client's limit are refused at once; the admitted ones wait, then their
@@ -272,11 +211,7 @@ TEST(Flood, CancelledCallsAreDroppedBeforeTheyStart) {
   // The server takes them out of the queue when it hears of the cancel, workers still busy.
   for (int i = 0; i < 400 && s.service.droppedJobs() < 32; ++i)
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  {
-    std::lock_guard lock(mutex);
-    open = true;
-  }
-  opened.notify_all();
+  gate.open();
   for (int i = 0; i < 400 && (s.pool.busy() > 0 || s.pool.queued() > 0); ++i)
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   EXPECT_EQ(flood.count(grpc::StatusCode::CANCELLED), 32);
