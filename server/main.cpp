@@ -17,8 +17,10 @@
 #include <unistd.h>
 
 #include "engine/terrain_generator.h"
+#include "geo/regular_file.h"
 #include "service/listener.h"
 #include "service/redis_leases.h"
+#include "service/terrain_loads.h"
 #include "service/tile_service.h"
 #include "options.h"
 
@@ -95,13 +97,14 @@ const std::vector<Option>& specs() {
   return s;
 }
 
-// A whole file, or a usage error naming it.
+// A whole file (a token, a key, a certificate), or a usage error naming it. A FIFO or a
+// device there is refused, not waited on.
 std::string readFile(const std::string& option, const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw UsageError("--" + option + ": cannot read " + path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+  try {
+    return geo::readRegularFile(path);
+  } catch (const std::runtime_error& e) {
+    throw UsageError("--" + option + ": " + e.what());
+  }
 }
 
 // Plaintext, or TLS (optionally requiring client certificates) when --tls-cert is given.
@@ -116,31 +119,6 @@ std::shared_ptr<grpc::ServerCredentials> credentials(const Options& o) {
   ssl.pem_key_cert_pairs.push_back(
       {readFile("tls-key", o.required("tls-key")), readFile("tls-cert", o.required("tls-cert"))});
   return grpc::SslServerCredentials(ssl);
-}
-
-// Terrain from NAME=PATH; the message names what is wrong. Rasters whose heights exceed
-// inMemoryBytes are served windowed.
-std::unique_ptr<service::ServedTerrain> loadTerrain(const std::string& spec,
-                                                    const service::TerrainOptions& options,
-                                                    std::size_t inMemoryBytes) {
-  const auto eq = spec.find('=');
-  if (eq == std::string::npos || eq == 0 || eq + 1 == spec.size())
-    throw UsageError("--terrain needs NAME=PATH, got '" + spec + "'");
-  const std::string name = spec.substr(0, eq), path = spec.substr(eq + 1);
-  geo::requireRaster(path);  // /vsicurl/ and the other GDAL virtual paths go to GDAL
-  auto raster = std::make_shared<const geo::RasterSource>(path);
-  const std::size_t bytes =
-      static_cast<std::size_t>(raster->width()) * raster->height() * sizeof(float);
-  if (bytes > inMemoryBytes) {
-    std::fprintf(stderr, "terralux-server: terrain '%s': %.0f MiB of heights, served windowed; "
-                 "reading its coarse levels\n", name.c_str(), bytes / 1048576.0);
-    return std::make_unique<service::ServedTerrain>(name, std::move(raster), options);
-  }
-  geo::Terrain t;
-  t.description = path;
-  t.georef = raster->georef();
-  t.field = raster->read(0, 0, raster->width(), raster->height());
-  return std::make_unique<service::ServedTerrain>(name, std::move(t), options);
 }
 
 // SIGTERM and SIGINT from the first moment: while terrains load (a huge raster can take
@@ -252,35 +230,25 @@ int run(const Options& o) {
   }
 
   service::TerrainRegistry registry;
-  // A terrain that cannot be read is reported and left out; the others are served. Only when
-  // every one fails does the server refuse to start.
-  int failed = 0;
+  // Each terrain loads on a thread of its own: one that cannot be read is reported and left
+  // out, one that hangs is waited for at most 2 s once another has loaded. Only when every one
+  // fails does the server refuse to start.
+  service::LoadOptions loadOptions;
+  loadOptions.terrain = terrainOptions;
+  loadOptions.in_memory_bytes = inMemoryMb << 20;
   for (const auto& spec : o.all("terrain")) {
-    std::unique_ptr<service::ServedTerrain> t;
     try {
-      t = loadTerrain(spec, terrainOptions, inMemoryMb << 20);
-    } catch (const UsageError&) {
-      throw;  // a malformed --terrain is the operator's command line, not the terrain
-    } catch (const std::bad_alloc&) {
-      std::fprintf(stderr, "terralux-server: error: terrain %s left out: not enough memory to "
-                   "load it (serve it windowed: lower --in-memory-mb)\n", spec.c_str());
-      ++failed;
-      continue;
-    } catch (const std::exception& e) {
-      // Any failure (I/O, a bad raster, an absurd size) leaves this terrain out, not the others.
-      std::fprintf(stderr, "terralux-server: error: terrain %s left out: %s\n", spec.c_str(), e.what());
-      ++failed;
-      continue;
+      service::TerrainLoads::split(spec);  // a malformed --terrain before any load starts
+    } catch (const std::invalid_argument& e) {
+      throw UsageError(e.what());
     }
-    std::fprintf(stderr, "terralux-server: terrain '%s': %d x %d, %d levels%s%s\n",
-                 t->name().c_str(), t->shape(0).width, t->shape(0).height, t->levels(),
-                 t->windowed() ? " (windowed), coarse levels " : "",
-                 t->windowed() ? service::describe(t->coarseSource()) : "");
-    registry.add(std::move(t));
   }
-  if (failed > 0 && registry.all().empty())
-    throw geo::RasterError("none of the " + std::to_string(failed) + " terrains could be read");
-  if (registry.all().empty())
+  service::TerrainLoads loads(registry, o.all("terrain"), loadOptions);
+  const service::TerrainLoads::Counts loaded = loads.waitToServe(std::chrono::seconds(2));
+  if (loaded.failed > 0 && loaded.loaded == 0)
+    throw geo::RasterError("none of the " + std::to_string(loaded.failed) +
+                           " terrains could be read");
+  if (o.all("terrain").empty())
     registry.add(service::makeDemoTerrain("demo", TerrainSpec{}, terrainOptions));
 
   ThreadPool compute(workers);
@@ -328,6 +296,15 @@ int run(const Options& o) {
   // 10 s, and exit.
   signals.serving([&](int sig) {
     std::fprintf(stderr, "terralux-server: signal %d, shutting down\n", sig);
+    // Streams get 8 s and unary calls 10; a worker stuck past that (a read that never
+    // returns) must not keep the process: at 15 s it ends, saying so.
+    std::thread([] {
+      std::this_thread::sleep_for(std::chrono::seconds(15));
+      std::fprintf(stderr, "terralux-server: shutdown did not finish within 15 s (a worker is "
+                   "stuck); exiting without it\n");
+      std::fflush(stderr);
+      std::_Exit(1);
+    }).detach();
     listener.stop();
     tiles.beginShutdown(std::chrono::seconds(8));
     server->Shutdown(std::chrono::system_clock::now() + std::chrono::seconds(10));
@@ -342,6 +319,14 @@ int run(const Options& o) {
   std::fprintf(stderr, "terralux-server: horizons: %ld computed, %ld read from the disk cache "
                "(%ld after waiting for another replica), %ld leases taken over, %ld computed "
                "unshared\n", h.computed, h.loaded, h.waited, h.taken_over, h.unshared);
+  if (const int pending = loads.counts().pending; pending > 0) {
+    // A load that never returned (a hung store) still runs on its thread, over the registry:
+    // end here rather than unwind under it.
+    std::fprintf(stderr, "terralux-server: %d terrain loads had not ended; exiting without "
+                 "waiting for them\n", pending);
+    std::fflush(stderr);
+    std::_Exit(0);
+  }
   return 0;
 }
 

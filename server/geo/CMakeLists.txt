@@ -11,6 +11,7 @@ add_library(terralux_geo
   geodesic_rays.cpp
   exr_io.cpp
   sun_position.cpp
+  regular_file.cpp
 )
 target_include_directories(terralux_geo PUBLIC ${PROJECT_SOURCE_DIR}/server
   PRIVATE ${GeographicLib_INCLUDE_DIRS})

@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <memory>
 #include <mutex>
+#include <utility>
 
 namespace terralux::geo {
 
@@ -27,6 +28,13 @@ void registerGdal() {
     // GDAL's block cache defaults to 5 % of RAM; windowed reads need far less, and a server's
     // memory should be bounded by its own options. GDAL_CACHEMAX still overrides.
     if (!CPLGetConfigOption("GDAL_CACHEMAX", nullptr)) GDALSetCacheMax64(std::int64_t{128} << 20);
+    // A remote raster (/vsicurl/, /vsis3/, ...) whose store stops answering fails its read
+    // within seconds rather than never: a connection within 10 s, and no transfer under a
+    // byte a second for 10 s (GDAL's defaults wait for ever). GDAL_HTTP_* settings override.
+    for (const auto& [key, value] : {std::pair{"GDAL_HTTP_CONNECTTIMEOUT", "10"},
+                                     std::pair{"GDAL_HTTP_LOW_SPEED_TIME", "10"},
+                                     std::pair{"GDAL_HTTP_LOW_SPEED_LIMIT", "1"}})
+      if (!CPLGetConfigOption(key, nullptr)) CPLSetConfigOption(key, value);
   });
 }
 
@@ -85,8 +93,13 @@ Terrain readTerrain(const std::string& path) {
 bool isGdalVirtualPath(const std::string& path) { return path.rfind("/vsi", 0) == 0; }
 
 void requireRaster(const std::string& path) {
-  if (!isGdalVirtualPath(path) && !std::filesystem::exists(path))
-    throw RasterError(path + ": no such file");
+  if (isGdalVirtualPath(path)) return;
+  std::error_code ec;
+  const auto status = std::filesystem::status(path, ec);
+  if (!std::filesystem::exists(status)) throw RasterError(path + ": no such file");
+  // A FIFO or a device would block GDAL's open or read for ever; some formats are folders.
+  if (!std::filesystem::is_regular_file(status) && !std::filesystem::is_directory(status))
+    throw RasterError(path + ": not a regular file");
 }
 
 std::optional<std::pair<double, double>> centreLatLon(const Georeference& georef, int width,

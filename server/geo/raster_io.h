@@ -49,7 +49,8 @@ Terrain readTerrain(const std::string& path);
 // not files on this machine's disk.
 bool isGdalVirtualPath(const std::string& path);
 // Throws RasterError "PATH: no such file" for a local path that does not exist (a clearer
-// line than GDAL's); a virtual path is left for GDAL to open, and to name what went wrong.
+// line than GDAL's), "PATH: not a regular file" for a FIFO, device or socket (which would
+// block the read); a virtual path is left for GDAL to open, and to name what went wrong.
 void requireRaster(const std::string& path);
 
 // Latitude and longitude (degrees, WGS 84) of the raster's centre; empty for a local grid.

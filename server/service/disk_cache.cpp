@@ -11,6 +11,8 @@
 #include <tuple>
 #include <vector>
 
+#include "geo/regular_file.h"
+
 namespace terralux::service {
 
 namespace {
@@ -146,27 +148,31 @@ void DiskCache::evict(const std::filesystem::path& newest) {
 std::optional<HorizonField> DiskCache::load(const std::string& key, int directions, int width,
                                             int height) {
   const auto path = pathFor(key);
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return std::nullopt;
+  // Without blocking, and regular files only: a FIFO (or a device) in the folder is damage
+  // to recompute past, never a read to wait on for ever.
+  bool notRegular = false;
+  std::optional<geo::RegularFile> in = geo::RegularFile::open(path, &notRegular);
+  if (!in && !notRegular) return std::nullopt;  // not there (or gone): a miss
   Header hdr{};
   HorizonField field(directions, width, height);
   std::vector<double> azimuths(directions);
   const std::size_t bytes = field.texels() * directions * sizeof(float);
-  bool ok = static_cast<bool>(in.read(reinterpret_cast<char*>(&hdr), sizeof hdr)) &&
+  const std::size_t fileBytes = sizeof hdr + azimuths.size() * sizeof(double) + bytes;
+  bool ok = in && in->size() == fileBytes && in->read(&hdr, sizeof hdr) &&
             std::memcmp(hdr.magic, kMagic, 8) == 0 && hdr.directions == directions &&
             hdr.width == width && hdr.height == height &&
-            in.read(reinterpret_cast<char*>(azimuths.data()), directions * sizeof(double)) &&
-            in.read(reinterpret_cast<char*>(field.plane(0).data()), static_cast<std::streamsize>(bytes));
+            in->read(azimuths.data(), directions * sizeof(double)) &&
+            in->read(field.plane(0).data(), bytes);
   if (ok) {
     std::uint64_t sum = hashBytes(azimuths.data(), directions * sizeof(double));
     sum = hashBytes(field.plane(0).data(), bytes, sum);
-    ok = sum == hdr.checksum && in.peek() == std::char_traits<char>::eof();
+    ok = sum == hdr.checksum;
   }
   if (!ok) {
     ++corrupt_;
-    std::fprintf(stderr, "terralux-server: cache file %s is damaged; recomputing\n",
-                 path.c_str());
-    in.close();
+    std::fprintf(stderr, "terralux-server: cache file %s is %s; recomputing\n", path.c_str(),
+                 notRegular ? "not a regular file" : "damaged");
+    in.reset();
     std::error_code ec;
     std::filesystem::remove(path, ec);
     return std::nullopt;

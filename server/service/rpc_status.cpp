@@ -14,7 +14,10 @@ grpc::Status invalid(const std::string& msg) {
   return {grpc::StatusCode::INVALID_ARGUMENT, msg};
 }
 
-grpc::Status unknownTerrain(const std::string& name) {
+grpc::Status unknownTerrain(const TerrainRegistry& terrains, const std::string& name) {
+  if (terrains.isLoading(name))
+    return {grpc::StatusCode::UNAVAILABLE,
+            "terrain '" + shownName(name) + "' is still loading; try again shortly"};
   return {grpc::StatusCode::NOT_FOUND, "unknown terrain '" + shownName(name) + "'"};
 }
 
@@ -42,7 +45,7 @@ grpc::Status checkSize(std::size_t bytes, std::size_t limit) {
 grpc::Status checkTile(const TerrainRegistry& terrains, const std::string& name,
                        const v1::TileId& tile, const ServedTerrain** out) {
   *out = terrains.find(name);
-  if (!*out) return unknownTerrain(name);
+  if (!*out) return unknownTerrain(terrains, name);
   const ServedTerrain& t = **out;
   if (tile.level() < 0 || tile.level() >= t.levels())
     return invalid("level " + std::to_string(tile.level()) + " out of range [0, " +

@@ -19,7 +19,8 @@ using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t0);
 
 grpc::Status invalid(const std::string& msg);
-grpc::Status unknownTerrain(const std::string& name);
+// NOT_FOUND naming the terrain; UNAVAILABLE while it is still loading (come back shortly).
+grpc::Status unknownTerrain(const TerrainRegistry& terrains, const std::string& name);
 
 // A tile that could not be made: DATA_LOSS when the terrain's raster cannot be read there (a
 // damaged file), INTERNAL otherwise. The client's message names the request; what went wrong

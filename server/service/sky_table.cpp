@@ -6,12 +6,11 @@
 #include "engine/sun.h"
 #include "service/request_log.h"
 #include "service/request_translation.h"
+#include "service/rpc_status.h"
 
 namespace terralux::service {
 
 namespace {
-
-grpc::Status invalid(const std::string& msg) { return {grpc::StatusCode::INVALID_ARGUMENT, msg}; }
 
 // The sun (true degrees) and time of each state of the series the request asks for.
 struct StateSun {
@@ -70,8 +69,7 @@ void fillSectors(const SkySectorTable& table, int entries, v1::SkyState& state) 
 grpc::Status checkSkyTable(const TerrainRegistry& terrains, int maxSteps, std::size_t maxBytes,
                            const v1::GetSkyTableRequest& request, std::size_t* replyBytes) {
   const ServedTerrain* terrain = terrains.find(request.terrain());
-  if (!terrain)
-    return {grpc::StatusCode::NOT_FOUND, "unknown terrain '" + shownName(request.terrain()) + "'"};
+  if (!terrain) return unknownTerrain(terrains, request.terrain());
   const long entries = request.entries() == 0 ? 65 : request.entries();
   if (entries < 2 || entries > SkySectorTable::kEntries)
     return invalid("entries must be in [2, 1024] (0: 65)");

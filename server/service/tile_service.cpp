@@ -91,7 +91,7 @@ grpc::ServerUnaryReactor* TileService::GetTerrain(grpc::CallbackServerContext* c
   const ServedTerrain* t = terrains_.find(request->terrain());
   grpc::Status s = grpc::Status::OK;
   if (!t)
-    s = unknownTerrain(request->terrain());
+    s = unknownTerrain(terrains_, request->terrain());
   else
     fillInfo(*t, response);
   log_.write({"GetTerrain", request->terrain(), 0, s, 0, requestId, detail});
@@ -304,7 +304,7 @@ grpc::ServerUnaryReactor* TileService::ClearCache(grpc::CallbackServerContext* c
   std::string detail;
   grpc::Status s = authorise(*context);
   if (s.ok() && !request->terrain().empty() && !terrains_.find(request->terrain()))
-    s = unknownTerrain(request->terrain());
+    s = unknownTerrain(terrains_, request->terrain());
   if (s.ok()) response->set_entries_dropped(cache_.clear(request->terrain()));
   log_.write({"ClearCache", request->terrain(), 0, s, 0, requestId, detail});
   return answered(context, s);
@@ -359,7 +359,7 @@ grpc::Status TileService::deform(const grpc::ServerContextBase& context,
     s = invalid("mode: unknown deform mode " + std::to_string(request.mode()));
   ServedTerrain* terrain = s.ok() ? terrains_.find(request.terrain()) : nullptr;
   if (s.ok() && !terrain)
-    s = unknownTerrain(request.terrain());
+    s = unknownTerrain(terrains_, request.terrain());
   if (s.ok() && terrain->windowed())
     s = {grpc::StatusCode::FAILED_PRECONDITION,
          "terrain '" + shownName(request.terrain()) +

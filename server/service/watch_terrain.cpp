@@ -80,7 +80,7 @@ grpc::ServerWriteReactor<v1::TerrainChange>* TileService::WatchTerrain(
   const auto t0 = Clock::now();
   const ServedTerrain* terrain = terrains_.find(request->terrain());
   grpc::Status s = grpc::Status::OK;
-  if (!terrain) s = unknownTerrain(request->terrain());
+  if (!terrain) s = unknownTerrain(terrains_, request->terrain());
   if (s.ok() && request->since_version() > terrain->version())
     s = invalid("since_version " + std::to_string(request->since_version()) +
                 " is ahead of the terrain's version " + std::to_string(terrain->version()));

@@ -107,3 +107,15 @@ add_test(NAME descriptors
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/descriptors_test.sh $<TARGET_FILE:terralux-server>
           ${PROJECT_BINARY_DIR}/client/python)
 set_tests_properties(descriptors PROPERTIES LABELS tools TIMEOUT 60)
+
+# A remote terrain whose store hangs beside a local one: the local one is served at once.
+add_test(NAME hung_store
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/hung_store_test.sh $<TARGET_FILE:terralux-server>
+          $<TARGET_FILE:terralux-bake> ${PROJECT_BINARY_DIR}/client/python)
+set_tests_properties(hung_store PROPERTIES LABELS tools TIMEOUT 90)
+
+# A FIFO, a device link, a folder and a truncated file in --cache-dir: recomputed, never waited on.
+add_test(NAME cache_special_files
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cache_files_test.sh $<TARGET_FILE:terralux-server>
+          $<TARGET_FILE:terralux>)
+set_tests_properties(cache_special_files PROPERTIES LABELS tools TIMEOUT 120)
