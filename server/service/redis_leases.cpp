@@ -62,11 +62,20 @@ RedisLeases::~RedisLeases() {
 }
 
 void RedisLeases::failed(const char* what, const char* error) {
-  if (!warned_.exchange(true))
+  ++failures_;
+  std::chrono::milliseconds wait;
+  {
+    std::lock_guard lock(poolMutex_);
+    wait = backoff_;
+    retryAt_ = std::chrono::steady_clock::now() + backoff_;
+    backoff_ = std::min<std::chrono::milliseconds>(backoff_ * 2, std::chrono::seconds(30));
+    idle_.clear();  // connections to a Redis that failed are not reused
+  }
+  if (!down_.exchange(true))
     std::fprintf(stderr,
                  "terralux-server: redis %s:%d: %s failed (%s); computing locally "
-                 "until it answers\n",
-                 host_.c_str(), port_, what, error);
+                 "until it answers (next try in %lld ms)\n",
+                 host_.c_str(), port_, what, error, static_cast<long long>(wait.count()));
 }
 
 RedisLeases::Connection RedisLeases::connect(bool& pooled) {
@@ -80,20 +89,20 @@ RedisLeases::Connection RedisLeases::connect(bool& pooled) {
     }
     if (std::chrono::steady_clock::now() < retryAt_) return nullptr;
   }
-  // A second at most for anything: a hung server delays a tile, it does not stall workers.
-  const timeval limit = timeout(std::chrono::milliseconds(1000));
+  // 250 ms at most for anything (Redis answers in well under a millisecond on a LAN): a hung
+  // server delays one call, then counts as down.
+  const timeval limit = timeout(std::chrono::milliseconds(250));
   Connection c(redisConnectWithTimeout(host_.c_str(), port_, limit));
   if (!c || c->err) {
     failed("connecting", c ? c->errstr : "out of memory");
-    std::lock_guard lock(poolMutex_);
-    retryAt_ = std::chrono::steady_clock::now() + std::chrono::seconds(1);
     return nullptr;
   }
   redisSetTimeout(c.get(), limit);
   return c;
 }
 
-RedisLeases::Reply RedisLeases::command(const std::vector<std::string>& args) {
+RedisLeases::Reply RedisLeases::command(const std::vector<std::string>& args, bool probe) {
+  if (down_ && !probe) return nullptr;  // the renewal thread probes; callers compute locally
   std::vector<const char*> argv;
   std::vector<std::size_t> lengths;
   for (const std::string& a : args) {
@@ -121,23 +130,35 @@ RedisLeases::Reply RedisLeases::command(const std::vector<std::string>& args) {
   if (!r || r->type == REDIS_REPLY_ERROR) {
     // A broken connection is dropped (the next command connects again); an error reply
     // (a script refused, a server out of memory) leaves it usable.
-    failed(args.front().c_str(), r ? r->str : c->errstr);
     if (r) {
+      // An error reply: Redis answers, the command was refused (logged once a minute).
+      ++failures_;
+      const auto now = std::chrono::steady_clock::now();
       std::lock_guard lock(poolMutex_);
+      if (now >= refusalLoggedAt_ + std::chrono::minutes(1)) {
+        refusalLoggedAt_ = now;
+        std::fprintf(stderr, "terralux-server: redis %s:%d refused %s: %s\n", host_.c_str(),
+                     port_, args.front().c_str(), r->str);
+      }
       idle_.push_back(std::move(c));
+    } else {
+      failed(args.front().c_str(), c->errstr);
     }
     return nullptr;
   }
-  if (warned_.exchange(false))
+  {
+    std::lock_guard lock(poolMutex_);
+    backoff_ = std::chrono::seconds(1);
+    idle_.push_back(std::move(c));
+  }
+  if (down_.exchange(false))
     std::fprintf(stderr, "terralux-server: redis %s:%d answers again; sharing work\n",
                  host_.c_str(), port_);
-  std::lock_guard lock(poolMutex_);
-  idle_.push_back(std::move(c));
   return r;
 }
 
 bool RedisLeases::reachable() {
-  const Reply r = command({"PING"});
+  const Reply r = command({"PING"}, true);
   return r != nullptr;
 }
 
@@ -173,12 +194,22 @@ WorkLeases::State RedisLeases::state(const std::string& key) {
 }
 
 void RedisLeases::renewLoop() {
+  // Leases renewed every third of their lifetime; a Redis that is down probed every second
+  // at most (command() waits out the back-off).
+  const auto renewEvery = lease_ / 3;
+  const auto tick = std::min<std::chrono::milliseconds>(renewEvery, std::chrono::seconds(1));
+  auto renewed = std::chrono::steady_clock::now();
   std::unique_lock lock(heldMutex_);
   for (;;) {
-    wake_.wait_for(lock, lease_ / 3, [this] { return stopping_; });
+    wake_.wait_for(lock, tick, [this] { return stopping_; });
     if (stopping_) return;
-    const std::vector<std::string> keys(held_.begin(), held_.end());
+    const auto now = std::chrono::steady_clock::now();
+    const bool renew = now - renewed >= renewEvery - tick / 8;
+    if (renew) renewed = now;
+    const std::vector<std::string> keys = renew ? std::vector<std::string>(held_.begin(), held_.end())
+                                                : std::vector<std::string>{};
     lock.unlock();  // acquire() and release() go on while Redis answers
+    if (down_) command({"PING"}, true);
     for (const std::string& k : keys) {
       const Reply r = command({"EVAL", kRenew, "1", k, holder_, std::to_string(lease_.count())});
       if (r && r->type == REDIS_REPLY_INTEGER && r->integer == 0) {

@@ -6,8 +6,11 @@
 // them. The index of what the shared cache holds is a key per entry.
 //
 // Redis is coordination only: the horizons stay in the shared --cache-dir. When it cannot be
-// reached, acquire() answers unavailable (the caller computes locally), the first failure is
-// logged, and no connection is tried again for a second.
+// reached or does not answer within 250 ms, acquire() answers unavailable (the caller
+// computes locally), the failure is logged, and Redis counts as down: no request waits on it
+// again. The renewal thread probes it after 1 s, then 2, 4, ... up to 30 s, and the first
+// answer brings it back. So a Redis that accepts and never answers delays one call, not every
+// tile.
 #pragma once
 
 #include <atomic>
@@ -47,6 +50,8 @@ class RedisLeases final : public WorkLeases {
   bool reachable();
   // Renewals that found the lease gone or another's (the holder had stalled past expiry).
   int lostLeases() const { return lost_.load(); }
+  // Commands that failed (refused, timed out, an error reply): each at most 250 ms of a caller.
+  long failures() const { return failures_.load(); }
 
  private:
   struct Free {
@@ -58,10 +63,11 @@ class RedisLeases final : public WorkLeases {
   };
   using Reply = std::unique_ptr<redisReply, ReplyFree>;
 
-  // A command on a pooled connection (argv form: no quoting); null when Redis failed.
-  Reply command(const std::vector<std::string>& args);
+  // A command on a pooled connection (argv form: no quoting); null when Redis failed or is
+  // down (only a `probe` tries a Redis that is down, once its back-off has passed).
+  Reply command(const std::vector<std::string>& args, bool probe = false);
   Connection connect(bool& pooled);  // pooled: an idle one, maybe stale; null: none now
-  void failed(const char* what, const char* error);
+  void failed(const char* what, const char* error);  // logs, marks Redis down, backs off
   void renewLoop();
   std::string leaseKey(const std::string& key) const { return prefix_ + "lease:" + key; }
   std::string cachedKey(const std::string& key) const { return prefix_ + "cached:" + key; }
@@ -74,8 +80,11 @@ class RedisLeases final : public WorkLeases {
 
   std::mutex poolMutex_;
   std::vector<Connection> idle_;                     // guarded by poolMutex_
-  std::chrono::steady_clock::time_point retryAt_{};  // guarded by poolMutex_: no connect before
-  std::atomic<bool> warned_{false};                  // a failure was logged and no success since
+  std::chrono::steady_clock::time_point retryAt_{};  // guarded by poolMutex_: no probe before
+  std::chrono::milliseconds backoff_{1000};          // guarded by poolMutex_: the next wait
+  std::atomic<bool> down_{false};                    // a failure and no success since
+  std::chrono::steady_clock::time_point refusalLoggedAt_{};  // guarded by poolMutex_
+  std::atomic<long> failures_{0};
 
   std::mutex heldMutex_;
   std::condition_variable wake_;

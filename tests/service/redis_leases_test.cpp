@@ -11,8 +11,10 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <mutex>
 #include <string>
 #include <thread>
+#include <vector>
 
 namespace terralux::service {
 namespace {
@@ -144,6 +146,77 @@ TEST_F(RedisLeasesTest, ARestartedServerIsReachedAgainAtOnce) {
   waitForServer();
   // The pooled connection is stale: the command goes again on a new one, not "unavailable".
   EXPECT_EQ(a->acquire("after"), Acquired::held);
+}
+
+// Down, then back: a Redis that was refused is probed by the renewal thread after its
+// back-off (1 s), and answers again within seconds of coming back.
+TEST_F(RedisLeasesTest, ADownServerIsProbedAndUsedAgainWhenItComesBack) {
+  auto a = leases("a");
+  stopServer();
+  EXPECT_EQ(a->acquire("while down"), Acquired::unavailable);
+  EXPECT_EQ(a->acquire("still down"), Acquired::unavailable);
+  EXPECT_EQ(a->failures(), 1);  // the second call did not try: Redis counts as down
+  startServer();
+  waitForServer();
+  Acquired got = Acquired::unavailable;
+  for (int i = 0; i < 80 && got == Acquired::unavailable; ++i) {
+    std::this_thread::sleep_for(100ms);
+    got = a->acquire("back");
+  }
+  EXPECT_EQ(got, Acquired::held);
+}
+
+// Accepts connections and never answers: a Redis that hangs.
+class BlackHole {
+ public:
+  BlackHole() : fd_(socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0)) {
+    sockaddr_in a{};
+    a.sin_family = AF_INET;
+    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    socklen_t len = sizeof a;
+    bind(fd_, reinterpret_cast<sockaddr*>(&a), sizeof a);
+    listen(fd_, 64);
+    getsockname(fd_, reinterpret_cast<sockaddr*>(&a), &len);
+    port_ = ntohs(a.sin_port);
+    thread_ = std::thread([this] {
+      for (;;) {
+        const int c = accept(fd_, nullptr, nullptr);
+        if (c < 0) return;  // shutdown() below
+        std::lock_guard lock(mutex_);
+        held_.push_back(c);
+      }
+    });
+  }
+  ~BlackHole() {
+    shutdown(fd_, SHUT_RDWR);
+    thread_.join();
+    close(fd_);
+    for (int c : held_) close(c);
+  }
+  std::string address() const { return "127.0.0.1:" + std::to_string(port_); }
+  std::size_t connections() {
+    std::lock_guard lock(mutex_);
+    return held_.size();
+  }
+
+ private:
+  int fd_, port_ = 0;
+  std::mutex mutex_;
+  std::vector<int> held_;  // guarded by mutex_
+  std::thread thread_;
+};
+
+// 20 cold tiles' leases asked of a Redis that never answers: the first waits out the
+// timeout (250 ms), the others are computed locally at once (it used to be a second each).
+TEST(RedisLeasesHung, OneCallWaitsThenItCountsAsDown) {
+  BlackHole hole;
+  RedisLeases leases(hole.address(), "a");
+  for (int i = 0; i < 20; ++i)
+    EXPECT_EQ(leases.acquire("tile " + std::to_string(i)), Acquired::unavailable);
+  EXPECT_EQ(leases.state("tile 0"), State::unavailable);
+  // One failure, or two where the renewal thread's probe came a second later.
+  EXPECT_LE(leases.failures(), 2);
+  EXPECT_LE(hole.connections(), 2u);
 }
 
 TEST(RedisLeasesUnreachable, ComputesLocally) {
