@@ -75,6 +75,19 @@ void writeAtomically(const std::string& path, Write&& write) {
 
 }  // namespace
 
+std::array<double, 6> Georeference::fileGeotransform(int width, int height) const {
+  std::array<double, 6> g = geotransform;
+  if (columns_flipped) {
+    g[0] += g[1] * width;
+    g[1] = -g[1];
+  }
+  if (rows_flipped) {
+    g[3] += g[5] * height;
+    g[5] = -g[5];
+  }
+  return g;
+}
+
 Terrain readTerrain(const std::string& path) {
   const RasterSource source(path);
   Terrain t;
@@ -179,17 +192,29 @@ std::string firstGdalMessage(F&& f) {
   return first;
 }
 
-// A band's values with NaN as the declared nodata.
-void withNodata(std::span<const float> in, std::vector<float>& out) {
-  out.resize(in.size());
-  for (std::size_t i = 0; i < in.size(); ++i)
-    out[i] = std::isfinite(in[i]) ? in[i] : static_cast<float>(kNodata);
+// A band's values with NaN as the declared nodata, laid out as the input file was: rows and
+// columns turned back where it was south up or east to west, the repeated column put back.
+void withNodata(std::span<const float> in, int width, int height, const Georeference& georef,
+                std::vector<float>& out) {
+  const int fileWidth = width + (georef.repeated_column ? 1 : 0);
+  out.resize(static_cast<std::size_t>(fileWidth) * height);
+  for (int r = 0; r < height; ++r) {
+    const int fr = georef.rows_flipped ? height - 1 - r : r;
+    float* row = out.data() + static_cast<std::size_t>(fr) * fileWidth;
+    for (int c = 0; c < width; ++c) {
+      const int fc = georef.columns_flipped ? width - 1 - c : c;
+      const float v = in[static_cast<std::size_t>(r) * width + c];
+      row[fc] = std::isfinite(v) ? v : static_cast<float>(kNodata);
+    }
+    if (georef.repeated_column) row[width] = row[0];
+  }
 }
 
 void describe(GDALDataset& ds, const std::vector<std::string>& descriptions,
               const Georeference& georef) {
   double gt[6];
-  std::copy(georef.geotransform.begin(), georef.geotransform.end(), gt);
+  const auto file = georef.fileGeotransform(ds.GetRasterXSize(), ds.GetRasterYSize());
+  std::copy(file.begin(), file.end(), gt);
   ds.SetGeoTransform(gt);
   if (georef.hasCrs()) ds.SetProjection(georef.wkt.c_str());
   for (int b = 0; b < ds.GetRasterCount(); ++b) {
@@ -220,6 +245,7 @@ void writeGeoTiff(const std::string& path, int width, int height,
   GDALDriver* driver = driverFor(o.format);
   const CreationOptions options(o);
   const int count = static_cast<int>(bands.size());
+  const int fileWidth = width + (georef.repeated_column ? 1 : 0);  // as the input file
   writeAtomically(path, [&](const std::string& tmp) {
     CPLErrorReset();  // the check after FlushCache is about this write only
     std::vector<float> values;
@@ -234,9 +260,9 @@ void writeGeoTiff(const std::string& path, int width, int height,
         for (const auto& [key, value] : o.band_metadata[b])
           ds.GetRasterBand(static_cast<int>(b) + 1)->SetMetadataItem(key.c_str(), value.c_str());
       for (int b = 0; b < count; ++b) {
-        withNodata(bands[b], values);
-        if (ds.GetRasterBand(b + 1)->RasterIO(GF_Write, 0, 0, width, height, values.data(),
-                                              width, height, GDT_Float32, 0, 0) != CE_None)
+        withNodata(bands[b], width, height, georef, values);
+        if (ds.GetRasterBand(b + 1)->RasterIO(GF_Write, 0, 0, fileWidth, height, values.data(),
+                                              fileWidth, height, GDT_Float32, 0, 0) != CE_None)
           throw fail("cannot write band " + std::to_string(b + 1));
       }
     };
@@ -245,7 +271,7 @@ void writeGeoTiff(const std::string& path, int width, int height,
       // (tiles, overviews, then the data, headers first) as it copies.
       GDALDriver* mem = GetGDALDriverManager()->GetDriverByName("MEM");
       if (!mem) throw RasterError("GDAL has no MEM driver");
-      DatasetPtr src(mem->Create("", width, height, count, GDT_Float32, nullptr));
+      DatasetPtr src(mem->Create("", fileWidth, height, count, GDT_Float32, nullptr));
       if (!src) throw fail("cannot create in memory");
       fill(*src);
       DatasetPtr out(
@@ -253,7 +279,7 @@ void writeGeoTiff(const std::string& path, int width, int height,
       if (!out) throw fail("cannot write COG");
       return;
     }
-    DatasetPtr ds(driver->Create(tmp.c_str(), width, height, count, GDT_Float32, options.list));
+    DatasetPtr ds(driver->Create(tmp.c_str(), fileWidth, height, count, GDT_Float32, options.list));
     if (!ds) throw fail("cannot create");
     fill(*ds);
     ds->FlushCache();

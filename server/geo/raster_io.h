@@ -23,10 +23,22 @@ class RasterError : public std::runtime_error {
 
 // Where a raster lies: GDAL's geotransform and the CRS as WKT (empty for a local grid).
 struct Georeference {
+  // Always north up and west to east as terralux holds a raster: row 0 the northernmost,
+  // g[1] > 0, g[5] < 0, no rotation terms.
   std::array<double, 6> geotransform = {0, 1, 0, 0, 0, -1};
   std::string wkt;
   bool geographic = false;  // CRS in degrees (cell sizes converted to metres on reading)
+  // How the file itself lies: rows from south to north (a positive y pixel size, as some
+  // numpy tools write), columns from east to west (a negative x one). Reads turn such a file
+  // north up; GeoTIFF writes turn results back, so that each output pixel lies on its input's.
+  bool rows_flipped = false, columns_flipped = false;
+  // A global geographic file whose last column repeats its first (-180 and +180): held one
+  // column narrower, closing east-west; GeoTIFF writes put the repeat back.
+  bool repeated_column = false;
   bool hasCrs() const { return !wkt.empty(); }
+  // The file's own geotransform for a raster of `width` x `height` (geotransform when
+  // nothing is flipped).
+  std::array<double, 6> fileGeotransform(int width, int height) const;
 };
 
 struct Terrain {
@@ -87,8 +99,10 @@ struct WriteOptions {
 // are refused too. Cheap: call it before any work.
 void checkWriteOptions(const WriteOptions& options);
 
-// One Float32 band per entry of `bands` (each width * height values; NaN -> nodata), with
-// band descriptions and the georeference, as GeoTIFF or COG per `options`. Written to a
+// One Float32 band per entry of `bands` (each width * height values, north up; NaN ->
+// nodata), with band descriptions and the georeference, as GeoTIFF or COG per `options`,
+// laid out as the input of `georef` was (Georeference: flipped rows or columns, a repeated
+// column). Written to a
 // temporary name and renamed, so a reader never sees half a file.
 void writeGeoTiff(const std::string& path, int width, int height,
                   const std::vector<std::span<const float>>& bands,

@@ -15,6 +15,17 @@
 
 namespace terralux::geo {
 
+namespace {
+
+std::string describeGeotransform(const std::array<double, 6>& g) {
+  char text[160];
+  std::snprintf(text, sizeof text, "geotransform %g, %g, %g, %g, %g, %g", g[0], g[1], g[2], g[3],
+                g[4], g[5]);
+  return text;
+}
+
+}  // namespace
+
 RasterSource::RasterSource(const std::string& path) : path_(path) {
   detail::registerGdal();
   dataset_ = static_cast<GDALDataset*>(GDALOpen(path.c_str(), GA_ReadOnly));
@@ -38,9 +49,23 @@ RasterSource::RasterSource(const std::string& path) : path_(path) {
   double gt[6];
   if (dataset_->GetGeoTransform(gt) == CE_None)
     std::copy(gt, gt + 6, georef_.geotransform.begin());
-  const auto& g = georef_.geotransform;
+  auto& g = georef_.geotransform;
+  for (double v : g)
+    if (!std::isfinite(v)) fail("the geotransform is not finite (" + describeGeotransform(g) + ")");
   if (g[2] != 0 || g[4] != 0) fail("rotated or sheared geotransforms are not supported");
   if (g[1] == 0 || g[5] == 0) fail("the geotransform has a zero cell size");
+  // Held north up and west to east whatever the file's order: a south-up file (g[5] > 0)
+  // read as it lies would be mirrored, its eastern horizons labelled west.
+  georef_.rows_flipped = g[5] > 0;
+  georef_.columns_flipped = g[1] < 0;
+  if (georef_.columns_flipped) {
+    g[0] += g[1] * width_;
+    g[1] = -g[1];
+  }
+  if (georef_.rows_flipped) {
+    g[3] += g[5] * height_;
+    g[5] = -g[5];
+  }
   if (const OGRSpatialReference* srs = dataset_->GetSpatialRef()) {
     char* wkt = nullptr;
     if (srs->exportToWkt(&wkt) == OGRERR_NONE && wkt) georef_.wkt = wkt;
@@ -62,6 +87,24 @@ RasterSource::RasterSource(const std::string& path) : path_(path) {
     georef_.geographic = true;
     std::fprintf(stderr, "terralux: %s has no CRS and cells of %g x %g: read as WGS 84 degrees\n",
                  path.c_str(), std::fabs(g[1]), std::fabs(g[5]));
+  }
+  if (georef_.geographic) {
+    // Degrees must lie on the globe: edges within half a cell past the poles (a grid of
+    // cell-centred samples reaches that far), a span of at most 360 degrees and a cell.
+    const double north = g[3], south = g[3] + g[5] * height_;
+    const double slack = std::fabs(g[5]) / 2 + 1e-9;
+    if (north > 90 + slack || south < -90 - slack)
+      fail("its latitudes run from " + std::to_string(south) + " to " + std::to_string(north) +
+           " degrees, past the poles (" + describeGeotransform(g) + ")");
+    if (g[1] * width_ > 360 + g[1] * (1 + 1e-6))
+      fail("its longitudes span " + std::to_string(g[1] * width_) +
+           " degrees, more than the globe (" + describeGeotransform(g) + ")");
+    // A global grid whose last column repeats the first (-180 and +180, 360 degrees and a
+    // cell wide): held without the repeat, so that it closes east-west like a 360-degree one.
+    if (!georef_.columns_flipped && std::fabs(g[1] * (width_ - 1) - 360.0) <= 1e-6 * g[1]) {
+      georef_.repeated_column = true;
+      --width_;
+    }
   }
   GDALRasterBand* band = dataset_->GetRasterBand(1);
   // Found by fuzz_raster: a header can claim blocks (strips, tiles) of any size, and GDAL
@@ -113,14 +156,29 @@ Heightfield RasterSource::read(int x0, int y0, int w, int h, bool atWindowLatitu
   {
     std::lock_guard lock(mutex_);
     GDALRasterBand* band = dataset_->GetRasterBand(1);
-    if (band->RasterIO(GF_Read, x0, y0, w, h, heights.data(), w, h, GDT_Float32, 0, 0) !=
+    const int fx0 = georef_.columns_flipped ? width_ - x0 - w : x0;
+    const int fy0 = georef_.rows_flipped ? height_ - y0 - h : y0;
+    if (band->RasterIO(GF_Read, fx0, fy0, w, h, heights.data(), w, h, GDT_Float32, 0, 0) !=
         CE_None)
       throw RasterError(path_ + ": cannot read band 1: " + detail::lastGdalError());
   }
+  toNorthUp(heights, w, h);
   toHeights(heights);
   auto [dx, dy] = atWindowLatitude ? cellSizeAtRow(y0 + h / 2.0) : std::pair{dx_, dy_};
   if (!(std::isfinite(dx) && dx > 0 && std::isfinite(dy) && dy > 0)) std::tie(dx, dy) = std::pair{dx_, dy_};
   return Heightfield(w, h, dx, dy, std::move(heights));
+}
+
+void RasterSource::toNorthUp(std::vector<float>& values, int w, int h) const {
+  if (georef_.rows_flipped)
+    for (int r = 0; r < h / 2; ++r)
+      std::swap_ranges(values.begin() + static_cast<std::ptrdiff_t>(r) * w,
+                       values.begin() + static_cast<std::ptrdiff_t>(r + 1) * w,
+                       values.begin() + static_cast<std::ptrdiff_t>(h - 1 - r) * w);
+  if (georef_.columns_flipped)
+    for (int r = 0; r < h; ++r)
+      std::reverse(values.begin() + static_cast<std::ptrdiff_t>(r) * w,
+                   values.begin() + static_cast<std::ptrdiff_t>(r + 1) * w);
 }
 
 void RasterSource::toHeights(std::vector<float>& values) const {
@@ -152,7 +210,9 @@ Heightfield RasterSource::readSampled(int factor, int x0, int y0, int w, int h,
     for (int i = 0; i < band->GetOverviewCount() && !overview; ++i) {
       GDALRasterBand* o = band->GetOverview(i);
       if (!o || o->GetXSize() != sw || o->GetYSize() != sh) continue;
-      if (o->RasterIO(GF_Read, x0, y0, w, h, heights.data(), w, h, GDT_Float32, 0, 0) !=
+      const int ox0 = georef_.columns_flipped ? sw - x0 - w : x0;
+      const int oy0 = georef_.rows_flipped ? sh - y0 - h : y0;
+      if (o->RasterIO(GF_Read, ox0, oy0, w, h, heights.data(), w, h, GDT_Float32, 0, 0) !=
           CE_None)
         throw RasterError(path_ + ": cannot read an overview: " + detail::lastGdalError());
       overview = true;
@@ -163,10 +223,14 @@ Heightfield RasterSource::readSampled(int factor, int x0, int y0, int w, int h,
     // around (j + 1/2) factor. Exact for GeoTIFFs and one-level VRTs; a nested VRT rounds
     // its inner windows and may take another sample of the same neighbourhood.
     if (!overview) {
-      // The base samples the window's picks lie in (the last may be past a partial cell).
-      const int bx0 = x0 * factor, by0 = y0 * factor;
+      // The base samples the window's picks lie in (the last may be past a partial cell),
+      // in the file's own order: north-up sample (j, i) is base (j factor, i factor) from
+      // the north-west, which a flipped file holds counted from its other side.
+      int bx0 = x0 * factor, by0 = y0 * factor;
       const int bw = std::min(width_ - bx0, (w - 1) * factor + 1);
       const int bh = std::min(height_ - by0, (h - 1) * factor + 1);
+      if (georef_.columns_flipped) bx0 = width_ - bx0 - bw;
+      if (georef_.rows_flipped) by0 = height_ - by0 - bh;
       GDALRasterIOExtraArg window;
       INIT_RASTERIO_EXTRA_ARG(window);
       window.eResampleAlg = GRIORA_NearestNeighbour;
@@ -181,6 +245,7 @@ Heightfield RasterSource::readSampled(int factor, int x0, int y0, int w, int h,
     }
   }
   if (fromOverview) *fromOverview = overview;
+  toNorthUp(heights, w, h);
   toHeights(heights);
   return Heightfield(w, h, dx_ * factor, dy_ * factor, std::move(heights));
 }

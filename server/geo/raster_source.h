@@ -24,7 +24,8 @@ class RasterSource {
   static constexpr std::int64_t kMaxCells = std::int64_t{1} << 40;
 
   // Opens band 1 of any GDAL raster; throws RasterError naming the file and the problem (a
-  // size past kMaxSide or kMaxCells among them).
+  // size past kMaxSide or kMaxCells among them). A south-up or east-to-west file is read north
+  // up and west to east (georef() says how the file lies); windows and samples are of that.
   explicit RasterSource(const std::string& path);
   ~RasterSource();
   RasterSource(const RasterSource&) = delete;
@@ -69,6 +70,8 @@ class RasterSource {
   bool hasNodata_ = false;
   double nodata_ = 0, scale_ = 1, offset_ = 0;
   void toHeights(std::vector<float>& values) const;  // nodata to NaN, scale and offset
+  // A w x h window read in the file's order, turned north up and west to east.
+  void toNorthUp(std::vector<float>& values, int w, int h) const;
   mutable std::mutex mutex_;
 };
 

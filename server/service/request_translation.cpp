@@ -25,7 +25,10 @@ geo::Observer observerFor(const ServedTerrain& terrain, const v1::LightingParame
     o.longitude_deg = r.longitude_deg();
   } else {
     throw InvalidInput("lighting.time on terrain '" + terrain.name() +
-                       "', which has no CRS: give latitude_deg and longitude_deg too");
+                       (terrain.georef().hasCrs()
+                            ? "', whose CRS gives no latitude and longitude for its centre"
+                            : "', which has no CRS") +
+                       ": give latitude_deg and longitude_deg too");
   }
   o.height_m = 0.5 * (terrain.minHeight() + terrain.maxHeight());
   return o;

@@ -109,7 +109,10 @@ std::vector<double> sunAngles(const Options& o, const geo::Terrain& t, bool requ
   if (o.has("time")) {
     const auto centre = centreLatLon(t.georef, t.field.width(), t.field.height());
     if (!centre)
-      throw UsageError("--time needs a georeferenced raster (this one has no CRS); use --sun");
+      throw UsageError(t.georef.hasCrs()
+                           ? "--time: the raster's CRS gives no latitude and longitude for its "
+                             "centre; use --sun"
+                           : "--time needs a georeferenced raster (this one has no CRS); use --sun");
     geo::Observer where;
     where.latitude_deg = centre->first;
     where.longitude_deg = centre->second;

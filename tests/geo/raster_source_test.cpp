@@ -6,9 +6,12 @@
 #include <sstream>
 #include <string>
 
+#include "engine/terrain_generator.h"
+#include "geo/convergence.h"
 #include "geo/raster_io.h"
 #include "geo/raster_source.h"
 #include "scratch_dir.h"
+#include "test_rasters.h"
 
 namespace terralux::geo {
 namespace {
@@ -56,6 +59,106 @@ TEST(RasterSource, SizeLimitsAreTheDocumentedOnes) {
   EXPECT_EQ(openError(emptyVrt(1 << 30, 16)), "");
   EXPECT_NE(openError(emptyVrt((1 << 30) + 1, 16)).find("1073741825 x 16 cells"),
             std::string::npos);
+}
+
+using test::RasterOrder;
+
+// A fractal of the engine's generator with voids, 150 x 110 cells of 30 m in UTM zone 11 near
+// its edge (so that grid north is off true north), written north up and in `order`.
+struct Pair {
+  fs::path north, other;
+};
+Pair writePair(RasterOrder order, const std::string& name) {
+  TerrainSpec spec;
+  spec.width = 150;
+  spec.height = 110;
+  spec.seed = 5;
+  const Heightfield f = generateTerrain(spec);
+  std::vector<float> h(f.heights().begin(), f.heights().end());
+  for (int i = 0; i < 40; ++i) h[static_cast<std::size_t>(i * 37 % 110) * 150 + i * 11 % 150] = NAN;
+  const std::array<double, 6> gt = {250000, 30, 0, 3800000, 0, -30};
+  const fs::path dir = terralux::test::scratchDir("terralux-geo-test-");
+  Pair p{dir / (name + "-north.tif"), dir / (name + ".tif")};
+  test::writeRaster(p.north, 150, 110, h, gt, 32611);
+  test::writeRaster(p.other, 150, 110, h, gt, 32611, order);
+  return p;
+}
+
+void expectSameHeights(const Heightfield& a, const Heightfield& b, const std::string& what) {
+  ASSERT_EQ(a.width(), b.width()) << what;
+  ASSERT_EQ(a.height(), b.height()) << what;
+  EXPECT_EQ(a.dx(), b.dx()) << what;
+  EXPECT_EQ(a.dy(), b.dy()) << what;
+  int differ = 0;
+  for (int r = 0; r < a.height(); ++r)
+    for (int c = 0; c < a.width(); ++c)
+      differ += a.isVoid(c, r) != b.isVoid(c, r) || (!a.isVoid(c, r) && a.at(c, r) != b.at(c, r));
+  EXPECT_EQ(differ, 0) << what << ": samples that differ";
+}
+
+// A file south up (positive y pixel size) or east to west is held north up: the same
+// geotransform, windows, samples, cell sizes and convergence as the north-up file of the
+// same ground. Read as it lay, the south-up file was mirrored (convergence -179.4 degrees on
+// bigtujunga, its eastern horizons labelled west).
+TEST(RasterSource, SouthUpAndEastToWestFilesReadAsTheirNorthUpGround) {
+  for (const auto& [order, name] : {std::pair{RasterOrder::kSouthUp, std::string("south-up")},
+                                    std::pair{RasterOrder::kEastToWest, std::string("east-to-west")}}) {
+    const Pair files = writePair(order, name);
+    const RasterSource north(files.north.string()), other(files.other.string());
+    EXPECT_EQ(other.georef().rows_flipped, order == RasterOrder::kSouthUp) << name;
+    EXPECT_EQ(other.georef().columns_flipped, order == RasterOrder::kEastToWest) << name;
+    EXPECT_EQ(other.georef().geotransform, north.georef().geotransform) << name;
+    EXPECT_EQ(other.width(), north.width());
+    EXPECT_DOUBLE_EQ(meridianConvergenceDeg(other.georef(), other.width(), other.height()),
+                     meridianConvergenceDeg(north.georef(), north.width(), north.height()))
+        << name;
+    expectSameHeights(other.read(0, 0, 150, 110), north.read(0, 0, 150, 110), name + " whole");
+    expectSameHeights(other.read(13, 7, 50, 41), north.read(13, 7, 50, 41), name + " window");
+    expectSameHeights(other.readSampled(4), north.readSampled(4), name + " one in 4");
+    expectSameHeights(other.readSampled(4, 3, 2, 10, 9), north.readSampled(4, 3, 2, 10, 9),
+                      name + " a window of one in 4");
+    // What a GeoTIFF write gives back is laid out as the file was.
+    EXPECT_EQ(other.georef().fileGeotransform(150, 110)[5] > 0, order == RasterOrder::kSouthUp);
+    EXPECT_EQ(other.georef().fileGeotransform(150, 110)[1] < 0, order == RasterOrder::kEastToWest);
+  }
+}
+
+// A VRT of 10 rows of `width` Float32 zeros in WGS 84 with the geotransform `gt`.
+std::string geographicVrt(const std::string& name, int width, const std::string& gt) {
+  const fs::path p = terralux::test::scratchDir("terralux-geo-test-") / (name + ".vrt");
+  std::ofstream(p) << "<VRTDataset rasterXSize=\"" << width << "\" rasterYSize=\"10\">\n"
+                   << "  <SRS>EPSG:4326</SRS>\n  <GeoTransform>" << gt << "</GeoTransform>\n"
+                   << "  <VRTRasterBand dataType=\"Float32\" band=\"1\"/>\n</VRTDataset>\n";
+  return p.string();
+}
+
+// Georeferencing off the globe is refused, naming what is wrong (it used to be read: cells
+// of 0.019 x 670 m past the pole, a NaN origin served); half a cell past a pole, where a grid
+// of cell-centred samples ends, is not.
+TEST(RasterSource, GeoreferencingOffTheGlobeIsRefusedNamingIt) {
+  EXPECT_NE(openError(geographicVrt("past-pole", 20, "0, 0.1, 0, 95, 0, -0.1")).find("past the poles"),
+            std::string::npos);
+  EXPECT_NE(openError(geographicVrt("past-south-pole", 20, "0, 0.1, 0, -89.5, 0, -0.1"))
+                .find("past the poles"),
+            std::string::npos);
+  EXPECT_NE(openError(geographicVrt("nan-origin", 20, "nan, 0.1, 0, 45, 0, -0.1")).find("not finite"),
+            std::string::npos);
+  EXPECT_NE(openError(geographicVrt("wide", 4000, "-180, 0.1, 0, 45, 0, -0.1"))
+                .find("more than the globe"),
+            std::string::npos);
+  EXPECT_EQ(openError(geographicVrt("centred", 3600, "-180, 0.1, 0, 90.05, 0, -0.1")), "");
+}
+
+// A global grid of 3601 columns whose last repeats the first (-180 and +180) is held as 3600
+// that close east-west, as the same grid without the repeat is; writes put it back.
+TEST(RasterSource, AGlobalGridRepeatingItsEdgeColumnClosesEastWest) {
+  const RasterSource repeated(geographicVrt("repeat", 3601, "-180.05, 0.1, 0, 45, 0, -0.1"));
+  EXPECT_EQ(repeated.width(), 3600);
+  EXPECT_TRUE(repeated.georef().repeated_column);
+  EXPECT_TRUE(wrapsEastWest(repeated.georef(), repeated.width()));
+  const RasterSource plain(geographicVrt("plain", 3600, "-180.05, 0.1, 0, 45, 0, -0.1"));
+  EXPECT_FALSE(plain.georef().repeated_column);
+  EXPECT_TRUE(wrapsEastWest(plain.georef(), plain.width()));
 }
 
 }  // namespace
