@@ -3,16 +3,20 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <mutex>
+#include <shared_mutex>
 
 #include "engine/math.h"
 #include "service/tile_encoding.h"
 
 namespace terralux::service {
 
-void fillHorizonTile(GeometryCache& cache, const ServedTerrain& terrain,
-                     const v1::GetHorizonTileRequest& request, v1::HorizonTile* response) {
+namespace {
+
+// The reply from a geometry of the cache.
+void fillFrom(const GeometryCache::Result& cached, const ServedTerrain& terrain,
+              const v1::GetHorizonTileRequest& request, v1::HorizonTile* response) {
   const v1::TileId& id = request.tile();
-  const GeometryCache::Result cached = cache.get(terrain, id.level(), id.x(), id.y());
   const auto& g = cached.geometry;
   const Window w = terrain.tileWindow(id.level(), id.x(), id.y());
   *response->mutable_tile() = request.tile();
@@ -43,11 +47,10 @@ void fillHorizonTile(GeometryCache& cache, const ServedTerrain& terrain,
       }
 }
 
-void fillElevationTile(const ServedTerrain& terrain, const v1::TileId& tile,
-                       v1::ElevationTile* response) {
-  const Window w = terrain.tileWindow(tile.level(), tile.x(), tile.y());
-  std::uint64_t version = 0;
-  const Heightfield f = terrain.heights(tile.level(), w, &version);
+// The reply from heights `f` of the tile's window at `version`.
+void fillFrom(const Heightfield& f, std::uint64_t version, const v1::TileId& tile,
+              v1::ElevationTile* response) {
+  const Window w{0, 0, f.width(), f.height()};
   *response->mutable_tile() = tile;
   response->set_width(w.w);
   response->set_height(w.h);
@@ -57,6 +60,45 @@ void fillElevationTile(const ServedTerrain& terrain, const v1::TileId& tile,
   response->mutable_heights()->Reserve(w.w * w.h);
   for (int r = 0; r < w.h; ++r)
     for (int c = 0; c < w.w; ++c) response->add_heights(f.isVoid(c, r) ? NAN : f.at(c, r));
+}
+
+}  // namespace
+
+void fillHorizonTile(GeometryCache& cache, const ServedTerrain& terrain,
+                     const v1::GetHorizonTileRequest& request, v1::HorizonTile* response) {
+  const v1::TileId& id = request.tile();
+  fillFrom(cache.get(terrain, id.level(), id.x(), id.y()), terrain, request, response);
+}
+
+void fillElevationTile(const ServedTerrain& terrain, const v1::TileId& tile,
+                       v1::ElevationTile* response) {
+  std::uint64_t version = 0;
+  const Heightfield f =
+      terrain.heights(tile.level(), terrain.tileWindow(tile.level(), tile.x(), tile.y()), &version);
+  fillFrom(f, version, tile, response);
+}
+
+void fillHorizonTileWithElevation(GeometryCache& cache, const ServedTerrain& terrain,
+                                  const v1::GetHorizonTileRequest& request,
+                                  v1::HorizonTile* response) {
+  const v1::TileId& id = request.tile();
+  const Window w = terrain.tileWindow(id.level(), id.x(), id.y());
+  if (id.level() < terrain.firstHeldLevel()) {  // read from the raster: never edited
+    fillHorizonTile(cache, terrain, request, response);
+    fillElevationTile(terrain, id, response->mutable_elevation());
+    return;
+  }
+  for (int attempt = 0; attempt < 8; ++attempt) {
+    // Computed, if it must be, outside the lock; then under it nothing changes, so a
+    // geometry of the terrain's version now goes with the held heights now.
+    const GeometryCache::Result cached = cache.get(terrain, id.level(), id.x(), id.y());
+    std::shared_lock lock(terrain.editMutex());
+    if (cached.version != terrain.version()) continue;  // an edit came between
+    fillFrom(cached, terrain, request, response);
+    fillFrom(terrain.heldWindow(id.level(), w), cached.version, id, response->mutable_elevation());
+    return;
+  }
+  throw TerrainChanged("the terrain was edited 8 times while this tile was read; ask again");
 }
 
 }  // namespace terralux::service

@@ -1,6 +1,7 @@
 #include "service/rpc_status.h"
 
 #include "geo/raster_source.h"
+#include "service/horizon_tile.h"
 #include "service/request_log.h"
 #include "service/tile_compute.h"
 
@@ -28,6 +29,7 @@ grpc::Status failedTile(const std::exception& e, std::uint64_t id, std::string& 
     return {grpc::StatusCode::DATA_LOSS, "the terrain's raster could not be read here" + ref};
   if (dynamic_cast<const NonFiniteResult*>(&e))
     return {grpc::StatusCode::INTERNAL, std::string(e.what()) + ref};
+  if (dynamic_cast<const TerrainChanged*>(&e)) return {grpc::StatusCode::ABORTED, e.what()};
   return {grpc::StatusCode::INTERNAL, "the tile could not be computed" + ref};
 }
 

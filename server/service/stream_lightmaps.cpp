@@ -292,9 +292,10 @@ grpc::ServerWriteReactor<v1::HorizonTile>* TileService::StreamHorizonTiles(
         one.set_terrain(asked->terrain());
         *one.mutable_tile() = asked->tiles(static_cast<int>(i));
         one.set_half_float(asked->half_float());
-        fillHorizonTile(cache_, *terrain, one, &tile);
         if (asked->with_elevation())
-          fillElevationTile(*terrain, one.tile(), tile.mutable_elevation());
+          fillHorizonTileWithElevation(cache_, *terrain, one, &tile);
+        else
+          fillHorizonTile(cache_, *terrain, one, &tile);
       });
 }
 

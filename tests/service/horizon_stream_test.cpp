@@ -3,7 +3,9 @@
 // service_test.cpp), each once; bad lists refused before any work.
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <map>
+#include <thread>
 #include <tuple>
 
 #include "client.h"
@@ -18,6 +20,55 @@ v1::TileId tileId(int level, int x, int y) {
   t.set_x(x);
   t.set_y(y);
   return t;
+}
+
+// Edits come in while views stream their horizons with heights: every reply's heights are of
+// the version its horizons are (they used to mix: 14 of 1596 replies during 8 edits had
+// horizons of version v and heights of v + 1).
+TEST(HorizonStream, HorizonsAndHeightsOfAReplyAreOfOneVersionWhileEditsComeIn) {
+  ServiceLimits limits;
+  limits.open_mutations = true;
+  TestServer s(2, limits, nullptr, testTerrain(200, 64), [](const std::string&) {});
+  client::Client c(s.target());
+  v1::StreamHorizonTilesRequest req;
+  req.set_terrain("demo");
+  req.set_with_elevation(true);
+  for (int y = 0; y < 4; ++y)
+    for (int x = 0; x < 4; ++x) *req.add_tiles() = tileId(0, x, y);
+  std::atomic<bool> streaming{true};
+  std::atomic<int> edits{0};
+  std::thread editor([&] {
+    client::Client e(s.target());
+    while (streaming) {
+      v1::DeformTerrainRequest d;
+      d.set_terrain("demo");
+      d.set_x0(90);
+      d.set_y0(90);
+      d.set_width(20);
+      d.set_height(20);
+      d.set_mode(v1::DEFORM_MODE_ADD);
+      for (int i = 0; i < 400; ++i) d.add_heights(edits % 2 ? -30.0f : 30.0f);
+      v1::TerrainChange change;
+      if (e.deformTerrain(d, change).ok()) ++edits;
+    }
+  });
+  int replies = 0, mixed = 0, newer = 0;
+  for (int round = 0; round < 120 && (edits < 40 || round < 20); ++round) {
+    const grpc::Status st = c.streamHorizonTiles(req, [&](const v1::HorizonTile& h) {
+      ++replies;
+      mixed += h.elevation().terrain_version() != h.terrain_version();
+      newer += h.terrain_version() > 1;
+      return true;
+    });
+    ASSERT_TRUE(st.ok()) << st.error_message();
+  }
+  streaming = false;
+  editor.join();
+  std::printf("  %d replies during %d edits: %d of a later version than the first, %d mixed\n",
+              replies, edits.load(), newer, mixed);
+  EXPECT_GE(edits.load(), 20) << "the edits did not come in while streaming";
+  EXPECT_GT(newer, 0);
+  EXPECT_EQ(mixed, 0);
 }
 
 TEST(HorizonStream, EveryTileOnceEqualToTheUnaryCalls) {
