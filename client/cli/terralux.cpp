@@ -94,20 +94,24 @@ const std::vector<Option>& specs() {
           .integer(0, kMaxVersion),
       Option("since", "V", "watch: changes after version V").integer(0, kMaxVersion),
       Option("count", "N", "watch: stop after N changes (default: never)").integer(1, 1 << 30),
+      Option("timeout", "S", "give up on the command after S seconds (default: 600; watch: "
+                             "none)")
+          .number(0, 30 * 86400, true),
       Option("help", "", "show this help"),
   });
   return s;
 }
 
-void check(const grpc::Status& s, const std::string& what) {
+// A failed call as one line: what the server said, or that it stopped answering.
+void check(Client& client, const grpc::Status& s, const std::string& what) {
   if (!s.ok())
-    throw std::runtime_error(what + ": " + s.error_message() + " (gRPC code " +
+    throw std::runtime_error(what + ": " + client.explain(s) + " (gRPC code " +
                              std::to_string(static_cast<int>(s.error_code())) + ")");
 }
 
 int info(Client& client) {
   std::vector<v1::TerrainInfo> terrains;
-  check(client.listTerrains(terrains), "ListTerrains");
+  check(client, client.listTerrains(terrains), "ListTerrains");
   for (const auto& t : terrains)
     std::printf("%s: %d x %d samples, cell %.3f x %.3f m, %d levels, tiles %d x %d of %d, "
                 "heights %.1f..%.1f m, %s, version %llu, edit digest %016llx\n",
@@ -122,7 +126,7 @@ int info(Client& client) {
 int lightmap(Client& client, const Args& a, bool timelapse) {
   const std::string name = a.required("terrain"), out = a.required("out");
   v1::TerrainInfo t;
-  check(client.getTerrain(name, t), "GetTerrain");
+  check(client, client.getTerrain(name, t), "GetTerrain");
   v1::StreamLightmapsRequest req;
   req.set_terrain(name);
   const int level = static_cast<int>(a.integer("level"));
@@ -205,7 +209,7 @@ int lightmap(Client& client, const Args& a, bool timelapse) {
                            static_cast<int>(a.integer("parallel")),
                            static_cast<int>(a.integer("attempts")), onTile, &stats);
     progress.done();
-    check(status, "GetLightmap");
+    check(client, status, "GetLightmap");
     std::string replicas;
     for (const auto& [replica, n] : stats.byReplica)
       replicas += (replicas.empty() ? "" : ", ") + ("\"" + replica + "\": " + std::to_string(n));
@@ -214,7 +218,7 @@ int lightmap(Client& client, const Args& a, bool timelapse) {
   } else {
     const grpc::Status status = client.streamLightmaps(req, onTile);
     progress.done();
-    check(status, "StreamLightmaps");
+    check(client, status, "StreamLightmaps");
   }
   if (req.lighting().horizon_tolerance_deg() > 0 ||
       req.lighting().interreflection_tolerance() > 0) {
@@ -299,14 +303,29 @@ int deform(const Args& a) {
   }
   const terralux::client::Connection connection = terralux::client::connectionFrom(a);
   std::vector<std::pair<std::string, v1::TerrainChange>> done;
+  const double timeout = a.has("timeout") ? a.number("timeout") : 120;
   for (const auto& server : servers) {
-    Client client(server, connection, std::chrono::seconds(120));
-    client.connect();
-    v1::TerrainChange change;
-    check(client.deformTerrain(req, change), "DeformTerrain on " + server);
-    std::printf("{\"server\": \"%s\", \"change\": %s}\n", server.c_str(),
-                changeJson(change).c_str());
-    done.emplace_back(server, change);
+    try {
+      Client client(server, connection,
+                    std::chrono::seconds(static_cast<long long>(std::ceil(timeout))));
+      client.connect();
+      v1::TerrainChange change;
+      check(client, client.deformTerrain(req, change), "DeformTerrain on " + server);
+      std::printf("{\"server\": \"%s\", \"change\": %s}\n", server.c_str(),
+                  changeJson(change).c_str());
+      std::fflush(stdout);
+      done.emplace_back(server, change);
+    } catch (const std::exception& e) {
+      // The replicas edited before this one keep the edit: say which, so that the operator
+      // can bring the others to the same version.
+      std::string edited;
+      for (const auto& [s, change] : done)
+        edited += (edited.empty() ? "" : ", ") + s + " (now at version " +
+                  std::to_string(change.version()) + ")";
+      if (edited.empty()) throw;
+      throw std::runtime_error(std::string(e.what()) + "; the edit was already applied on " +
+                               edited + ", so the replicas now differ");
+    }
   }
   for (const auto& [server, change] : done)
     if (change.version() != done.front().second.version() ||
@@ -327,7 +346,7 @@ int watch(Client& client, const Args& a) {
     std::fflush(stdout);
     return count < 0 || ++seen < count;
   });
-  check(s, "WatchTerrain");
+  check(client, s, "WatchTerrain");
   return 0;
 }
 
@@ -360,8 +379,13 @@ int main(int argc, char** argv) {
       return a.has("help") ? 0 : 2;
     }
     if (command == "deform") return deform(a);
+    const double timeout = a.has("timeout") ? a.number("timeout")
+                                            : command == "watch" ? 24 * 3600 * 365 : 600;
     Client client(a.required("server"), terralux::client::connectionFrom(a),
-                  command == "watch" ? std::chrono::seconds(24 * 3600) : std::chrono::seconds(600));
+                  std::chrono::seconds(static_cast<long long>(std::ceil(timeout))));
+    // The whole command within --timeout, however many calls it makes.
+    client.setDeadline(std::chrono::system_clock::now() +
+                       std::chrono::milliseconds(static_cast<long long>(timeout * 1000)));
     client.connect();
     if (command == "watch") return watch(client, a);
     if (command == "info") return info(client);

@@ -16,14 +16,54 @@
 
 namespace terralux::client {
 
-namespace {
 // Calls wait for the server to be reachable (a server just starting, a replica restarting)
-// for up to the client's timeout instead of failing at once.
-void prepare(grpc::ClientContext& ctx, std::chrono::seconds timeout) {
-  ctx.set_wait_for_ready(true);
-  ctx.set_deadline(std::chrono::system_clock::now() + timeout);
+// for up to the client's timeout (and never past its deadline) instead of failing at once;
+// each is known to cancel() while it is in flight.
+class Client::InFlight {
+ public:
+  InFlight(Client& client, grpc::ClientContext& ctx) : client_(client), ctx_(ctx) {
+    ctx.set_wait_for_ready(true);
+    std::lock_guard lock(client.mutex_);
+    ctx.set_deadline(std::min(std::chrono::system_clock::now() + client.timeout_, client.deadline_));
+    if (client.cancelled_) ctx.TryCancel();  // ends with CANCELLED as soon as it starts
+    client.inFlight_.insert(&ctx);
+    ++client.calls_;
+  }
+  ~InFlight() {
+    std::lock_guard lock(client_.mutex_);
+    client_.inFlight_.erase(&ctx_);
+  }
+  InFlight(const InFlight&) = delete;
+  InFlight& operator=(const InFlight&) = delete;
+
+ private:
+  Client& client_;
+  grpc::ClientContext& ctx_;
+};
+
+void Client::setDeadline(std::chrono::system_clock::time_point deadline) {
+  std::lock_guard lock(mutex_);
+  deadline_ = deadline;
 }
-}  // namespace
+
+void Client::cancel() {
+  std::lock_guard lock(mutex_);
+  cancelled_ = true;
+  for (grpc::ClientContext* ctx : inFlight_) ctx->TryCancel();
+}
+
+bool Client::answering(std::chrono::milliseconds within) {
+  if (channel_->GetState(true) == GRPC_CHANNEL_READY) return true;
+  return channel_->WaitForConnected(std::chrono::system_clock::now() + within);
+}
+
+std::string Client::explain(const grpc::Status& s) {
+  const auto code = s.error_code();
+  if ((code == grpc::StatusCode::UNAVAILABLE || code == grpc::StatusCode::DEADLINE_EXCEEDED) &&
+      !answering(std::chrono::seconds(1)))
+    return "the server at " + target_ + " stopped answering (" + s.error_message() + ")";
+  return s.error_message();
+}
 
 Client::Client(const std::string& target, std::chrono::seconds timeout)
     : Client(target, Connection(), timeout) {}
@@ -56,7 +96,12 @@ Client::Client(const std::string& target, const Connection& connection,
 
 void Client::connect() {
   const auto within = connection_.connectTimeout;
-  if (channel_->WaitForConnected(std::chrono::system_clock::now() + within)) return;
+  auto until = std::chrono::system_clock::now() + within;
+  {
+    std::lock_guard lock(mutex_);
+    until = std::min(until, deadline_);
+  }
+  if (channel_->WaitForConnected(until)) return;
   const std::string why = diagnose(target_, connection_.tls());
   throw std::runtime_error("cannot reach " + target_ + " within " +
                            std::to_string(within.count()) + " s" + (why.empty() ? "" : ": " + why));
@@ -64,8 +109,7 @@ void Client::connect() {
 
 grpc::Status Client::listTerrains(std::vector<v1::TerrainInfo>& out) {
   grpc::ClientContext ctx;
-  prepare(ctx, timeout_);
-  ++calls_;
+  const InFlight held(*this, ctx);
   v1::ListTerrainsResponse response;
   const grpc::Status s = stub_->ListTerrains(&ctx, v1::ListTerrainsRequest(), &response);
   out.assign(response.terrains().begin(), response.terrains().end());
@@ -74,8 +118,7 @@ grpc::Status Client::listTerrains(std::vector<v1::TerrainInfo>& out) {
 
 grpc::Status Client::getTerrain(const std::string& name, v1::TerrainInfo& out) {
   grpc::ClientContext ctx;
-  prepare(ctx, timeout_);
-  ++calls_;
+  const InFlight held(*this, ctx);
   v1::GetTerrainRequest request;
   request.set_terrain(name);
   return stub_->GetTerrain(&ctx, request, &out);
@@ -83,16 +126,14 @@ grpc::Status Client::getTerrain(const std::string& name, v1::TerrainInfo& out) {
 
 grpc::Status Client::getLightmap(const v1::GetLightmapRequest& request, v1::LightmapTile& out) {
   grpc::ClientContext ctx;
-  prepare(ctx, timeout_);
-  ++calls_;
+  const InFlight held(*this, ctx);
   return stub_->GetLightmap(&ctx, request, &out);
 }
 
 grpc::Status Client::streamLightmaps(const v1::StreamLightmapsRequest& request,
                                      const std::function<void(const v1::LightmapTile&)>& onTile) {
   grpc::ClientContext ctx;
-  prepare(ctx, timeout_);
-  ++calls_;
+  const InFlight held(*this, ctx);
   auto reader = stub_->StreamLightmaps(&ctx, request);
   v1::LightmapTile tile;
   while (reader->Read(&tile)) onTile(tile);
@@ -103,8 +144,7 @@ grpc::Status Client::streamHorizonTiles(
     const v1::StreamHorizonTilesRequest& request,
     const std::function<bool(const v1::HorizonTile&)>& onTile) {
   grpc::ClientContext ctx;
-  prepare(ctx, timeout_);
-  ++calls_;
+  const InFlight held(*this, ctx);
   auto reader = stub_->StreamHorizonTiles(&ctx, request);
   v1::HorizonTile tile;
   bool going = true;
@@ -119,8 +159,7 @@ grpc::Status Client::streamHorizonTiles(
 grpc::Status Client::deformTerrain(const v1::DeformTerrainRequest& request,
                                    v1::TerrainChange& out, const std::string& token) {
   grpc::ClientContext ctx;
-  prepare(ctx, timeout_);
-  ++calls_;
+  const InFlight held(*this, ctx);
   const std::string& bearer = token.empty() ? connection_.token : token;
   if (!bearer.empty()) ctx.AddMetadata("authorization", "Bearer " + bearer);
   return stub_->DeformTerrain(&ctx, request, &out);
@@ -129,8 +168,7 @@ grpc::Status Client::deformTerrain(const v1::DeformTerrainRequest& request,
 grpc::Status Client::watchTerrain(const v1::WatchTerrainRequest& request,
                                   const std::function<bool(const v1::TerrainChange&)>& onChange) {
   grpc::ClientContext ctx;
-  prepare(ctx, timeout_);
-  ++calls_;
+  const InFlight held(*this, ctx);
   auto reader = stub_->WatchTerrain(&ctx, request);
   v1::TerrainChange change;
   while (reader->Read(&change))
@@ -145,23 +183,20 @@ grpc::Status Client::watchTerrain(const v1::WatchTerrainRequest& request,
 grpc::Status Client::getElevationTile(const v1::GetElevationTileRequest& request,
                                       v1::ElevationTile& out) {
   grpc::ClientContext ctx;
-  prepare(ctx, timeout_);
-  ++calls_;
+  const InFlight held(*this, ctx);
   return stub_->GetElevationTile(&ctx, request, &out);
 }
 
 grpc::Status Client::getHorizonTile(const v1::GetHorizonTileRequest& request,
                                     v1::HorizonTile& out) {
   grpc::ClientContext ctx;
-  prepare(ctx, timeout_);
-  ++calls_;
+  const InFlight held(*this, ctx);
   return stub_->GetHorizonTile(&ctx, request, &out);
 }
 
 grpc::Status Client::getSkyTable(const v1::GetSkyTableRequest& request, v1::SkyTable& out) {
   grpc::ClientContext ctx;
-  prepare(ctx, timeout_);
-  ++calls_;
+  const InFlight held(*this, ctx);
   return stub_->GetSkyTable(&ctx, request, &out);
 }
 
@@ -216,8 +251,7 @@ grpc::Status Client::fetchRegion(const std::string& terrain, int level, int x0, 
       *request.mutable_lighting() = lighting;
       v1::LightmapTile tile;
       grpc::ClientContext ctx;
-      prepare(ctx, timeout_);
-  ++calls_;
+      const InFlight held(*this, ctx);
       const grpc::Status s = stub_->GetLightmap(&ctx, request, &tile);
       std::lock_guard lock(mutex);
       --inFlight;

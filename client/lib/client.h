@@ -7,6 +7,8 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <mutex>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -28,6 +30,18 @@ class Client {
   // "cannot reach TARGET within N s" (with what the port answers, when that says why) if it
   // is not there. Calls themselves wait up to their timeout, so a program calls this first.
   void connect();
+
+  // No call of this client goes past `deadline` (a command's bound, --timeout), whatever its
+  // own timeout.
+  void setDeadline(std::chrono::system_clock::time_point deadline);
+  // Cancels the calls in flight (they end with CANCELLED at once) and every later one: for a
+  // program that gives up while its threads wait on the server.
+  void cancel();
+  // Whether the server answers now, or connects within `within`.
+  bool answering(std::chrono::milliseconds within);
+  // A failed call's message, or "the server at TARGET stopped answering (...)" when it failed
+  // for want of a server (UNAVAILABLE, DEADLINE_EXCEEDED) and none answers now.
+  std::string explain(const grpc::Status& status);
 
   grpc::Status listTerrains(std::vector<v1::TerrainInfo>& out);
   grpc::Status getTerrain(const std::string& name, v1::TerrainInfo& out);
@@ -68,6 +82,7 @@ class Client {
                            RegionStats* stats = nullptr);
 
   v1::Terralux::Stub& stub() { return *stub_; }
+  const std::string& target() const { return target_; }
   // RPCs this client has started (each call, each stream once; stub() calls not counted), so
   // that a program or a test can show that some work made no call.
   long calls() const { return calls_.load(); }
@@ -79,6 +94,12 @@ class Client {
   std::shared_ptr<grpc::Channel> channel_;
   std::unique_ptr<v1::Terralux::Stub> stub_;
   std::atomic<long> calls_{0};
+  class InFlight;
+  std::mutex mutex_;
+  std::set<grpc::ClientContext*> inFlight_;  // guarded by mutex_
+  std::chrono::system_clock::time_point deadline_ =
+      std::chrono::system_clock::time_point::max();  // guarded by mutex_
+  bool cancelled_ = false;                           // guarded by mutex_
 };
 
 // A request the server refused for what it asks (a bad argument, an unknown terrain or tile, a

@@ -33,6 +33,7 @@ class ClientLighting {
   void relight(double position, const v1::LightingParameters& switches,
                const std::vector<TileKey>& tiles, bool force = false);
   long calls() const { return client_.calls(); }
+  client::Client& client() { return client_; }
   GpuRelight& gpu() { return gpu_; }
 
  private:

@@ -25,8 +25,9 @@ void tilePlacement(const v1::TerrainInfo& t, const TileKey& key, double& originX
 }
 
 TileStreamer::TileStreamer(const std::string& target, const client::Connection& connection,
-                           const v1::TerrainInfo& terrain, Source source)
-    : client_(target, connection, std::chrono::seconds(120)), terrain_(terrain), source_(source) {
+                           const v1::TerrainInfo& terrain, Source source,
+                           std::chrono::seconds callTimeout)
+    : client_(target, connection, callTimeout), terrain_(terrain), source_(source) {
   thread_ = std::thread([this] { run(); });
 }
 
@@ -36,6 +37,7 @@ TileStreamer::~TileStreamer() {
     stop_ = true;
   }
   wake_.notify_all();
+  client_.cancel();  // a call waiting on a server that has gone ends now, not at its deadline
   thread_.join();
 }
 

@@ -28,8 +28,10 @@ class TileStreamer {
   // tile's heights and half-float horizons in one call), for a relight on the client's GPU:
   // then the lighting never causes a call.
   enum class Source { kLightmaps, kHorizons };
+  // callTimeout: how long one call may wait for the server.
   TileStreamer(const std::string& target, const client::Connection& connection,
-               const v1::TerrainInfo& terrain, Source source = Source::kLightmaps);
+               const v1::TerrainInfo& terrain, Source source = Source::kLightmaps,
+               std::chrono::seconds callTimeout = std::chrono::seconds(120));
   ~TileStreamer();
   TileStreamer(const TileStreamer&) = delete;
   TileStreamer& operator=(const TileStreamer&) = delete;
@@ -46,6 +48,8 @@ class TileStreamer {
   bool settled() const;
   // RPCs the streamer's client has made so far.
   long calls() const { return client_.calls(); }
+  // Its client, for a deadline over all its calls and for what a failure means.
+  client::Client& client() { return client_; }
   // The last failed call's message (the tile is retried); empty while all is well.
   std::string lastError() const;
   // The server's message when it refused a request for the current lighting (client::isRefusal:

@@ -209,9 +209,14 @@ void waitSettled(TileStreamer& streamer, Renderer& renderer, double timeout) {
     // A refused request is final: the server's message, at once, instead of waiting it out.
     if (const std::string refusal = streamer.refusal(); !refusal.empty())
       throw std::runtime_error("the server refused the request: " + refusal);
-    if (std::chrono::duration<double>(Clock::now() - t0).count() > timeout)
-      throw std::runtime_error("tiles did not arrive within " + std::to_string(timeout) +
-                               " s" + (streamer.lastError().empty() ? "" : ": " + streamer.lastError()));
+    if (std::chrono::duration<double>(Clock::now() - t0).count() > timeout) {
+      char within[64];
+      std::snprintf(within, sizeof within, "tiles did not arrive within %g s", timeout);
+      if (!streamer.client().answering(std::chrono::milliseconds(500)))
+        throw std::runtime_error("the server at " + streamer.client().target() +
+                                 " stopped answering: " + within);
+      throw std::runtime_error(within + (streamer.lastError().empty() ? "" : ": " + streamer.lastError()));
+    }
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
 }
@@ -227,7 +232,11 @@ int runSnapshot(const Options& o, const client::Connection& connection,
   std::fprintf(stderr, "terralux-view: %s\n", GlContext::describe().c_str());
   Renderer renderer(settings);
   const auto gpu = clientLighting(o, connection, info, lighting);
-  TileStreamer streamer(o.required("server"), connection, info, sourceFor(o));
+  // Every call within --timeout of now, the whole snapshot too.
+  const auto callTimeout = std::chrono::seconds(static_cast<long long>(std::ceil(timeout)));
+  TileStreamer streamer(o.required("server"), connection, info, sourceFor(o), callTimeout);
+  streamer.client().setDeadline(std::chrono::system_clock::now() + callTimeout);
+  if (gpu) gpu->client().setDeadline(std::chrono::system_clock::now() + callTimeout);
   const auto tiles = tilesInView(o, info, camera);
   streamer.want(tiles);
   streamer.setLighting(lighting.params);
@@ -380,7 +389,9 @@ int run(const Options& o) {
     throw UsageError("--gpu-relight needs the GLSL path, not --fixed-function");
   const Lighting lighting = lightingFrom(o);  // --time parsed before the server is called
   const client::Connection connection = client::connectionFrom(o);  // its files read once
-  client::Client c(o.required("server"), connection, std::chrono::seconds(60));
+  const double timeout = o.number("timeout");
+  client::Client c(o.required("server"), connection,
+                   std::chrono::seconds(static_cast<long long>(std::ceil(std::min(60.0, timeout)))));
   c.connect();
   std::vector<v1::TerrainInfo> terrains;
   const grpc::Status s = c.listTerrains(terrains);

@@ -119,3 +119,11 @@ add_test(NAME cache_special_files
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cache_files_test.sh $<TARGET_FILE:terralux-server>
           $<TARGET_FILE:terralux>)
 set_tests_properties(cache_special_files PROPERTIES LABELS tools TIMEOUT 120)
+
+# A server killed under a waiting client: the view and the CLI end within --timeout, saying so.
+if(TARGET terralux-view)
+  add_test(NAME server_gone
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/server_gone_test.sh $<TARGET_FILE:terralux-server>
+            $<TARGET_FILE:terralux> $<TARGET_FILE:terralux-view>)
+  set_tests_properties(server_gone PROPERTIES LABELS tools TIMEOUT 90)
+endif()
