@@ -22,6 +22,7 @@
 #include "service/redis_leases.h"
 #include "service/terrain_loads.h"
 #include "service/tile_service.h"
+#include "service/unparseable_requests.h"
 #include "options.h"
 
 namespace {
@@ -115,9 +116,14 @@ std::shared_ptr<grpc::ServerCredentials> credentials(const Options& o) {
   grpc::SslServerCredentialsOptions ssl(o.has("tls-client-ca")
                                             ? GRPC_SSL_REQUEST_AND_REQUIRE_CLIENT_CERTIFICATE_AND_VERIFY
                                             : GRPC_SSL_DONT_REQUEST_CLIENT_CERTIFICATE);
-  if (o.has("tls-client-ca")) ssl.pem_root_certs = readFile("tls-client-ca", o.required("tls-client-ca"));
+  auto pem = [&](const char* option, const char* kind) {
+    std::string text = readFile(option, o.required(option));
+    options::requirePem(option, o.required(option), text, kind);
+    return text;
+  };
+  if (o.has("tls-client-ca")) ssl.pem_root_certs = pem("tls-client-ca", "CERTIFICATE");
   ssl.pem_key_cert_pairs.push_back(
-      {readFile("tls-key", o.required("tls-key")), readFile("tls-cert", o.required("tls-cert"))});
+      {pem("tls-key", "PRIVATE KEY"), pem("tls-cert", "CERTIFICATE")});
   return grpc::SslServerCredentials(ssl);
 }
 
@@ -275,6 +281,9 @@ int run(const Options& o) {
       grpc::ServerBuilder::experimental_type::ExternalConnectionType::FROM_FD, credentials(o));
   builder.RegisterService(&tiles);
   builder.SetMaxSendMessageSize(64 << 20);
+  std::vector<std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface>> interceptors;
+  interceptors.push_back(service::unparseableRequests(tiles.requestLog()));
+  builder.experimental().SetInterceptorCreators(std::move(interceptors));
   std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
   if (!server) {
     std::fprintf(stderr, "terralux-server: error: cannot start the gRPC server\n");
@@ -348,6 +357,9 @@ int main(int argc, char** argv) {
     // A write to a closed socket (a Redis that went away, --redis) is an error to handle,
     // not the end of the process.
     std::signal(SIGPIPE, SIG_IGN);
+    // Nor is a write past a file-size limit (RLIMIT_FSIZE): the cache's store fails, saying so.
+    std::signal(SIGXFSZ, SIG_IGN);
+    service::quietProtobufLog();
     return run(o);
   } catch (const UsageError& e) {
     return options::fail("terralux-server", e.what(), 1);

@@ -11,6 +11,7 @@
 //   terralux --server ADDR watch --terrain NAME [--since V] [--count N]
 // Any command: [--tls-ca CA [--tls-cert CERT --tls-key KEY]] [--connect-timeout S].
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <algorithm>
 #include <fstream>
@@ -353,6 +354,8 @@ int watch(Client& client, const Args& a) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // A write past a file-size limit (or a full disk) is an error to report, not a signal.
+  std::signal(SIGXFSZ, SIG_IGN);
   try {
     const Args a(specs(), argc, argv, 1, 1);
     const std::string command = a.positional().empty() ? "" : a.positional().front();

@@ -342,12 +342,19 @@ void writeExr(const std::string& path, int width, int height, const std::vector<
   for (std::size_t i = 0; i < px.size(); ++i)
     px[i] = Imf::Rgba(rgb[i * 3], rgb[i * 3 + 1], rgb[i * 3 + 2], 1.0f);
   const std::string tmp = path + ".tmp";
-  {
-    Imf::RgbaOutputFile file(tmp.c_str(), width, height, Imf::WRITE_RGB);
-    file.setFrameBuffer(px.data(), 1, width);
-    file.writePixels(height);
+  try {
+    {
+      Imf::RgbaOutputFile file(tmp.c_str(), width, height, Imf::WRITE_RGB);
+      file.setFrameBuffer(px.data(), 1, width);
+      file.writePixels(height);
+    }
+    std::filesystem::rename(tmp, path);
+  } catch (const std::exception& e) {
+    // A full disk or a folder gone: no half-written file left behind, one line saying why.
+    std::error_code ec;
+    std::filesystem::remove(tmp, ec);
+    throw std::runtime_error(path + ": cannot write: " + e.what());
   }
-  std::filesystem::rename(tmp, path);
 }
 
 std::unique_ptr<v1::Terralux::Stub> stubOnOwnChannel(const std::string& target, int channel) {

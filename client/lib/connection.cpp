@@ -131,8 +131,15 @@ Connection connectionFrom(const options::Options& o) {
     throw UsageError(o.has("tls-cert") ? "--tls-cert: needs --tls-key"
                                        : "--tls-key: needs --tls-cert");
   if (o.has("tls-cert") && !o.has("tls-ca")) throw UsageError("--tls-cert: needs --tls-ca");
-  if (o.has("tls-ca")) c.caPem = readFile(o, "tls-ca");
-  if (o.has("tls-cert")) c.certPem = readFile(o, "tls-cert"), c.keyPem = readFile(o, "tls-key");
+  if (o.has("tls-ca")) {
+    c.caPem = readFile(o, "tls-ca");
+    options::requirePem("tls-ca", o.text("tls-ca"), c.caPem, "CERTIFICATE");
+  }
+  if (o.has("tls-cert")) {
+    c.certPem = readFile(o, "tls-cert"), c.keyPem = readFile(o, "tls-key");
+    options::requirePem("tls-cert", o.text("tls-cert"), c.certPem, "CERTIFICATE");
+    options::requirePem("tls-key", o.text("tls-key"), c.keyPem, "PRIVATE KEY");
+  }
   if (o.has("token-file")) {
     std::istringstream in(readFile(o, "token-file"));
     std::getline(in, c.token);

@@ -279,6 +279,17 @@ long long maxThreads() {
   return 4 * std::max(1LL, static_cast<long long>(std::thread::hardware_concurrency()));
 }
 
+void requirePem(const std::string& option, const std::string& path, const std::string& pem,
+                const std::string& kind) {
+  // "-----BEGIN CERTIFICATE-----", "-----BEGIN RSA PRIVATE KEY-----", "-----BEGIN PRIVATE KEY-----"
+  const auto begin = pem.find("-----BEGIN ");
+  const auto label = begin == std::string::npos ? std::string::npos : pem.find(kind, begin);
+  const auto end = label == std::string::npos ? std::string::npos : pem.find("-----", label);
+  if (end == std::string::npos || pem.find('\n', begin) < label)
+    throw UsageError("--" + option + ": " + path + " is not a PEM file with a " + kind +
+                     " (no '-----BEGIN ..." + kind + "-----' line)");
+}
+
 int fail(const char* program, const char* what, int rc) {
   std::string line = what;
   for (char& c : line)

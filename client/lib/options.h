@@ -121,6 +121,12 @@ class Options {
 // costs memory and scheduling (issue 15: --workers 100000 made 32,312 threads).
 long long maxThreads();
 
+// What a TLS file given to --`option` holds: `pem` unless it has a PEM block of that kind
+// ("CERTIFICATE", or "PRIVATE KEY" for any key type), when it throws a UsageError naming the
+// option, the file and what was expected, before any connection is tried on it.
+void requirePem(const std::string& option, const std::string& path, const std::string& pem,
+                const std::string& kind);
+
 // Prints "program: error: what" on one line (any newline in `what` becomes a space) and
 // returns rc, for main's catch clauses.
 int fail(const char* program, const char* what, int rc);

@@ -404,6 +404,11 @@ int run(const Options& o) {
       if (t.name() == o.required("terrain")) info = t, found = true;
     if (!found) throw UsageError("--terrain: the server has no terrain '" + o.required("terrain") + "'");
   }
+  // A terrain of voids only says NaN: the camera and palette take 0 (nothing to draw anyway).
+  if (!std::isfinite(info.min_height()) || !std::isfinite(info.max_height())) {
+    info.set_min_height(0);
+    info.set_max_height(0);
+  }
   RenderSettings settings;
   settings.fixed_function = o.has("fixed-function");
   settings.exposure = static_cast<float>(o.number("exposure"));

@@ -38,7 +38,14 @@ Heightfield applyEdit(const Heightfield& field, const HeightEdit& edit) {
                                 ? 0
                                 : static_cast<std::size_t>(r - edit.rect.y0) * w + (c - edit.rect.x0);
       float& h = raw[field.index(c, r)];
+      const bool wasVoid = std::isnan(h);
       h = edit.mode == EditMode::kSet ? edit.values[j] : h + edit.values[j];
+      // A sum past the largest float would make a void nobody asked for.
+      if (std::isinf(h) || (edit.mode == EditMode::kAdd && std::isnan(h) && !wasVoid))
+        throw InvalidInput("edit: adding " + std::to_string(edit.values[j]) +
+                           " takes the height at (" + std::to_string(c) + ", " +
+                           std::to_string(r) + ") past the largest float; heights must stay "
+                           "finite");
     }
   return Heightfield(field.width(), field.height(), field.dx(), field.dy(), std::move(raw));
 }

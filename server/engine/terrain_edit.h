@@ -26,7 +26,8 @@ struct HeightEdit {
 };
 
 // The field with the edit applied, exactly as if the edited heights had been read: voids are
-// NaN while editing and filled afresh afterwards.
+// NaN while editing and filled afresh afterwards. Throws InvalidInput (as validate does, and)
+// when an addition would overflow a height to infinity.
 Heightfield applyEdit(const Heightfield& field, const HeightEdit& edit);
 
 // The bounding rectangle of the samples whose heights or void flags differ between two fields

@@ -28,6 +28,7 @@ add_library(terralux_service
   memory_budget.cpp
   call_bounds.cpp
   terrain_loads.cpp
+  unparseable_requests.cpp
 )
 target_include_directories(terralux_service PUBLIC ${PROJECT_SOURCE_DIR}/server)
 target_link_libraries(terralux_service PUBLIC terralux_geo terralux_proto

@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <atomic>
 #include <chrono>
 #include <cstdio>
@@ -212,10 +213,17 @@ bool DiskCache::store(const std::string& key, const HorizonField& h) {
     out.write(reinterpret_cast<const char*>(&hdr), sizeof hdr);
     out.write(reinterpret_cast<const char*>(azimuths.data()), azimuths.size() * sizeof(double));
     out.write(reinterpret_cast<const char*>(h.plane(0).data()), static_cast<std::streamsize>(bytes));
-    if (!out) {
+    out.close();  // the last bytes are written here: a full disk may fail only now
+    if (out.fail()) {
+      const int why = errno;
       std::error_code ec;
       std::filesystem::remove(tmp, ec);
-      std::fprintf(stderr, "terralux-server: cannot write cache file %s\n", tmp.c_str());
+      // The first failure, then one line in 100: a full disk fails every store.
+      const int n = ++failedStores_;
+      if (n == 1 || n % 100 == 0)
+        std::fprintf(stderr, "terralux-server: cannot write cache file %s: %s (%d stores failed "
+                     "so far; horizons are computed, not kept)\n",
+                     tmp.c_str(), why ? std::strerror(why) : "write error", n);
       return false;
     }
   }

@@ -31,6 +31,7 @@ class DiskCache {
   int corruptFiles() const { return corrupt_.load(); }
   int evictions() const;  // files removed for the budget by this process
   int oversized() const { return oversized_.load(); }  // entries not stored: over the budget
+  int failedStores() const { return failedStores_.load(); }  // writes that failed (a full disk)
   // Bytes the folder's cache files hold now (every process's, temporary files left out).
   std::uintmax_t bytesOnDisk() const;
 
@@ -40,6 +41,7 @@ class DiskCache {
   std::uintmax_t budget_;
   std::atomic<int> corrupt_{0};  // loads on any worker count damaged files at once
   std::atomic<int> oversized_{0};
+  std::atomic<int> failedStores_{0};
   mutable std::mutex evictMutex_;  // one eviction at a time in this process
   int evictions_ = 0;              // guarded by evictMutex_
 };

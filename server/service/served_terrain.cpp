@@ -93,7 +93,8 @@ void ServedTerrain::measureHeights() {
     lo = std::min<double>(lo, f.heights()[i]);
     hi = std::max<double>(hi, f.heights()[i]);
   }
-  if (!std::isfinite(lo)) lo = hi = 0;  // all voids
+  hasHeights_ = std::isfinite(lo);
+  if (!hasHeights_) lo = hi = 0;  // all voids
   minHeight_ = lo;
   maxHeight_ = hi;
 }

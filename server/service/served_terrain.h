@@ -100,8 +100,10 @@ class ServedTerrain {
   std::uint64_t version() const { return version_.load(); }
   // A hash chained over the edits applied, 0 for none.
   std::uint64_t editDigest() const { return digest_.load(); }
+  // Over the valid samples of the finest held level; 0 when none is valid (hasHeights()).
   double minHeight() const { return minHeight_.load(); }
   double maxHeight() const { return maxHeight_.load(); }
+  bool hasHeights() const { return hasHeights_.load(); }
 
   // Edits change held levels in place: readers of a held level of an in-memory terrain hold
   // this shared (heights() does so itself), applyEdit needs it exclusively.
@@ -133,6 +135,7 @@ class ServedTerrain {
   std::vector<HeightLevel> farField_;
   std::unique_ptr<const FarRayPaths> farRays_;
   std::atomic<double> minHeight_{0}, maxHeight_{0};
+  std::atomic<bool> hasHeights_{true};
   double convergenceDeg_ = 0;
   bool wraps_ = false;  // geo::wrapsEastWest
   std::uint64_t heldDigest_ = 0;

@@ -116,7 +116,7 @@ class TileService::TileStream final : public StreamReactor<Reply>, public OpenSt
   TileStream(TileService& service, grpc::CallbackServerContext* context, std::uint64_t id,
              Clock::time_point t0, const char* rpc, const std::string& terrainName,
              std::size_t count, std::size_t replyBytes, Make make)
-      : service_(service), id_(id), t0_(t0), rpc_(rpc), terrainName_(terrainName),
+      : Base(*context), service_(service), id_(id), t0_(t0), rpc_(rpc), terrainName_(terrainName),
         client_(clientOf(*context)), connection_(context->peer()), count_(count), make_(std::move(make)),
         window_(2 * static_cast<std::size_t>(std::max(1, service.workers_.workers()))) {
     grpc::Status s = service_.openStream(*context, slot_);

@@ -2,6 +2,7 @@
 // time, the status they end with set once, Finish as the last thing a reaction does.
 #pragma once
 
+#include <chrono>
 #include <mutex>
 
 #include <grpcpp/grpcpp.h>
@@ -14,6 +15,9 @@ namespace terralux::service {
 template <class T>
 class StreamReactor : public grpc::ServerWriteReactor<T> {
  public:
+  explicit StreamReactor(const grpc::CallbackServerContext& context)
+      : deadline_(context.deadline()) {}
+
   void OnWriteDone(bool ok) override {
     std::unique_lock lock(mutex_);
     writing_ = false;
@@ -25,7 +29,11 @@ class StreamReactor : public grpc::ServerWriteReactor<T> {
   }
   void OnCancel() override {
     std::unique_lock lock(mutex_);
-    end({grpc::StatusCode::CANCELLED, "cancelled by the client or its deadline"});
+    // Logged as what happened: the client's deadline, or the client itself.
+    if (deadline_ <= std::chrono::system_clock::now())
+      end({grpc::StatusCode::DEADLINE_EXCEEDED, "the client's deadline passed"});
+    else
+      end({grpc::StatusCode::CANCELLED, "cancelled by the client"});
     step(lock);
   }
 
@@ -53,6 +61,7 @@ class StreamReactor : public grpc::ServerWriteReactor<T> {
     this->Finish(record.status);
   }
 
+  const std::chrono::system_clock::time_point deadline_;  // the client's
   std::mutex mutex_;
   T current_;  // guarded by mutex_: the write in flight
   bool writing_ = false, ending_ = false, finished_ = false;  // guarded by mutex_

@@ -38,8 +38,8 @@ void fillInfo(const ServedTerrain& t, v1::TerrainInfo* info) {
   info->set_version(t.version());
   info->set_tiles_x(t.tilesX(0));
   info->set_tiles_y(t.tilesY(0));
-  info->set_min_height(t.minHeight());
-  info->set_max_height(t.maxHeight());
+  info->set_min_height(t.hasHeights() ? t.minHeight() : NAN);
+  info->set_max_height(t.hasHeights() ? t.maxHeight() : NAN);
   info->set_convergence_deg(t.convergenceDeg());
   info->set_edit_digest(t.editDigest());
   for (int level = 0; level < t.levels(); ++level) {
@@ -119,7 +119,10 @@ class TileService::UnaryJob final : public grpc::ServerUnaryReactor {
   void OnCancel() override {
     if (service_.workers_.cancel(id_) == 0) return;
     ++service_.dropped_;
-    end({grpc::StatusCode::CANCELLED, "cancelled before a worker took it"});
+    if (context_->deadline() <= std::chrono::system_clock::now())
+      end({grpc::StatusCode::DEADLINE_EXCEEDED, "the deadline passed in the queue"});
+    else
+      end({grpc::StatusCode::CANCELLED, "cancelled before a worker took it"});
   }
   void OnDone() override { delete this; }
 

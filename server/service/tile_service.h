@@ -99,6 +99,8 @@ class TileService final : public v1::Terralux::CallbackService {
   long abandonedTiles() const { return abandoned_.load(); }
   // The memory that calls in progress hold, for tests and the shutdown's summary.
   const MemoryBudget& memory() const { return memory_; }
+  // The request log, for what the server's interceptors report (unparseable_requests.h).
+  RequestLog& requestLog() { return log_; }
 
  private:
   // A stream of tiles made on the workers (StreamLightmaps, StreamHorizonTiles); open ones

@@ -13,7 +13,7 @@ class TileService::TerrainWatch final : public StreamReactor<v1::TerrainChange> 
  public:
   TerrainWatch(TileService& service, grpc::CallbackServerContext* context, std::uint64_t id,
                Clock::time_point t0, const std::string& terrain, std::uint64_t since)
-      : service_(service), id_(id), t0_(t0), terrain_(terrain) {
+      : StreamReactor(*context), service_(service), id_(id), t0_(t0), terrain_(terrain) {
     grpc::Status s = service_.openStream(*context, slot_);
     std::optional<ChangeFeed::Subscription> sub;
     if (s.ok())

@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include <unistd.h>
+
 #include "bake_inputs.h"
 #include "bake_options.h"
 #include "engine/east_west_wrap.h"
@@ -43,6 +45,51 @@ std::vector<std::uint8_t> grey8(std::span<const float> v, double lo, double hi) 
   return out;
 }
 
+// The folder of `path` exists and takes files, or a usage error naming `option`.
+void requireWritableFolder(const std::string& option, const std::string& path) {
+  const std::filesystem::path dir = std::filesystem::path(path).parent_path();
+  const std::string shown = dir.empty() ? "." : dir.string();
+  std::error_code ec;
+  if (!std::filesystem::is_directory(dir.empty() ? "." : dir, ec))
+    throw UsageError("--" + option + ": " + path + ": the folder " + shown + " does not exist");
+  if (access(shown.c_str(), W_OK) != 0)
+    throw UsageError("--" + option + ": " + path + ": the folder " + shown + " is not writable");
+}
+
+// Every output of `command` checked before any input is read: the extension it can write,
+// a folder that exists and takes files, and --preview likewise.
+void checkOutputs(const std::string& command, const Options& o) {
+  const std::string out = o.required("out");
+  const std::string ext = extensionOf(out);
+  const bool tif = ext == ".tif" || ext == ".tiff";
+  if ((command == "horizon" || command == "dem") && !tif)
+    throw UsageError("--out: " + out + ": " + command + " writes a GeoTIFF (one band per " +
+                     (command == "horizon" ? "direction" : "raster") + "): use .tif");
+  if ((command == "svf" || command == "shadow") && !tif && ext != ".png")
+    throw UsageError("--out: " + out + ": write .tif or .png");
+  if (command == "lightmap" && !tif && ext != ".png" && ext != ".exr")
+    throw UsageError("--out: " + out + ": write .exr, .tif or .png");
+  requireWritableFolder("out", out);
+  if (o.has("preview")) {
+    if (extensionOf(o.text("preview")) != ".png")
+      throw UsageError("--preview: " + o.text("preview") + ": the preview is a .png");
+    requireWritableFolder("preview", o.text("preview"));
+  }
+}
+
+// Writes the preview; if that fails, the main output goes too (nothing half-done is left).
+template <class Write>
+void writePreview(const Options& o, Write&& write) {
+  if (!o.has("preview")) return;
+  try {
+    write(o.text("preview"));
+  } catch (...) {
+    std::error_code ec;
+    std::filesystem::remove(o.required("out"), ec);
+    throw;
+  }
+}
+
 // --format and --co, checked against GDAL's own option list of the driver.
 geo::WriteOptions writeOptions(const Options& o) {
   geo::WriteOptions w;
@@ -61,14 +108,11 @@ void writeScalar(const Options& o, const geo::Terrain& t, std::span<const float>
                  const std::string& description, double lo, double hi) {
   const std::string out = o.required("out");
   const int w = t.field.width(), h = t.field.height();
-  const std::string ext = extensionOf(out);
-  if (ext == ".tif" || ext == ".tiff")
-    geo::writeGeoTiff(out, w, h, {values}, {description}, t.georef, writeOptions(o));
-  else if (ext == ".png")
+  if (extensionOf(out) == ".png")  // the extensions were checked before any work
     geo::writePng(out, w, h, 1, grey8(values, lo, hi));
   else
-    throw UsageError("--out: " + out + ": write .tif or .png");
-  if (o.has("preview")) geo::writePng(o.text("preview"), w, h, 1, grey8(values, lo, hi));
+    geo::writeGeoTiff(out, w, h, {values}, {description}, t.georef, writeOptions(o));
+  writePreview(o, [&](const std::string& p) { geo::writePng(p, w, h, 1, grey8(values, lo, hi)); });
 }
 
 // terralux-bake sun: one JSON object with the sun's position, sunrise and sunset.
@@ -106,6 +150,7 @@ int run(const std::string& command, const Options& o) {
     // The input's heights as a Float32 GeoTIFF: exports the procedural terrain, or converts
     // any GDAL raster (voids as nodata).
     const std::string out = o.required("out");
+    checkOutputs(command, o);
     const geo::WriteOptions written = writeOptions(o);
     const geo::Terrain t = loadTerrain(o.required("dem"));
     geo::streamRasterWrites(written);  // read: from here the block cache only holds writes back
@@ -125,11 +170,7 @@ int run(const std::string& command, const Options& o) {
   const auto chosen = makeHorizonMethod(o.text("method"));
   const int threads = static_cast<int>(o.integer("threads"));
   const bool lightmap = command == "lightmap";
-  if (lightmap) {
-    const std::string ext = extensionOf(out);
-    if (ext != ".exr" && ext != ".tif" && ext != ".tiff" && ext != ".png")
-      throw UsageError("--out: " + out + ": write .exr, .tif or .png");
-  }
+  checkOutputs(command, o);
   const std::string quantity = o.text("quantity");
   const std::string exrPixel = o.text("exr-pixel");
   const geo::WriteOptions written = writeOptions(o);
@@ -175,9 +216,6 @@ int run(const std::string& command, const Options& o) {
                                       ? trueAzimuthHorizons(*method, f, ho, gamma, tolerance, pool)
                                       : gridHorizons(*method, terrain, ho, o, pool);
     progress("horizons done in " + std::to_string(secondsSince(t0)) + " s");
-    const std::string ext = extensionOf(out);
-    if (ext != ".tif" && ext != ".tiff")
-      throw UsageError("--out: horizon writes one band per direction: use .tif");
     // Degrees in place: no second copy of every band.
     std::vector<std::span<const float>> bands;
     std::vector<std::string> names;
@@ -204,12 +242,12 @@ int run(const std::string& command, const Options& o) {
     t0 = std::chrono::steady_clock::now();
     geo::writeGeoTiff(out, w, h, bands, names, terrain.georef, described);
     progress("written in " + std::to_string(secondsSince(t0)) + " s");
-    if (o.has("preview")) {
+    writePreview(o, [&](const std::string& p) {
       std::vector<float> highest(horizons.texels(), -90.0f);
       for (const auto& d : bands)
         for (std::size_t i = 0; i < d.size(); ++i) highest[i] = std::max(highest[i], d[i]);
-      geo::writePng(o.text("preview"), w, h, 1, grey8(highest, 0, 45));
-    }
+      geo::writePng(p, w, h, 1, grey8(highest, 0, 45));
+    });
     progress("wrote " + out);
     return 0;
   }
@@ -289,8 +327,9 @@ int run(const std::string& command, const Options& o) {
                         {quantity + "_red", quantity + "_green", quantity + "_blue"},
                         terrain.georef, written);
     }
-    if (o.has("preview"))
-      geo::writePng(o.text("preview"), w, h, 3, encodeSrgb8(values, exposure));
+    writePreview(o, [&](const std::string& p) {
+      geo::writePng(p, w, h, 3, encodeSrgb8(values, exposure));
+    });
   }
   progress("wrote " + out);
   return 0;

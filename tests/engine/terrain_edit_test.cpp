@@ -145,5 +145,20 @@ TEST(ApplyEdit, SetAndAddFollowVoidsAndValidateTheRectangle) {
   EXPECT_TRUE(changedSamples(f, f).empty());
 }
 
+// 3e38 added twice overflows to infinity: refused, where it used to make samples voids.
+TEST(ApplyEdit, AnAdditionPastTheLargestFloatIsRefused) {
+  Heightfield f(4, 4, 1, 1);
+  HeightEdit add;
+  add.mode = EditMode::kAdd;
+  add.rect = {0, 0, 2, 2};
+  add.values = {3e38f};
+  const Heightfield once = applyEdit(f, add);
+  EXPECT_FALSE(once.isVoid(0, 0));
+  EXPECT_THROW(applyEdit(once, add), InvalidInput);
+  HeightEdit down = add;
+  down.values = {-3e38f};
+  EXPECT_NO_THROW(applyEdit(once, down));  // back to 0: finite
+}
+
 }  // namespace
 }  // namespace terralux::test

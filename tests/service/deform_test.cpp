@@ -3,6 +3,8 @@
 // terrain, watchers hear of it, and the token, version and stream limits hold.
 #include <gtest/gtest.h>
 
+#include <shared_mutex>
+
 #include <cmath>
 #include <map>
 #include <set>
@@ -193,6 +195,28 @@ TEST(Deform, ClosedWithoutATokenUnlessOpened) {
   TestServer open(2, openToEdits());
   client::Client o(open.target());
   EXPECT_TRUE(o.deformTerrain(crater(100, 100, 6, 50), change).ok());
+}
+
+// An edit whose sum would pass the largest float: INVALID_ARGUMENT saying so, the terrain
+// unchanged (it used to answer OK with the samples turned into voids).
+TEST(Deform, AnEditThatOverflowsAHeightIsRefusedAndChangesNothing) {
+  TestServer s(2, openToEdits());
+  client::Client c(s.target());
+  v1::DeformTerrainRequest d;
+  d.set_terrain("demo");
+  d.set_width(3);
+  d.set_height(3);
+  d.set_mode(v1::DEFORM_MODE_ADD);
+  d.add_heights(3e38f);
+  v1::TerrainChange change;
+  ASSERT_TRUE(c.deformTerrain(d, change).ok());
+  const grpc::Status st = c.deformTerrain(d, change);
+  EXPECT_EQ(st.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << st.error_message();
+  EXPECT_NE(st.error_message().find("past the largest float"), std::string::npos)
+      << st.error_message();
+  EXPECT_EQ(s.terrain().version(), 2u);
+  std::shared_lock lock(s.terrain().editMutex());
+  EXPECT_FALSE(s.terrain().heldLevel(0).isVoid(1, 1));
 }
 
 TEST(Deform, SameEditsInTheSameOrderGiveTheSameDigest) {

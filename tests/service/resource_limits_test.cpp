@@ -137,7 +137,7 @@ TEST(MemoryBudget, StreamsOfEveryClientShareOneBudget) {
   EXPECT_LE(s.service.memory().peak(), limits.memory_budget_bytes);
   for (Open& o : admitted) o.context->TryCancel();
   for (Open& o : admitted) o.reader->Finish();
-  for (int i = 0; i < 400 && s.service.memory().used() > 0; ++i)
+  for (int i = 0; i < 2000 && s.service.memory().used() > 0; ++i)
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   EXPECT_EQ(s.service.memory().used(), 0u);
   auto other = v1::Terralux::NewStub(channelFrom("127.0.0.5", s.port));

@@ -14,6 +14,7 @@
 #include "engine/lightmap.h"
 #include "engine/terrain_generator.h"
 #include "service/tile_service.h"
+#include "service/unparseable_requests.h"
 
 namespace terralux::service {
 
@@ -45,6 +46,9 @@ struct TestServer {
     if (otherClient)
       builder.AddListeningPort("[::1]:0", grpc::InsecureServerCredentials(), &otherPort);
     builder.RegisterService(&service);
+    std::vector<std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface>> creators;
+    creators.push_back(unparseableRequests(service.requestLog()));
+    builder.experimental().SetInterceptorCreators(std::move(creators));
     server = builder.BuildAndStart();
   }
   ~TestServer() {

@@ -120,10 +120,10 @@ add_test(NAME cache_special_files
           $<TARGET_FILE:terralux>)
 set_tests_properties(cache_special_files PROPERTIES LABELS tools TIMEOUT 120)
 
-# A server killed under a waiting client: the view and the CLI end within --timeout, saying so.
+# The clients when their server, a replica or the disk fails: bounded, saying so, nothing left.
 if(TARGET terralux-view)
-  add_test(NAME server_gone
-    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/server_gone_test.sh $<TARGET_FILE:terralux-server>
+  add_test(NAME client_failures
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/client_failures_test.sh $<TARGET_FILE:terralux-server>
             $<TARGET_FILE:terralux> $<TARGET_FILE:terralux-view>)
-  set_tests_properties(server_gone PROPERTIES LABELS tools TIMEOUT 90)
+  set_tests_properties(client_failures PROPERTIES LABELS tools TIMEOUT 90)
 endif()

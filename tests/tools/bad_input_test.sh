@@ -74,7 +74,10 @@ assert (e.width, e.height, len(e.heights)) == (65, 65, 65 * 65), (e.width, e.hei
 voids = sum(h != h for h in e.heights)
 assert voids == 65 * 65, f"an all-void raster must give nodata everywhere: {voids} of {65 * 65} NaN"
 assert lightmap("voids", 1, 1) == grpc.StatusCode.OK
-print(f"voids: {len(e.heights)} samples, all nodata; its lightmap served")
+v = names["voids"]
+assert v.min_height != v.min_height and v.max_height != v.max_height, \
+    f"an all-void raster's height range must be NaN, not {v.min_height} to {v.max_height}"
+print(f"voids: {len(e.heights)} samples, all nodata; its lightmap served; height range NaN")
 
 # Absurd requests.
 assert lightmap("good", 10**9, 0) == grpc.StatusCode.INVALID_ARGUMENT

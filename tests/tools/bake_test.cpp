@@ -369,6 +369,13 @@ TEST(Bake, BadArgumentsFailWithAClearMessage) {
       {"svf --dem demo:32 --out " + out + " --co NOSUCHKEY=1", "does not support creation option"},
       {"svf --dem demo:32 --out " + out + " --co ZSTD", "is not KEY=VALUE"},
       {"svf --dem demo:32 --out " + out + " --format PNG", "unknown output format"},
+      // Outputs are checked before the input is read: a DEM that is not there is not named.
+      {"svf --dem /nonexistent.tif --out " + out + ".exr", "write .tif or .png"},
+      {"horizon --dem /nonexistent.tif --out " + out + ".png", "use .tif"},
+      {"svf --dem /nonexistent.tif --out /nonexistent/svf.tif", "the folder /nonexistent does not exist"},
+      {"svf --dem /nonexistent.tif --out " + out + " --preview /nonexistent/p.png",
+       "--preview: /nonexistent/p.png: the folder /nonexistent does not exist"},
+      {"svf --dem /nonexistent.tif --out " + out + " --preview " + out + ".jpg", "is a .png"},
   };
   for (const auto& c : cases) {
     const BakeRun r = bake(c.args);
@@ -377,6 +384,13 @@ TEST(Bake, BadArgumentsFailWithAClearMessage) {
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "one line: " << r.err;
     EXPECT_FALSE(fs::exists(out)) << c.args;
   }
+  // A preview that cannot be written after the work (a folder where its file would go): the
+  // main output is not left behind either.
+  const fs::path blocked = scratch() / "blocked.png";
+  fs::create_directories(blocked / "inside");
+  const BakeRun p = bake("svf --dem demo:32 --out " + out + " --preview " + blocked.string());
+  EXPECT_NE(p.status, 0) << p.err;
+  EXPECT_FALSE(fs::exists(out)) << "the main output outlived its failed preview";
   // A file GDAL cannot read.
   const fs::path junk = scratch() / "junk.tif";
   std::ofstream(junk) << "not a raster";

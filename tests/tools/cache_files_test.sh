@@ -47,6 +47,21 @@ for _ in $(seq 50); do kill -0 "$pid" 2>/dev/null || break; sleep 0.1; done
 if kill -0 "$pid" 2>/dev/null; then echo "FAIL: SIGTERM did not end the server within 5 s"; exit 1; fi
 pid=
 
+# A cache folder that cannot take a store (a file-size limit of 4 MB stands in for a full
+# disk): every tile is served, the failure is logged, no temporary file is left.
+printf '#!/bin/sh\nexec prlimit --fsize=4000000 "%s" "$@"\n' "$server" > "$out/limited"
+chmod +x "$out/limited"
+real_server=$server
+server=$out/limited
+start_server "$out/full.log" --tile-size 64 --cache-dir "$out/full-cache"
+server=$real_server
+timeout 60 "$client" --server "127.0.0.1:$port" lightmap --terrain demo --sun 135,35 \
+  --out "$out/full" 2>/dev/null || { cat "$out/full.log"; echo "FAIL: not served with a full cache"; exit 1; }
+grep -q "cannot write cache file .*File too large" "$out/full.log" ||
+  { cat "$out/full.log"; echo "FAIL: the failed store was not logged"; exit 1; }
+if ls "$out/full-cache" | grep -q '\.tmp$'; then ls -la "$out/full-cache"; echo "FAIL: a temporary file was left"; exit 1; fi
+kill "$pid"; wait "$pid" || true; pid=
+
 # The same for the files read at start-up: a FIFO as the token file is refused at once.
 mkfifo "$out/token"
 rc=0

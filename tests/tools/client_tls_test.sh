@@ -62,6 +62,15 @@ limit_s=12 expect_error dead_default "cannot reach 127.0.0.1:$dead within 10 s" 
 expect_error dead_view "cannot reach 127.0.0.1:$dead within 2 s" \
   "$view" --server "127.0.0.1:$dead" --connect-timeout 2 --snapshot "$out/dead.png"
 
+# A --tls-ca that is not PEM: one line naming the file, at once, before any connection (it
+# used to be 21 lines of gRPC's, a 10 s wait, and a last line blaming plaintext).
+echo "not a certificate" > "$out/not.pem"
+limit_s=1 expect_error not_pem "$out/not.pem is not a PEM file with a CERTIFICATE" \
+  "$cli" --server "127.0.0.1:$dead" --tls-ca "$out/not.pem" info
+[ "$(wc -l < "$out/not_pem.err")" -eq 1 ] || { cat "$out/not_pem.err"; fail "not_pem: more than one line"; }
+limit_s=1 expect_error not_pem_server "tls-cert: $out/not.pem is not a PEM file" \
+  "$server" --listen 127.0.0.1:0 --tls-cert "$out/not.pem" --tls-key "$out/key.pem"
+
 # TLS.
 start_server "$out/tls.log" --tile-size 128 --tls-cert "$out/cert.pem" --tls-key "$out/key.pem"
 lightmap "$out/tls" --tls-ca "$out/cert.pem" 2> "$out/tls_cli.err" || { cat "$out/tls_cli.err"; fail "TLS lightmap"; }

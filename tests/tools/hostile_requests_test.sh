@@ -32,8 +32,9 @@ import grpc
 from terralux.v1 import terralux_pb2 as pb, terralux_pb2_grpc as rpc
 
 port, out = sys.argv[1], sys.argv[2]
-stub = rpc.TerraluxStub(grpc.insecure_channel(f"127.0.0.1:{port}",
-                                              options=[("grpc.max_send_message_length", 8 << 20)]))
+channel = grpc.insecure_channel(f"127.0.0.1:{port}",
+                                options=[("grpc.max_send_message_length", 8 << 20)])
+stub = rpc.TerraluxStub(channel)
 sun = pb.LightingParameters(sun=pb.SunDirection(azimuth_deg=135, elevation_deg=30))
 
 def call(f, *args):
@@ -80,6 +81,29 @@ expect("deform mode 99", call(stub.DeformTerrain, pb.DeformTerrainRequest(
     terrain="overflow", x0=0, y0=0, width=1, height=1, heights=[1.0], mode=99)),
     grpc.StatusCode.INVALID_ARGUMENT, "mode")
 
+# Requests that cannot be parsed (garbage, a string that is not UTF-8): INVALID_ARGUMENT
+# saying so (gRPC's own answer was UNIMPLEMENTED with no message), on unary and streaming
+# methods alike; protobuf's raw "[libprotobuf ERROR" lines stay out of the log (checked below).
+for method, streaming in [("GetTerrain", False), ("GetLightmap", False), ("StreamLightmaps", True)]:
+    make = channel.unary_stream if streaming else channel.unary_unary
+    raw = make(f"/terralux.v1.Terralux/{method}", request_serializer=lambda b: b,
+               response_deserializer=lambda b: b)
+    for what, payload in [("garbage", b"\xff\xff\xff\xff"), ("not UTF-8", b"\x0a\x03\xff\xfe\xfd")]:
+        def send():
+            r = raw(payload, timeout=10)
+            return list(r) if streaming else r
+        expect(f"{method}, {what}", call(lambda timeout: send()), grpc.StatusCode.INVALID_ARGUMENT,
+               "could not be parsed")
+
+# A call whose deadline passes while it runs is logged as DEADLINE_EXCEEDED (checked below).
+try:
+    for _ in stub.StreamLightmaps(pb.StreamLightmapsRequest(terrain="windowed", x0=0, y0=0, x1=4,
+                                                            y1=4, lighting=sun, steps=20,
+                                                            azimuth_end_deg=300), timeout=0.3):
+        pass
+except grpc.RpcError as e:
+    assert e.code() == grpc.StatusCode.DEADLINE_EXCEEDED, e.code()
+
 # Heights whose differences overflow: an error with a reason, never an OK tile of NaN. With
 # the sun's horizon interpolated the lightmap comes out non-finite and is refused.
 interpolated = pb.LightingParameters()
@@ -114,6 +138,10 @@ terrains = [r["terrain"] for r in records]
 assert forged in terrains, "the forged name must be logged intact, escaped"
 assert "before\0after" in terrains and "\u00e9t\u00e9\u2603" in terrains
 assert not any(r["rpc"] == "DeformTerrain" and r["code"] == 0 for r in records), "a forged success line"
+unparseable = [r for r in records if r.get("detail") == "unparseable request"]
+assert len(unparseable) == 6 and all(r["code"] == 3 for r in unparseable), unparseable
+late = [r for r in records if r["rpc"] == "StreamLightmaps" and r["terrain"] == "windowed"]
+assert late and late[-1]["code"] == 4, f"the passed deadline was logged as {late[-1:]}"
 longest = max(len(l) for l in lines)
 assert longest < 4096, f"a log line of {longest} bytes"
 assert any(r["terrain"].endswith("(3900000 bytes)") for r in records)
