@@ -9,6 +9,9 @@ if(TERRALUX_BUILD_TOOLS)
   # The load generator of bench/service_load.sh (a client only: the server is the real one).
   add_executable(service_load service_load.cpp)
   target_link_libraries(service_load PRIVATE terralux_client terralux_warnings)
+  # Never-read streams from many client addresses: the server's memory held and given back.
+  add_executable(held_streams held_streams.cpp)
+  target_link_libraries(held_streams PRIVATE terralux_proto terralux_warnings)
 endif()
 
 if(TERRALUX_BUILD_TOOLS)

@@ -25,10 +25,10 @@ inline void writeRaster(const std::filesystem::path& path, int width, int height
                         int epsg, RasterOrder order = RasterOrder::kNorthUp) {
   GDALAllRegister();
   GDALDriver* drv = GetGDALDriverManager()->GetDriverByName("GTiff");
-  struct Closer {
+  struct RasterCloser {
     void operator()(GDALDataset* d) const { GDALClose(d); }
   };
-  std::unique_ptr<GDALDataset, Closer> ds(
+  std::unique_ptr<GDALDataset, RasterCloser> ds(
       drv->Create(path.c_str(), width, height, 1, GDT_Float32, nullptr));
   if (!ds) throw std::runtime_error("cannot create " + path.string());
   std::array<double, 6> g = northUpGt;
