@@ -17,7 +17,6 @@
 #include <unistd.h>
 
 #include "engine/terrain_generator.h"
-#include "geo/regular_file.h"
 #include "service/listener.h"
 #include "service/redis_leases.h"
 #include "service/terrain_loads.h"
@@ -79,8 +78,9 @@ const std::vector<Option>& specs() {
           .integer(1, 1 << 20).byDefault(service::ServiceLimits{}.max_stream_tiles),
       Option("max-streams-per-client", "N", "streams one client (peer address) may have open at once")
           .integer(1, 1 << 16).byDefault(service::ServiceLimits{}.max_streams_per_client),
-      Option("max-unary-per-client", "N", "GetLightmap and GetHorizonTile calls one client (peer "
-                                          "address) may have waiting for a worker at once")
+      Option("max-unary-per-client", "N", "calls that run on a worker (GetLightmap, "
+                                          "GetHorizonTile, GetElevationTile, GetSkyTable) one "
+                                          "client (peer address) may have in progress at once")
           .integer(1, 1 << 16).byDefault(service::ServiceLimits{}.max_unary_per_client),
       Option("memory-budget-mb", "M", "memory that calls in progress may hold together (replies "
                                       "being made or waiting for slow readers), every client's; "
@@ -101,11 +101,7 @@ const std::vector<Option>& specs() {
 // A whole file (a token, a key, a certificate), or a usage error naming it. A FIFO or a
 // device there is refused, not waited on.
 std::string readFile(const std::string& option, const std::string& path) {
-  try {
-    return geo::readRegularFile(path);
-  } catch (const std::runtime_error& e) {
-    throw UsageError("--" + option + ": " + e.what());
-  }
+  return options::readRegularFile(option, path);
 }
 
 // Plaintext, or TLS (optionally requiring client certificates) when --tls-cert is given.
@@ -235,37 +231,38 @@ int run(const Options& o) {
                    o.required("redis").c_str(), static_cast<long long>(leaseMs.count()));
   }
 
-  service::TerrainRegistry registry;
+  const auto registry = std::make_shared<service::TerrainRegistry>();
   // Each terrain loads on a thread of its own: one that cannot be read is reported and left
   // out, one that hangs is waited for at most 2 s once another has loaded. Only when every one
   // fails does the server refuse to start.
   service::LoadOptions loadOptions;
   loadOptions.terrain = terrainOptions;
   loadOptions.in_memory_bytes = inMemoryMb << 20;
-  for (const auto& spec : o.all("terrain")) {
-    try {
-      service::TerrainLoads::split(spec);  // a malformed --terrain before any load starts
-    } catch (const std::invalid_argument& e) {
-      throw UsageError(e.what());
-    }
+  try {
+    service::TerrainLoads::check(o.all("terrain"));  // malformed or twice: before any load
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
   }
+  // What else can be wrong is found before the loads start: their threads may outlive an
+  // early return (a load that hangs), and nothing may unwind under them.
+  const std::shared_ptr<grpc::ServerCredentials> serverCredentials = credentials(o);
+  std::unique_ptr<service::DiskCache> disk;
+  if (o.has("cache-dir"))
+    disk = std::make_unique<service::DiskCache>(
+        o.required("cache-dir"), static_cast<std::uintmax_t>(o.integer("cache-dir-mb")) << 20);
   service::TerrainLoads loads(registry, o.all("terrain"), loadOptions);
   const service::TerrainLoads::Counts loaded = loads.waitToServe(std::chrono::seconds(2));
   if (loaded.failed > 0 && loaded.loaded == 0)
     throw geo::RasterError("none of the " + std::to_string(loaded.failed) +
                            " terrains could be read");
   if (o.all("terrain").empty())
-    registry.add(service::makeDemoTerrain("demo", TerrainSpec{}, terrainOptions));
+    registry->add(service::makeDemoTerrain("demo", TerrainSpec{}, terrainOptions));
 
   ThreadPool compute(workers);
-  std::unique_ptr<service::DiskCache> disk;
-  if (o.has("cache-dir"))
-    disk = std::make_unique<service::DiskCache>(
-        o.required("cache-dir"), static_cast<std::uintmax_t>(o.integer("cache-dir-mb")) << 20);
   service::GeometryCache cache(cacheMb << 20, compute, disk.get(), o.text("horizon-method"),
                                leases.get());
   service::WorkerPool pool(workers, 1024);
-  service::TileService tiles(registry, cache, pool, limits);
+  service::TileService tiles(*registry, cache, pool, limits);
 
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
@@ -278,7 +275,7 @@ int run(const Options& o) {
   builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_TIME_MS, 60000);
   builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_TIMEOUT_MS, 20000);
   auto acceptor = builder.experimental().AddExternalConnectionAcceptor(
-      grpc::ServerBuilder::experimental_type::ExternalConnectionType::FROM_FD, credentials(o));
+      grpc::ServerBuilder::experimental_type::ExternalConnectionType::FROM_FD, serverCredentials);
   builder.RegisterService(&tiles);
   builder.SetMaxSendMessageSize(64 << 20);
   std::vector<std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface>> interceptors;

@@ -304,11 +304,15 @@ int deform(const Args& a) {
   }
   const terralux::client::Connection connection = terralux::client::connectionFrom(a);
   std::vector<std::pair<std::string, v1::TerrainChange>> done;
+  // --timeout over the whole command, every replica together.
   const double timeout = a.has("timeout") ? a.number("timeout") : 120;
+  const auto deadline = std::chrono::system_clock::now() +
+                        std::chrono::milliseconds(static_cast<long long>(timeout * 1000));
   for (const auto& server : servers) {
     try {
       Client client(server, connection,
                     std::chrono::seconds(static_cast<long long>(std::ceil(timeout))));
+      client.setDeadline(deadline);
       client.connect();
       v1::TerrainChange change;
       check(client, client.deformTerrain(req, change), "DeformTerrain on " + server);

@@ -20,11 +20,9 @@ using options::Option;
 using options::UsageError;
 
 std::string readFile(const options::Options& o, const std::string& option) {
-  std::ifstream in(o.text(option), std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  if (!in || ss.str().empty()) throw UsageError("--" + option + ": cannot read " + o.text(option));
-  return ss.str();
+  std::string text = options::readRegularFile(option, o.text(option));
+  if (text.empty()) throw UsageError("--" + option + ": " + o.text(option) + " is empty");
+  return text;
 }
 
 // A TLS 1.2 ClientHello offering ECDHE with AES-GCM and ALPN "h2", as gRPC's would: any TLS

@@ -1,8 +1,15 @@
 #include "options.h"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <sstream>
 #include <thread>
 
@@ -279,15 +286,57 @@ long long maxThreads() {
   return 4 * std::max(1LL, static_cast<long long>(std::thread::hardware_concurrency()));
 }
 
+int openRegularFile(const std::string& path, bool* notRegular, std::size_t* size) {
+  if (notRegular) *notRegular = false;
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) return -1;
+  struct stat st {};
+  if (fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+    if (notRegular) *notRegular = true;
+    ::close(fd);
+    return -1;
+  }
+  if (size) *size = static_cast<std::size_t>(st.st_size);
+  return fd;
+}
+
+std::string readRegularFile(const std::string& option, const std::string& path,
+                            std::size_t maxBytes) {
+  bool notRegular = false;
+  std::size_t size = 0;
+  const int fd = openRegularFile(path, &notRegular, &size);
+  if (fd < 0)
+    throw UsageError("--" + option + ": " + path +
+                     (notRegular ? ": not a regular file" : ": cannot read: " + std::string(std::strerror(errno))));
+  std::string text(std::min(size, maxBytes + 1), '\0');
+  std::size_t got = 0;
+  while (got < text.size()) {
+    const ssize_t n = ::read(fd, text.data() + got, text.size() - got);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) break;
+    got += static_cast<std::size_t>(n);
+  }
+  ::close(fd);
+  if (size > maxBytes)
+    throw UsageError("--" + option + ": " + path + ": " + std::to_string(size) +
+                     " bytes, more than the " + std::to_string(maxBytes) + " expected");
+  text.resize(got);
+  return text;
+}
+
 void requirePem(const std::string& option, const std::string& path, const std::string& pem,
                 const std::string& kind) {
-  // "-----BEGIN CERTIFICATE-----", "-----BEGIN RSA PRIVATE KEY-----", "-----BEGIN PRIVATE KEY-----"
-  const auto begin = pem.find("-----BEGIN ");
-  const auto label = begin == std::string::npos ? std::string::npos : pem.find(kind, begin);
-  const auto end = label == std::string::npos ? std::string::npos : pem.find("-----", label);
-  if (end == std::string::npos || pem.find('\n', begin) < label)
-    throw UsageError("--" + option + ": " + path + " is not a PEM file with a " + kind +
-                     " (no '-----BEGIN ..." + kind + "-----' line)");
+  // Any BEGIN line of the kind: "-----BEGIN CERTIFICATE-----", "-----BEGIN EC PRIVATE KEY-----"
+  // after "-----BEGIN EC PARAMETERS-----", a bundle whose first block is another type.
+  for (auto begin = pem.find("-----BEGIN "); begin != std::string::npos;
+       begin = pem.find("-----BEGIN ", begin + 1)) {
+    const auto lineEnd = pem.find('\n', begin);
+    const std::string line = pem.substr(begin, lineEnd == std::string::npos ? std::string::npos
+                                                                           : lineEnd - begin);
+    if (line.find(kind) != std::string::npos && line.find("-----", 11) != std::string::npos) return;
+  }
+  throw UsageError("--" + option + ": " + path + " is not a PEM file with a " + kind +
+                   " (no '-----BEGIN ..." + kind + "-----' line)");
 }
 
 int fail(const char* program, const char* what, int rc) {

@@ -121,6 +121,16 @@ class Options {
 // costs memory and scheduling (issue 15: --workers 100000 made 32,312 threads).
 long long maxThreads();
 
+// A descriptor of `path` opened for reading without blocking (O_NONBLOCK, then fstat), or -1:
+// not there or unreadable, or (`notRegular` set) a FIFO, a device or a socket, which a plain
+// open or read would wait on for ever. Its size in `size`.
+int openRegularFile(const std::string& path, bool* notRegular = nullptr,
+                    std::size_t* size = nullptr);
+// A whole small file (a token, a PEM certificate) opened that way, or a UsageError naming
+// --`option`, the file and what is wrong: missing, not a regular file, over `maxBytes`.
+std::string readRegularFile(const std::string& option, const std::string& path,
+                            std::size_t maxBytes = std::size_t{1} << 20);
+
 // What a TLS file given to --`option` holds: `pem` unless it has a PEM block of that kind
 // ("CERTIFICATE", or "PRIVATE KEY" for any key type), when it throws a UsageError naming the
 // option, the file and what was expected, before any connection is tried on it.

@@ -207,9 +207,15 @@ Heightfield RasterSource::readSampled(int factor, int x0, int y0, int w, int h,
   {
     std::lock_guard lock(mutex_);
     GDALRasterBand* band = dataset_->GetRasterBand(1);
-    for (int i = 0; i < band->GetOverviewCount() && !overview; ++i) {
+    // An overview is of the file's own grid: it is used only where its cells fall on the
+    // north-up samples, that is unless a flipped side is not a whole number of cells.
+    const int fileWidth = width_ + (georef_.repeated_column ? 1 : 0);
+    const int overviewWidth = (fileWidth + factor - 1) / factor;
+    const bool aligned = (!georef_.rows_flipped || height_ % factor == 0) &&
+                         (!georef_.columns_flipped || width_ % factor == 0);
+    for (int i = 0; aligned && i < band->GetOverviewCount() && !overview; ++i) {
       GDALRasterBand* o = band->GetOverview(i);
-      if (!o || o->GetXSize() != sw || o->GetYSize() != sh) continue;
+      if (!o || o->GetXSize() != overviewWidth || o->GetYSize() != sh) continue;
       const int ox0 = georef_.columns_flipped ? sw - x0 - w : x0;
       const int oy0 = georef_.rows_flipped ? sh - y0 - h : y0;
       if (o->RasterIO(GF_Read, ox0, oy0, w, h, heights.data(), w, h, GDT_Float32, 0, 0) !=

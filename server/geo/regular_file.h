@@ -1,6 +1,7 @@
 // Files opened so that opening and reading cannot block: a FIFO, a device or a socket where
-// a file was expected (in a cache folder, as a key or certificate) is refused at once, never
-// waited on for ever. Regular files only; the descriptor is closed with the object.
+// a file was expected (in a cache folder) is refused at once, never waited on for ever
+// (options::openRegularFile). Regular files only; the descriptor is closed with the object.
+// Small whole files (tokens, certificates): options::readRegularFile.
 #pragma once
 
 #include <cstddef>
@@ -28,9 +29,5 @@ class RegularFile {
   int fd_;
   std::size_t size_;
 };
-
-// A whole small file (a token, a PEM certificate), or std::runtime_error naming `path` and
-// what is wrong: missing, not a regular file, larger than `maxBytes`, unreadable.
-std::string readRegularFile(const std::string& path, std::size_t maxBytes = std::size_t{1} << 20);
 
 }  // namespace terralux::geo

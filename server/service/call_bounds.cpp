@@ -1,5 +1,7 @@
 #include "service/call_bounds.h"
 
+#include <algorithm>
+
 #include "service/tile_geometry.h"
 
 namespace terralux::service {
@@ -44,6 +46,11 @@ std::size_t unaryLightmapBytes(const ServedTerrain& terrain, std::size_t replyBy
 
 std::size_t streamBytes(std::size_t replyBytes, std::size_t window) {
   return (window + 2) * replyBytes;
+}
+
+std::size_t streamWindow(std::size_t replyBytes, std::size_t limit, std::size_t wanted) {
+  const std::size_t fits = limit / 4 / std::max<std::size_t>(replyBytes, 1);
+  return std::clamp<std::size_t>(fits > 2 ? fits - 2 : 1, 1, std::max<std::size_t>(wanted, 1));
 }
 
 }  // namespace terralux::service

@@ -27,5 +27,9 @@ std::size_t unaryLightmapBytes(const ServedTerrain& terrain, std::size_t replyBy
 // Bytes a stream holds: `window` finished replies waiting to be written and the one being
 // written, serialised once more.
 std::size_t streamBytes(std::size_t replyBytes, std::size_t window);
+// A stream's window: `wanted` (two tiles a worker), narrowed so that its bytes stay within a
+// quarter of the memory budget `limit`, and at least 1 (a stream of replies that large is
+// refused by the budget itself).
+std::size_t streamWindow(std::size_t replyBytes, std::size_t limit, std::size_t wanted);
 
 }  // namespace terralux::service

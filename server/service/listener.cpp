@@ -13,6 +13,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <chrono>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -99,8 +100,9 @@ Listener::Listener(const std::string& address) : cap_(defaultDescriptorCap(descr
       else
         reinterpret_cast<sockaddr_in*>(&where)->sin_port = htons(static_cast<std::uint16_t>(port_));
     }
-    if (bind(fd, reinterpret_cast<sockaddr*>(&where), a->ai_addrlen) != 0 ||
-        listen(fd, 1024) != 0) {
+    // Bound now (a port in use is said at once), listening from start(): until then a
+    // connection is refused, not left waiting in a backlog nobody accepts from.
+    if (bind(fd, reinterpret_cast<sockaddr*>(&where), a->ai_addrlen) != 0) {
       const int e = errno;
       close(fd);
       if (count == 1 || e == EADDRINUSE) {
@@ -114,6 +116,10 @@ Listener::Listener(const std::string& address) : cap_(defaultDescriptorCap(descr
   }
   if (fds_.empty()) fail(address, "no address to bind");
   wake_ = eventfd(0, EFD_CLOEXEC | EFD_NONBLOCK);
+  if (wake_ < 0) {
+    for (int f : fds_) close(f);
+    fail(address, std::string("eventfd: ") + std::strerror(errno));
+  }
   spare_ = open("/dev/null", O_RDONLY | O_CLOEXEC);
 }
 
@@ -125,6 +131,10 @@ Listener::~Listener() {
 }
 
 void Listener::start(std::unique_ptr<grpc::experimental::ExternalConnectionAcceptor> acceptor) {
+  for (int fd : fds_)
+    if (listen(fd, 1024) != 0)
+      throw std::runtime_error(std::string("cannot listen on ") + host_ + ":" +
+                               std::to_string(port_) + ": " + std::strerror(errno));
   acceptor_ = std::move(acceptor);
   thread_ = std::thread([this] { loop(); });
 }
@@ -143,8 +153,15 @@ void Listener::loop() {
   for (int fd : fds_) polled.push_back({fd, POLLIN, 0});
   polled.push_back({wake_, POLLIN, 0});
   for (;;) {
-    // A timeout as well: after EMFILE with no spare descriptor, try again within 100 ms.
-    if (poll(polled.data(), polled.size(), 100) < 0 && errno != EINTR) return;
+    // Out of descriptors with no spare left: the listening sockets rest 100 ms (their backlog
+    // would keep poll ready and spin), only the wake-up is watched.
+    const bool resting = std::chrono::steady_clock::now() < restUntil_;
+    for (std::size_t i = 0; i + 1 < polled.size(); ++i) polled[i].events = resting ? 0 : POLLIN;
+    if (poll(polled.data(), polled.size(), 100) < 0 && errno != EINTR) {
+      std::fprintf(stderr, "terralux-server: error: the listener stops: poll: %s\n",
+                   std::strerror(errno));
+      return;
+    }
     if (polled.back().revents & POLLIN) return;
     for (std::size_t i = 0; i + 1 < polled.size(); ++i)
       if (polled[i].revents & POLLIN) acceptOne(polled[i].fd);
@@ -152,6 +169,8 @@ void Listener::loop() {
 }
 
 void Listener::acceptOne(int listenFd) {
+  // The spare descriptor, given up under EMFILE, taken back as soon as one is free.
+  if (spare_ < 0) spare_ = open("/dev/null", O_RDONLY | O_CLOEXEC);
   // Until the backlog is empty; a connection refused is closed before the next.
   for (int burst = 0; burst < 256; ++burst) {
     // Non-blocking, as gRPC's own listener hands them over, with Nagle off.
@@ -163,7 +182,10 @@ void Listener::acceptOne(int listenFd) {
       if (acceptErrno != EMFILE && acceptErrno != ENFILE) return;  // ECONNABORTED and such: next
       // Out of descriptors (files took the room): the spare makes room to accept and close
       // one, so that the client is told now rather than left in the backlog.
-      if (spare_ < 0) return;  // poll's timeout tries again
+      if (spare_ < 0) {  // rest the listening sockets; poll's timeout tries again
+        restUntil_ = std::chrono::steady_clock::now() + std::chrono::milliseconds(100);
+        return;
+      }
       close(spare_);
       const int late = accept4(listenFd, nullptr, nullptr, SOCK_CLOEXEC);
       if (late >= 0) close(late);

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <atomic>
+#include <chrono>
 #include <memory>
 #include <string>
 #include <thread>
@@ -25,8 +26,9 @@ int openDescriptors();
 
 class Listener {
  public:
-  // Binds and listens on HOST:PORT (an IPv4 or [IPv6] address or a host name; port 0 picks
-  // one). Throws std::runtime_error naming the address.
+  // Binds HOST:PORT (an IPv4 or [IPv6] address or a host name; port 0 picks one), so that a
+  // port in use is said at once; listening starts with start(). Throws std::runtime_error
+  // naming the address.
   explicit Listener(const std::string& address);
   ~Listener();
   Listener(const Listener&) = delete;
@@ -54,6 +56,7 @@ class Listener {
   std::vector<int> fds_;  // listening sockets
   int wake_ = -1;         // eventfd: stop() wakes the loop
   int spare_ = -1;        // a descriptor held back, closed to accept-and-close under EMFILE
+  std::chrono::steady_clock::time_point restUntil_{};  // EMFILE with no spare: no accept before
   std::unique_ptr<grpc::experimental::ExternalConnectionAcceptor> acceptor_;
   std::atomic<long> accepted_{0}, refused_{0};
   std::thread thread_;

@@ -5,16 +5,19 @@
 // that no mix of clients can take the server past it. The caches have budgets of their own.
 #pragma once
 
+#include <condition_variable>
 #include <cstddef>
 #include <mutex>
 #include <optional>
 #include <string>
+#include <thread>
 
 namespace terralux::service {
 
 class MemoryBudget {
  public:
-  explicit MemoryBudget(std::size_t bytes) : limit_(bytes) {}
+  explicit MemoryBudget(std::size_t bytes);
+  ~MemoryBudget();
   MemoryBudget(const MemoryBudget&) = delete;
   MemoryBudget& operator=(const MemoryBudget&) = delete;
 
@@ -53,7 +56,12 @@ class MemoryBudget {
   mutable std::mutex mutex_;
   std::size_t used_ = 0, peak_ = 0;  // guarded by mutex_
   std::size_t highSinceTrim_ = 0;    // guarded by mutex_: the most held since malloc_trim
+  // malloc_trim runs here, not on the gRPC thread whose call ended (it walks every arena).
+  void trimmer();
+  std::condition_variable trimWanted_;
+  bool trim_ = false, stopping_ = false;  // guarded by mutex_
   long refused_ = 0;                 // guarded by mutex_
+  std::thread trimmer_;  // last: it starts once every member above is made
 };
 
 }  // namespace terralux::service

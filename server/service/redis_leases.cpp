@@ -61,24 +61,30 @@ RedisLeases::~RedisLeases() {
   renewer_.join();
 }
 
-void RedisLeases::failed(const char* what, const char* error) {
+void RedisLeases::failed(const char* what, const char* error, bool probe) {
   ++failures_;
   std::chrono::milliseconds wait;
+  const bool wasDown = down_.exchange(true);
   {
     std::lock_guard lock(poolMutex_);
+    idle_.clear();  // connections to a Redis that failed are not reused
+    // The first failure waits 1 s, and only a probe's failure doubles the wait: workers that
+    // time out together once do not push it to 30 s.
+    if (wasDown && !probe) return;
+    if (!wasDown) backoff_ = std::chrono::seconds(1);
     wait = backoff_;
     retryAt_ = std::chrono::steady_clock::now() + backoff_;
-    backoff_ = std::min<std::chrono::milliseconds>(backoff_ * 2, std::chrono::seconds(30));
-    idle_.clear();  // connections to a Redis that failed are not reused
+    if (wasDown)
+      backoff_ = std::min<std::chrono::milliseconds>(backoff_ * 2, std::chrono::seconds(30));
   }
-  if (!down_.exchange(true))
+  if (!wasDown)
     std::fprintf(stderr,
                  "terralux-server: redis %s:%d: %s failed (%s); computing locally "
                  "until it answers (next try in %lld ms)\n",
                  host_.c_str(), port_, what, error, static_cast<long long>(wait.count()));
 }
 
-RedisLeases::Connection RedisLeases::connect(bool& pooled) {
+RedisLeases::Connection RedisLeases::connect(bool& pooled, bool probe) {
   {
     std::lock_guard lock(poolMutex_);
     pooled = !idle_.empty();
@@ -94,7 +100,7 @@ RedisLeases::Connection RedisLeases::connect(bool& pooled) {
   const timeval limit = timeout(std::chrono::milliseconds(250));
   Connection c(redisConnectWithTimeout(host_.c_str(), port_, limit));
   if (!c || c->err) {
-    failed("connecting", c ? c->errstr : "out of memory");
+    failed("connecting", c ? c->errstr : "out of memory", probe);
     return nullptr;
   }
   redisSetTimeout(c.get(), limit);
@@ -117,7 +123,7 @@ RedisLeases::Reply RedisLeases::command(const std::vector<std::string>& args, bo
   // answer "taken" to its own holder).
   for (int attempt = 0; attempt < 2; ++attempt) {
     bool pooled = false;
-    c = connect(pooled);
+    c = connect(pooled, probe);
     if (!c) return nullptr;
     r.reset(static_cast<redisReply*>(
         redisCommandArgv(c.get(), static_cast<int>(argv.size()), argv.data(), lengths.data())));
@@ -142,7 +148,7 @@ RedisLeases::Reply RedisLeases::command(const std::vector<std::string>& args, bo
       }
       idle_.push_back(std::move(c));
     } else {
-      failed(args.front().c_str(), c->errstr);
+      failed(args.front().c_str(), c->errstr, probe);
     }
     return nullptr;
   }

@@ -66,8 +66,10 @@ class RedisLeases final : public WorkLeases {
   // A command on a pooled connection (argv form: no quoting); null when Redis failed or is
   // down (only a `probe` tries a Redis that is down, once its back-off has passed).
   Reply command(const std::vector<std::string>& args, bool probe = false);
-  Connection connect(bool& pooled);  // pooled: an idle one, maybe stale; null: none now
-  void failed(const char* what, const char* error);  // logs, marks Redis down, backs off
+  // pooled: an idle one, maybe stale; null: none now.
+  Connection connect(bool& pooled, bool probe);
+  // Logs, marks Redis down and backs off (doubling the wait only for a failed probe).
+  void failed(const char* what, const char* error, bool probe);
   void renewLoop();
   std::string leaseKey(const std::string& key) const { return prefix_ + "lease:" + key; }
   std::string cachedKey(const std::string& key) const { return prefix_ + "cached:" + key; }

@@ -118,7 +118,8 @@ class TileService::TileStream final : public StreamReactor<Reply>, public OpenSt
              std::size_t count, std::size_t replyBytes, Make make)
       : Base(*context), service_(service), id_(id), t0_(t0), rpc_(rpc), terrainName_(terrainName),
         client_(clientOf(*context)), connection_(context->peer()), count_(count), make_(std::move(make)),
-        window_(2 * static_cast<std::size_t>(std::max(1, service.workers_.workers()))) {
+        window_(streamWindow(replyBytes, service.memory_.limit(),
+                             2 * static_cast<std::size_t>(std::max(1, service.workers_.workers())))) {
     grpc::Status s = service_.openStream(*context, slot_);
     if (s.ok()) s = service_.reserve(streamBytes(replyBytes, window_), held_);
     {

@@ -29,8 +29,9 @@ class StreamReactor : public grpc::ServerWriteReactor<T> {
   }
   void OnCancel() override {
     std::unique_lock lock(mutex_);
-    // Logged as what happened: the client's deadline, or the client itself.
-    if (deadline_ <= std::chrono::system_clock::now())
+    // Logged as what happened: the client's deadline (within 100 ms: its cancel at its own
+    // deadline can arrive before the server's copy of it passes), or the client itself.
+    if (deadline_ <= std::chrono::system_clock::now() + std::chrono::milliseconds(100))
       end({grpc::StatusCode::DEADLINE_EXCEEDED, "the client's deadline passed"});
     else
       end({grpc::StatusCode::CANCELLED, "cancelled by the client"});

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <fstream>
 #include <new>
+#include <set>
 #include <stdexcept>
 
 #include "geo/raster_io.h"
@@ -65,40 +66,58 @@ std::pair<std::string, std::string> TerrainLoads::split(const std::string& spec)
   return {spec.substr(0, eq), spec.substr(eq + 1)};
 }
 
-TerrainLoads::TerrainLoads(TerrainRegistry& registry, const std::vector<std::string>& specs,
-                           LoadOptions options)
-    : registry_(registry), options_(std::move(options)) {
+void TerrainLoads::check(const std::vector<std::string>& specs) {
+  std::set<std::string> names;
+  for (const std::string& spec : specs)
+    if (!names.insert(split(spec).first).second)
+      throw std::invalid_argument("--terrain: the name '" + split(spec).first + "' is given twice");
+}
+
+struct TerrainLoads::State {
+  std::shared_ptr<TerrainRegistry> registry;
+  LoadOptions options;
+  struct Load {
+    std::string name, path;
+  };
+  std::vector<Load> loads;
+  std::mutex mutex;
+  std::condition_variable ended;
+  Counts counts;                                        // guarded by mutex
+  std::chrono::steady_clock::time_point firstLoaded{};  // guarded by mutex
+};
+
+TerrainLoads::TerrainLoads(std::shared_ptr<TerrainRegistry> registry,
+                           const std::vector<std::string>& specs, LoadOptions options)
+    : state_(std::make_shared<State>()) {
+  check(specs);
+  state_->registry = std::move(registry);
+  state_->options = std::move(options);
   for (const std::string& spec : specs) {
     auto [name, path] = split(spec);
-    loads_.push_back({std::move(name), std::move(path), {}});
+    state_->registry->loading(name);
+    state_->loads.push_back({std::move(name), std::move(path)});
   }
-  std::lock_guard lock(mutex_);
-  counts_.pending = static_cast<int>(loads_.size());
-  for (const Load& l : loads_) registry_.loading(l.name);
-  for (std::size_t i = 0; i < loads_.size(); ++i) loads_[i].thread = std::thread([this, i] { run(i); });
+  state_->counts.pending = static_cast<int>(state_->loads.size());
+  for (std::size_t i = 0; i < state_->loads.size(); ++i)
+    threads_.emplace_back([state = state_, i] { run(state, i); });
 }
 
 TerrainLoads::~TerrainLoads() {
-  std::unique_lock lock(mutex_);
-  const bool allEnded = counts_.pending == 0;
-  lock.unlock();
-  for (Load& l : loads_) {
-    if (!l.thread.joinable()) continue;
-    // A load still running has nowhere to report to but stderr and the registry, which the
-    // caller keeps (or leaves by _Exit).
+  const bool allEnded = counts().pending == 0;
+  for (std::thread& t : threads_) {
     if (allEnded)
-      l.thread.join();
+      t.join();
     else
-      l.thread.detach();
+      t.detach();  // it holds the state and the registry itself
   }
 }
 
-void TerrainLoads::run(std::size_t i) {
-  const Load& l = loads_[i];
+void TerrainLoads::run(const std::shared_ptr<State>& state, std::size_t i) {
+  const State::Load& l = state->loads[i];
   std::unique_ptr<ServedTerrain> t;
   std::string error;
   try {
-    t = loadTerrain(l.name, l.path, options_);
+    t = loadTerrain(l.name, l.path, state->options);
   } catch (const std::bad_alloc&) {
     error = "not enough memory to load it (serve it windowed: lower --in-memory-mb)";
   } catch (const std::exception& e) {
@@ -109,43 +128,49 @@ void TerrainLoads::run(std::size_t i) {
                  t->name().c_str(), t->shape(0).width, t->shape(0).height, t->levels(),
                  t->windowed() ? " (windowed), coarse levels " : "",
                  t->windowed() ? describe(t->coarseSource()) : "");
-    registry_.add(std::move(t));
-  } else {
+    try {
+      state->registry->add(std::move(t));
+    } catch (const std::invalid_argument& e) {
+      error = e.what();
+    }
+  }
+  if (!error.empty()) {
     std::fprintf(stderr, "terralux-server: error: terrain %s=%s left out: %s\n", l.name.c_str(),
                  l.path.c_str(), error.c_str());
-    registry_.failed(l.name);
+    state->registry->failed(l.name);
   }
-  std::lock_guard lock(mutex_);
-  --counts_.pending;
+  std::lock_guard lock(state->mutex);
+  --state->counts.pending;
   if (error.empty()) {
-    if (counts_.loaded++ == 0) firstLoaded_ = std::chrono::steady_clock::now();
+    if (state->counts.loaded++ == 0) state->firstLoaded = std::chrono::steady_clock::now();
   } else {
-    ++counts_.failed;
+    ++state->counts.failed;
   }
-  ended_.notify_all();
+  state->ended.notify_all();
 }
 
 TerrainLoads::Counts TerrainLoads::counts() const {
-  std::lock_guard lock(mutex_);
-  return counts_;
+  std::lock_guard lock(state_->mutex);
+  return state_->counts;
 }
 
 TerrainLoads::Counts TerrainLoads::waitToServe(std::chrono::milliseconds grace) {
-  std::unique_lock lock(mutex_);
+  State& st = *state_;
+  std::unique_lock lock(st.mutex);
   for (;;) {
-    if (counts_.pending == 0) return counts_;
-    if (counts_.loaded > 0) {
-      const auto until = firstLoaded_ + grace;
-      if (ended_.wait_until(lock, until, [&] { return counts_.pending == 0; })) return counts_;
+    if (st.counts.pending == 0) return st.counts;
+    if (st.counts.loaded > 0) {
+      const auto until = st.firstLoaded + grace;
+      if (st.ended.wait_until(lock, until, [&] { return st.counts.pending == 0; })) return st.counts;
       break;
     }
-    ended_.wait(lock, [&] { return counts_.pending == 0 || counts_.loaded > 0; });
+    st.ended.wait(lock, [&] { return st.counts.pending == 0 || st.counts.loaded > 0; });
   }
-  for (const Load& l : loads_)
-    if (registry_.isLoading(l.name))
+  for (const State::Load& l : st.loads)
+    if (st.registry->isLoading(l.name))
       std::fprintf(stderr, "terralux-server: terrain '%s' is still loading; serving the others "
                    "meanwhile (it joins when loaded)\n", l.name.c_str());
-  return counts_;
+  return st.counts;
 }
 
 }  // namespace terralux::service

@@ -34,14 +34,17 @@ std::unique_ptr<ServedTerrain> loadTerrain(const std::string& name, const std::s
 
 class TerrainLoads {
  public:
-  // NAME=PATH split, or std::invalid_argument naming the spec: checked before any load.
+  // NAME=PATH split, or std::invalid_argument naming the spec; check() does so for every
+  // spec and refuses a name given twice: call it before any load starts.
   static std::pair<std::string, std::string> split(const std::string& spec);
+  static void check(const std::vector<std::string>& specs);
 
   // Starts a thread per spec; each adds its terrain to `registry` when loaded (until then
-  // the registry says it is loading).
-  TerrainLoads(TerrainRegistry& registry, const std::vector<std::string>& specs,
+  // the registry says it is loading). The threads share the registry and the loads' state,
+  // so that one still running (a hung store) outlives this object safely.
+  TerrainLoads(std::shared_ptr<TerrainRegistry> registry, const std::vector<std::string>& specs,
                LoadOptions options);
-  // Joins the loads that have ended; ones still running are detached (see pending()).
+  // Joins the loads that have ended; ones still running are detached.
   ~TerrainLoads();
   TerrainLoads(const TerrainLoads&) = delete;
   TerrainLoads& operator=(const TerrainLoads&) = delete;
@@ -55,18 +58,10 @@ class TerrainLoads {
   Counts counts() const;
 
  private:
-  void run(std::size_t i);
-  struct Load {
-    std::string name, path;
-    std::thread thread;
-  };
-  TerrainRegistry& registry_;
-  const LoadOptions options_;
-  std::vector<Load> loads_;
-  mutable std::mutex mutex_;
-  std::condition_variable ended_;
-  Counts counts_;                          // guarded by mutex_
-  std::chrono::steady_clock::time_point firstLoaded_{};  // guarded by mutex_
+  struct State;
+  static void run(const std::shared_ptr<State>& state, std::size_t i);
+  std::shared_ptr<State> state_;
+  std::vector<std::thread> threads_;
 };
 
 }  // namespace terralux::service

@@ -1,12 +1,16 @@
 #include "service/terrain_registry.h"
 
 #include <mutex>
+#include <stdexcept>
 
 namespace terralux::service {
 
 void TerrainRegistry::add(std::unique_ptr<ServedTerrain> terrain) {
   const std::string name = terrain->name();
   std::unique_lock lock(mutex_);
+  // Never replaced: callers hold plain pointers to the terrains they serve.
+  if (terrains_.count(name))
+    throw std::invalid_argument("a terrain named '" + name + "' is already served");
   terrains_[name] = std::move(terrain);
   loading_.erase(name);
 }

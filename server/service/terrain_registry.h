@@ -16,7 +16,8 @@ namespace terralux::service {
 
 class TerrainRegistry {
  public:
-  void add(std::unique_ptr<ServedTerrain> terrain);  // and it is no longer loading
+  // Adds a terrain (it is no longer loading); std::invalid_argument for a name already served.
+  void add(std::unique_ptr<ServedTerrain> terrain);
   const ServedTerrain* find(const std::string& name) const;
   ServedTerrain* find(const std::string& name);
   std::vector<const ServedTerrain*> all() const;

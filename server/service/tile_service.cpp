@@ -119,7 +119,7 @@ class TileService::UnaryJob final : public grpc::ServerUnaryReactor {
   void OnCancel() override {
     if (service_.workers_.cancel(id_) == 0) return;
     ++service_.dropped_;
-    if (context_->deadline() <= std::chrono::system_clock::now())
+    if (context_->deadline() <= std::chrono::system_clock::now() + std::chrono::milliseconds(100))
       end({grpc::StatusCode::DEADLINE_EXCEEDED, "the deadline passed in the queue"});
     else
       end({grpc::StatusCode::CANCELLED, "cancelled before a worker took it"});

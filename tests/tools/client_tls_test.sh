@@ -71,6 +71,16 @@ limit_s=1 expect_error not_pem "$out/not.pem is not a PEM file with a CERTIFICAT
 limit_s=1 expect_error not_pem_server "tls-cert: $out/not.pem is not a PEM file" \
   "$server" --listen 127.0.0.1:0 --tls-cert "$out/not.pem" --tls-key "$out/key.pem"
 
+# An EC key as openssl ecparam writes it (its parameters' PEM block first) is a key all the same.
+openssl ecparam -genkey -name prime256v1 -out "$out/ec.key" 2>/dev/null
+openssl req -x509 -new -key "$out/ec.key" -days 2 -subj "/CN=localhost" \
+  -addext "subjectAltName=DNS:localhost,IP:127.0.0.1" -out "$out/ec.pem" 2>/dev/null
+grep -q "BEGIN EC PARAMETERS" "$out/ec.key" || fail "the EC key has no parameters block first"
+start_server "$out/ec.log" --tile-size 128 --tls-cert "$out/ec.pem" --tls-key "$out/ec.key"
+lightmap "$out/ec" --tls-ca "$out/ec.pem" 2> "$out/ec_cli.err" || { cat "$out/ec_cli.err"; fail "EC key: TLS lightmap"; }
+echo "tls: an EC key after its parameters block serves"
+stop
+
 # TLS.
 start_server "$out/tls.log" --tile-size 128 --tls-cert "$out/cert.pem" --tls-key "$out/key.pem"
 lightmap "$out/tls" --tls-ca "$out/cert.pem" 2> "$out/tls_cli.err" || { cat "$out/tls_cli.err"; fail "TLS lightmap"; }

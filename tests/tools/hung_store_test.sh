@@ -33,8 +33,9 @@ for _ in $(seq 100); do [ -s "$out/store.port" ] && break; sleep 0.1; done
 url="/vsicurl/http://127.0.0.1:$(cat "$out/store.port")/dem.tif"
 
 source "$(dirname "$0")/server_lib.sh"
-# GDAL's stall timeout at 3 s (the server's own default is 10) to keep the test short.
-export GDAL_HTTP_LOW_SPEED_TIME=3
+# GDAL's stall timeout at 6 s (the server's own default is 10) to keep the test short, and
+# well past the 2 s after which the server serves without it.
+export GDAL_HTTP_LOW_SPEED_TIME=6
 t0=$(date +%s%N)
 START_TENTHS=80 start_server "$out/server.log" --tile-size 64 --terrain "hung=$url" \
   --terrain "local=$out/local.tif"

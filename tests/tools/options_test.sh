@@ -31,6 +31,11 @@ server | --redis-lease-ms | --listen 127.0.0.1:0 --redis-lease-ms 50
 server | --redis      | --listen 127.0.0.1:0 --redis 127.0.0.1:1
 server | --redis      | --listen 127.0.0.1:0 --cache-dir OUT/c --redis 127.0.0.1
 server | --bogus      | --listen 127.0.0.1:0 --bogus
+server | --terrain    | --listen 127.0.0.1:0 --terrain a=/x.tif --terrain a=/y.tif
+server | --memory-budget-mb | --listen 127.0.0.1:0 --memory-budget-mb 8
+server | --idle-timeout | --listen 127.0.0.1:0 --idle-timeout 0
+server | --max-connections | --listen 127.0.0.1:0 --max-connections 0
+cli    | --timeout    | --server 127.0.0.1:1 info --timeout -3
 cli    | --level      | --server 127.0.0.1:1 lightmap --terrain demo --out OUT --sun 1,2 --level 1.5
 cli    | --parallel   | --server 127.0.0.1:1 lightmap --terrain demo --out OUT --sun 1,2 --parallel 100000
 cli    | --steps      | --server 127.0.0.1:1 timelapse --terrain demo --out OUT --sun 1,2 --steps 0 --to-azimuth 9
