@@ -26,8 +26,7 @@ if(TERRALUX_BUILD_TOOLS AND TERRALUX_BUILD_TESTS)
   add_test(NAME grass_agreement
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/grass_agreement_test.sh
             $<TARGET_FILE:terralux-bake> $<TARGET_FILE:raster_diff> ${TERRALUX_DEM_DIR})
-  set_tests_properties(grass_agreement PROPERTIES LABELS peers TIMEOUT 300
-    SKIP_REGULAR_EXPRESSION "skipped:")
+  set_tests_properties(grass_agreement PROPERTIES LABELS peers TIMEOUT 300 SKIP_RETURN_CODE 77)
 endif()
 
 if(TERRALUX_BUILD_TOOLS)
@@ -53,7 +52,7 @@ if(TERRALUX_BUILD_TOOLS)
     add_test(NAME grass_conversion
       COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/grass_conversion_test.sh $<TARGET_FILE:peer_score>)
     set_tests_properties(grass_conversion PROPERTIES LABELS peers TIMEOUT 120
-      SKIP_REGULAR_EXPRESSION "skipped:")
+      SKIP_RETURN_CODE 77)
   endif()
   add_executable(lightmap_accuracy lightmap_accuracy.cpp)
   target_link_libraries(lightmap_accuracy PRIVATE terralux_geo terralux_lightmap_score

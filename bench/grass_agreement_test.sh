@@ -1,19 +1,15 @@
 #!/usr/bin/env bash
 # ctest: terralux-bake horizons against GRASS r.horizon on bigtujunga_utm11_30m.tif, 16
 # directions, 10 km, 10-cell border left out. Asserts the median and 95th percentile of the
-# absolute difference (degrees), pooled over all directions and over the axes and diagonals. Prints "skipped" without
-# GRASS, and without the DEM outside CI.
+# absolute difference (degrees), pooled over all directions and over the axes and diagonals. Skipped (77) without
+# GRASS or the DEM outside CI, failed in CI.
 #   grass_agreement_test.sh TERRALUX_BAKE RASTER_DIFF DEM_DIR
 set -euo pipefail
 bake=$1 diff=$2 dem=$3/bigtujunga_utm11_30m.tif
-# CI (CI set) always has the shared DEMs: there a missing one fails (tests/dem_path.h).
-if [ ! -f "$dem" ]; then
-  case "${CI:-}" in
-    "" | 0 | false) echo "skipped: DEM $dem missing (skipped outside CI)"; exit 0 ;;
-    *) echo "FAIL: DEM $dem missing (CI is set, and CI always has the shared DEMs)"; exit 1 ;;
-  esac
-fi
-command -v grass >/dev/null || { echo "skipped: grass not installed"; exit 0; }
+# CI (CI set) always has the shared DEMs and GRASS: there a missing one fails (ci_lib.sh).
+source "$(dirname "$0")/../tests/ci_lib.sh"
+[ -f "$dem" ] || missing "DEM $dem"
+command -v grass >/dev/null || missing "grass (grass-core)"
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 dirs=16 step=22.5 dist=10000

@@ -7,7 +7,8 @@
 #   grass_conversion_test.sh PEER_SCORE
 set -euo pipefail
 score=$1
-command -v grass >/dev/null || { echo "skipped: grass not installed"; exit 0; }
+source "$(dirname "$0")/../tests/ci_lib.sh"
+command -v grass >/dev/null || missing "grass (grass-core)"
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 "$score" plane "$work/plane.tif"

@@ -42,13 +42,19 @@ double parseIso8601(const std::string& s) {
     int oh = 0, om = 0, n = 0;
     if (std::sscanf(s.c_str() + pos + 1, "%2d:%2d%n", &oh, &om, &n) != 2)
       throw std::invalid_argument("time '" + s + "': bad UTC offset (use +HH:MM)");
+    if (oh < 0 || oh > 23 || om < 0 || om > 59)
+      throw std::invalid_argument("time '" + s + "': UTC offset out of range (+HH:MM)");
     offsetMin = (s[pos] == '-' ? -1 : 1) * (oh * 60 + om);
     pos += 1 + static_cast<std::size_t>(n);
   } else {
     throw std::invalid_argument("time '" + s + "' needs a UTC offset: Z or +HH:MM");
   }
   if (pos != s.size()) throw std::invalid_argument("time '" + s + "': trailing characters");
-  if (mo < 1 || mo > 12 || d < 1 || d > 31 || h > 23 || mi > 59 || sec < 0 || sec >= 61)
+  // The month's own length (leap years too), and seconds that are a number.
+  static constexpr int kDays[12] = {31, 28, 31, 30, 31, 30, 31, 31, 30, 31, 30, 31};
+  const bool leap = (y % 4 == 0 && y % 100 != 0) || y % 400 == 0;
+  if (mo < 1 || mo > 12 || d < 1 || d > kDays[mo - 1] + (mo == 2 && leap) || h < 0 || h > 23 ||
+      mi < 0 || mi > 59 || !std::isfinite(sec) || sec < 0 || sec >= 61)
     throw std::invalid_argument("time '" + s + "': field out of range");
   const double days = static_cast<double>(daysFromCivil(y, static_cast<unsigned>(mo),
                                                         static_cast<unsigned>(d)));

@@ -195,6 +195,47 @@ TEST(ClearSky, MatchesPreethamZenithValuesAndLuminanceDistribution) {
     }
 }
 
+// The sky's colour away from the zenith: Preetham's chromaticity distributions, x and y each
+// Perez's F with its own coefficients (the paper's appendix A.2, written here: x A = -0.0193 T
+// - 0.2592 ... ), x = x_z F_x(theta, gamma) / F_x(0, theta_s). Near the sun, across the sky,
+// opposite it low down, and at the horizon; within 1e-3 in x and y (measured 2e-5 to 3e-4).
+TEST(ClearSky, ChromaticityAwayFromTheZenithIsPreethamsDistribution) {
+  auto perez = [](const double (&k)[5], double theta, double gamma) {
+    return (1 + k[0] * std::exp(k[1] / std::cos(theta))) *
+           (1 + k[2] * std::exp(k[3] * gamma) + k[4] * std::cos(gamma) * std::cos(gamma));
+  };
+  int checked = 0;
+  for (const double t : {2.0, 3.0, 5.0})
+    for (const double sunElevationDeg : {10.0, 35.0, 65.0}) {
+      SkyParams p;
+      p.model = SkyModelKind::kClear;
+      p.turbidity = t;
+      p.sun_azimuth = radians(180);
+      p.sun_elevation = radians(sunElevationDeg);
+      const Sky sky(p);
+      const Preetham ref{t, radians(90 - sunElevationDeg)};
+      const double kx[5] = {-0.0193 * t - 0.2592, -0.0665 * t + 0.0008, -0.0004 * t + 0.2125,
+                            -0.0641 * t - 0.8989, -0.0033 * t + 0.0452};
+      const double ky[5] = {-0.0167 * t - 0.2608, -0.0950 * t + 0.0092, -0.0079 * t + 0.2102,
+                            -0.0441 * t - 1.6537, -0.0109 * t + 0.0529};
+      const Vec3 sun = directionFromAngles(kPi, kHalfPi - ref.thetaS);
+      for (const auto& [az, el] : {std::pair{180.0, sunElevationDeg + 8}, std::pair{90.0, 30.0},
+                                   std::pair{0.0, 10.0}, std::pair{270.0, 60.0}, std::pair{45.0, 1.0}}) {
+        const Vec3 view = directionFromAngles(radians(az), radians(el));
+        const double gamma = std::acos(std::clamp(static_cast<double>(dot(view, sun)), -1.0, 1.0));
+        const double theta = kHalfPi - radians(el);
+        const double x = ref.zenithChromaticity(kZenithX) * perez(kx, theta, gamma) / perez(kx, 0, ref.thetaS);
+        const double y = ref.zenithChromaticity(kZenithY) * perez(ky, theta, gamma) / perez(ky, 0, ref.thetaS);
+        const auto xyz = xyzOf(sky.radiance(radians(az), radians(el)));
+        const double sum = xyz[0] + xyz[1] + xyz[2];
+        EXPECT_NEAR(xyz[0] / sum, x, 1e-3) << "x: T " << t << ", sun " << sunElevationDeg << ", view " << az << " " << el;
+        EXPECT_NEAR(xyz[1] / sum, y, 1e-3) << "y: T " << t << ", sun " << sunElevationDeg << ", view " << az << " " << el;
+        ++checked;
+      }
+    }
+  EXPECT_EQ(checked, 45);
+}
+
 // Direct normal irradiance against published atmospheric optics, per channel (680, 550, 440
 // nm): the slant optical depth -ln(DNI / E0) is m(e) (tau_R + beta lambda^-1.3), with
 //  - m, the relative optical air mass of the ISO standard atmosphere by true elevation, from

@@ -165,3 +165,38 @@ TEST(Hardening, ReplacedRasterIsNotServedStaleHorizonsFromTheDiskCache) {
 
 }  // namespace
 }  // namespace terralux::service
+
+namespace terralux::service {
+namespace {
+
+// ClearCache with `authorization: <header>` (none when empty), as a client would send it.
+grpc::StatusCode clearWith(TestServer& s, const std::string& header) {
+  auto stub = v1::Terralux::NewStub(grpc::CreateChannel(s.target(), grpc::InsecureChannelCredentials()));
+  grpc::ClientContext ctx;
+  if (!header.empty()) ctx.AddMetadata("authorization", header);
+  v1::ClearCacheResponse r;
+  return stub->ClearCache(&ctx, v1::ClearCacheRequest(), &r).error_code();
+}
+
+// Only the exact "Bearer <token>" passes: each near miss of it (a suffix, a prefix, one byte
+// changed anywhere, another length, the scheme's case, no scheme, nothing) is UNAUTHENTICATED.
+TEST(Security, OnlyTheExactTokenPassesNoNearMiss) {
+  ServiceLimits limits;
+  limits.auth_token = "s3cret-token-0123456789";
+  TestServer s(2, limits);
+  const std::string t = limits.auth_token;
+  EXPECT_EQ(clearWith(s, "Bearer " + t), grpc::StatusCode::OK);
+  std::vector<std::string> misses = {"Bearer " + t + "x",  "Bearer " + t + " ", "Bearer " + t.substr(1),
+                                     "Bearer " + t.substr(0, t.size() - 1), "Bearer x" + t,
+                                     "bearer " + t,  "Bearer  " + t, t, "Bearer ", "Bearer", ""};
+  for (std::size_t i = 0; i < t.size(); ++i) {  // one byte changed, at every place
+    std::string changed = t;
+    changed[i] = static_cast<char>(changed[i] ^ 1);
+    misses.push_back("Bearer " + changed);
+  }
+  for (const std::string& m : misses)
+    EXPECT_EQ(clearWith(s, m), grpc::StatusCode::UNAUTHENTICATED) << "'" << m << "'";
+}
+
+}  // namespace
+}  // namespace terralux::service

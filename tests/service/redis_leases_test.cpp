@@ -3,6 +3,8 @@
 // releases, and an unreachable server means "compute locally", not a failure.
 #include "service/redis_leases.h"
 
+#include "dem_path.h"
+
 #include <gtest/gtest.h>
 #include <netinet/in.h>
 #include <signal.h>
@@ -11,6 +13,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdio>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -61,15 +64,20 @@ class RedisLeasesTest : public ::testing::Test {
   }
   void SetUp() override { waitForServer(); }
   void waitForServer() {
-    // No redis-server (the child exited at once): every test of the suite is skipped.
-    if (unavailable_) GTEST_SKIP() << "redis-server not available";
+    // No redis-server (the child exited at once): every test of the suite is skipped outside
+    // CI and fails in CI, which always has it (tests/dem_path.h: one rule for CI).
+    if (unavailable_) {
+      if (test::inCi()) FAIL() << "redis-server not available (CI is set, and CI always has it)";
+      GTEST_SKIP() << "redis-server not available (skipped outside CI)";
+    }
     // A new probe each time: one that failed waits a second before it connects again.
     for (int i = 0; i < 200 && !RedisLeases(address(), "probe").reachable(); ++i) {
       int status = 0;
       if (pid_ > 0 && waitpid(pid_, &status, WNOHANG) == pid_) {
         pid_ = -1;
         unavailable_ = true;
-        GTEST_SKIP() << "redis-server not available";
+        if (test::inCi()) FAIL() << "redis-server not available (CI is set, and CI always has it)";
+        GTEST_SKIP() << "redis-server not available (skipped outside CI)";
       }
       std::this_thread::sleep_for(20ms);
     }
@@ -77,6 +85,17 @@ class RedisLeasesTest : public ::testing::Test {
         << "redis-server did not start on " << address();
   }
   static std::string address() { return "127.0.0.1:" + std::to_string(port_); }
+  // One command through redis-cli, its reply (first line, trimmed).
+  static std::string redisCli(const std::string& command) {
+    const std::string cmd = "redis-cli -p " + std::to_string(port_) + " " + command;
+    FILE* p = popen(cmd.c_str(), "r");
+    std::string out;
+    char buf[256];
+    while (p && std::fgets(buf, sizeof buf, p)) out += buf;
+    if (p) pclose(p);
+    while (!out.empty() && (out.back() == '\n' || out.back() == ' ')) out.pop_back();
+    return out;
+  }
   // Leases of a test of its own (prefix), so that the tests share the server, not keys.
   static std::unique_ptr<RedisLeases> leases(const std::string& holder,
                                              std::chrono::milliseconds lease = 5s) {
@@ -126,6 +145,24 @@ TEST_F(RedisLeasesTest, ALiveHolderKeepsItsLease) {
   std::this_thread::sleep_for(1200ms);  // three lifetimes: renewed every third of one
   EXPECT_EQ(b->acquire("k"), Acquired::taken);
   EXPECT_EQ(a->lostLeases(), 0);
+}
+
+// A lease lost while its holder stalled (expired, and taken by another) is not renewed over
+// the new holder's: the stalled holder's renewal fails (lostLeases), and the new holder's
+// lease keeps its own lifetime, not the stalled one's.
+TEST_F(RedisLeasesTest, ARenewalAfterExpiryFailsAndNeverExtendsTheNewHoldersLease) {
+  auto a = leases("a", 600ms);
+  auto b = leases("b", 60s);
+  ASSERT_EQ(a->acquire("k"), Acquired::held);
+  const std::string key = "test:ARenewalAfterExpiryFailsAndNeverExtendsTheNewHoldersLease:lease:k";
+  // As if a had stalled past its lifetime: the lease is gone, and b takes it.
+  ASSERT_EQ(redisCli("DEL " + key), "1");
+  ASSERT_EQ(b->acquire("k"), Acquired::held);
+  for (int i = 0; i < 40 && a->lostLeases() == 0; ++i) std::this_thread::sleep_for(50ms);
+  EXPECT_EQ(a->lostLeases(), 1) << "a's renewal of a lease it no longer holds did not fail";
+  const long ttl = std::stol(redisCli("PTTL " + key));
+  EXPECT_GT(ttl, 30000) << "a's renewal set b's lease to a's lifetime";
+  EXPECT_EQ(a->acquire("k"), Acquired::taken);  // b's, still
 }
 
 TEST_F(RedisLeasesTest, CachedOnceMarkedAndReleased) {

@@ -75,7 +75,7 @@ set_tests_properties(hostile_requests PROPERTIES LABELS tools TIMEOUT 120)
 add_test(NAME serve_at_once
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/serve_at_once_test.sh $<TARGET_FILE:terralux-server>
           ${PROJECT_BINARY_DIR}/client/python ${TERRALUX_DEM_DIR}/N44W072.hgt)
-set_tests_properties(serve_at_once PROPERTIES LABELS tools TIMEOUT 60)
+set_tests_properties(serve_at_once PROPERTIES LABELS tools TIMEOUT 60 SKIP_RETURN_CODE 77)
 
 add_test(NAME startup_signals
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/startup_signal_test.sh $<TARGET_FILE:terralux-server>)

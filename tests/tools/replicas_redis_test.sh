@@ -8,8 +8,8 @@
 #   replicas_redis_test.sh TERRALUX_SERVER TERRALUX_CLIENT TERRALUX_BAKE
 set -euo pipefail
 server=$1 client=$2 bake=$3
-command -v redis-server >/dev/null && command -v redis-cli >/dev/null ||
-  { echo "redis-server or redis-cli missing: skipped"; exit 77; }
+source "$(dirname "$0")/../ci_lib.sh"
+command -v redis-server >/dev/null && command -v redis-cli >/dev/null || missing "redis-server or redis-cli"
 out=$(mktemp -d)
 pids=()
 trap 'for p in "${pids[@]}"; do kill -9 "$p" 2>/dev/null || true; done; rm -rf "$out"' EXIT

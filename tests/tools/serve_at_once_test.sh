@@ -6,7 +6,8 @@
 #   serve_at_once_test.sh TERRALUX_SERVER PYTHONPATH DEM
 set -euo pipefail
 server=$1 pythonpath=$2 dem=$3
-[ -f "$dem" ] || { echo "DEM $dem missing"; [ -n "${CI:-}" ] && exit 1; exit 0; }
+source "$(dirname "$0")/../ci_lib.sh"
+[ -f "$dem" ] || missing "DEM $dem"
 out=$(mktemp -d)
 pid=
 trap '[ -n "$pid" ] && kill $pid 2>/dev/null; rm -rf "$out"' EXIT

@@ -7,10 +7,8 @@
 #   vsicurl_test.sh TERRALUX_SERVER TERRALUX_CLIENT DEM_DIR
 set -euo pipefail
 server=$1 client=$2 dem=$3/N46E008.tif
-if [ ! -f "$dem" ]; then
-  echo "DEM $dem missing"
-  case "${CI:-}" in ""|0|false) echo "skipped outside CI"; exit 77 ;; *) exit 1 ;; esac
-fi
+source "$(dirname "$0")/../ci_lib.sh"
+[ -f "$dem" ] || missing "DEM $dem"
 out=$(mktemp -d)
 pids=()
 trap 'for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done; rm -rf "$out"' EXIT
