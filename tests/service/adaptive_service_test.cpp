@@ -107,6 +107,38 @@ TEST(AdaptiveService, AFlatTerrainGetsNoHorizonWorkAndTheSameLighting) {
   }
 }
 
+// Mixed scenes, each tile planned against its unplanned tile: the sea (flat, at 0) beside a
+// cliff rising to 300 m, a lake (flat, at 40) ringed by 250 m hills, and a plain below a
+// 1500 m mountain. Every flat tile is overlooked by higher ground, so none may be planned flat
+// (that would drop the shadows cast on it); only the flat plateau on the mountain's top may.
+// Each tile within 2 % relative RMS of the fixed configuration's, the sun in the east at 40 degrees.
+TEST(AdaptiveService, FlatTilesBelowHigherGroundKeepTheirHorizons) {
+  constexpr int kSide = 193;  // 3 x 3 tiles of 64
+  std::vector<float> z(kSide * kSide, 0.0f);
+  auto at = [&](int x, int y) -> float& { return z[static_cast<std::size_t>(y) * kSide + x]; };
+  for (int y = 0; y < kSide; ++y)
+    for (int x = 0; x < kSide; ++x) {
+      if (x >= 64 && x < 128 && y < 64) at(x, y) = 300;  // the cliff east of the sea tile (0, 0)
+      const double r = std::hypot(x - 160, y - 160);  // a lake at 40 ringed by hills
+      if (y >= 128 && x >= 128) at(x, y) = r < 20 ? 40 : static_cast<float>(std::min(250.0, 40 + 8 * (r - 20)));
+      const double m = std::hypot(x - 96, y - 96);  // the mountain, a plateau on top
+      if (x >= 64 && x < 128 && y >= 64 && y < 128) at(x, y) = static_cast<float>(std::max(0.0, 1500 - 25 * std::max(0.0, m - 6)));
+    }
+  geo::Terrain t;
+  t.field = Heightfield(kSide, kSide, 30, 30, std::move(z));
+  TerrainOptions o;
+  o.tile_size = 64;
+  TestServer s(2, {}, nullptr, std::make_unique<ServedTerrain>("demo", std::move(t), o));
+  const auto fixed = region(s, 0, nullptr, 95);
+  const auto adaptive = region(s, 0.5, nullptr, 95);
+  ASSERT_EQ(adaptive.size(), 9u);
+  for (const auto& [key, tile] : adaptive) {
+    EXPECT_FALSE(tile.quality().horizons_skipped())
+        << "tile " << key.first << "," << key.second << " planned flat under higher ground";
+    EXPECT_LT(relativeRms(tile, fixed.at(key)), 0.02) << "tile " << key.first << "," << key.second;
+  }
+}
+
 // With an interreflection tolerance of 1 %, a terrain of gentle hills (22 m of relief) leaves
 // the bounce out of every tile and the mountains (2.2 km) keep it in every tile; each tile
 // stays within 1 % of the full one. (Plains beside mountains keep it: they see the slopes.)

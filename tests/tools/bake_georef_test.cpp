@@ -2,6 +2,7 @@
 // west, a global grid that repeats its edge column) or wrong (off the globe, not finite):
 // the first bake as the usual file of the same ground does, the others are refused naming
 // what is wrong.
+#include <ImfRgbaFile.h>
 #include <gdal_priv.h>
 #include <gtest/gtest.h>
 
@@ -140,6 +141,64 @@ TEST(BakeGeoref, AGlobalGridRepeatingItsEdgeColumnWraps) {
   }
   EXPECT_EQ(differ, 0);
   EXPECT_EQ(repeatDiffers, 0);
+}
+
+// Voids in every output format (docs/terralux-bake.md: -9999 in GeoTIFF, NaN in EXR, 0 in
+// PNG), exactly at the DEM's voids: a lightmap, an SVF and a shadow of a fractal with a disc and
+// single samples of nodata.
+TEST(BakeGeoref, VoidsAreNodataInEveryFormatExactlyWhereTheDemHasThem) {
+  constexpr int kW = 90, kH = 70;
+  terralux::TerrainSpec spec;
+  spec.width = kW;
+  spec.height = kH;
+  spec.seed = 4;
+  const terralux::Heightfield f = terralux::generateTerrain(spec);
+  std::vector<float> h(f.heights().begin(), f.heights().end());
+  std::vector<bool> isVoid(h.size());
+  for (int y = 0; y < kH; ++y)
+    for (int x = 0; x < kW; ++x)
+      if ((x - 30) * (x - 30) + (y - 35) * (y - 35) <= 25 || (x * 7 + y * 3) % 97 == 0)
+        h[std::size_t(y) * kW + x] = NAN, isVoid[std::size_t(y) * kW + x] = true;
+  const fs::path dir = scratch() / "voids";
+  fs::create_directories(dir);
+  writeRaster(dir / "dem.tif", kW, kH, h, {0, 30, 0, 0, 0, -30}, 0);
+  const std::string dem = (dir / "dem.tif").string();
+  for (const std::string out : {"lm.tif", "lm.exr", "lm.png", "svf.tif", "svf.png", "shadow.tif"}) {
+    const std::string command = out.rfind("lm", 0) == 0 ? "lightmap --sun 135,30" :
+                                out.rfind("svf", 0) == 0 ? "svf" : "shadow --sun 135,30";
+    const BakeRun r = bake(command + " --dem " + dem + " --out " + (dir / out).string());
+    ASSERT_EQ(r.status, 0) << out << ": " << r.err;
+    std::vector<float> v;  // the first channel, as written
+    if (out.ends_with(".exr")) {
+      Imf::RgbaInputFile in((dir / out).c_str());
+      const Imath::Box2i dw = in.dataWindow();
+      ASSERT_EQ(dw.max.x - dw.min.x + 1, kW);
+      std::vector<Imf::Rgba> px(std::size_t(kW) * kH);
+      in.setFrameBuffer(px.data() - dw.min.x - dw.min.y * kW, 1, kW);
+      in.readPixels(dw.min.y, dw.max.y);
+      for (const Imf::Rgba& p : px) v.push_back(p.r);
+    } else {
+      auto ds = open(dir / out);
+      ASSERT_TRUE(ds);
+      v = band(ds.get(), 1);
+    }
+    ASSERT_EQ(v.size(), h.size()) << out;
+    int wrong = 0, zeroElsewhere = 0;
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      const bool nodata = out.ends_with(".exr") ? std::isnan(v[i])
+                          : out.ends_with(".png") ? v[i] == 0
+                                                  : v[i] == -9999.0f;
+      if (out.ends_with(".png") && !isVoid[i]) zeroElsewhere += v[i] == 0;
+      else wrong += nodata != isVoid[i];
+    }
+    EXPECT_EQ(wrong, 0) << out << ": samples whose nodata is not the DEM's void";
+    EXPECT_LT(zeroElsewhere, static_cast<int>(v.size()) / 50) << out << ": black where there is data";
+    if (out.ends_with(".png"))  // every void black
+      for (std::size_t i = 0; i < v.size(); ++i)
+        if (isVoid[i]) {
+          ASSERT_EQ(v[i], 0) << out << " at " << i;
+        }
+  }
 }
 
 }  // namespace

@@ -154,6 +154,45 @@ TEST(Bake, HorizonBandsOfAProjectedRasterAreForTrueAzimuths) {
   }
 }
 
+// A plane 60 km wide near the same zone edge, where the convergence runs from about -3.4 to
+// -2.3 degrees across the raster: every texel's bands are for its own true azimuths,
+// atan(s sin(A - gamma(col, row))) with gamma from GeographicLib at that texel (one gamma for
+// the whole raster, the centre's, is off by up to 0.3 degrees at the sides).
+TEST(Bake, HorizonBandsFollowEachTexelsOwnConvergence) {
+  const fs::path dem = scratch() / "utm_wide_plane.tif", out = scratch() / "utm_wide_plane_horizon.tif";
+  int zone;
+  bool north;
+  double x, y, gamma0, k;
+  GeographicLib::UTMUPS::Forward(64.0, -120.1, zone, north, x, y, gamma0, k, 11);
+  constexpr int kW = 301, kH = 21;
+  const double cell = 200, slope = 0.6, gt[6] = {x - 150 * cell, cell, 0, y + 10 * cell, 0, -cell};
+  writeDem(dem, kW, kH, gt, 32611, [&](int c, int) { return static_cast<float>(slope * cell * c); });
+  const BakeRun r = bake("horizon --dem " + dem.string() + " --directions 8 --no-curvature --out " +
+                         out.string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  auto ds = open(out);
+  ASSERT_TRUE(ds);
+  double lo = 1e9, hi = -1e9;
+  for (int b = 0; b < 8; ++b) {
+    const auto v = band(ds.get(), b + 1);
+    for (int col = 10; col < kW - 10; col += 10) {
+      const int row = 10;
+      double lat, lon, g, kk;
+      GeographicLib::UTMUPS::Reverse(11, true, gt[0] + cell * (col + 0.5), gt[3] - cell * (row + 0.5),
+                                     lat, lon, g, kk);
+      lo = std::min(lo, g), hi = std::max(hi, g);
+      // Towards the plane's rise the horizon is its slope; away from it, rays leave the plane
+      // at its western edge: only the directions that look uphill are compared.
+      const double az = 45.0 * b;
+      const double expected = std::atan(slope * std::sin((az - g) * M_PI / 180)) * 180 / M_PI;
+      if (expected <= 1) continue;
+      ASSERT_NEAR(v[row * kW + col], expected, 0.05)
+          << "true azimuth " << az << " at column " << col << " (convergence " << g << ")";
+    }
+  }
+  EXPECT_GT(hi - lo, 0.9) << "the raster does not span enough convergence to test";
+}
+
 // A geographic raster (WGS 84, 0.25 degree cells from 60 N to 50 N) rising eastwards by a
 // fixed height per column: each row's east-west cell is its own geodesic length dx(lat), so
 // the horizon looking east is atan(rise / dx(lat)), steeper in the north, where cells are
