@@ -9,10 +9,12 @@
 #include <cstdio>
 #include <cstring>
 #include <span>
+#include <tuple>
 
 #include "client.h"
 #include "dem_path.h"
 #include "gl_context.h"
+#include "engine/terrain_generator.h"
 #include "gpu_relight.h"
 #include "service/test_server.h"
 #include "sky_states.h"
@@ -31,6 +33,8 @@ struct Case {
 
 struct Error {
   double relativeRms = 0, p99 = 0;
+  long voids = 0, voidMismatches = 0;  // values the server gave as NaN; of them, not black here
+  double nearVoid = 0;  // relative RMS over the texels within 16 of a void
 };
 
 // Relative RMS of the difference over all texels and channels, and the 99th percentile of
@@ -38,16 +42,24 @@ struct Error {
 // they were 1 % of the mean: a black shadow with the sky off is not a division by zero.
 Error compare(const std::vector<float>& gpu, const std::vector<float>& server) {
   double num = 0, den = 0, mean = 0;
-  for (float s : server) mean += s;
-  mean /= std::max<std::size_t>(server.size(), 1);
+  std::size_t valid = 0;
+  for (float s : server)
+    if (std::isfinite(s)) mean += s, ++valid;
+  mean /= std::max<std::size_t>(valid, 1);
   std::vector<double> rel;
+  Error e;
   for (std::size_t i = 0; i < server.size(); ++i) {
+    // A void: NaN from the server, black from the GPU (nothing else on either side).
+    if (!std::isfinite(server[i])) {
+      e.voids += 1;
+      e.voidMismatches += gpu[i] != 0;
+      continue;
+    }
     const double d = gpu[i] - server[i];
     num += d * d;
     den += static_cast<double>(server[i]) * server[i];
     rel.push_back(std::fabs(d) / std::max<double>(std::fabs(server[i]), 0.01 * mean));
   }
-  Error e;
   e.relativeRms = den > 0 ? std::sqrt(num / den) : std::sqrt(num);
   std::sort(rel.begin(), rel.end());
   e.p99 = rel.empty() ? 0 : rel[static_cast<std::size_t>(0.99 * (rel.size() - 1))];
@@ -87,8 +99,10 @@ class Scene {
       }
   }
 
-  // The GPU's and the server's lighting of every tile for one case, compared.
-  Error run(const Case& c) {
+  // The GPU's and the server's lighting of every tile for one case, compared. With `steps`,
+  // the sky table is a series of that many steps from the case's azimuth to `azimuthEnd`, and
+  // the GPU lights at `between`, a position inside it, where the server lights exactly.
+  Error run(const Case& c, int steps = 0, double azimuthEnd = 0, double between = 0) {
     v1::LightingParameters l;
     l.mutable_sun()->set_azimuth_deg(c.azimuth);
     l.mutable_sun()->set_elevation_deg(c.elevation);
@@ -97,11 +111,14 @@ class Scene {
     v1::GetSkyTableRequest sr;
     sr.set_terrain(name);
     *sr.mutable_lighting() = l;
+    sr.set_steps(steps);
+    sr.set_azimuth_end_deg(azimuthEnd);
     v1::SkyTable table;
     EXPECT_TRUE(client.getSkyTable(sr, table).ok());
     skyBytes = table.ByteSizeLong();
     const SkyStates states(table);
-    gpu->setState(states.at(c.azimuth));
+    gpu->setState(states.at(steps ? between : c.azimuth));
+    if (steps) l.mutable_sun()->set_azimuth_deg(between);
     RelightSwitches sw;
     sw.sun = c.sun;
     sw.sky = c.sky;
@@ -113,7 +130,7 @@ class Scene {
     l.set_disable_shadows(!c.shadows);
     l.set_encoding(v1::ENCODING_RGB_FLOAT);
     l.set_sun_horizon(v1::SUN_HORIZON_INTERPOLATED);  // as the GPU relight takes it
-    std::vector<float> all, allServer;
+    std::vector<float> all, allServer, nearVoid, nearVoidServer;
     for (const TileKey& k : tiles) {
       v1::GetLightmapRequest lr;
       lr.set_terrain(name);
@@ -127,10 +144,26 @@ class Scene {
       EXPECT_EQ(s.size(), g.size());
       all.insert(all.end(), g.begin(), g.end());
       allServer.insert(allServer.end(), s.begin(), s.end());
+      // Texels within 16 of a void (the bounce's window reaches them): their own comparison.
+      const int w = tile.width(), h = tile.height();
+      for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+          bool near = false;
+          for (int yy = std::max(0, y - 16); yy <= std::min(h - 1, y + 16) && !near; ++yy)
+            for (int xx = std::max(0, x - 16); xx <= std::min(w - 1, x + 16) && !near; ++xx)
+              near = !std::isfinite(s[(std::size_t(yy) * w + xx) * 3]);
+          const std::size_t i = (std::size_t(y) * w + x) * 3;
+          if (!near || !std::isfinite(s[i])) continue;
+          for (int ch = 0; ch < 3; ++ch) nearVoid.push_back(g[i + ch]), nearVoidServer.push_back(s[i + ch]);
+        }
     }
-    const Error e = compare(all, allServer);
-    std::printf("%-28s sun %5.1f,%4.1f: relative RMS %.4f %%, p99 %.3f %%\n", c.name, c.azimuth,
-                c.elevation, 100 * e.relativeRms, 100 * e.p99);
+    Error e = compare(all, allServer);
+    if (!nearVoid.empty()) e.nearVoid = compare(nearVoid, nearVoidServer).relativeRms;
+    std::printf("%-28s sun %5.1f,%4.1f: relative RMS %.4f %%, p99 %.3f %%%s\n", c.name,
+                steps ? between : c.azimuth, c.elevation, 100 * e.relativeRms, 100 * e.p99,
+                e.voids ? (", " + std::to_string(e.voids) + " void values, near them RMS " +
+                           std::to_string(100 * e.nearVoid) + " %").c_str()
+                        : "");
     return e;
   }
 
@@ -157,11 +190,25 @@ void matchesAtThreeSunsAndEachSwitch(Scene& scene, int suns = 3) {
         {az, el, true, true, true, v1::INTERREFLECTION_NONE, "interreflection off"},
         {az, el, true, true, true, v1::INTERREFLECTION_LOCAL, "interreflection local"},
     };
+    // Bounds near the errors measured on llvmpipe (at most 0.066 % RMS and 0.61 % p99 over
+    // both terrains), with a margin of about 3 and 2.5.
     for (const Case& c : cases) {
       const Error e = scene.run(c);
-      EXPECT_LE(e.relativeRms, 0.01) << c.name << " at " << az << ", " << el;
-      EXPECT_LE(e.p99, 0.05) << c.name << " at " << az << ", " << el;
+      EXPECT_LE(e.relativeRms, 0.002) << c.name << " at " << az << ", " << el;
+      EXPECT_LE(e.p99, 0.015) << c.name << " at " << az << ", " << el;
+      EXPECT_EQ(e.voidMismatches, 0) << c.name << ": voids the GPU lit";
     }
+  }
+  // Between two states of a series (a turn of the sun in steps of 10 degrees), each interreflection
+  // form: the state interpolated on the client against the server's light at that sun. The
+  // sky's sectors, interpolated linearly, add a little (measured at most 0.051 % RMS and 0.196 %
+  // p99 over both terrains; bounds 4 and 3 times that).
+  for (const auto bounce : {v1::INTERREFLECTION_NEIGHBOURHOOD, v1::INTERREFLECTION_LOCAL,
+                            v1::INTERREFLECTION_NONE}) {
+    const Case c{120.0, 30.0, true, true, true, bounce, "between two states"};
+    const Error e = scene.run(c, 3, 150.0, 135.0);
+    EXPECT_LE(e.relativeRms, 0.002) << "between states, interreflection " << bounce;
+    EXPECT_LE(e.p99, 0.006) << "between states, interreflection " << bounce;
   }
   const double tiles = static_cast<double>(scene.tiles.size()), runs = 6 * suns * tiles;
   std::printf("bytes on the wire: a tile's horizons (half floats, normals) %.0f once; its lightmap "
@@ -174,6 +221,31 @@ void matchesAtThreeSunsAndEachSwitch(Scene& scene, int suns = 3) {
 TEST(GpuRelight, DemoTerrainMatchesTheServersLightmaps) {
   Scene scene(service::makeDemoTerrain("demo", TerrainSpec{}, service::TerrainOptions{}));
   matchesAtThreeSunsAndEachSwitch(scene);
+}
+
+// The demo terrain with voids (three discs): the GPU leaves them black exactly where the
+// server's lightmaps are NaN, and lights the rest as the server does, near them too.
+TEST(GpuRelight, VoidsStayVoidsAndTheRestMatches) {
+  TerrainSpec spec;
+  const Heightfield f = generateTerrain(spec);
+  std::vector<float> h(f.heights().begin(), f.heights().end());
+  for (const auto& [cx, cy, r] : {std::tuple{100, 120, 8}, std::tuple{300, 250, 12}, std::tuple{255, 256, 4}})
+    for (int y = cy - r; y <= cy + r; ++y)
+      for (int x = cx - r; x <= cx + r; ++x)
+        if ((x - cx) * (x - cx) + (y - cy) * (y - cy) <= r * r) h[std::size_t(y) * spec.width + x] = NAN;
+  geo::Terrain t;
+  t.field = Heightfield(spec.width, spec.height, spec.cell_size, spec.cell_size, std::move(h));
+  Scene scene(std::make_unique<service::ServedTerrain>("voids", std::move(t), service::TerrainOptions{}));
+  for (const auto bounce : {v1::INTERREFLECTION_NEIGHBOURHOOD, v1::INTERREFLECTION_LOCAL}) {
+    const Error e = scene.run({135.0, 30.0, true, true, true, bounce, "with voids"});
+    EXPECT_GT(e.voids, 3 * 600);
+    EXPECT_EQ(e.voidMismatches, 0);
+    // Near the voids the bounce's window holds them and must leave them out: measured 0.007 %
+    // RMS there (0.26 % with the voids counted as black ground).
+    EXPECT_LE(e.nearVoid, 0.0005);
+    EXPECT_LE(e.relativeRms, 0.002);
+    EXPECT_LE(e.p99, 0.015);
+  }
 }
 
 // A real DEM, projected (UTM 11N: the meridian convergence turns the grid off true north,
