@@ -142,6 +142,36 @@ TEST(Deform, InvalidatesExactlyTheTilesThatChangeAndEqualsAFreshServer) {
   EXPECT_EQ(replayed, std::vector<std::uint64_t>{2});
 }
 
+// An edit on a server that has computed nothing yet (no level cached): the report, bounded
+// from the heights alone (texelsSeeing), names every tile whose lightmap the edit changes, at
+// every level, and not every tile. A 900 m mound under a sun 12 degrees up casts its shadow
+// 4 km, 2 tiles and more from the edit: tiles that only the horizons link to it.
+TEST(Deform, AtUncachedLevelsTheReportHoldsEveryTileThatChanges) {
+  constexpr int kSize = 512, kTile = 64;
+  const auto edit = crater(120, 330, 10, -900);
+  TestServer s(2, openToEdits(), nullptr, testTerrain(kSize, kTile));
+  client::Client c(s.target());
+  v1::TerrainChange change;
+  ASSERT_TRUE(c.deformTerrain(edit, change).ok());
+  EXPECT_EQ(change.texels_recomputed(), 0) << "nothing was cached to bring up to date";
+  std::set<TileKey> invalidated;
+  for (const auto& t : change.invalidated()) invalidated.insert({t.level(), t.x(), t.y()});
+  TestServer original(2, openToEdits(), nullptr, testTerrain(kSize, kTile));
+  const auto before = allTiles(original), after = allTiles(s);
+  std::set<TileKey> changed;
+  for (const auto& [key, tile] : after)
+    if (tile.data() != before.at(key).data()) changed.insert(key);
+  std::vector<TileKey> missed;
+  for (const TileKey& k : changed)
+    if (!invalidated.count(k)) missed.push_back(k);
+  for (const auto& [level, x, y] : missed)
+    ADD_FAILURE() << "changed but not reported: level " << level << " tile (" << x << ", " << y << ")";
+  EXPECT_GT(changed.size(), 0u);
+  EXPECT_LT(invalidated.size(), before.size()) << "every tile reported";
+  std::printf("  uncached: %zu tiles changed, %zu reported, of %zu\n", changed.size(),
+              invalidated.size(), before.size());
+}
+
 TEST(Deform, NeedsTheTokenAndTheExpectedVersionAndChangesNothingWithout) {
   ServiceLimits limits;
   limits.auth_token = "s3cret-token-0123456789";

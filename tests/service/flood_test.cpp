@@ -221,6 +221,31 @@ TEST(Flood, CancelledCallsAreDroppedBeforeTheyStart) {
   EXPECT_EQ(s.service.abandonedTiles(), 0);
 }
 
+// The work queue's own bound (every client's calls together), below the per-client limits:
+// with the workers held and 8 places, 8 calls of a client wait and the other 12 are refused at
+// once, RESOURCE_EXHAUSTED saying the queue is full.
+TEST(Flood, AFullWorkQueueRefusesWithResourceExhausted) {
+  ServiceLimits limits;
+  limits.max_unary_per_client = 64;
+  const auto server = floodServer(limits, 8);
+  TestServer& s = *server;
+  WorkerGate gate(s.pool);
+  ASSERT_TRUE(gate.held());
+  auto flooder = stub(s.target());
+  UnaryFlood flood(*flooder, oneTile(), 20);
+  ASSERT_TRUE(flood.finished.waitFor(12, std::chrono::seconds(10)));
+  EXPECT_EQ(s.pool.queued(), 8u);
+  EXPECT_EQ(flood.count(grpc::StatusCode::RESOURCE_EXHAUSTED), 12);
+  int full = 0;
+  for (const auto& c : flood.calls)
+    full += c.status.error_code() == grpc::StatusCode::RESOURCE_EXHAUSTED &&
+            c.status.error_message().find("work queue is full") != std::string::npos;
+  EXPECT_EQ(full, 12);
+  gate.open();
+  ASSERT_TRUE(flood.finished.waitFor(20, std::chrono::seconds(30)));
+  EXPECT_EQ(flood.count(grpc::StatusCode::OK), 8);
+}
+
 // A call whose caller goes while a worker computes it is counted as abandoned work (the
 // load measurements report it): here the deadline passes during a cold level's horizons.
 TEST(Flood, ATileFinishedAfterItsCallerWentCountsAsAbandoned) {
