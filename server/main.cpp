@@ -204,7 +204,9 @@ int run(const Options& o) {
   limits.replica = o.text("replica-name", hostName);
   if (o.has("auth-token-file")) {
     std::string token = readFile("auth-token-file", o.required("auth-token-file"));
+    // The token is the file's text without the spaces and newline around it.
     while (!token.empty() && std::isspace(static_cast<unsigned char>(token.back()))) token.pop_back();
+    token.erase(0, token.find_first_not_of(" \t\r\n"));
     if (token.size() < 16) throw UsageError("--auth-token-file: the token must have at least 16 characters");
     limits.auth_token = token;
   }

@@ -143,6 +143,7 @@ Connection connectionFrom(const options::Options& o) {
     std::getline(in, c.token);
     while (!c.token.empty() && std::isspace(static_cast<unsigned char>(c.token.back())))
       c.token.pop_back();
+    c.token.erase(0, c.token.find_first_not_of(" \t\r"));
     if (c.token.empty()) throw UsageError("--token-file: " + o.text("token-file") + " is empty");
   }
   c.connectTimeout = std::chrono::seconds(o.integer("connect-timeout"));

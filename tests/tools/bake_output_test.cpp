@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <string>
 
+#include "test_rasters.h"
 #include "tools/bake_run.h"
 
 namespace {
@@ -51,6 +52,30 @@ TEST(Bake, CogFormatWritesACloudOptimizedGeoTiff) {
   EXPECT_STREQ(b->GetRasterBand(2)->GetDescription(), "azimuth=90");
   EXPECT_EQ(b->GetRasterBand(1)->GetNoDataValue(), -9999.0);
   for (int k = 1; k <= 4; ++k) EXPECT_EQ(band(a.get(), k), band(b.get(), k)) << k;
+}
+
+// A COG keeps its input's georeferencing as the plain GeoTIFF does: a UTM DEM in, the COG's
+// geotransform and CRS equal the input's, south-up input included (written back as it lay).
+TEST(Bake, CogOutputKeepsTheInputsGeotransformAndCrs) {
+  for (const RasterOrder order : {RasterOrder::kNorthUp, RasterOrder::kSouthUp}) {
+    const fs::path dem = scratch() / "cog_in.tif", cog = scratch() / "cog_out.tif";
+    std::vector<float> h(200 * 150);
+    for (int r = 0; r < 150; ++r)
+      for (int c = 0; c < 200; ++c) h[std::size_t(r) * 200 + c] = static_cast<float>(400 + 60 * std::sin(c * 0.07) * std::cos(r * 0.05));
+    writeRaster(dem, 200, 150, h, {376000, 30, 0, 3808000, 0, -30}, 32611, order);
+    const BakeRun r = bake("svf --dem " + dem.string() + " --directions 8 --out " + cog.string() + " --format COG");
+    ASSERT_EQ(r.status, 0) << r.err;
+    auto in = open(dem), out = open(cog);
+    ASSERT_TRUE(in && out);
+    EXPECT_EQ(imageStructure(out.get(), "LAYOUT"), "COG");
+    double gi[6], go[6];
+    ASSERT_EQ(in->GetGeoTransform(gi), CE_None);
+    ASSERT_EQ(out->GetGeoTransform(go), CE_None) << "the COG has no geotransform";
+    for (int i = 0; i < 6; ++i) EXPECT_DOUBLE_EQ(go[i], gi[i]) << "geotransform term " << i;
+    ASSERT_NE(out->GetSpatialRef(), nullptr) << "the COG has no CRS";
+    EXPECT_TRUE(out->GetSpatialRef()->IsSame(in->GetSpatialRef()));
+    EXPECT_STREQ(out->GetSpatialRef()->GetAuthorityCode(nullptr), "32611");
+  }
 }
 
 // The bake streams band-interleaved GeoTIFF writes through a small block cache; a

@@ -51,6 +51,11 @@ openssl x509 -req -in "$out/client.csr" -CA "$out/cert.pem" -CAkey "$out/key.pem
   -days 2 -out "$out/client.pem" 2>/dev/null
 openssl req -x509 -newkey rsa:2048 -nodes -days 2 -subj "/CN=localhost" \
   -addext "subjectAltName=DNS:localhost,IP:127.0.0.1" -keyout "$out/other.key" -out "$out/other.pem" 2>/dev/null
+# A client certificate signed by that other CA: a certificate, but not one the server trusts.
+openssl req -newkey rsa:2048 -nodes -subj "/CN=terralux-client" -keyout "$out/stranger.key" \
+  -out "$out/stranger.csr" 2>/dev/null
+openssl x509 -req -in "$out/stranger.csr" -CA "$out/other.pem" -CAkey "$out/other.key" \
+  -CAcreateserial -days 2 -out "$out/stranger.pem" 2>/dev/null
 echo "s3cret-token-0123456789" > "$out/token"
 
 # A dead port: bound by the OS, then closed, so nothing listens on it.
@@ -102,6 +107,9 @@ start_server "$out/mtls.log" --tile-size 128 --tls-cert "$out/cert.pem" --tls-ke
   --tls-client-ca "$out/cert.pem" --auth-token-file "$out/token"
 mine=(--tls-ca "$out/cert.pem" --tls-cert "$out/client.pem" --tls-key "$out/client.key")
 expect_error mtls_no_cert "the TLS handshake fails" lightmap "$out/nocert" --tls-ca "$out/cert.pem"
+expect_error mtls_other_ca "the TLS handshake fails" lightmap "$out/stranger" --tls-ca "$out/cert.pem" \
+  --tls-cert "$out/stranger.pem" --tls-key "$out/stranger.key"
+[ ! -e "$out/stranger/mosaic.exr" ] || fail "a client certificate of another CA was served"
 lightmap "$out/mtls" "${mine[@]}" 2> "$out/mtls_cli.err" || { cat "$out/mtls_cli.err"; fail "mTLS lightmap"; }
 [ -s "$out/mtls/mosaic.exr" ] || fail "mTLS lightmap: no EXR"
 echo "mtls: refused without a client certificate, lightmap fetched with one"

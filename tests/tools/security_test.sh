@@ -13,6 +13,31 @@ source "$(dirname "$0")/server_lib.sh"
 start() { start_server "$out/server.log" --tile-size 128 "$@"; }
 stop() { kill "$pid"; wait "$pid" 2>/dev/null || true; pid=; }
 
+# A token of 15 characters is refused at start-up (16 at least), one of 16 is taken; the line's
+# newline and spaces around it are not part of it.
+printf 'abcdefghijklmno\n' > "$out/short"
+printf '  abcdefghijklmnop  \n' > "$out/sixteen"
+rc=0
+"$server" --listen 127.0.0.1:0 --auth-token-file "$out/short" 2> "$out/short.log" || rc=$?
+[ "$rc" -eq 1 ] && grep -q "at least 16 characters" "$out/short.log" ||
+  { cat "$out/short.log"; echo "FAIL: a 15-character token was taken (rc $rc)"; exit 1; }
+start --auth-token-file "$out/sixteen"
+PYTHONPATH="$pythonpath" /usr/bin/python3 - "$port" <<'PY'
+import sys
+import grpc
+from terralux.v1 import terralux_pb2 as pb, terralux_pb2_grpc as rpc
+stub = rpc.TerraluxStub(grpc.insecure_channel(f"127.0.0.1:{sys.argv[1]}"))
+stub.ClearCache(pb.ClearCacheRequest(), metadata=[("authorization", "Bearer abcdefghijklmnop")], timeout=10)
+for near in ["Bearer   abcdefghijklmnop  ", "Bearer abcdefghijklmno"]:
+    try:
+        stub.ClearCache(pb.ClearCacheRequest(), metadata=[("authorization", near)], timeout=10)
+        raise AssertionError(f"{near!r} was taken")
+    except grpc.RpcError as e:
+        assert e.code() == grpc.StatusCode.UNAUTHENTICATED, e.code()
+print("token file: 15 characters refused at start-up, 16 taken without the spaces around them")
+PY
+stop
+
 echo "s3cret-token-0123456789" > "$out/token"
 start --auth-token-file "$out/token"
 PYTHONPATH="$pythonpath" /usr/bin/python3 - "$port" <<'PY'
