@@ -33,13 +33,14 @@ double sceneFarHorizon(const Scene& sc, const Heightfield& f, double az, bool ge
 }
 
 // bench/far_field_geodesy's table: at 60 N a straight ray is 1.4 km off the geodesic at
-// 100 km (0.78 degrees of azimuth), at 89 N 44 km.
+// 100 km (0.78 degrees of azimuth), at 89 N 44 km; and the same in the southern hemisphere,
+// where the geodesics bend the other way.
 TEST(GeodesicFarField, RaysFollowTheGeodesicOfTheirStartAzimuth) {
   HorizonOptions o;
   o.curvature = true;
   FarFieldOptions far;
   far.near_distance = 10e3;
-  for (const double lat : {60.0, 89.0})
+  for (const double lat : {60.0, 89.0, -60.0, -89.0})
     for (const double az : {45.0, 90.0}) {
       const double s = 100e3;
       const Scene sc = sceneFor(lat, az, s);

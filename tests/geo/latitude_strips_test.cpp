@@ -21,11 +21,12 @@
 namespace terralux::geo {
 namespace {
 
-constexpr double kNorth = 60, kWest = -100, kStep = 0.1;  // degrees
+constexpr double kWest = -100, kStep = 0.1;  // degrees
 constexpr int kSize = 200;                                   // 20 degrees a side
 
-// A GeoTIFF in EPSG:4326 from 60 N down to 40 N: terrain with ridges some 250 km long.
-std::string writeGeographicRaster() {
+// A GeoTIFF in EPSG:4326 from latitude `north` 20 degrees south: terrain with ridges some
+// 250 km long.
+std::string writeGeographicRaster(double north) {
   TerrainSpec spec;
   spec.width = spec.height = kSize;
   spec.cell_size = 8000;  // nominal: the generator's metres only shape the noise
@@ -33,13 +34,14 @@ std::string writeGeographicRaster() {
   spec.relief = 6000;
   spec.seed = 5;
   const Heightfield f = generateTerrain(spec);
-  const std::string path = (test::scratchDir("terralux-latitude-test-") / "n40n60.tif").string();
+  const std::string path = (test::scratchDir("terralux-latitude-test-") /
+                            ("from" + std::to_string(static_cast<int>(north)) + ".tif")).string();
   GDALAllRegister();
   GDALDriver* drv = GetGDALDriverManager()->GetDriverByName("GTiff");
   std::unique_ptr<GDALDataset, void (*)(GDALDataset*)> ds(
       drv->Create(path.c_str(), kSize, kSize, 1, GDT_Float32, nullptr),
       [](GDALDataset* d) { GDALClose(d); });
-  double gt[6] = {kWest, kStep, 0, kNorth, 0, -kStep};
+  double gt[6] = {kWest, kStep, 0, north, 0, -kStep};
   ds->SetGeoTransform(gt);
   OGRSpatialReference wgs84;
   wgs84.importFromEPSG(4326);
@@ -52,7 +54,8 @@ std::string writeGeographicRaster() {
 }
 
 // Median |error| (degrees) over rows [r0, r1), every second texel and row, all directions.
-double medianError(const Heightfield& f, const HorizonField& h, int r0, int r1, Executor& ex) {
+double medianError(const Heightfield& f, const HorizonField& h, double north, int r0, int r1,
+                   Executor& ex) {
   HorizonOptions exact;
   exact.curvature = true;
   // (The reference is exact between its samples: no finer steps needed.)
@@ -63,7 +66,7 @@ double medianError(const Heightfield& f, const HorizonField& h, int r0, int r1, 
     std::vector<double> local;
     for (std::size_t j = j0; j < j1; ++j) {
       const int r = r0 + 2 * static_cast<int>(j);
-      const double lat = kNorth - kStep * (r + 0.5);
+      const double lat = north - kStep * (r + 0.5);
       double dx, dy;
       geod.Inverse(lat, 0, lat, kStep, dx);
       geod.Inverse(lat - kStep / 2, 0, lat + kStep / 2, 0, dy);
@@ -85,17 +88,19 @@ struct Bands {
   double north, centre, south;
 };
 
-Bands bandErrors(const Heightfield& f, const HorizonField& h, Executor& ex) {
-  return {medianError(f, h, 10, 30, ex), medianError(f, h, 90, 110, ex),
-          medianError(f, h, 170, 190, ex)};
+Bands bandErrors(const Heightfield& f, const HorizonField& h, double north, Executor& ex) {
+  return {medianError(f, h, north, 10, 30, ex), medianError(f, h, north, 90, 110, ex),
+          medianError(f, h, north, 170, 190, ex)};
 }
 
-TEST(LatitudeTrue, EdgesOfA40To60NorthRasterAreAsGoodAsItsCentre) {
-  const Terrain t = readTerrain(writeGeographicRaster());
+// The raster whose top row is at `north`: each row's own cell size against the central one.
+void expectEdgesAsGoodAsTheCentre(double north) {
+  const Terrain t = readTerrain(writeGeographicRaster(north));
   ASSERT_EQ(t.row_dx.size(), static_cast<std::size_t>(kSize));
-  // cos(60) / cos(40): the east-west cells of the northern edge are two thirds the southern.
-  EXPECT_NEAR(t.row_dx.front() / t.row_dx.back(), std::cos(radians(59.95)) / std::cos(radians(40.05)),
-              0.002);
+  // cos of the first row's latitude over the last's: 2/3 in the north (narrower cells nearer
+  // the pole, at the top), 3/2 in the south (the pole at the bottom).
+  EXPECT_NEAR(t.row_dx.front() / t.row_dx.back(),
+              std::cos(radians(north - 0.05)) / std::cos(radians(north - 19.95)), 0.002);
   ThreadPool pool;
   HorizonOptions o;
   o.curvature = true;
@@ -103,9 +108,9 @@ TEST(LatitudeTrue, EdgesOfA40To60NorthRasterAreAsGoodAsItsCentre) {
   constexpr double kTolerance = 0.01;
   const HorizonField h =
       latitudeTrueHorizons(*sweep, t.field, t.row_dx, t.row_dy, o, kTolerance, pool);
-  const Bands e = bandErrors(t.field, h, pool);
-  // The control: one cell size, the central latitude's, as before issue 16.
-  const Bands c = bandErrors(t.field, sweep->compute(t.field, o, pool), pool);
+  const Bands e = bandErrors(t.field, h, north, pool);
+  // The control: one cell size, the central latitude's.
+  const Bands c = bandErrors(t.field, sweep->compute(t.field, o, pool), north, pool);
   std::printf("median error, rows 10-30 / 90-110 / 170-190: per-row cell size (%zu knots) "
               "%.5f / %.5f / %.5f deg; central cell size %.4f / %.4f / %.4f deg\n",
               latitudeKnots(t.row_dx, t.row_dy, kTolerance).size(), e.north, e.centre, e.south,
@@ -115,6 +120,11 @@ TEST(LatitudeTrue, EdgesOfA40To60NorthRasterAreAsGoodAsItsCentre) {
   EXPECT_LE(e.south, 1.2 * e.centre);
   EXPECT_GT(std::max(c.north, c.south), 1.2 * c.centre) << "the control does not discriminate";
 }
+
+TEST(LatitudeTrue, EdgesOfA40To60NorthRasterAreAsGoodAsItsCentre) { expectEdgesAsGoodAsTheCentre(60); }
+
+// Both hemispheres: 40 to 60 S, where the rows nearer the pole are the raster's last.
+TEST(LatitudeTrue, EdgesOfA40To60SouthRasterAreAsGoodAsItsCentre) { expectEdgesAsGoodAsTheCentre(-40); }
 
 // Knots run from the first row to the last, in order, with the cell sizes between two knots
 // within the tolerance of each other.
@@ -139,7 +149,7 @@ TEST(LatitudeTrue, KnotsSpanTheRowsWithinTheTolerance) {
 // whole raster (a global raster has hundreds of knots near its poles): the same horizons as
 // every knot run on the whole raster, blended alike.
 TEST(LatitudeTrue, KnotsRunOnTheirOwnRowsWhenRaysEndShort) {
-  const Terrain t = readTerrain(writeGeographicRaster());
+  const Terrain t = readTerrain(writeGeographicRaster(60));
   ThreadPool pool;
   HorizonOptions o;
   o.curvature = true;

@@ -143,6 +143,47 @@ TEST(TrueAzimuth, NearAUtmZoneEdge) {
   expectTrueAzimuths("UTM 11N at 120.1 W, 64 N", c, radians(0.05), true);
 }
 
+// The same in the southern hemisphere, UTM 11S at 120.1 W, 64 S: the convergence changes sign
+// there (+2.4 to +3.2 degrees), so a formula right only in the north fails here.
+TEST(TrueAzimuth, NearAUtmZoneEdgeInTheSouth) {
+  TerrainSpec spec;
+  spec.width = spec.height = 200;
+  spec.cell_size = 200;
+  spec.feature_size = 12000;
+  int zone;
+  bool north;
+  double x, y, gamma, k;
+  GeographicLib::UTMUPS::Forward(-64.0, -120.1, zone, north, x, y, gamma, k, 11);
+  ASSERT_FALSE(north);
+  ASSERT_GT(gamma, 2.0);
+  Case c = synthetic(spec, x, y, 32711);
+  const auto gt = c.georef.geotransform;
+  c.gamma = [gt](int col, int row) {
+    double lat, lon, g, kk;
+    GeographicLib::UTMUPS::Reverse(11, false, gt[0] + gt[1] * (col + 0.5),
+                                   gt[3] + gt[5] * (row + 0.5), lat, lon, g, kk);
+    return radians(g);
+  };
+  expectTrueAzimuths("UTM 11S at 120.1 W, 64 S", c, radians(0.05), true);
+}
+
+// The Antarctic polar stereographic (EPSG:3031, central meridian 0): the convergence is
+// atan2(x, y) (grid north points away from the south pole), 2 degrees across 40 km at 80 S.
+TEST(TrueAzimuth, SouthPolarStereographic) {
+  TerrainSpec spec;
+  spec.width = spec.height = 160;
+  spec.cell_size = 250;
+  spec.feature_size = 12000;
+  spec.relief = 1500;
+  constexpr double kCentreY = 1.1e6;  // metres from the pole along 0 E: about 80 S
+  Case c = synthetic(spec, 0, kCentreY, 3031);
+  const auto gt = c.georef.geotransform;
+  c.gamma = [gt](int col, int row) {
+    return -std::atan2(gt[0] + gt[1] * (col + 0.5), gt[3] + gt[5] * (row + 0.5));
+  };
+  expectTrueAzimuths("EPSG:3031 at 80 S", c, radians(0.05), true);
+}
+
 // NSIDC north polar stereographic (EPSG:3413, central meridian 45 W): there the convergence
 // is the longitude east of the central meridian, atan2(x, -y), 2 degrees across 40 km at 80 N.
 TEST(TrueAzimuth, PolarStereographic) {
