@@ -294,10 +294,23 @@ TEST(Lightmap, VoidsStayNodataAndNeighboursFinite) {
       EXPECT_TRUE(std::isnan(g.svf[i]));
     } else {
       ASSERT_TRUE(std::isfinite(lm.irradiance[i].g)) << i;
-      EXPECT_GE(g.svf[i], 0.0f);
-      EXPECT_LE(g.svf[i], 1.0f);
     }
   }
+  // The voids only mark texels: every other texel has the SVF and the sun and sky light of the
+  // same heights with the voids' samples taken as the filled heights they are for occlusion
+  // (no void at all), bit for bit; the bounce alone differs, as voids are left out of its
+  // neighbourhood. A range check of the SVF could not tell a neighbour darkened by the void.
+  const Heightfield filled(48, 48, 10, 10,
+                           std::vector<float>(f.heights().begin(), f.heights().end()));
+  ASSERT_FALSE(filled.hasVoids());
+  const LightingGeometry gf = geometryOf(filled);
+  LightingParams direct;
+  direct.interreflection = InterreflectionMode::kNone;
+  const Lightmap ld = relight(g, direct, ex), lf = relight(gf, direct, ex);
+  int differ = 0;
+  for (std::size_t i = 0; i < g.texels(); ++i)
+    if (!f.voidMask()[i]) differ += g.svf[i] != gf.svf[i] || ld.irradiance[i].g != lf.irradiance[i].g;
+  EXPECT_EQ(differ, 0) << "texels beside the voids lit otherwise than on the filled heights";
 }
 
 TEST(Lightmap, RejectsBadParameters) {

@@ -88,8 +88,10 @@ TEST(ClearSky, ShapeAndColour) {
     for (int e = 0; e <= 90; e += 5) {
       const Rgb l = sky.radiance(radians(a), radians(e));
       ASSERT_TRUE(std::isfinite(l.r) && std::isfinite(l.g) && std::isfinite(l.b));
-      EXPECT_GE(l.r, 0);
-      EXPECT_GE(l.b, 0);
+      // Strictly: the conversion clamps at 0, so a channel that went negative would read 0.
+      EXPECT_GT(l.r, 0) << a << " " << e;
+      EXPECT_GT(l.g, 0) << a << " " << e;
+      EXPECT_GT(l.b, 0) << a << " " << e;
     }
   const std::vector<float> open(16, 0.0f);
   SkyParams low = p;

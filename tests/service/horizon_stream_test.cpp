@@ -3,6 +3,9 @@
 // service_test.cpp), each once; bad lists refused before any work.
 #include <gtest/gtest.h>
 
+#include <cstring>
+#include <algorithm>
+#include <cmath>
 #include <atomic>
 #include <map>
 #include <thread>
@@ -128,6 +131,54 @@ TEST(HorizonStream, EveryTileOnceEqualToTheUnaryCalls) {
                  return true;
                }).ok());
   EXPECT_EQ(n, 1);
+}
+
+// Each encoding of the stream (bytes and half floats, with and without heights) is the unary
+// reply of the same encoding, byte for byte; and the byte encoding is the half floats'
+// angles rounded as the proto says, round((angle_deg + 90) 255 / 180), from the half floats
+// decoded here (IEEE binary16 by its definition).
+TEST(HorizonStream, EveryEncodingEqualsTheUnaryReply) {
+  TestServer s;
+  client::Client c(s.target());
+  std::map<bool, std::string> anglesOf;
+  for (const bool half : {false, true})
+    for (const bool elevation : {false, true}) {
+      v1::StreamHorizonTilesRequest req;
+      req.set_terrain("demo");
+      req.set_half_float(half);
+      req.set_with_elevation(elevation);
+      *req.add_tiles() = tileId(0, 2, 1);
+      v1::HorizonTile streamed;
+      ASSERT_TRUE(c.streamHorizonTiles(req, [&](const v1::HorizonTile& h) {
+                     streamed = h;
+                     return true;
+                   }).ok());
+      v1::GetHorizonTileRequest one;
+      one.set_terrain("demo");
+      *one.mutable_tile() = tileId(0, 2, 1);
+      one.set_half_float(half);
+      v1::HorizonTile unary;
+      ASSERT_TRUE(c.getHorizonTile(one, unary).ok());
+      EXPECT_EQ(streamed.angles(), unary.angles()) << "half " << half << ", heights " << elevation;
+      EXPECT_EQ(streamed.normals(), unary.normals());
+      EXPECT_EQ(streamed.has_elevation(), elevation);
+      const std::size_t n = static_cast<std::size_t>(unary.width()) * unary.height() * unary.directions();
+      EXPECT_EQ(unary.angles().size(), n * (half ? 2 : 1));
+      anglesOf[half] = unary.angles();
+    }
+  const std::string& bytes = anglesOf[false];
+  const std::string& halves = anglesOf[true];
+  int off = 0;
+  for (std::size_t i = 0; i < bytes.size(); ++i) {
+    std::uint16_t bits;
+    std::memcpy(&bits, &halves[2 * i], 2);
+    const double deg = fromHalf(bits) * 180 / M_PI;
+    const double q = std::clamp(std::round((deg + 90) * 255 / 180), 0.0, 255.0);
+    // The byte rounds the float angle, the half float rounds it too: one step apart at most
+    // where the two roundings fall either side of a boundary.
+    off += std::abs(static_cast<int>(static_cast<std::uint8_t>(bytes[i])) - static_cast<int>(q)) > 1;
+  }
+  EXPECT_EQ(off, 0);
 }
 
 TEST(HorizonStream, BadListsAreRefusedNamingTheProblem) {

@@ -18,6 +18,7 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <iterator>
 #include <sstream>
 
 namespace {
@@ -375,11 +376,51 @@ TEST(Bake, TimeOnARealDem) {
   const fs::path dem = terralux::test::requireDem("bigtujunga_utm11_30m.tif");
   if (dem.empty()) return;
   const fs::path out = scratch() / "tujunga_shadow.tif";
-  const BakeRun r = bake("shadow --dem " + dem.string() + " --time 2024-06-21T20:00:00Z --out " +
+  const BakeRun r = bake("shadow --dem " + dem.string() + " --time 2024-12-21T16:30:00Z --out " +
                          out.string());
   ASSERT_EQ(r.status, 0) << r.err;
-  // 13:00 PDT at 34.3 N in June: the sun stands high in the south.
-  EXPECT_NE(r.err.find("sun at 2024-06-21T20:00:00Z over 34."), std::string::npos) << r.err;
+  // 08:30 PST at 34.3 N in December: the sun low in the south-east.
+  EXPECT_NE(r.err.find("sun at 2024-12-21T16:30:00Z over 34."), std::string::npos) << r.err;
+  // The shadow is the one of that sun over the raster's centre: its latitude and longitude
+  // from GeographicLib (UTM 11N to WGS 84), the sun from `terralux-bake sun` there, then the
+  // shadow of --sun AZ,EL; equal to the printed precision of the angles (1e-6 degrees).
+  auto ds = open(dem);
+  ASSERT_TRUE(ds);
+  double gt[6];
+  ds->GetGeoTransform(gt);
+  double lat, lon, gamma, k;
+  GeographicLib::UTMUPS::Reverse(11, true, gt[0] + gt[1] * ds->GetRasterXSize() / 2.0,
+                                 gt[3] + gt[5] * ds->GetRasterYSize() / 2.0, lat, lon, gamma, k);
+  const fs::path json = scratch() / "sun.json";
+  ASSERT_EQ(std::system((std::string(TERRALUX_BAKE) + " sun --time 2024-12-21T16:30:00Z --lat " +
+                         std::to_string(lat) + " --lon " + std::to_string(lon) + " > " + json.string())
+                            .c_str()),
+            0);
+  std::ifstream in(json);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  auto field = [&](const std::string& name) {
+    const auto at = text.find("\"" + name + "\": ");
+    return std::stod(text.substr(at + name.size() + 4));
+  };
+  const double az = field("azimuth_deg"), el = field("elevation_deg");
+  EXPECT_GT(el, 5);  // low, so that the mountains cast shadows
+  EXPECT_LT(el, 25);
+  const fs::path bySun = scratch() / "tujunga_shadow_sun.tif";
+  char sun[64];
+  std::snprintf(sun, sizeof sun, "%.6f,%.6f", az, el);
+  const BakeRun s = bake("shadow --dem " + dem.string() + " --sun " + sun + " --out " + bySun.string());
+  ASSERT_EQ(s.status, 0) << s.err;
+  auto a = open(out), b = open(bySun);
+  const auto va = band(a.get(), 1), vb = band(b.get(), 1);
+  ASSERT_EQ(va.size(), vb.size());
+  double worst = 0, shaded = 0;
+  for (std::size_t i = 0; i < va.size(); ++i) {
+    if (va[i] == -9999.0f || vb[i] == -9999.0f) continue;
+    worst = std::max(worst, std::fabs(double(va[i]) - vb[i]));
+    shaded += va[i] < 0.5;
+  }
+  EXPECT_LT(worst, 1e-3) << "the --time shadow is not the shadow of its sun";
+  EXPECT_GT(shaded, 0) << "no texel in shadow: the scene tests nothing";
 }
 
 // Runs that must fail: one line naming the problem, a non-zero exit, no output file.
