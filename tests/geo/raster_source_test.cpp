@@ -1,6 +1,7 @@
 // RasterSource at open: a header's claimed size is checked before anything is sized from it.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -159,6 +160,38 @@ TEST(RasterSource, AGlobalGridRepeatingItsEdgeColumnClosesEastWest) {
   const RasterSource plain(geographicVrt("plain", 3600, "-180.05, 0.1, 0, 45, 0, -0.1"));
   EXPECT_FALSE(plain.georef().repeated_column);
   EXPECT_TRUE(wrapsEastWest(plain.georef(), plain.width()));
+}
+
+// A geographic cell's sides are the WGS 84 ellipsoid's at its row: the parallel's arc of its
+// longitudes, a/sqrt(1 - e^2 sin^2 phi) cos phi dlon, and the meridian's of its latitudes,
+// a (1 - e^2)/(1 - e^2 sin^2 phi)^1.5 dlat (closed forms, not GeographicLib; the geodesic
+// between two points of a parallel is shorter than its arc by 1e-6 here). The same in both
+// hemispheres; at the rows against either pole, finite and positive.
+TEST(RasterSource, GeographicCellsAreTheEllipsoidsLengthsAtTheirRowInBothHemispheres) {
+  constexpr double a = 6378137.0, f = 1 / 298.257223563, e2 = f * (2 - f);
+  constexpr double rad = 3.14159265358979323846 / 180;
+  const double phi = 60 * rad, w = 1 - e2 * std::sin(phi) * std::sin(phi);
+  const double dx = a / std::sqrt(w) * std::cos(phi) * 0.1 * rad;
+  const double dy = a * (1 - e2) / (w * std::sqrt(w)) * 0.1 * rad;
+  for (const char* gt : {"0, 0.1, 0, 60.5, 0, -0.1", "0, 0.1, 0, -59.5, 0, -0.1"}) {
+    const RasterSource source(geographicVrt("cells", 20, gt));
+    const auto [x, y] = source.cellSizeAtRow(5.0);  // the row edge at 60 N or 60 S
+    EXPECT_NEAR(x / dx, 1, 1e-5) << gt << ": " << x << " m, expected " << dx;
+    EXPECT_NEAR(y / dy, 1, 1e-5) << gt << ": " << y << " m, expected " << dy;
+  }
+  // 10 rows from 90 N to 89 N, and from 89 S to 90 S: the polar rows' centres and edges.
+  const RasterSource north(geographicVrt("north-pole", 20, "0, 0.1, 0, 90, 0, -0.1"));
+  const RasterSource south(geographicVrt("south-pole", 20, "0, 0.1, 0, -89, 0, -0.1"));
+  for (const auto& [source, row] : {std::pair{&north, 0.0}, {&north, 0.5}, {&south, 9.5}, {&south, 10.0}}) {
+    const auto [x, y] = source->cellSizeAtRow(row);
+    EXPECT_TRUE(std::isfinite(x) && x > 0 && std::isfinite(y) && y > 0)
+        << source->path() << " row " << row << ": " << x << " x " << y << " m";
+  }
+  // At the polar rows' centres (89.95 degrees) the parallel's arc: 9.75 m in both.
+  const double polar = 89.95 * rad, wp = 1 - e2 * std::sin(polar) * std::sin(polar);
+  const double dxPolar = a / std::sqrt(wp) * std::cos(polar) * 0.1 * rad;
+  EXPECT_NEAR(north.cellSizeAtRow(0.5).first / dxPolar, 1, 1e-4);
+  EXPECT_NEAR(south.cellSizeAtRow(9.5).first / dxPolar, 1, 1e-4);
 }
 
 }  // namespace
