@@ -257,6 +257,40 @@ TEST(HorizonMethods, RejectsBadOptionsAndNames) {
   o.directions = 16;
   o.max_distance = -5;
   EXPECT_THROW(makeHorizonMethod("reference")->compute(f, o, ex), InvalidInput);
+  // Every option at its documented edges (horizon.h): taken just inside, refused past them.
+  struct Edge {
+    const char* what;
+    void (*set)(HorizonOptions&);
+    bool taken;
+  };
+  const Edge edges[] = {
+      {"4 directions", [](HorizonOptions& h) { h.directions = 4; }, true},
+      {"refraction 0", [](HorizonOptions& h) { h.refraction = 0; }, true},
+      {"refraction 0.99", [](HorizonOptions& h) { h.refraction = 0.99; }, true},
+      {"refraction 1", [](HorizonOptions& h) { h.refraction = 1; }, false},
+      {"refraction -0.01", [](HorizonOptions& h) { h.refraction = -0.01; }, false},
+      {"earth radius infinite", [](HorizonOptions& h) { h.earth_radius = INFINITY; }, false},
+      {"earth radius 0", [](HorizonOptions& h) { h.earth_radius = 0; }, false},
+      {"reference step 1", [](HorizonOptions& h) { h.reference_step = 1; }, true},
+      {"reference step 1.01", [](HorizonOptions& h) { h.reference_step = 1.01; }, false},
+      {"reference step 0", [](HorizonOptions& h) { h.reference_step = 0; }, false},
+      {"scan 1 cell", [](HorizonOptions& h) { h.scan_cells = 1; }, true},
+      {"scan 0 cells", [](HorizonOptions& h) { h.scan_cells = 0; }, false},
+      {"offset 2 pi", [](HorizonOptions& h) { h.azimuth_offset = 2 * kPi; }, true},
+      {"offset -6.3", [](HorizonOptions& h) { h.azimuth_offset = -6.3; }, false},
+      {"max distance NaN", [](HorizonOptions& h) { h.max_distance = NAN; }, false},
+  };
+  for (const Edge& e : edges) {
+    HorizonOptions h;
+    e.set(h);
+    bool threw = false;
+    try {
+      h.validate();
+    } catch (const InvalidInput&) {
+      threw = true;
+    }
+    EXPECT_EQ(threw, !e.taken) << e.what;
+  }
   try {
     makeHorizonMethod("raytrace");
     FAIL() << "unknown name accepted";

@@ -105,6 +105,13 @@ TEST(AirMass, KastenYoungValues) {
   EXPECT_NEAR(airMass(radians(90)), 1.0, 1e-3);
   EXPECT_NEAR(airMass(radians(30)), 1.995, 0.01);
   EXPECT_NEAR(airMass(0), 37.9, 0.5);
+  // Below the horizon (sun.h): the value at 0, finite, at every elevation to the nadir; and
+  // so the sun's light there is 0, never NaN (a sky table through the night sends it).
+  for (const double deg : {-0.5, -6.0, -10.0, -45.0, -90.0}) {
+    EXPECT_EQ(airMass(radians(deg)), airMass(0)) << deg;
+    const Rgb dni = directNormalIrradiance(radians(deg), 3);
+    for (int c = 0; c < 3; ++c) EXPECT_TRUE(std::isfinite(dni[c]) && dni[c] >= 0) << deg << " degrees";
+  }
 }
 
 // Direct sunlight weakens towards the horizon, is redder there, and goes continuously to 0.

@@ -1,7 +1,9 @@
 // RasterSource at open: a header's claimed size is checked before anything is sized from it.
+#include <gdal_priv.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -192,6 +194,57 @@ TEST(RasterSource, GeographicCellsAreTheEllipsoidsLengthsAtTheirRowInBothHemisph
   const double dxPolar = a / std::sqrt(wp) * std::cos(polar) * 0.1 * rad;
   EXPECT_NEAR(north.cellSizeAtRow(0.5).first / dxPolar, 1, 1e-4);
   EXPECT_NEAR(south.cellSizeAtRow(9.5).first / dxPolar, 1, 1e-4);
+}
+
+// A band's scale and offset (raster_source.h: "a band scale and offset are applied"): an
+// Int16 GeoTIFF of raw values v with scale 0.1 and offset 100 reads as v / 10 + 100 metres,
+// windowed and sampled alike; its nodata stays a void, unscaled.
+TEST(RasterSource, ABandsScaleAndOffsetAreApplied) {
+  GDALAllRegister();
+  const fs::path p = terralux::test::scratchDir("terralux-geo-test-") / "scaled.tif";
+  constexpr int kW = 8, kH = 6;
+  std::vector<std::int16_t> raw(kW * kH);
+  for (int i = 0; i < kW * kH; ++i) raw[i] = static_cast<std::int16_t>(37 * i - 500);
+  raw[kW + 2] = -32768;  // nodata at column 2, row 1
+  {
+    GDALDataset* ds = GetGDALDriverManager()->GetDriverByName("GTiff")->Create(
+        p.c_str(), kW, kH, 1, GDT_Int16, nullptr);
+    ASSERT_NE(ds, nullptr);
+    double gt[6] = {500000, 30, 0, 4000000, 0, -30};
+    ds->SetGeoTransform(gt);
+    GDALRasterBand* b = ds->GetRasterBand(1);
+    b->SetScale(0.1);
+    b->SetOffset(100);
+    b->SetNoDataValue(-32768);
+    ASSERT_EQ(b->RasterIO(GF_Write, 0, 0, kW, kH, raw.data(), kW, kH, GDT_Int16, 0, 0), CE_None);
+    GDALClose(ds);
+  }
+  const RasterSource source(p.string());
+  const Heightfield whole = source.read(0, 0, kW, kH);
+  for (int r = 0; r < kH; ++r)
+    for (int c = 0; c < kW; ++c) {
+      if (c == 2 && r == 1) {
+        EXPECT_TRUE(whole.isVoid(c, r));
+        continue;
+      }
+      EXPECT_FALSE(whole.isVoid(c, r)) << c << ", " << r;
+      EXPECT_NEAR(whole.at(c, r), raw[r * kW + c] * 0.1 + 100, 1e-4) << c << ", " << r;
+    }
+  const Heightfield window = source.read(3, 2, 4, 3);
+  EXPECT_NEAR(window.at(0, 0), raw[2 * kW + 3] * 0.1 + 100, 1e-4);
+  const Heightfield sampled = source.readSampled(2);  // the base sample (2i, 2j)
+  EXPECT_NEAR(sampled.at(1, 2), raw[4 * kW + 2] * 0.1 + 100, 1e-4);
+}
+
+// A rotated or sheared geotransform, or one of zero cell size (raster_io.h), is refused at
+// open, naming it, rather than read as a north-up grid of the wrong ground.
+TEST(RasterSource, ARotatedOrShearedGeotransformIsRefused) {
+  for (const char* gt : {"0, 0.1, 0.01, 45, 0, -0.1", "0, 0.1, 0, 45, 0.02, -0.1"})
+    EXPECT_NE(openError(geographicVrt("rotated", 20, gt)).find("rotated or sheared"),
+              std::string::npos)
+        << gt;
+  EXPECT_NE(openError(geographicVrt("flat-cells", 20, "0, 0.1, 0, 45, 0, 0")).find("zero cell size"),
+            std::string::npos);
 }
 
 }  // namespace

@@ -35,6 +35,7 @@ class Mutant:
     why: str    # the property that must be tested for this mutant to die
     tests: str = ""  # ctest -R regex to run (all tests when empty)
     targets: str = ""  # build targets, space-separated (everything when empty)
+    timeout: int = 300  # seconds a test may run (a mutant that hangs one is killed by it)
 
 
 MUTANTS = [
@@ -99,7 +100,9 @@ MUTANTS = [
     Mutant("edge-line-dropped", "server/engine/sweep_lines.h",
            "const bool outsideEdge = t > 0 && (row == -1 || row == nb - 1);",
            "const bool outsideEdge = false;",
-           "an edge row's texels blend two lines as the interior's do", "HorizonAccuracy", "engine_tests"),
+           "an edge row's texels blend two lines as the interior's do",
+           # The scalar walk: what runs without AVX2, which SweepKernels compares bit for bit.
+           "HorizonAccuracy|SweepKernels", "engine_tests geo_tests"),
     Mutant("short-near-march", "server/engine/sweep_near_field.h",
            "return std::fabs(m) == 1 ? kSweepPeakSteps : kSweepNearSteps;",
            "return kSweepPeakSteps;",
@@ -146,10 +149,11 @@ MUTANTS = [
            "\"return redis.call('pexpire', KEYS[1], ARGV[2])\";",
            "a renewal after expiry fails and never extends the new holder's lease",
            "^RedisLeasesTest\\.", "service_tests"),
-    Mutant("redis-down-retried-by-every-call", "server/service/redis_leases.cpp",
-           "if (down_ && !probe) return nullptr;", "if (false && !probe) return nullptr;",
+    # (Skipping the down state alone survives: the retry time keeps callers off it as well.)
+    Mutant("redis-without-timeout", "server/service/redis_leases.cpp",
+           "redisSetTimeout(c.get(), limit);", "(void)limit;",
            "a Redis that stopped answering delays one call, then counts as down",
-           "^RedisLeases", "service_tests"),
+           "^RedisLeasesHung\\.", "service_tests", timeout=60),
     # Inputs users write.
     Mutant("offset-minutes-unsigned", "client/lib/iso8601.cpp",
            "offsetMin = (s[pos] == '-' ? -1 : 1) * (oh * 60 + om);",
@@ -218,7 +222,8 @@ MUTANTS = [
            "^HorizonStream\\.", "service_tests"),
     # The service's planning and its claims.
     Mutant("flat-by-the-tiles-own-heights", "server/engine/adaptive.cpp",
-           "if (terrainMaxHeight <= lo + 1e-3 && hi - lo <= 1e-3) {", "if (hi - lo <= 1e-3) {",
+           "if (terrainMaxHeight <= lo + 1e-3 && hi - lo <= 1e-3) {",
+           "if (hi + 0 * terrainMaxHeight <= lo + 1e-3 && hi - lo <= 1e-3) {",
            "a flat tile below higher ground keeps its horizons", "^AdaptiveService\\.", "service_tests"),
     Mutant("replay-one-short", "server/service/change_feed.cpp",
            "while (q.size() > history_) q.pop_front();", "while (q.size() >= history_) q.pop_front();",
@@ -294,6 +299,9 @@ def main():
         if os.path.isdir(tree):
             os.rmdir(tree)
         run(["git", "worktree", "add", "--detach", tree, "HEAD"], repo)
+    else:  # a kept worktree: today's HEAD, its build kept for an incremental one
+        head = run(["git", "rev-parse", "HEAD"], repo).stdout.strip()
+        run(["git", "checkout", "--quiet", "--detach", head], tree)
     build = os.path.join(tree, "build")
     # With bench/: the accuracy targets on real DEMs (lightmap_target, horizon_tail_target) are
     # ctests there.
@@ -319,8 +327,13 @@ def main():
             try:
                 print(f"== {m.name}: {m.why}", flush=True)
                 targets = ["--target", *m.targets.split()] if m.targets else []
-                run(["cmake", "--build", "build", "-j", jobs, *targets], tree, log)
-                ctest = ["ctest", "--test-dir", build, "-j", jobs, "--timeout", "300", "-E", "^fuzz"]
+                built = run(["cmake", "--build", "build", "-j", jobs, *targets], tree, log, check=False)
+                if built.returncode != 0:  # a mutant must compile (-Werror): fix it, not the code
+                    print(f"   does not compile:\n{built.stdout[-1500:]}", flush=True)
+                    rows.append((m, None))
+                    survivors.append(m.name)
+                    continue
+                ctest = ["ctest", "--test-dir", build, "-j", jobs, "--timeout", str(m.timeout), "-E", "^fuzz"]
                 if not args.all_red:
                     ctest.append("--stop-on-failure")  # one red test kills the mutant
                 if m.tests:
@@ -337,7 +350,8 @@ def main():
 
     print("\n| mutant | what it breaks | tests that catch it |\n|---|---|---|")
     for m, red in rows:
-        print(f"| {m.name} | {m.why} | {', '.join(red) if red else '**none**'} |")
+        caught = "**does not compile**" if red is None else ", ".join(red) if red else "**none**"
+        print(f"| {m.name} | {m.why} | {caught} |")
     print(f"\nlog: {logpath}")
     if not args.keep:
         run(["git", "worktree", "remove", "--force", tree], repo)

@@ -112,6 +112,9 @@ TEST(PathTracer, SunDiscBehindAWallShowsTheAreaAboveItsEdge) {
               0.5, 0.01);
 }
 
+// The integrator, not the sky model: the tracer samples the engine's skies as the sector
+// table integrates them (CIE overcast also against its closed form). The clear sky itself is
+// checked against Preetham's published values in ClearSky.* (tests/engine/sky_test.cpp).
 TEST(PathTracer, SkiesAreTheEnginesOwnDistributions) {
   const Heightfield flat(9, 9, 10, 10);
   // CIE overcast L = Lz (1 + 2 sin e) / 3 on open flat ground: 7 pi Lz / 9.

@@ -249,6 +249,29 @@ TEST(Deform, AnEditThatOverflowsAHeightIsRefusedAndChangesNothing) {
   EXPECT_FALSE(s.terrain().heldLevel(0).isVoid(1, 1));
 }
 
+// An edit of more samples than the server's limit (4 M by default; 16 here) is refused with
+// RESOURCE_EXHAUSTED before anything changes; one at the limit is made.
+TEST(Deform, AnEditOverTheSampleLimitIsRefusedAndChangesNothing) {
+  ServiceLimits limits = openToEdits();
+  limits.max_edit_samples = 16;
+  TestServer s(2, limits);
+  client::Client c(s.target());
+  v1::DeformTerrainRequest d;
+  d.set_terrain("demo");
+  d.set_width(4);
+  d.set_height(4);
+  d.set_mode(v1::DEFORM_MODE_ADD);
+  d.add_heights(1);
+  v1::TerrainChange change;
+  ASSERT_TRUE(c.deformTerrain(d, change).ok());
+  EXPECT_EQ(s.terrain().version(), 2u);
+  d.set_width(5);
+  const grpc::Status st = c.deformTerrain(d, change);
+  EXPECT_EQ(st.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED) << st.error_message();
+  EXPECT_NE(st.error_message().find("20 samples"), std::string::npos) << st.error_message();
+  EXPECT_EQ(s.terrain().version(), 2u);
+}
+
 TEST(Deform, SameEditsInTheSameOrderGiveTheSameDigest) {
   TestServer a(2, openToEdits()), b(2, openToEdits());
   client::Client ca(a.target()), cb(b.target());

@@ -53,6 +53,9 @@ TEST(RequestLog, CutsLongTextOnACharacterBoundary) {
   const std::string shown = shownName(std::string(1000, 'n') + "\n");
   EXPECT_EQ(shown, std::string(64, 'n') + "...(1001 bytes)");
   EXPECT_EQ(shownName("a\nb"), "a?b");
+  // By default a log string keeps 256 bytes of what the client sent (docs/service.md).
+  EXPECT_EQ(jsonEscaped(std::string(256, 'a')), std::string(256, 'a'));
+  EXPECT_EQ(jsonEscaped(std::string(300, 'a')), std::string(256, 'a') + "...(300 bytes)");
 }
 
 // A reply over the server's message limit is refused by the service, and the log says the

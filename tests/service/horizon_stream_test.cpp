@@ -3,11 +3,12 @@
 // service_test.cpp), each once; bad lists refused before any work.
 #include <gtest/gtest.h>
 
-#include <cstring>
 #include <algorithm>
-#include <cmath>
 #include <atomic>
+#include <cmath>
+#include <cstring>
 #include <map>
+#include <optional>
 #include <thread>
 #include <tuple>
 
@@ -38,6 +39,19 @@ TEST(HorizonStream, HorizonsAndHeightsOfAReplyAreOfOneVersionWhileEditsComeIn) {
   req.set_with_elevation(true);
   for (int y = 0; y < 4; ++y)
     for (int x = 0; x < 4; ++x) *req.add_tiles() = tileId(0, x, y);
+  // The height at (100, 100), inside the edited square, in tile (1, 1) (samples 64 to 128):
+  // the original at odd versions, 30 m higher at even ones (the edits add +30, -30, ...).
+  auto centre = [](const v1::HorizonTile& h) -> std::optional<float> {
+    const v1::ElevationTile& e = h.elevation();
+    if (e.tile().x() != 1 || e.tile().y() != 1 || e.width() < 40) return std::nullopt;
+    return e.heights(36 * e.width() + 36);
+  };
+  std::optional<float> original;
+  ASSERT_TRUE(c.streamHorizonTiles(req, [&](const v1::HorizonTile& h) {
+                 if (!original) original = centre(h);
+                 return true;
+               }).ok());
+  ASSERT_TRUE(original.has_value());
   std::atomic<bool> streaming{true};
   std::atomic<int> edits{0};
   std::thread editor([&] {
@@ -55,12 +69,15 @@ TEST(HorizonStream, HorizonsAndHeightsOfAReplyAreOfOneVersionWhileEditsComeIn) {
       if (e.deformTerrain(d, change).ok()) ++edits;
     }
   });
-  int replies = 0, mixed = 0, newer = 0;
+  int replies = 0, mixed = 0, newer = 0, wrongHeights = 0;
   for (int round = 0; round < 120 && (edits < 40 || round < 20); ++round) {
     const grpc::Status st = c.streamHorizonTiles(req, [&](const v1::HorizonTile& h) {
       ++replies;
       mixed += h.elevation().terrain_version() != h.terrain_version();
       newer += h.terrain_version() > 1;
+      // Heights as they were at the version the reply names, not a later one's.
+      if (const auto z = centre(h))
+        wrongHeights += std::fabs(*z - (*original + (h.terrain_version() % 2 == 0 ? 30 : 0))) > 0.01;
       return true;
     });
     ASSERT_TRUE(st.ok()) << st.error_message();
@@ -72,6 +89,7 @@ TEST(HorizonStream, HorizonsAndHeightsOfAReplyAreOfOneVersionWhileEditsComeIn) {
   EXPECT_GE(edits.load(), 20) << "the edits did not come in while streaming";
   EXPECT_GT(newer, 0);
   EXPECT_EQ(mixed, 0);
+  EXPECT_EQ(wrongHeights, 0);
 }
 
 TEST(HorizonStream, EveryTileOnceEqualToTheUnaryCalls) {

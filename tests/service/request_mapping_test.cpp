@@ -2,6 +2,9 @@
 // a non-default value returns the tile the engine computes with LightingParams built here by
 // hand (degrees to radians, the proto's documented defaults), and differs from the tile of the
 // same request without that field, so that a field lost on its way to the engine shows.
+// A plumbing test: it compares the service with the engine it calls, so it proves the mapping
+// only; the engine's values are proved against closed forms, published tables and the path
+// tracer (docs/testing.md, "What the tests compare against").
 #include <ImfChannelList.h>
 #include <ImfFrameBuffer.h>
 #include <ImfHeader.h>

@@ -66,6 +66,11 @@ TEST(CallBounds, SkyTablesPastTheirLimitsAreRefusedBeforeAnyWork) {
     const grpc::Status big = skyTable(s, 1024, 1000);
     EXPECT_EQ(big.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED) << big.error_message();
     EXPECT_NE(big.error_message().find("message limit"), std::string::npos) << big.error_message();
+    // The default limit of a call's time steps is 1000 (tile_service.h, docs/service.md).
+    const grpc::Status steps = skyTable(s, 2, 1001);
+    EXPECT_EQ(steps.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED) << steps.error_message();
+    EXPECT_NE(steps.error_message().find("over the limit of 1000"), std::string::npos)
+        << steps.error_message();
     gate.open();
     EXPECT_TRUE(skyTable(s, 65, 2).ok());  // and the server still answers
   }

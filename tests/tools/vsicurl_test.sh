@@ -4,6 +4,8 @@
 # /vsicurl/http://...: the same tiles, bit for bit, as from the local file, read by range
 # requests (never a whole-file GET), in memory and windowed; and the same disk cache: a
 # /vsicurl/ server over the local file's --cache-dir computes nothing new.
+# An I/O equivalence test (the same tiles by another path); that the tiles are right is
+# proved by the engine's and the service's own tests.
 #   vsicurl_test.sh TERRALUX_SERVER TERRALUX_CLIENT DEM_DIR
 set -euo pipefail
 server=$1 client=$2 dem=$3/N46E008.tif
