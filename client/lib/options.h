@@ -15,8 +15,9 @@
 
 namespace terralux::options {
 
-// A wrong command line. An invalid_argument, so that callers that map those to exit code 2
-// (the usage-error code of every program) keep doing so.
+// A wrong command line: the program says so in one line and exits 1, as it does for any
+// other failure (docs/service.md). An invalid_argument, so that code that
+// catches those for bad values catches it too.
 class UsageError : public std::invalid_argument {
  public:
   using std::invalid_argument::invalid_argument;

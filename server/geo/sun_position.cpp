@@ -37,8 +37,9 @@ std::string formatIso8601(UtcTime t) {
 }
 
 SunPosition sunPosition(UtcTime time, const Observer& o) {
-  if (!(o.latitude_deg >= -90 && o.latitude_deg <= 90) || !std::isfinite(o.longitude_deg))
-    throw std::invalid_argument("sun: latitude must be in [-90, 90] and longitude finite");
+  if (!(o.latitude_deg >= -90 && o.latitude_deg <= 90) ||
+      !(o.longitude_deg >= -180 && o.longitude_deg < 360))
+    throw std::invalid_argument("sun: latitude must be in [-90, 90] and longitude in [-180, 360)");
   if (!(o.pressure_hpa >= 0 && o.pressure_hpa < 2000) || !std::isfinite(o.temperature_c))
     throw std::invalid_argument("sun: pressure must be in [0, 2000) hPa");
   double u1, u2, tai1, tai2, tt1, tt2;

@@ -27,7 +27,7 @@ TEST(WindowLighting, TheApronIsTheInterreflectionRadius) {
 
 // For radii below, at and above the engine's default, an interior window and one at the
 // geometry's corner equal the whole geometry's lightmap there within 1e-5 relative (the
-// tolerance of the service's stitched tiles), interreflection bound included.
+// tolerance of the service's stitched tiles), the neighbourhood bounce included.
 TEST(WindowLighting, AWindowEqualsTheWholeGeometryForEveryRadius) {
   TerrainSpec s;
   s.width = s.height = 128;

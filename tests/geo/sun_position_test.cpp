@@ -35,8 +35,8 @@ TEST(SunPosition, NrelSpaExampleWithinAThousandthOfADegree) {
 
 // Sunrise and sunset against the U.S. Naval Observatory's almanac table (Astronomical
 // Applications Department, "Sun rise/set table for one year", Cambridge MA, 42.383 N,
-// 71.117 W, 2019, times at UTC-5, rounded to the minute), October 2019. Required: within a
-// minute. (SPA's own rise/set for its example, an interpolation between three days, gives
+// 71.117 W, 2019, times at UTC-5, rounded to the minute), October 2019. Required: within
+// 30 s, the table's rounding. (SPA's own rise/set for its example, an interpolation between three days, gives
 // sunrise 06:12:43, which we match to 1 s, and sunset 17:20:19, 88 s after ours; the USNO
 // table agrees with this computation to within its rounding on every date below.)
 TEST(SunPosition, SunriseAndSunsetMatchTheUsnoAlmanac) {
@@ -56,8 +56,8 @@ TEST(SunPosition, SunriseAndSunsetMatchTheUsnoAlmanac) {
     std::snprintf(set, sizeof set, "2019-10-%02dT%s:00-05:00", d.day, d.set);
     const SunTimes t = sunriseSunset(parseIso8601(noon), cambridge);
     ASSERT_TRUE(t.sunrise && t.sunset) << d.day;
-    EXPECT_NEAR(t.sunrise->unix_seconds, parseIso8601(rise).unix_seconds, 60) << "Oct " << d.day;
-    EXPECT_NEAR(t.sunset->unix_seconds, parseIso8601(set).unix_seconds, 60) << "Oct " << d.day;
+    EXPECT_NEAR(t.sunrise->unix_seconds, parseIso8601(rise).unix_seconds, 30) << "Oct " << d.day;
+    EXPECT_NEAR(t.sunset->unix_seconds, parseIso8601(set).unix_seconds, 30) << "Oct " << d.day;
   }
   // And SPA's sunrise for its example.
   const SunTimes spa = sunriseSunset(parseIso8601("2003-10-17T12:30:30-07:00"), golden());
@@ -97,6 +97,11 @@ TEST(Iso8601, ParsesOffsetsAndRejectsWhatItCannotRead) {
   EXPECT_THROW(parseIso8601("2003-10-17T12:30:30"), std::invalid_argument);  // no offset
   EXPECT_THROW(parseIso8601("2003-13-17T12:30:30Z"), std::invalid_argument);
   EXPECT_THROW(sunPosition(UtcTime{0}, Observer{.latitude_deg = 95}), std::invalid_argument);
+  // Longitudes in [-180, 360) (sun_position.h): the edges taken, past them refused.
+  EXPECT_NO_THROW(sunPosition(UtcTime{0}, Observer{.longitude_deg = -180}));
+  EXPECT_NO_THROW(sunPosition(UtcTime{0}, Observer{.longitude_deg = 359.99}));
+  EXPECT_THROW(sunPosition(UtcTime{0}, Observer{.longitude_deg = 360}), std::invalid_argument);
+  EXPECT_THROW(sunPosition(UtcTime{0}, Observer{.longitude_deg = -180.01}), std::invalid_argument);
 }
 
 // Saemundsson's formula (Meeus, Astronomical Algorithms, 16.4) for the refraction at a true

@@ -459,7 +459,7 @@ TEST(Bake, BadArgumentsFailWithAClearMessage) {
   };
   for (const auto& c : cases) {
     const BakeRun r = bake(c.args);
-    EXPECT_NE(r.status, 0) << c.args;
+    EXPECT_EQ(r.status, 1) << c.args;  // exit 1, whatever it was (docs/terralux-bake.md)
     EXPECT_NE(r.err.find(c.message), std::string::npos) << c.args << "\n got: " << r.err;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "one line: " << r.err;
     EXPECT_FALSE(fs::exists(out)) << c.args;
