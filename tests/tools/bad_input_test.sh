@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Bad input against a running terralux-server: a truncated GeoTIFF, one with damaged
-# compressed blocks, a file that is no raster and a VRT of 2^31 - 1 samples a side are each
+# compressed blocks, a file that is no raster, a FIFO and a VRT of 2^31 - 1 samples a side are each
 # left out at start with a message naming the file and the problem (every block is read once
 # when the coarse levels are built), a raster of nothing but voids serves nodata, and absurd
 # requests get INVALID_ARGUMENT or RESOURCE_EXHAUSTED, while the good terrain is served
@@ -33,15 +33,19 @@ cat > "$out/huge.vrt" <<'VRT'
   <VRTRasterBand dataType="Float32" band="1"/>
 </VRTDataset>
 VRT
+# A FIFO where a raster should be: refused at once, not opened (which would block the load).
+mkfifo "$out/fifo.tif"
 # Every sample the declared nodata.
 gdal_translate -q -scale 0 100000 -9999 -9999 -a_nodata -9999 "$out/good.tif" "$out/voids.tif"
 
 source "$(dirname "$0")/server_lib.sh"
 start_server "$out/server.log" --tile-size 64 --in-memory-mb 0 --terrain damaged="$out/damaged.tif" \
   --terrain truncated="$out/truncated.tif" --terrain text="$out/text.tif" \
-  --terrain voids="$out/voids.tif" --terrain huge="$out/huge.vrt" --terrain good="$out/good.tif"
+  --terrain voids="$out/voids.tif" --terrain huge="$out/huge.vrt" --terrain fifo="$out/fifo.tif" \
+  --terrain good="$out/good.tif"
 grep "left out" "$out/server.log"
-for t in text.tif truncated.tif damaged.tif "huge.vrt: its size, 2147483647 x 2147483647 cells"; do
+for t in text.tif truncated.tif damaged.tif "huge.vrt: its size, 2147483647 x 2147483647 cells" \
+    "fifo.tif: not a regular file"; do
   grep -q "terrain ${t%%.*}=.*left out: .*$t" "$out/server.log" || { echo "FAIL: no message for $t"; exit 1; }
 done
 

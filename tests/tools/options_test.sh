@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Command-line options of all four programs, from one table: a malformed number, a value out
 # of its declared range and an unknown option each end the program before any work with
-# exit code 1 (every program's error code, as issue 15 asks) and ONE line on stderr that names the
-# option. Every option the table names is listed by --help.
+# exit code 1 (every program's error code) and ONE line on stderr that names the option.
+# Every option the table names is listed by --help. An option given twice takes its last
+# value.
 #   options_test.sh TERRALUX_BAKE TERRALUX_SERVER TERRALUX TERRALUX_VIEW
 set -uo pipefail
 declare -A prog=([bake]=$1 [server]=$2 [cli]=$3 [view]=$4)
@@ -49,6 +50,11 @@ view   | --size       | --server 127.0.0.1:1 --snapshot OUT/a.png --size 800x8
 view   | --size       | --server 127.0.0.1:1 --snapshot OUT/a.png --size 800x600.5
 view   | --size       | --server 127.0.0.1:1 --snapshot OUT/a.png --size 800
 view   | --bogus      | --server 127.0.0.1:1 --snapshot OUT/a.png --bogus
+cli    | --tls-cert   | --server 127.0.0.1:1 info --tls-ca OUT/ca.pem --tls-cert OUT/c.pem
+cli    | --tls-key    | --server 127.0.0.1:1 info --tls-ca OUT/ca.pem --tls-key OUT/k.pem
+cli    | --tls-ca     | --server 127.0.0.1:1 info --tls-cert OUT/c.pem --tls-key OUT/k.pem
+view   | --tls-cert   | --server 127.0.0.1:1 --snapshot OUT/a.png --tls-ca OUT/ca.pem --tls-cert OUT/c.pem
+server | --tls-cert   | --listen 127.0.0.1:0 --tls-cert OUT/c.pem
 TABLE
 )
 
@@ -75,6 +81,22 @@ while IFS='|' read -r name option args; do
     }
   fi
 done <<< "$table"
+
+# Given twice, the last value counts (client/lib/options.h; each is checked): 8 then 4
+# directions write 4 bands (one a direction), 4 then 8 write 8.
+for pair in "8 4" "4 8"; do
+  read -r first last <<< "$pair"
+  if ! timeout 20 "${prog[bake]}" horizon --dem demo:32 --out "$out/twice.tif" --directions "$first" \
+      --directions "$last" 2> "$out/stderr"; then
+    echo "FAIL: --directions $first --directions $last was refused: $(cat "$out/stderr")"
+    failures=$((failures + 1))
+  elif ! gdalinfo "$out/twice.tif" | grep -c "^Band " | grep -qx "$last"; then
+    echo "FAIL: --directions $first --directions $last did not write $last bands"
+    failures=$((failures + 1))
+  else
+    echo "ok   --directions $first --directions $last: $last bands (the last counts)"
+  fi
+done
 
 [[ $failures -eq 0 ]] || { echo "$failures failures"; exit 1; }
 echo "all $(wc -l <<< "$table") rows refused with one line naming the option"
