@@ -8,6 +8,7 @@
 #include <arpa/inet.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
+#include <fcntl.h>
 #include <unistd.h>
 
 #include <future>
@@ -17,6 +18,7 @@
 #include <vector>
 
 #include "client.h"
+#include "service/listener.h"
 #include "stream_readers.h"
 #include "test_server.h"
 #include "worker_gate.h"
@@ -194,6 +196,22 @@ TEST(Fairness, ACallerSharingAnAddressWaitsForAJobOfEachConnectionNotTheBacklog)
   // A round: one job of each of the five flows, on either worker; two rounds at most.
   EXPECT_LE(during, 2 * (kFlows + 1) + 2);
   ASSERT_TRUE(finished.waitFor(kStreams, std::chrono::seconds(120)));
+}
+
+// The listener's cap (listener.h): the descriptor limit less an eighth of it, at least 32
+// and at most 256 kept back for files, caches and Redis; and the count it is held to is the
+// process's open descriptors, one more for each file opened.
+TEST(DescriptorCap, IsTheLimitLessAnEighthKeepingBack32To256) {
+  EXPECT_EQ(defaultDescriptorCap(256), 224);      // an eighth is 32
+  EXPECT_EQ(defaultDescriptorCap(128), 96);       // an eighth is 16: 32 kept back
+  EXPECT_EQ(defaultDescriptorCap(1024), 896);     // an eighth, 128
+  EXPECT_EQ(defaultDescriptorCap(65536), 65280);  // an eighth is 8192: 256 kept back
+  const int before = openDescriptors();
+  const int fd = ::open("/dev/null", O_RDONLY);
+  ASSERT_GE(fd, 0);
+  EXPECT_EQ(openDescriptors(), before + 1);
+  ::close(fd);
+  EXPECT_EQ(openDescriptors(), before);
 }
 
 TEST(WorkerPool, FlowsOfOneClientTakeTurns) {
