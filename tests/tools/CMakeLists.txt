@@ -81,6 +81,11 @@ add_test(NAME startup_signals
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/startup_signal_test.sh $<TARGET_FILE:terralux-server>)
 set_tests_properties(startup_signals PROPERTIES LABELS tools TIMEOUT 60)
 
+add_test(NAME shutdown
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/shutdown_test.sh $<TARGET_FILE:terralux-server>
+          ${PROJECT_BINARY_DIR}/client/python)
+set_tests_properties(shutdown PROPERTIES LABELS tools TIMEOUT 120)
+
 add_test(NAME client_tls
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/client_tls_test.sh $<TARGET_FILE:terralux-server>
           $<TARGET_FILE:terralux> $<TARGET_FILE:terralux-view>)
