@@ -87,7 +87,7 @@ endif()
 # Render tests: headless EGL (Mesa llvmpipe in CI).
 if(TARGET terralux_render)
   add_executable(render_tests render/render_test.cpp render/scene_render_test.cpp
-    render/colour_image_test.cpp render/sky_states_test.cpp)
+    render/colour_image_test.cpp render/sky_states_test.cpp render/tile_selection_test.cpp)
   target_link_libraries(render_tests PRIVATE terralux_render terralux_engine GDAL::GDAL
     terralux_warnings GTest::gtest_main)
   gtest_discover_tests(render_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS render)

@@ -317,28 +317,35 @@ std::vector<TileKey> selectTiles(const v1::TerrainInfo& t, const FlyCamera& cam,
     return std::sqrt((cam.x - cx) * (cam.x - cx) + (cam.y - cy) * (cam.y - cy) +
                      (cam.z - z) * (cam.z - z));
   };
+  // Nearest first: with the tile budget short, the detail goes where the camera is, not to
+  // whichever corner a depth-first walk reaches first.
+  auto farther = [](const Candidate& a, const Candidate& b) { return a.distance > b.distance; };
   std::vector<Candidate> open, leaves;
   int nx, ny;
   tilesAt(top, nx, ny);
   for (int y = 0; y < ny; ++y)
-    for (int x = 0; x < nx; ++x) open.push_back({{top, x, y}, 0});
+    for (int x = 0; x < nx; ++x) open.push_back({{top, x, y}, distance({top, x, y})});
+  std::make_heap(open.begin(), open.end(), farther);
   while (!open.empty()) {
+    std::pop_heap(open.begin(), open.end(), farther);
     const Candidate c = open.back();
     open.pop_back();
     double ox, oy, dx, dy;
     tilePlacement(t, c.key, ox, oy, dx, dy);
     const double size = t.tile_size() * dx;
-    const double d = distance(c.key);
-    if (c.key.level > 0 && d < lod * size && leaves.size() + open.size() + 4 <= maxTiles) {
+    if (c.key.level > 0 && c.distance < lod * size && leaves.size() + open.size() + 4 <= maxTiles) {
       int cx, cy;
       tilesAt(c.key.level - 1, cx, cy);
       for (int j = 0; j < 2; ++j)
         for (int i = 0; i < 2; ++i) {
           const TileKey child{c.key.level - 1, 2 * c.key.x + i, 2 * c.key.y + j};
-          if (child.x < cx && child.y < cy) open.push_back({child, 0});
+          if (child.x < cx && child.y < cy) {
+            open.push_back({child, distance(child)});
+            std::push_heap(open.begin(), open.end(), farther);
+          }
         }
     } else {
-      leaves.push_back({c.key, d});
+      leaves.push_back(c);
     }
   }
   std::sort(leaves.begin(), leaves.end(),

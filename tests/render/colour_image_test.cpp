@@ -54,6 +54,15 @@ TEST(ColourImage, SamplesTheImageAtEachTileSample) {
   EXPECT_EQ(coarse[(10 * 51 + 20) * 3], 255);      // level-0 column 40: red
   EXPECT_EQ(coarse[(10 * 51 + 30) * 3 + 2], 255);  // column 60: blue
   EXPECT_EQ(coarse[(10 * 51 + 50) * 3], 0);        // column 100 is the edge: blue
+  // Outside the image: mid grey. Tile (1, 0) of level 0 spans columns 64 to 128; the image
+  // ends at x = 4030, column 101.
+  t.key = {0, 1, 0};
+  t.width = t.height = 65;
+  const auto east = image.colourFor(t);
+  for (int ch = 0; ch < 3; ++ch) {
+    EXPECT_EQ(east[(10 * 65 + 60) * 3 + ch], 128) << ch;  // column 124
+    EXPECT_EQ(east[(10 * 65 + 20) * 3 + ch], ch == 2 ? 255 : 0) << ch;  // column 84: blue
+  }
   std::filesystem::remove(path);
   EXPECT_THROW(ColourImage("/nonexistent.tif", info), std::runtime_error);
 }
