@@ -36,7 +36,7 @@ TEST(Lightmap, UniformSkyEqualsLPiSvf) {
   InlineExecutor ex;
   const Lightmap lm = relight(g, p, ex);
   for (std::size_t i = 0; i < g.texels(); ++i)
-    ASSERT_NEAR(lm.irradiance[i].g, 25 * kPi * g.svf[i], 2e-3 * 25 * kPi) << i;
+    ASSERT_NEAR(lm.irradiance[i].g, 25 * kPi * g.svf[i], 5e-4 * 25 * kPi) << i;  // sky.h: 5e-4
 }
 
 // The sky view factor alone (terralux-bake svf) is the lighting geometry's, value for value,

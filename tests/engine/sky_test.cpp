@@ -66,7 +66,7 @@ TEST(SkySectorTable, UniformSkyIsPiLTimesSkyViewFactor) {
     ASSERT_GE(svf, 0.0f);
     ASSERT_LE(svf, 1.0f);
     EXPECT_LE(e.g, kPi * 7 * (1 + 1e-5));
-    EXPECT_NEAR(e.g, kPi * 7 * svf, 2e-3 * kPi * 7);
+    EXPECT_NEAR(e.g, kPi * 7 * svf, 5e-4 * kPi * 7);  // the look-up's bound (sky.h)
   }
 }
 
