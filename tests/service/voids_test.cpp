@@ -44,7 +44,7 @@ bool voidAt(const std::vector<float>& base, int level, int c, int r) {
   return std::isnan(base[std::size_t(br) * kSide + bc]);
 }
 
-std::unique_ptr<ServedTerrain> served(const std::filesystem::path& path, bool windowed) {
+std::unique_ptr<ServedTerrain> servedWithVoids(const std::filesystem::path& path, bool windowed) {
   TerrainOptions o;
   o.tile_size = kTile;
   o.apron = 24;
@@ -59,7 +59,7 @@ TEST(Voids, EveryTileOfEveryLevelIsNanExactlyAtTheVoids) {
   const auto path = test::scratchDir("terralux-voids-test-") / "voided.tif";
   test::writeRaster(path, kSide, kSide, base, {0, 30, 0, 0, 0, -30}, 0);
   for (const bool windowed : {false, true}) {
-    TestServer s(2, {}, nullptr, served(path, windowed));
+    TestServer s(2, {}, nullptr, servedWithVoids(path, windowed));
     ASSERT_EQ(s.terrain().windowed(), windowed);
     client::Client c(s.target());
     int voids = 0, texels = 0;
