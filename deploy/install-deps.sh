@@ -12,7 +12,7 @@ build_packages=(
   libgrpc++-dev protobuf-compiler-grpc libprotobuf-dev protobuf-compiler
   libopenexr-dev libgeographiclib-dev libgdal-dev gdal-bin liberfa-dev
   libglfw3-dev libepoxy-dev libegl-dev libpng-dev libgl-dev libegl-mesa0 libgl1-mesa-dri xvfb
-  python3 python3-grpcio python3-protobuf
+  python3 python3-grpcio python3-protobuf python3-gdal
   grass-core saga gnuplot-nox python3-yaml clang openssl
   libhiredis-dev redis-server
 )

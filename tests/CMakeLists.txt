@@ -46,7 +46,7 @@ if(TERRALUX_BUILD_TOOLS)
   add_executable(geo_tests geo/sun_position_test.cpp geo/real_dem_test.cpp
     geo/raster_source_test.cpp geo/true_azimuth_test.cpp
     geo/latitude_strips_test.cpp geo/sweep_kernels_test.cpp geo/sweep_radius_test.cpp
-    geo/relight_real_dem_test.cpp geo/geodesic_far_field_test.cpp)
+    geo/relight_real_dem_test.cpp geo/geodesic_far_field_test.cpp geo/void_fill_test.cpp)
   target_link_libraries(geo_tests PRIVATE terralux_geo GDAL::GDAL ${GeographicLib_LIBRARIES}
     terralux_warnings GTest::gtest_main)
   target_compile_definitions(geo_tests PRIVATE TERRALUX_DEM_DIR="${TERRALUX_DEM_DIR}")

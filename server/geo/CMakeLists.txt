@@ -12,6 +12,7 @@ add_library(terralux_geo
   exr_io.cpp
   sun_position.cpp
   regular_file.cpp
+  void_fill.cpp
 )
 target_include_directories(terralux_geo PUBLIC ${PROJECT_SOURCE_DIR}/server
   PRIVATE ${GeographicLib_INCLUDE_DIRS})
