@@ -8,6 +8,7 @@ add_library(terralux_service
   shared_horizons.cpp
   redis_leases.cpp
   served_terrain.cpp
+  filled_terrains.cpp
   tile_geometry.cpp
   geometry_cache.cpp
   coarse_levels.cpp

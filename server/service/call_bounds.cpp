@@ -25,16 +25,17 @@ std::size_t lightmapReplyBytes(std::size_t samples, TileEncoding encoding) {
   if (encoding == TileEncoding::kRgbFloat) perSample = 12;
   if (encoding == TileEncoding::kSrgb8) perSample = 3;
   const std::size_t exrHeaders = encoding == TileEncoding::kExr ? 64 * 1024 : 0;
-  return samples * perSample + exrHeaders + kMessageOverhead;
+  // + 1 byte a sample: the void mask of a filled tile.
+  return samples * (perSample + 1) + exrHeaders + kMessageOverhead;
 }
 
 std::size_t horizonReplyBytes(std::size_t samples, int directions, bool halfFloat,
                               bool withElevation) {
   const auto d = static_cast<std::size_t>(directions);
-  return samples * (d * (halfFloat ? 2 : 1) + 12 + (withElevation ? 4 : 0)) + kMessageOverhead;
+  return samples * (d * (halfFloat ? 2 : 1) + 12 + (withElevation ? 5 : 0)) + kMessageOverhead;
 }
 
-std::size_t elevationReplyBytes(std::size_t samples) { return samples * 4 + kMessageOverhead; }
+std::size_t elevationReplyBytes(std::size_t samples) { return samples * 5 + kMessageOverhead; }  // heights and the void mask
 
 std::size_t unaryReplyBytes(std::size_t replyBytes) { return 2 * replyBytes; }
 

@@ -60,6 +60,11 @@ void fillFrom(const Heightfield& f, std::uint64_t version, const v1::TileId& til
   response->mutable_heights()->Reserve(w.w * w.h);
   for (int r = 0; r < w.h; ++r)
     for (int c = 0; c < w.w; ++c) response->add_heights(f.isVoid(c, r) ? NAN : f.at(c, r));
+  if (f.hasVoids()) {
+    std::string& mask = *response->mutable_void_mask();
+    mask.resize(f.size());
+    for (std::size_t i = 0; i < f.size(); ++i) mask[i] = f.voidMask()[i] ? 1 : 0;
+  }
 }
 
 }  // namespace

@@ -131,7 +131,32 @@ TileRequest tileRequestFrom(const v1::LightingParameters& r, const ServedTerrain
   if (r.exposure() > 0) out.exposure = r.exposure();
   out.quantity = r.radiance() ? TileQuantity::kRadiance : TileQuantity::kIrradiance;
   out.sun_own_horizon = r.sun_horizon() != v1::SUN_HORIZON_INTERPOLATED;
+  out.void_fill = voidFillFrom("lighting.void_fill", r.void_fill());
   return out;
+}
+
+std::optional<geo::VoidFill> voidFillFrom(const std::string& field, const v1::VoidFill& r) {
+  if (!v1::VoidFillMode_IsValid(r.mode()))
+    throw InvalidInput(field + ".mode: unknown value " + std::to_string(r.mode()));
+  if (r.mode() != v1::VOID_FILL_INTERPOLATE) {
+    if (r.max_distance() != 0 || r.smoothing_iterations() != 0)
+      throw InvalidInput(field + ": max_distance and smoothing_iterations need mode "
+                         "VOID_FILL_INTERPOLATE");
+    return std::nullopt;
+  }
+  geo::VoidFill f;
+  if (r.max_distance() != 0) f.max_distance = r.max_distance();
+  f.smoothing_iterations = r.smoothing_iterations();
+  try {
+    geo::validate(f);
+  } catch (const InvalidInput& e) {
+    // "void fill: max_distance ..." as "lighting.void_fill.max_distance ..."
+    std::string what = e.what();
+    const std::string prefix = "void fill: ";
+    if (what.rfind(prefix, 0) == 0) what = what.substr(prefix.size());
+    throw InvalidInput(field + "." + what);
+  }
+  return f;
 }
 
 TileJob jobFor(const ServedTerrain& terrain, const TileRef& tile, int step, double azimuthDeg,

@@ -2,11 +2,13 @@
 // parameters (the sun from a direction or a time and place) and request times.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "engine/lightmap.h"
 #include "geo/sun_position.h"
+#include "geo/void_fill.h"
 #include "service/served_terrain.h"
 #include "service/tile_request.h"
 #include "terralux/v1/terralux.pb.h"
@@ -22,6 +24,10 @@ LightingParams lightingFromRequest(const v1::LightingParameters& request,
 // naming the bad field. Its lighting's sun is the request's true sun until jobs are made.
 TileRequest tileRequestFrom(const v1::LightingParameters& request,
                             const ServedTerrain* terrain = nullptr);
+
+// The fill a request's void_fill asks for (defaults filled in), none for NONE or unset;
+// throws InvalidInput naming `field` and the bad member.
+std::optional<geo::VoidFill> voidFillFrom(const std::string& field, const v1::VoidFill& r);
 
 // A request's time (ISO 8601 with an offset); throws InvalidInput naming `field`.
 geo::UtcTime parseRequestTime(const std::string& field, const std::string& text);

@@ -3,6 +3,7 @@
 #include "geo/raster_source.h"
 #include "service/horizon_tile.h"
 #include "service/request_log.h"
+#include "service/request_translation.h"
 #include "service/tile_compute.h"
 
 namespace terralux::service {
@@ -42,6 +43,24 @@ grpc::Status checkSize(std::size_t bytes, std::size_t limit) {
   return {grpc::StatusCode::RESOURCE_EXHAUSTED,
           "the reply would be " + std::to_string(bytes) + " bytes, over the message limit of " +
               std::to_string(limit) + "; ask for a smaller tile or half floats"};
+}
+
+grpc::Status checkVoidFill(const ServedTerrain& terrain, const std::optional<geo::VoidFill>& fill) {
+  if (fill && terrain.windowed())
+    return {grpc::StatusCode::FAILED_PRECONDITION,
+            "void_fill is served for terrains held in memory; '" + terrain.name() +
+                "' is windowed (fill its raster with gdal_fillnodata.py instead)"};
+  return grpc::Status::OK;
+}
+
+grpc::Status voidFillOf(const ServedTerrain& terrain, const std::string& field,
+                        const v1::VoidFill& request, std::optional<geo::VoidFill>& fill) {
+  try {
+    fill = voidFillFrom(field, request);
+  } catch (const InvalidInput& e) {
+    return invalid(e.what());
+  }
+  return checkVoidFill(terrain, fill);
 }
 
 grpc::Status checkTile(const TerrainRegistry& terrains, const std::string& name,

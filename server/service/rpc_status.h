@@ -4,10 +4,12 @@
 
 #include <chrono>
 #include <exception>
+#include <optional>
 #include <string>
 
 #include <grpcpp/grpcpp.h>
 
+#include "geo/void_fill.h"
 #include "service/terrain_registry.h"
 #include "terralux/v1/terralux.grpc.pb.h"
 
@@ -36,6 +38,12 @@ grpc::Status checkSize(std::size_t bytes, std::size_t limit);
 // Looks up the terrain and checks the tile; a non-OK status names the problem.
 grpc::Status checkTile(const TerrainRegistry& terrains, const std::string& name,
                        const v1::TileId& tile, const ServedTerrain** out);
+// FAILED_PRECONDITION for a void fill on a windowed terrain (filled terrains are held whole).
+grpc::Status checkVoidFill(const ServedTerrain& terrain, const std::optional<geo::VoidFill>& fill);
+// A request's void fill (`field`) into `fill`: INVALID_ARGUMENT naming the bad member, or
+// checkVoidFill's status.
+grpc::Status voidFillOf(const ServedTerrain& terrain, const std::string& field,
+                        const v1::VoidFill& request, std::optional<geo::VoidFill>& fill);
 
 // The client of a call: its peer address without the port ("ipv4:10.0.0.7", "ipv6:[::1]").
 // Limits count per client; the workers take turns per client, then per connection within

@@ -141,6 +141,20 @@ std::vector<SampleRect> ServedTerrain::applyEdit(const HeightEdit& edit) {
   return dirty;
 }
 
+std::unique_ptr<ServedTerrain> ServedTerrain::withHeights(std::string name,
+                                                         std::vector<float> heights) const {
+  if (windowed()) throw InvalidInput("withHeights: terrain '" + name_ + "' is windowed");
+  const Heightfield& base = held_.front();
+  geo::Terrain t;
+  t.field = Heightfield(base.width(), base.height(), base.dx(), base.dy(), std::move(heights));
+  t.georef = georef_;
+  t.description = description_ + ", voids filled";
+  auto copy = std::make_unique<ServedTerrain>(std::move(name), std::move(t), options_);
+  copy->version_ = version_.load();
+  copy->digest_ = digest_.load();
+  return copy;
+}
+
 int ServedTerrain::tilesX(int level) const {
   return std::max(1, (shapes_[level].width - 1 + options_.tile_size - 1) / options_.tile_size);
 }

@@ -119,6 +119,11 @@ class ServedTerrain {
   std::uint64_t heldLevelsDigest() const { return heldDigest_; }
   // Meridian convergence at the centre (degrees): grid azimuth = true azimuth - this.
   double convergenceDeg() const { return convergenceDeg_; }
+  // In-memory terrains: a copy under another name whose level 0 is `heights` (width x height
+  // of level 0, NaN for voids) and whose coarser levels are halved from it, with this
+  // terrain's georeference, options, version and edit digest (void_fill's filled terrains).
+  // The caller holds editMutex() shared while it reads the version it copies.
+  std::unique_ptr<ServedTerrain> withHeights(std::string name, std::vector<float> heights) const;
   // Windowed terrains: where the held levels came from.
   CoarseSource coarseSource() const { return coarseSource_; }
 

@@ -42,6 +42,7 @@ grpc::Status planStream(const TerrainRegistry& terrains, const ServiceLimits& li
   } catch (const InvalidInput& e) {
     return invalid(e.what());
   }
+  if (s = checkVoidFill(*terrain, tileRequest.void_fill); !s.ok()) return s;
   const LightingParams& params = tileRequest.lighting;
   if (request.steps() < 0) return invalid("steps must be >= 0");
   if (request.steps() > 0 && request.lighting().time().empty() &&
@@ -250,7 +251,12 @@ grpc::ServerWriteReactor<v1::LightmapTile>* TileService::StreamLightmaps(
   return new TileStream<v1::LightmapTile>(
       *this, context, requestId, t0, "StreamLightmaps", request->terrain(), count, reply,
       [this, terrain, shared](std::size_t i, v1::LightmapTile& tile) {
-        computeTile(*terrain, cache_, shared->first, shared->second[i], limits_.replica, tile);
+        const TileJob& job = shared->second[i];
+        computeTile(*lit(*terrain, shared->first.void_fill), cache_, shared->first, job,
+                    limits_.replica, tile);
+        if (shared->first.void_fill)
+          tile.set_void_mask(voidMask(*terrain, job.tile.level,
+                                      terrain->tileWindow(job.tile.level, job.tile.x, job.tile.y)));
       });
 }
 
@@ -273,6 +279,8 @@ grpc::ServerWriteReactor<v1::HorizonTile>* TileService::StreamHorizonTiles(
       status = invalid("tile (" + std::to_string(t.x()) + ", " + std::to_string(t.y()) +
                        ") of level " + std::to_string(t.level()) + " is asked for twice");
   }
+  std::optional<geo::VoidFill> fill;
+  if (status.ok()) status = voidFillOf(*terrain, "void_fill", request->void_fill(), fill);
   if (status.ok() && shuttingDown_) status = kShuttingDown;
   std::size_t reply = 0;
   if (status.ok()) {
@@ -288,15 +296,19 @@ grpc::ServerWriteReactor<v1::HorizonTile>* TileService::StreamHorizonTiles(
   return new TileStream<v1::HorizonTile>(
       *this, context, requestId, t0, "StreamHorizonTiles", request->terrain(),
       static_cast<std::size_t>(request->tiles_size()), reply,
-      [this, terrain, asked](std::size_t i, v1::HorizonTile& tile) {
+      [this, terrain, asked, fill](std::size_t i, v1::HorizonTile& tile) {
         v1::GetHorizonTileRequest one;
         one.set_terrain(asked->terrain());
         *one.mutable_tile() = asked->tiles(static_cast<int>(i));
         one.set_half_float(asked->half_float());
-        if (asked->with_elevation())
-          fillHorizonTileWithElevation(cache_, *terrain, one, &tile);
-        else
-          fillHorizonTile(cache_, *terrain, one, &tile);
+        const auto source = lit(*terrain, fill);
+        if (!asked->with_elevation()) return fillHorizonTile(cache_, *source, one, &tile);
+        fillHorizonTileWithElevation(cache_, *source, one, &tile);
+        if (fill) {
+          const v1::TileId& t = one.tile();
+          tile.mutable_elevation()->set_void_mask(
+              voidMask(*terrain, t.level(), terrain->tileWindow(t.level(), t.x(), t.y())));
+        }
       });
 }
 

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "engine/lightmap.h"
+#include "geo/void_fill.h"
 #include "service/served_terrain.h"
 #include "terralux/v1/defaults.h"
 
@@ -29,6 +30,8 @@ struct TileRequest {
   // Each tile's sun horizon swept at the sun's own azimuth (LightingParams::sun_horizon);
   // false: interpolated between the terrain's directions.
   bool sun_own_horizon = true;
+  // Voids lit as ground filled this way (the filled terrain's tiles); none: NaN at voids.
+  std::optional<geo::VoidFill> void_fill;
 };
 
 // One tile of a request at one sun position.

@@ -42,6 +42,7 @@ void fillInfo(const ServedTerrain& t, v1::TerrainInfo* info) {
   info->set_max_height(t.hasHeights() ? t.maxHeight() : NAN);
   info->set_convergence_deg(t.convergenceDeg());
   info->set_edit_digest(t.editDigest());
+  info->set_fills_voids(!t.windowed());
   for (int level = 0; level < t.levels(); ++level) {
     v1::LevelTiling* l = info->add_level_tiling();
     l->set_width(t.shape(level).width);
@@ -71,6 +72,12 @@ grpc::Status TileService::reserve(std::size_t bytes,
   held = memory_.reserve(bytes);
   if (held) return grpc::Status::OK;
   return {grpc::StatusCode::RESOURCE_EXHAUSTED, memory_.refusal(bytes)};
+}
+
+std::shared_ptr<const ServedTerrain> TileService::lit(const ServedTerrain& terrain,
+                                                     const std::optional<geo::VoidFill>& fill) {
+  if (!fill) return {std::shared_ptr<const ServedTerrain>{}, &terrain};
+  return filled_.get(terrain, *fill);
 }
 
 grpc::ServerUnaryReactor* TileService::ListTerrains(grpc::CallbackServerContext* context,
@@ -193,6 +200,7 @@ grpc::ServerUnaryReactor* TileService::GetLightmap(grpc::CallbackServerContext* 
       s = invalid(e.what());
     }
   }
+  if (s.ok()) s = checkVoidFill(*terrain, tileRequest.void_fill);
   std::size_t reply = 0;
   if (s.ok()) {
     const v1::TileId& t = request->tile();
@@ -208,7 +216,11 @@ grpc::ServerUnaryReactor* TileService::GetLightmap(grpc::CallbackServerContext* 
                                degrees(tileRequest.lighting.sun_elevation),
                                request->lighting().time());
     try {
-      computeTile(*terrain, cache_, tileRequest, job, limits_.replica, *response);
+      computeTile(*lit(*terrain, tileRequest.void_fill), cache_, tileRequest, job,
+                  limits_.replica, *response);
+      if (tileRequest.void_fill)
+        response->set_void_mask(voidMask(*terrain, tile.level(),
+                                         terrain->tileWindow(tile.level(), tile.x(), tile.y())));
       ++computed_;
     } catch (const std::exception& e) {
       return failedTile(e, id, detail);
@@ -222,6 +234,8 @@ grpc::ServerUnaryReactor* TileService::GetHorizonTile(grpc::CallbackServerContex
                                                       v1::HorizonTile* response) {
   const ServedTerrain* terrain = nullptr;
   grpc::Status s = checkTile(terrains_, request->terrain(), request->tile(), &terrain);
+  std::optional<geo::VoidFill> fill;
+  if (s.ok()) s = voidFillOf(*terrain, "void_fill", request->void_fill(), fill);
   std::size_t reply = 0;
   if (s.ok()) {
     const v1::TileId& t = request->tile();
@@ -233,7 +247,7 @@ grpc::ServerUnaryReactor* TileService::GetHorizonTile(grpc::CallbackServerContex
   return onWorker(context, "GetHorizonTile", request->terrain(), unaryReplyBytes(reply),
                   [=, this](std::uint64_t id, std::string& detail) -> grpc::Status {
     try {
-      fillHorizonTile(cache_, *terrain, *request, response);
+      fillHorizonTile(cache_, *lit(*terrain, fill), *request, response);
     } catch (const std::exception& e) {
       return failedTile(e, id, detail);
     }
@@ -265,6 +279,8 @@ grpc::ServerUnaryReactor* TileService::GetElevationTile(grpc::CallbackServerCont
                                                         v1::ElevationTile* response) {
   const ServedTerrain* terrain = nullptr;
   grpc::Status s = checkTile(terrains_, request->terrain(), request->tile(), &terrain);
+  std::optional<geo::VoidFill> fill;
+  if (s.ok()) s = voidFillOf(*terrain, "void_fill", request->void_fill(), fill);
   std::size_t reply = 0;
   if (s.ok()) {
     const v1::TileId& t = request->tile();
@@ -273,8 +289,16 @@ grpc::ServerUnaryReactor* TileService::GetElevationTile(grpc::CallbackServerCont
   }
   if (!s.ok()) return refused(context, "GetElevationTile", request->terrain(), s);
   return onWorker(context, "GetElevationTile", request->terrain(), unaryReplyBytes(reply),
-                  [=](std::uint64_t, std::string&) {
-    fillElevationTile(*terrain, request->tile(), response);
+                  [=, this](std::uint64_t id, std::string& detail) -> grpc::Status {
+    try {
+      fillElevationTile(*lit(*terrain, fill), request->tile(), response);
+      if (fill) {
+        const v1::TileId& t = request->tile();
+        response->set_void_mask(voidMask(*terrain, t.level(), terrain->tileWindow(t.level(), t.x(), t.y())));
+      }
+    } catch (const std::exception& e) {
+      return failedTile(e, id, detail);
+    }
     return grpc::Status::OK;
   });
 }

@@ -11,6 +11,7 @@
 
 #include "engine/lightmap.h"
 #include "service/change_feed.h"
+#include "service/filled_terrains.h"
 #include "service/request_log.h"
 #include "service/request_translation.h"
 #include "service/geometry_cache.h"
@@ -148,7 +149,11 @@ class TileService final : public v1::Terralux::CallbackService {
   // A call refused at once with `s`, logged.
   grpc::ServerUnaryReactor* refused(grpc::CallbackServerContext* context, const char* rpc,
                                     const std::string& terrain, const grpc::Status& s);
+  // The terrain a request lights: the filled copy for a void fill, else the terrain itself.
+  std::shared_ptr<const ServedTerrain> lit(const ServedTerrain& terrain,
+                                           const std::optional<geo::VoidFill>& fill);
   TerrainRegistry& terrains_;
+  FilledTerrains filled_;
   GeometryCache& cache_;
   WorkerPool& workers_;
   ServiceLimits limits_;
