@@ -265,6 +265,24 @@ void writeGeoTiff(const std::string& path, int width, int height,
                                               fileWidth, height, GDT_Float32, 0, 0) != CE_None)
           throw fail("cannot write band " + std::to_string(b + 1));
       }
+      if (o.valid_mask.empty()) return;
+      if (o.valid_mask.size() != static_cast<std::size_t>(width) * height)
+        throw RasterError(path + ": the mask band's size is not the bands'");
+      // Laid out as the bands are (withNodata): 1 valid, NaN void, then to bytes.
+      std::vector<float> valid(o.valid_mask.size());
+      for (std::size_t i = 0; i < valid.size(); ++i) valid[i] = o.valid_mask[i] ? 1.0f : NAN;
+      withNodata(valid, width, height, georef, values);
+      std::vector<std::uint8_t> bytes(values.size());
+      for (std::size_t i = 0; i < bytes.size(); ++i) bytes[i] = values[i] == 1.0f ? 255 : 0;
+      // Inside the file, not a .msk beside its temporary name.
+      CPLSetThreadLocalConfigOption("GDAL_TIFF_INTERNAL_MASK", "YES");
+      const CPLErr created = ds.CreateMaskBand(GMF_PER_DATASET);
+      CPLSetThreadLocalConfigOption("GDAL_TIFF_INTERNAL_MASK", nullptr);
+      if (created != CE_None ||
+          ds.GetRasterBand(1)->GetMaskBand()->RasterIO(GF_Write, 0, 0, fileWidth, height,
+                                                       bytes.data(), fileWidth, height,
+                                                       GDT_Byte, 0, 0) != CE_None)
+        throw fail("cannot write the mask band");
     };
     if (o.format == "COG") {
       // The COG driver only copies: the bands go to memory first, and GDAL lays them out

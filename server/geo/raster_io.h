@@ -92,6 +92,9 @@ struct WriteOptions {
   // on the dataset, and band_metadata[b] on band b + 1.
   MetadataItems metadata;
   std::vector<MetadataItems> band_metadata;
+  // A per-dataset mask band (GDAL's GMF_PER_DATASET: 255 valid, 0 void), width * height bytes
+  // north up as the bands, nonzero where valid; empty: none (voids are the bands' nodata).
+  std::vector<std::uint8_t> valid_mask;
 };
 
 // Throws std::invalid_argument (one line naming the bad entry) for an unknown format, an

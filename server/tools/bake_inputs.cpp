@@ -4,12 +4,14 @@
 
 #include <cmath>
 #include <cstdio>
+#include <limits>
 
 #include "engine/east_west_wrap.h"
 #include "engine/latitude_strips.h"
 #include "engine/terrain_generator.h"
 #include "geo/convergence.h"
 #include "geo/sun_position.h"
+#include "geo/void_fill.h"
 
 namespace terralux::tools {
 
@@ -47,6 +49,28 @@ geo::Terrain loadTerrain(const std::string& dem) {
   }
   geo::requireRaster(dem);
   return geo::readTerrain(dem);
+}
+
+geo::Terrain withFilledVoids(geo::Terrain t, const Options& o,
+                             std::vector<std::uint8_t>& voids) {
+  voids.clear();
+  if (!o.has("fill-voids")) {
+    for (const char* name : {"fill-distance", "fill-smoothing", "void-mask"})
+      if (o.has(name)) throw UsageError(std::string("--") + name + " needs --fill-voids");
+    return t;
+  }
+  const geo::VoidFill fill{o.number("fill-distance"),
+                           static_cast<int>(o.integer("fill-smoothing"))};
+  Heightfield& f = t.field;
+  if (!f.hasVoids()) return t;
+  voids.assign(f.voidMask().begin(), f.voidMask().end());
+  std::vector<float> heights(f.heights().begin(), f.heights().end());
+  for (std::size_t i = 0; i < heights.size(); ++i)
+    if (voids[i]) heights[i] = std::numeric_limits<float>::quiet_NaN();
+  const std::int64_t filled = geo::fillVoids(heights, f.width(), f.height(), fill);
+  f = Heightfield(f.width(), f.height(), f.dx(), f.dy(), std::move(heights));
+  t.description += ", " + std::to_string(filled) + " void samples filled";
+  return t;
 }
 
 HorizonOptions horizonOptions(const Options& o, const geo::Terrain& t) {

@@ -21,6 +21,13 @@ double secondsSince(std::chrono::steady_clock::time_point t0);
 
 // A raster (any GDAL format), or demo[:SIZE[:SEED]]: the embedded procedural terrain.
 geo::Terrain loadTerrain(const std::string& dem);
+// --fill-voids: the terrain with its voids filled as gdal_fillnodata.py does (--fill-distance,
+// --fill-smoothing), so that every product is that of the filled DEM; `voids` is set to the
+// DEM's voids (1 where it had one) for the outputs: with --void-mask nodata they are written
+// as nodata there, with band as they are, beside a mask band. Without --fill-voids the terrain
+// as it is and `voids` empty; --fill-* or --void-mask alone are refused.
+geo::Terrain withFilledVoids(geo::Terrain t, const options::Options& o,
+                             std::vector<std::uint8_t>& voids);
 HorizonOptions horizonOptions(const options::Options& o, const geo::Terrain& t);
 // Horizons along the grid on the terrain's own metric: on a geographic raster each row's cell
 // size (engine/latitude_strips.h), elsewhere the raster's one.

@@ -104,6 +104,15 @@ const std::vector<Option>& optionSpecs() {
           .number(0, 1e6, true),
       Option("exr-pixel", "TYPE", "EXR pixel type").choice("EXR pixel type", {"half", "float"})
           .byDefault("half"),
+      Option("fill-voids", "", "fill the DEM's voids as gdal_fillnodata.py does (inverse "
+                               "distance, then smoothing) and light them from the filled ground"),
+      Option("fill-distance", "SAMPLES", "--fill-voids: search distance (as -md)")
+          .number(0, 10000, true).byDefault(100),
+      Option("fill-smoothing", "N", "--fill-voids: 3x3 smoothing passes (as -si)")
+          .integer(0, 100).byDefault(0),
+      Option("void-mask", "HOW", "--fill-voids: voids written as the bands' nodata, or lit as "
+                                 "ground with a mask band marking them")
+          .choice("void mask", {"nodata", "band"}).byDefault("nodata"),
       Option("help", "", "show this help"),
   };
   return specs;

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include <unistd.h>
@@ -91,8 +92,33 @@ void writePreview(const Options& o, Write&& write) {
 }
 
 // --format and --co, checked against GDAL's own option list of the driver.
+// --fill-voids: the DEM's voids (withFilledVoids), and whether they are written as nodata
+// (--void-mask nodata) or kept, with a mask band (band).
+std::vector<std::uint8_t> gVoids;
+bool gVoidsAsNodata = true;
+
+// Each output's values at the DEM's voids as nodata (NaN) under --fill-voids with
+// --void-mask nodata: the products are the filled DEM's, the voids stay unknown.
+template <typename T>
+std::vector<T> voidsAsNodata(std::span<const T> values) {
+  std::vector<T> out(values.begin(), values.end());
+  if (!gVoidsAsNodata || gVoids.size() != out.size()) return out;
+  T nodata{};
+  if constexpr (std::is_same_v<T, Rgb>)
+    nodata = {NAN, NAN, NAN};
+  else
+    nodata = NAN;
+  for (std::size_t i = 0; i < out.size(); ++i)
+    if (gVoids[i]) out[i] = nodata;
+  return out;
+}
+
 geo::WriteOptions writeOptions(const Options& o) {
   geo::WriteOptions w;
+  if (!gVoids.empty() && !gVoidsAsNodata) {
+    w.valid_mask.resize(gVoids.size());
+    for (std::size_t i = 0; i < gVoids.size(); ++i) w.valid_mask[i] = gVoids[i] ? 0 : 255;
+  }
   w.format = o.text("format");
   w.creation_options = o.all("co");
   try {
@@ -104,8 +130,9 @@ geo::WriteOptions writeOptions(const Options& o) {
 }
 
 // Writes a single-band result as GeoTIFF or PNG, and the optional preview.
-void writeScalar(const Options& o, const geo::Terrain& t, std::span<const float> values,
+void writeScalar(const Options& o, const geo::Terrain& t, std::span<const float> result,
                  const std::string& description, double lo, double hi) {
+  const std::vector<float> values = voidsAsNodata(result);
   const std::string out = o.required("out");
   const int w = t.field.width(), h = t.field.height();
   if (extensionOf(out) == ".png")  // the extensions were checked before any work
@@ -151,12 +178,14 @@ int run(const std::string& command, const Options& o) {
     // any GDAL raster (voids as nodata).
     const std::string out = o.required("out");
     checkOutputs(command, o);
+    gVoidsAsNodata = o.text("void-mask") == "nodata";
+    const geo::Terrain t = withFilledVoids(loadTerrain(o.required("dem")), o, gVoids);
     const geo::WriteOptions written = writeOptions(o);
-    const geo::Terrain t = loadTerrain(o.required("dem"));
     geo::streamRasterWrites(written);  // read: from here the block cache only holds writes back
     std::vector<float> z(t.field.heights().begin(), t.field.heights().end());
     for (std::size_t i = 0; i < z.size(); ++i)
       if (t.field.voidMask()[i]) z[i] = NAN;
+    z = voidsAsNodata(std::span<const float>(z));
     geo::writeGeoTiff(out, t.field.width(), t.field.height(), {z}, {"height"}, t.georef,
                       written);
     progress("wrote " + out);
@@ -173,10 +202,12 @@ int run(const std::string& command, const Options& o) {
   checkOutputs(command, o);
   const std::string quantity = o.text("quantity");
   const std::string exrPixel = o.text("exr-pixel");
-  const geo::WriteOptions written = writeOptions(o);
+  geo::WriteOptions written = writeOptions(o);  // checked before any work
 
   auto t0 = std::chrono::steady_clock::now();
-  const geo::Terrain terrain = loadTerrain(dem);
+  gVoidsAsNodata = o.text("void-mask") == "nodata";
+  const geo::Terrain terrain = withFilledVoids(loadTerrain(dem), o, gVoids);
+  written = writeOptions(o);  // with the mask band, if any
   // Read: from here on GDAL's block cache would only hold the results' tiles back from the
   // compressors (bigtujunga's 16 bands: written in 0.30 to 0.33 s with the reader's 128 MB,
   // 0.17 to 0.18 s with 8).
@@ -218,6 +249,8 @@ int run(const std::string& command, const Options& o) {
     progress("horizons done in " + std::to_string(secondsSince(t0)) + " s");
     // Degrees in place: no second copy of every band.
     std::vector<std::span<const float>> bands;
+    std::vector<std::vector<float>> masked;  // --void-mask nodata: the bands with voids
+    masked.reserve(static_cast<std::size_t>(horizons.directions()));
     std::vector<std::string> names;
     std::vector<geo::MetadataItems> bandItems;
     for (int k = 0; k < horizons.directions(); ++k) {
@@ -225,7 +258,12 @@ int run(const std::string& command, const Options& o) {
       pool.parallelFor(p.size(), [&](std::size_t i0, std::size_t i1) {
         for (std::size_t i = i0; i < i1; ++i) p[i] = static_cast<float>(degrees(p[i]));
       });
-      bands.emplace_back(p);
+      if (gVoidsAsNodata && !gVoids.empty()) {
+        masked.push_back(voidsAsNodata(std::span<const float>(p)));
+        bands.emplace_back(masked.back());
+      } else {
+        bands.emplace_back(p);
+      }
       char name[64];
       std::snprintf(name, sizeof name, "azimuth=%g", degrees(horizons.azimuth(k)));
       names.emplace_back(name);
@@ -307,7 +345,8 @@ int run(const std::string& command, const Options& o) {
              std::to_string(degrees(light.sun_azimuth)) + ", " +
              std::to_string(degrees(light.sun_elevation)) + " deg, sky " +
              std::string(skyModelName(light.sky_params.model)) + ")");
-    const std::vector<Rgb> values = quantity == "radiance" ? lm.radiance() : lm.irradiance;
+    const std::vector<Rgb> values = voidsAsNodata(std::span<const Rgb>(
+        quantity == "radiance" ? lm.radiance() : lm.irradiance));
     const double meanAlbedo = (light.albedo.r + light.albedo.g + light.albedo.b) / 3.0;
     const double exposure = o.number(
         "exposure", quantity == "radiance" ? kPi / (1500.0 * std::max(meanAlbedo, 1e-3)) : 1.0 / 1500);

@@ -1,7 +1,8 @@
 find_package(GDAL CONFIG REQUIRED)
 find_package(OpenEXR CONFIG REQUIRED)
 
-add_executable(bake_tests bake_test.cpp bake_output_test.cpp bake_georef_test.cpp bake_lighting_test.cpp)
+add_executable(bake_tests bake_test.cpp bake_output_test.cpp bake_georef_test.cpp bake_lighting_test.cpp
+  bake_void_fill_test.cpp)
 target_link_libraries(bake_tests PRIVATE terralux_geo terralux_engine GDAL::GDAL OpenEXR::OpenEXR
   terralux_warnings GTest::gtest_main)
 target_compile_definitions(bake_tests PRIVATE
