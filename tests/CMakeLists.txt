@@ -115,6 +115,11 @@ if(TARGET terralux_render)
             $<TARGET_FILE:terralux-server> $<TARGET_FILE:terralux-view>
             ${CMAKE_CURRENT_SOURCE_DIR}/tools/start_server.sh)
   set_tests_properties(terralux_view_gpu_relight PROPERTIES LABELS render TIMEOUT 180)
+  add_test(NAME terralux_view_voids
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/render/view_voids_test.sh
+            $<TARGET_FILE:terralux-server> $<TARGET_FILE:terralux-view> ${TERRALUX_DEM_DIR})
+  set_tests_properties(terralux_view_voids PROPERTIES LABELS render TIMEOUT 600
+                       SKIP_RETURN_CODE 77)
 endif()
 
 # The deployment files: YAML parses and the manifests hold together (python3-yaml).

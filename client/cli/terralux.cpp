@@ -3,7 +3,7 @@
 //   terralux --server ADDR lightmap --terrain NAME (--sun AZ,EL | --time ISO8601 [--lat DEG
 //            --lon DEG]) --out DIR [--level L] [--tiles X0,Y0,X1,Y1] [--sky MODEL] [--no-sky]
 //            [--no-sun] [--sun-horizon own|interpolated] [--horizon-tolerance DEG]
-//            [--interreflection-tolerance F]
+//            [--interreflection-tolerance F] [--fill-voids SAMPLES]
 //   terralux --server ADDR timelapse --terrain NAME --time T0 --time-end T1 --steps N --out DIR
 //            (or --sun AZ,EL --to-azimuth AZ instead of the times)
 //   terralux --servers ADDR[,ADDR...] deform --terrain NAME --rect X0,Y0,W,H
@@ -79,6 +79,10 @@ const std::vector<Option>& specs() {
                                                "changes the light by less than this fraction, "
                                                "in [0, 1)")
           .number(-kInf, kInf),
+      Option("fill-voids", "SAMPLES", "lightmap, timelapse: voids lit as ground filled from the "
+                                      "samples within this distance (gdal_fillnodata.py -md); "
+                                      "the tiles' void masks go beside them")
+          .number(0, 10000, true),
       Option("parallel", "N", "lightmap: N GetLightmap calls at once over all replicas")
           .integer(1, 256),
       Option("attempts", "K", "with --parallel: tries per tile").integer(1, 100).byDefault(5),
@@ -165,6 +169,10 @@ int lightmap(Client& client, const Args& a, bool timelapse) {
     req.mutable_lighting()->set_horizon_tolerance_deg(a.number("horizon-tolerance"));
   if (a.has("interreflection-tolerance"))
     req.mutable_lighting()->set_interreflection_tolerance(a.number("interreflection-tolerance"));
+  if (a.has("fill-voids")) {
+    req.mutable_lighting()->mutable_void_fill()->set_mode(terralux::v1::VOID_FILL_INTERPOLATE);
+    req.mutable_lighting()->mutable_void_fill()->set_max_distance(a.number("fill-voids"));
+  }
   int steps = 0;
   if (timelapse) {
     a.required("steps");
@@ -373,6 +381,7 @@ int main(int argc, char** argv) {
           "                [--parallel N [--attempts K]]  (N calls at once over all replicas)\n"
           "                [--horizon-tolerance DEG] [--interreflection-tolerance F]\n"
           "                (adaptive quality: per tile, the least work within the tolerance)\n"
+          "                [--fill-voids SAMPLES]  (voids lit as filled ground)\n"
           "       terralux --server HOST:PORT timelapse --terrain NAME --out DIR --steps N\n"
           "                (--time T0 --time-end T1 | --sun AZ,EL --to-azimuth AZ)\n"
           "       terralux --servers HOST:PORT[,HOST:PORT...] deform --terrain NAME\n"

@@ -26,7 +26,8 @@ struct TileData {
   int width = 0, height = 0;       // samples (tile_size + 1 per side, fewer at the edges)
   double dx = 1, dy = 1;           // metres between samples at this level
   double origin_x = 0, origin_y = 0;  // world position of sample (0, 0)
-  std::vector<float> heights;      // width * height, row 0 north; NaN = void
+  std::vector<float> heights;      // width * height, row 0 north; NaN = void (not filled)
+  std::vector<std::uint8_t> voids;  // 1 where the terrain has a void, filled or not; empty: none
   std::vector<float> lightmap;     // linear RGB (3 per sample); empty until lit
   std::vector<std::uint8_t> colour;  // sRGB RGB8 (3 per sample); empty: the palette
   std::uint64_t lighting = 0;      // which lighting the lightmap is for

@@ -26,8 +26,9 @@ void tilePlacement(const v1::TerrainInfo& t, const TileKey& key, double& originX
 
 TileStreamer::TileStreamer(const std::string& target, const client::Connection& connection,
                            const v1::TerrainInfo& terrain, Source source,
-                           std::chrono::seconds callTimeout)
-    : client_(target, connection, callTimeout), terrain_(terrain), source_(source) {
+                           std::chrono::seconds callTimeout, const v1::VoidFill& voidFill)
+    : client_(target, connection, callTimeout), terrain_(terrain), source_(source),
+      voidFill_(voidFill) {
   thread_ = std::thread([this] { run(); });
 }
 
@@ -91,12 +92,14 @@ void TileStreamer::fetchHeights(const v1::TileId& id, TileData& d) {
   v1::GetElevationTileRequest er;
   er.set_terrain(terrain_.name());
   *er.mutable_tile() = id;
+  *er.mutable_void_fill() = voidFill_;
   v1::ElevationTile e;
   const grpc::Status s = client_.getElevationTile(er, e);
   if (!s.ok()) throw CallFailed("GetElevationTile", s);
   d.width = e.width();
   d.height = e.height();
   d.heights.assign(e.heights().begin(), e.heights().end());
+  d.voids.assign(e.void_mask().begin(), e.void_mask().end());
 }
 
 TileData TileStreamer::fetch(const TileKey& key, bool withHeights,
@@ -114,6 +117,7 @@ TileData TileStreamer::fetch(const TileKey& key, bool withHeights,
   lr.set_terrain(terrain_.name());
   *lr.mutable_tile() = id;
   *lr.mutable_lighting() = lighting;
+  *lr.mutable_lighting()->mutable_void_fill() = voidFill_;
   v1::LightmapTile tile;
   const grpc::Status s = client_.getLightmap(lr, tile);
   if (!s.ok()) throw CallFailed("GetLightmap", s);
@@ -128,6 +132,7 @@ void TileStreamer::fetchHorizons(const std::vector<TileKey>& keys, std::uint64_t
   req.set_terrain(terrain_.name());
   req.set_half_float(true);  // 2 bytes a direction and sample, as the GPU keeps them
   req.set_with_elevation(true);
+  *req.mutable_void_fill() = voidFill_;
   for (const TileKey& k : keys) {
     v1::TileId* id = req.add_tiles();
     id->set_level(k.level);
@@ -149,6 +154,8 @@ void TileStreamer::fetchHorizons(const std::vector<TileKey>& keys, std::uint64_t
     d.width = h.width();
     d.height = h.height();
     d.heights.assign(h.elevation().heights().begin(), h.elevation().heights().end());
+    if (h.elevation().void_mask().size() == n)
+      d.voids.assign(h.elevation().void_mask().begin(), h.elevation().void_mask().end());
     d.lighting = version;
     HorizonData& out = d.horizons;
     out.width = h.width();
@@ -183,6 +190,7 @@ TileData TileStreamer::fetchHorizonsOneByOne(const TileKey& key, std::uint64_t v
   hr.mutable_tile()->set_x(key.x);
   hr.mutable_tile()->set_y(key.y);
   hr.set_half_float(true);
+  *hr.mutable_void_fill() = voidFill_;
   fetchHeights(hr.tile(), d);
   v1::HorizonTile h;
   const grpc::Status s = client_.getHorizonTile(hr, h);

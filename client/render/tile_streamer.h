@@ -28,10 +28,13 @@ class TileStreamer {
   // tile's heights and half-float horizons in one call), for a relight on the client's GPU:
   // then the lighting never causes a call.
   enum class Source { kLightmaps, kHorizons };
-  // callTimeout: how long one call may wait for the server.
+  // callTimeout: how long one call may wait for the server. voidFill: how voids come (heights,
+  // lightmaps and horizons of the filled terrain with VOID_FILL_INTERPOLATE); each tile's
+  // void mask comes with it either way.
   TileStreamer(const std::string& target, const client::Connection& connection,
                const v1::TerrainInfo& terrain, Source source = Source::kLightmaps,
-               std::chrono::seconds callTimeout = std::chrono::seconds(120));
+               std::chrono::seconds callTimeout = std::chrono::seconds(120),
+               const v1::VoidFill& voidFill = {});
   ~TileStreamer();
   TileStreamer(const TileStreamer&) = delete;
   TileStreamer& operator=(const TileStreamer&) = delete;
@@ -72,6 +75,7 @@ class TileStreamer {
   client::Client client_;
   v1::TerrainInfo terrain_;
   Source source_;
+  v1::VoidFill voidFill_;
   mutable std::mutex mutex_;
   std::condition_variable wake_;
   std::vector<TileKey> wanted_;                  // guarded by mutex_

@@ -12,6 +12,7 @@
 #include "client_lighting.h"
 #include "colour_image.h"
 #include "gl_context.h"
+#include "palette.h"
 #include "png_writer.h"
 #include "renderer.h"
 #include "tile_streamer.h"
@@ -63,6 +64,11 @@ const std::vector<Option>& specs() {
           .choice("interreflection", client::interreflectionNames()).byDefault("neighbourhood"),
       Option("colour", "IMAGE", "colour from an image covering the terrain (orthophoto, any GDAL "
                                 "raster; default: a hypsometric palette)"),
+      Option("void-fill", "DIST", "draw voids as ground filled from the samples within DIST "
+                                  "samples (as gdal_fillnodata.py -md), lit as such; 0: as the "
+                                  "server's voids (held-in-memory terrains fill)")
+          .number(0, 10000).byDefault(100),
+      Option("show-voids", "", "tint the terrain where its data has voids, filled or not"),
       Option("gpu-relight", "", "relight on this GPU from each tile's horizons (fetched once) and "
                                 "the service's sky tables: the time of day needs no server call"),
       Option("fixed-function", "", "the seed's fixed-function multitexture path (compatibility GL)"),
@@ -172,6 +178,32 @@ const ColourImage* gColour = nullptr;  // --colour, when given
 
 ClientLighting* gGpu = nullptr;  // --gpu-relight, once its context is current
 
+// --show-voids: voids tinted over the colour (its palette spans these heights).
+struct VoidTint {
+  bool on = false;
+  double minHeight = 0, maxHeight = 0;
+} gVoidTint;
+
+void tintVoids(TileData& d) {
+  if (d.voids.size() != d.heights.size()) return;
+  if (d.colour.empty()) d.colour = hypsometricColour(d, gVoidTint.minHeight, gVoidTint.maxHeight);
+  constexpr std::uint8_t kTint[3] = {235, 40, 200};  // magenta: no ground colour is
+  for (std::size_t i = 0; i < d.voids.size(); ++i)
+    if (d.voids[i])
+      for (int c = 0; c < 3; ++c)
+        d.colour[i * 3 + c] = static_cast<std::uint8_t>((d.colour[i * 3 + c] + 3 * kTint[c]) / 4);
+}
+
+// --void-fill: the fill the tiles come with (none where the terrain cannot be filled).
+v1::VoidFill voidFillFor(const Options& o, const v1::TerrainInfo& info) {
+  v1::VoidFill f;
+  if (o.number("void-fill") > 0 && info.fills_voids()) {
+    f.set_mode(v1::VOID_FILL_INTERPOLATE);
+    f.set_max_distance(o.number("void-fill"));
+  }
+  return f;
+}
+
 // Where the lighting is along its series: UTC seconds, or the sun's azimuth without --time.
 double position(const Lighting& l) { return l.byTime ? l.unixSeconds : l.azimuth; }
 
@@ -180,6 +212,7 @@ int upload(TileStreamer& streamer, Renderer& renderer) {
   int n = 0;
   for (TileData& d : streamer.takeReady()) {
     if (!d.heights.empty() && gColour) d.colour = gColour->colourFor(d);
+    if (!d.heights.empty() && gVoidTint.on) tintVoids(d);
     if (!d.heights.empty()) renderer.setTile(d);
     else renderer.setLightmap(d.key, d.lightmap);
     if (gGpu) gGpu->addTile(d, renderer);
@@ -234,7 +267,8 @@ int runSnapshot(const Options& o, const client::Connection& connection,
   const auto gpu = clientLighting(o, connection, info, lighting);
   // Every call within --timeout of now, the whole snapshot too.
   const auto callTimeout = std::chrono::seconds(static_cast<long long>(std::ceil(timeout)));
-  TileStreamer streamer(o.required("server"), connection, info, sourceFor(o), callTimeout);
+  TileStreamer streamer(o.required("server"), connection, info, sourceFor(o), callTimeout,
+                        voidFillFor(o, info));
   streamer.client().setDeadline(std::chrono::system_clock::now() + callTimeout);
   if (gpu) gpu->client().setDeadline(std::chrono::system_clock::now() + callTimeout);
   const auto tiles = tilesInView(o, info, camera);
@@ -297,7 +331,8 @@ int runWindow(const Options& o, const client::Connection& connection,
   std::fprintf(stderr, "terralux-view: %s\n", GlContext::describe().c_str());
   Renderer renderer(settings);
   const auto gpu = clientLighting(o, connection, info, lighting);
-  TileStreamer streamer(o.required("server"), connection, info, sourceFor(o));
+  TileStreamer streamer(o.required("server"), connection, info, sourceFor(o),
+                        std::chrono::seconds(120), voidFillFor(o, info));
   streamer.setLighting(lighting.params);
   GLFWwindow* win = ctx->window();
   const double speed = o.number("speed");
@@ -415,6 +450,7 @@ int run(const Options& o) {
   settings.detail_strength = static_cast<float>(o.number("detail"));
   settings.min_height = info.min_height();
   settings.max_height = info.max_height();
+  gVoidTint = {o.has("show-voids"), info.min_height(), info.max_height()};
   FlyCamera camera = defaultCamera(info);
   if (o.has("camera")) {
     const auto v = o.numbers("camera");
