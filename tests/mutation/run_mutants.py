@@ -272,6 +272,22 @@ MUTANTS = [
            "[](const Candidate& a, const Candidate& b) { return a.distance < b.distance; });",
            "[](const Candidate& a, const Candidate& b) { return a.distance > b.distance; });",
            "the viewer's tiles come nearest first", "^TileSelection\\.", "render_tests"),
+    Mutant("void-fill-without-smoothing", "server/geo/void_fill.cpp",
+           "fill.max_distance, 0, fill.smoothing_iterations,", "fill.max_distance, 0, 0,",
+           "voids are filled as gdal_fillnodata.py fills them, smoothing included", "^VoidFill\\.",
+           "geo_tests"),
+    Mutant("filled-terrain-of-another-version", "server/service/filled_terrains.cpp",
+           "if (it != entries_.end() && it->second.version == terrain.version()) {",
+           "if (it != entries_.end()) {",
+           "a filled terrain follows the terrain's edits", "^VoidFillService\\.", "service_tests"),
+    Mutant("view-lightmaps-unfilled", "client/render/tile_streamer.cpp",
+           "  *lr.mutable_lighting()->mutable_void_fill() = voidFill_;\n", "",
+           "the viewer's lightmaps light voids as the filled ground", "^terralux_view_voids$",
+           "terralux-server terralux-view"),
+    Mutant("bake-void-mask-inverted", "server/tools/terralux_bake.cpp",
+           "w.valid_mask[i] = gVoids[i] ? 0 : 255;", "w.valid_mask[i] = gVoids[i] ? 255 : 0;",
+           "terralux-bake's mask band marks exactly the DEM's voids", "^BakeVoidFill\\.",
+           "terralux-bake bake_tests"),
 ]
 
 
