@@ -80,8 +80,7 @@ const std::vector<Option>& specs() {
                                                "in [0, 1)")
           .number(-kInf, kInf),
       Option("fill-voids", "SAMPLES", "lightmap, timelapse: voids lit as ground filled from the "
-                                      "samples within this distance (gdal_fillnodata.py -md); "
-                                      "the tiles' void masks go beside them")
+                                      "samples within this distance (gdal_fillnodata.py -md)")
           .number(0, 10000, true),
       Option("parallel", "N", "lightmap: N GetLightmap calls at once over all replicas")
           .integer(1, 256),

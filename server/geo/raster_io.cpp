@@ -50,10 +50,7 @@ namespace {
 using detail::lastGdalError;
 using detail::registerGdal;
 
-struct DatasetCloser {
-  void operator()(GDALDataset* d) const { GDALClose(d); }
-};
-using DatasetPtr = std::unique_ptr<GDALDataset, DatasetCloser>;
+using detail::DatasetPtr;
 
 // Writes through a temporary file in the same folder and renames it into place.
 template <class Write>

@@ -25,10 +25,7 @@ void validate(const VoidFill& fill) {
 
 namespace {
 
-struct DatasetCloser {
-  void operator()(GDALDataset* d) const { GDALClose(d); }
-};
-using Dataset = std::unique_ptr<GDALDataset, DatasetCloser>;
+using Dataset = detail::DatasetPtr;
 
 Dataset memoryDataset(int width, int height, GDALDataType type) {
   GDALDriver* mem = GetGDALDriverManager()->GetDriverByName("MEM");
@@ -69,7 +66,10 @@ std::int64_t fillVoids(std::vector<float>& heights, int width, int height, const
       m->RasterIO(GF_Write, 0, 0, width, height, valid.data(), width, height, GDT_Byte, 0, 0,
                   nullptr) != CE_None)
     throw std::runtime_error("void fill: " + detail::lastGdalError());
-  if (GDALFillNodata(t, m, fill.max_distance, 0, fill.smoothing_iterations, nullptr, nullptr,
+  // Its work files in memory: by default GDAL writes three GeoTIFFs to CPL_TMPDIR or the
+  // current folder, which a server may not be able to write.
+  char* options[] = {const_cast<char*>("TEMP_FILE_DRIVER=MEM"), nullptr};
+  if (GDALFillNodata(t, m, fill.max_distance, 0, fill.smoothing_iterations, options, nullptr,
                      nullptr) != CE_None)
     throw std::runtime_error("void fill: " + detail::lastGdalError());
   if (t->RasterIO(GF_Read, 0, 0, width, height, heights.data(), width, height, GDT_Float32, 0,

@@ -20,13 +20,13 @@ std::size_t largestTileSamples(const ServedTerrain& terrain) {
   return side * side;
 }
 
-std::size_t lightmapReplyBytes(std::size_t samples, TileEncoding encoding) {
+std::size_t lightmapReplyBytes(std::size_t samples, TileEncoding encoding, bool withVoidMask) {
   std::size_t perSample = 6;  // half RGB, and an EXR of it (ZIP never grows it by much)
   if (encoding == TileEncoding::kRgbFloat) perSample = 12;
   if (encoding == TileEncoding::kSrgb8) perSample = 3;
   const std::size_t exrHeaders = encoding == TileEncoding::kExr ? 64 * 1024 : 0;
-  // + 1 byte a sample: the void mask of a filled tile.
-  return samples * (perSample + 1) + exrHeaders + kMessageOverhead;
+  if (withVoidMask) ++perSample;  // a byte a sample
+  return samples * perSample + exrHeaders + kMessageOverhead;
 }
 
 std::size_t horizonReplyBytes(std::size_t samples, int directions, bool halfFloat,

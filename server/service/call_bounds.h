@@ -14,8 +14,9 @@ namespace terralux::service {
 std::size_t tileSamples(const ServedTerrain& terrain, int level, int x, int y);
 std::size_t largestTileSamples(const ServedTerrain& terrain);
 
-// Bytes of one reply of `samples` samples, at most.
-std::size_t lightmapReplyBytes(std::size_t samples, TileEncoding encoding);
+// Bytes of one reply of `samples` samples, at most; withVoidMask: with a void fill's mask.
+std::size_t lightmapReplyBytes(std::size_t samples, TileEncoding encoding,
+                               bool withVoidMask = false);
 std::size_t horizonReplyBytes(std::size_t samples, int directions, bool halfFloat,
                               bool withElevation);
 std::size_t elevationReplyBytes(std::size_t samples);

@@ -142,7 +142,9 @@ std::vector<SampleRect> ServedTerrain::applyEdit(const HeightEdit& edit) {
 }
 
 std::unique_ptr<ServedTerrain> ServedTerrain::withHeights(std::string name,
-                                                         std::vector<float> heights) const {
+                                                         std::vector<float> heights,
+                                                         std::uint64_t version,
+                                                         std::uint64_t digest) const {
   if (windowed()) throw InvalidInput("withHeights: terrain '" + name_ + "' is windowed");
   const Heightfield& base = held_.front();
   geo::Terrain t;
@@ -150,8 +152,8 @@ std::unique_ptr<ServedTerrain> ServedTerrain::withHeights(std::string name,
   t.georef = georef_;
   t.description = description_ + ", voids filled";
   auto copy = std::make_unique<ServedTerrain>(std::move(name), std::move(t), options_);
-  copy->version_ = version_.load();
-  copy->digest_ = digest_.load();
+  copy->version_ = version;
+  copy->digest_ = digest;
   return copy;
 }
 

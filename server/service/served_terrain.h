@@ -121,9 +121,10 @@ class ServedTerrain {
   double convergenceDeg() const { return convergenceDeg_; }
   // In-memory terrains: a copy under another name whose level 0 is `heights` (width x height
   // of level 0, NaN for voids) and whose coarser levels are halved from it, with this
-  // terrain's georeference, options, version and edit digest (void_fill's filled terrains).
-  // The caller holds editMutex() shared while it reads the version it copies.
-  std::unique_ptr<ServedTerrain> withHeights(std::string name, std::vector<float> heights) const;
+  // terrain's georeference and options, labelled with `version` and `digest`: those of the
+  // heights it was made from, read with them under editMutex() (void_fill's filled terrains).
+  std::unique_ptr<ServedTerrain> withHeights(std::string name, std::vector<float> heights,
+                                             std::uint64_t version, std::uint64_t digest) const;
   // Windowed terrains: where the held levels came from.
   CoarseSource coarseSource() const { return coarseSource_; }
 

@@ -239,7 +239,8 @@ grpc::ServerWriteReactor<v1::LightmapTile>* TileService::StreamLightmaps(
     log_.write({"StreamLightmaps", request->terrain(), 0, status, since(t0), requestId, ""});
     return new Refused<v1::LightmapTile>(status);
   }
-  const std::size_t reply = lightmapReplyBytes(largestTileSamples(*terrain), tileRequest.encoding);
+  const std::size_t reply = lightmapReplyBytes(largestTileSamples(*terrain), tileRequest.encoding,
+                                               tileRequest.void_fill.has_value());
   if (tileRequest.encoding != TileEncoding::kExr)
     if (const grpc::Status s = checkSize(reply, limits_.max_message_bytes); !s.ok()) {
       log_.write({"StreamLightmaps", request->terrain(), 0, s, since(t0), requestId, ""});

@@ -204,7 +204,8 @@ grpc::ServerUnaryReactor* TileService::GetLightmap(grpc::CallbackServerContext* 
   std::size_t reply = 0;
   if (s.ok()) {
     const v1::TileId& t = request->tile();
-    reply = lightmapReplyBytes(tileSamples(*terrain, t.level(), t.x(), t.y()), tileRequest.encoding);
+    reply = lightmapReplyBytes(tileSamples(*terrain, t.level(), t.x(), t.y()), tileRequest.encoding,
+                               tileRequest.void_fill.has_value());
     if (tileRequest.encoding != TileEncoding::kExr) s = checkSize(reply, limits_.max_message_bytes);
   }
   if (!s.ok()) return refused(context, "GetLightmap", request->terrain(), s);
@@ -332,7 +333,11 @@ grpc::ServerUnaryReactor* TileService::ClearCache(grpc::CallbackServerContext* c
   grpc::Status s = authorise(*context);
   if (s.ok() && !request->terrain().empty() && !terrains_.find(request->terrain()))
     s = unknownTerrain(terrains_, request->terrain());
-  if (s.ok()) response->set_entries_dropped(cache_.clear(request->terrain()));
+  if (s.ok()) {
+    // Filled copies are built again, under new names; their old entries age out.
+    filled_.forget(request->terrain());
+    response->set_entries_dropped(cache_.clear(request->terrain()));
+  }
   log_.write({"ClearCache", request->terrain(), 0, s, 0, requestId, detail});
   return answered(context, s);
 }

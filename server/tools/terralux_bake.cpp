@@ -70,6 +70,9 @@ void checkOutputs(const std::string& command, const Options& o) {
     throw UsageError("--out: " + out + ": write .tif or .png");
   if (command == "lightmap" && !tif && ext != ".png" && ext != ".exr")
     throw UsageError("--out: " + out + ": write .exr, .tif or .png");
+  if (o.text("void-mask") == "band" && !tif)
+    throw UsageError("--void-mask band: " + out + " cannot hold a mask band; write .tif, or "
+                     "use --void-mask nodata");
   requireWritableFolder("out", out);
   if (o.has("preview")) {
     if (extensionOf(o.text("preview")) != ".png")
@@ -178,9 +181,10 @@ int run(const std::string& command, const Options& o) {
     // any GDAL raster (voids as nodata).
     const std::string out = o.required("out");
     checkOutputs(command, o);
+    writeOptions(o);  // --co checked before the DEM is read
     gVoidsAsNodata = o.text("void-mask") == "nodata";
     const geo::Terrain t = withFilledVoids(loadTerrain(o.required("dem")), o, gVoids);
-    const geo::WriteOptions written = writeOptions(o);
+    const geo::WriteOptions written = writeOptions(o);  // with the mask band, if any
     geo::streamRasterWrites(written);  // read: from here the block cache only holds writes back
     std::vector<float> z(t.field.heights().begin(), t.field.heights().end());
     for (std::size_t i = 0; i < z.size(); ++i)
@@ -249,21 +253,16 @@ int run(const std::string& command, const Options& o) {
     progress("horizons done in " + std::to_string(secondsSince(t0)) + " s");
     // Degrees in place: no second copy of every band.
     std::vector<std::span<const float>> bands;
-    std::vector<std::vector<float>> masked;  // --void-mask nodata: the bands with voids
-    masked.reserve(static_cast<std::size_t>(horizons.directions()));
     std::vector<std::string> names;
     std::vector<geo::MetadataItems> bandItems;
     for (int k = 0; k < horizons.directions(); ++k) {
       const auto p = horizons.plane(k);
+      const bool masked = gVoidsAsNodata && gVoids.size() == p.size();  // --void-mask nodata
       pool.parallelFor(p.size(), [&](std::size_t i0, std::size_t i1) {
-        for (std::size_t i = i0; i < i1; ++i) p[i] = static_cast<float>(degrees(p[i]));
+        for (std::size_t i = i0; i < i1; ++i)
+          p[i] = masked && gVoids[i] ? NAN : static_cast<float>(degrees(p[i]));
       });
-      if (gVoidsAsNodata && !gVoids.empty()) {
-        masked.push_back(voidsAsNodata(std::span<const float>(p)));
-        bands.emplace_back(masked.back());
-      } else {
-        bands.emplace_back(p);
-      }
+      bands.emplace_back(p);
       char name[64];
       std::snprintf(name, sizeof name, "azimuth=%g", degrees(horizons.azimuth(k)));
       names.emplace_back(name);

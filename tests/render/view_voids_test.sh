@@ -71,7 +71,8 @@ wa, ha, shown = pixels(f"{out}/shown.png")
 # Magenta, whatever the light: red and blue well above green (no ground colour is).
 tinted = sum(1 for i in range(wa * ha) if shown[3 * i] > shown[3 * i + 1] + 40 and shown[3 * i + 2] > shown[3 * i + 1] + 30)
 print(f"--show-voids: {100 * tinted / (wa * ha):.2f} % of pixels tinted")
-ok &= tinted > 0.002 * wa * ha
+# Voids are 7.2 % of the DEM: a tint over the whole terrain would be far more.
+ok &= 0.002 * wa * ha < tinted < 0.15 * wa * ha
 sys.exit(0 if ok else 1)
 PY
 echo ok

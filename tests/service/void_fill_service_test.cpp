@@ -175,6 +175,10 @@ TEST(VoidFillService, HeightsAndHorizonsAreTheFilledDemsWithTheMask) {
                     for (int i = 0; i < e.heights_size(); ++i)
                       EXPECT_EQ(e.heights(i), t.elevation().heights(i)) << i;
                     const Window w = holed.terrain().tileWindow(level, h.tile().x(), h.tile().y());
+                    bool anyVoid = false;
+                    for (int i = 0; i < w.w * w.h; ++i)
+                      anyVoid |= voidAt(base, level, w.x0 + i % w.w, w.y0 + i / w.w);
+                    EXPECT_EQ(e.void_mask().size(), anyVoid ? std::size_t(w.w * w.h) : 0);
                     for (std::size_t i = 0; i < e.void_mask().size(); ++i)
                       EXPECT_EQ(e.void_mask()[i] == 1,
                                 voidAt(base, level, w.x0 + int(i % w.w), w.y0 + int(i / w.w)));
@@ -194,9 +198,11 @@ TEST(VoidFillService, HeightsAndHorizonsAreTheFilledDemsWithTheMask) {
   ASSERT_TRUE(ch.getElevationTile(er, fill).ok());
   ASSERT_EQ(plain.void_mask().size(), std::size_t(plain.heights_size()));
   EXPECT_EQ(plain.void_mask(), fill.void_mask());
+  const Window w = holed.terrain().tileWindow(0, 3, 2);
   int masked = 0;
   for (int i = 0; i < plain.heights_size(); ++i) {
     const bool v = plain.void_mask()[i] == 1;
+    EXPECT_EQ(v, voidAt(base, 0, w.x0 + i % w.w, w.y0 + i / w.w)) << i;
     masked += v;
     EXPECT_EQ(std::isnan(plain.heights(i)), v);
     EXPECT_TRUE(std::isfinite(fill.heights(i)));

@@ -119,7 +119,13 @@ TEST(BakeVoidFill, AMaskBandMarksExactlyTheVoidsOfGroundLitAsFilled) {
   }
 }
 
-TEST(BakeVoidFill, FillOptionsWithoutFillVoidsAreRefused) {
+TEST(BakeVoidFill, FillOptionsWithoutFillVoidsAndAMaskBandOutsideGeoTiffAreRefused) {
+  for (const char* out : {"masked.png", "masked.exr"}) {
+    const BakeRun run = bake(std::string("lightmap --dem demo:32 --sun 135,30 --fill-voids "
+                                         "--void-mask band --out ") + (scratch() / out).string());
+    EXPECT_EQ(run.status, 1) << out;
+    EXPECT_NE(run.err.find("cannot hold a mask band"), std::string::npos) << run.err;
+  }
   for (const char* extra : {"--fill-distance 10", "--fill-smoothing 2", "--void-mask band"}) {
     const BakeRun run = bake(std::string("svf --dem demo:32 ") + extra + " --out " +
                              (scratch() / "refused.tif").string());
