@@ -49,6 +49,7 @@ set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 
 find_package(Threads REQUIRED)
 
+add_subdirectory(common)
 add_subdirectory(proto)
 add_subdirectory(server)
 if(TERRALUX_BUILD_TOOLS)

@@ -6,7 +6,7 @@ if(TERRALUX_BUILD_TOOLS)
   find_package(gRPC CONFIG REQUIRED)
   add_executable(terralux-server main.cpp)
   target_include_directories(terralux-server PRIVATE ${PROJECT_SOURCE_DIR}/server)
-  target_link_libraries(terralux-server PRIVATE terralux_service terralux_options gRPC::grpc++_reflection
+  target_link_libraries(terralux-server PRIVATE terralux_service terralux_common gRPC::grpc++_reflection
     terralux_warnings)
   install(TARGETS terralux-server RUNTIME DESTINATION bin)
 endif()

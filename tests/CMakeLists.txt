@@ -122,6 +122,11 @@ if(TARGET terralux_render)
                        SKIP_RETURN_CODE 77)
 endif()
 
+# The folders' layers, from the #include lines: common/ below all, nothing in server/ from client/.
+add_test(NAME layers
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/layers_test.py ${PROJECT_SOURCE_DIR})
+set_tests_properties(layers PROPERTIES LABELS deploy TIMEOUT 60)
+
 # The deployment files: YAML parses and the manifests hold together (python3-yaml).
 add_test(NAME deploy_manifests
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/deploy/validate_deploy.py ${PROJECT_SOURCE_DIR})

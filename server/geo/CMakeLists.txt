@@ -17,5 +17,5 @@ add_library(terralux_geo
 target_include_directories(terralux_geo PUBLIC ${PROJECT_SOURCE_DIR}/server
   PRIVATE ${GeographicLib_INCLUDE_DIRS})
 target_link_libraries(terralux_geo PUBLIC terralux_engine
-  PRIVATE terralux_options erfa GDAL::GDAL OpenEXR::OpenEXR ${GeographicLib_LIBRARIES}
+  PRIVATE terralux_common erfa GDAL::GDAL OpenEXR::OpenEXR ${GeographicLib_LIBRARIES}
   terralux_warnings)

@@ -155,7 +155,7 @@ MUTANTS = [
            "a Redis that stopped answering delays one call, then counts as down",
            "^RedisLeasesHung\\.", "service_tests", timeout=60),
     # Inputs users write.
-    Mutant("offset-minutes-unsigned", "client/lib/iso8601.cpp",
+    Mutant("offset-minutes-unsigned", "common/iso8601.cpp",
            "offsetMin = (s[pos] == '-' ? -1 : 1) * (oh * 60 + om);",
            "offsetMin = (s[pos] == '-' ? -1 : 1) * oh * 60 + om;",
            "a negative UTC offset's minutes count west, as its hours do", "^Iso8601\\.", "geo_tests"),
@@ -259,7 +259,7 @@ MUTANTS = [
            "  if (false)\n",
            "a FIFO given as a raster is left out at once, not opened", "^bad_input$",
            "terralux-server terralux-bake"),
-    Mutant("first-of-an-option-twice", "client/lib/options.cpp",
+    Mutant("first-of-an-option-twice", "common/options.cpp",
            "    values_[name] = value;", "    values_.emplace(name, value);",
            "an option given twice takes its last value", "^options$",
            "terralux-server terralux-bake terralux terralux-view"),
@@ -346,7 +346,8 @@ def main():
         run(["git", "worktree", "add", "--detach", tree, "HEAD"], repo)
     else:  # a kept worktree: today's HEAD, its build kept for an incremental one
         head = run(["git", "rev-parse", "HEAD"], repo).stdout.strip()
-        run(["git", "checkout", "--quiet", "--detach", head], tree)
+        # --force: a run stopped while a mutant was applied left it in the tree.
+        run(["git", "checkout", "--quiet", "--force", "--detach", head], tree)
     build = os.path.join(tree, "build")
     # With bench/: the accuracy targets on real DEMs (lightmap_target, horizon_tail_target) are
     # ctests there.

@@ -82,7 +82,7 @@ while IFS='|' read -r name option args; do
   fi
 done <<< "$table"
 
-# Given twice, the last value counts (client/lib/options.h; each is checked): 8 then 4
+# Given twice, the last value counts (common/options.h; each is checked): 8 then 4
 # directions write 4 bands (one a direction), 4 then 8 write 8.
 for pair in "8 4" "4 8"; do
   read -r first last <<< "$pair"

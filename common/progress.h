@@ -1,6 +1,6 @@
 // Progress of long work on stderr, for every program: on a terminal one line rewritten in
 // place ("\r"), elsewhere (a log file, a pipe, a container's log) one line per update, so that
-// logs never hold "1/4 tilesterralux: 2/4 tiles". Standard library only (terralux_options).
+// logs never hold "1/4 tilesterralux: 2/4 tiles". Standard library only (terralux_common).
 #pragma once
 
 #include <cstdio>
