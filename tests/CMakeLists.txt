@@ -70,7 +70,7 @@ if(TERRALUX_BUILD_TOOLS)
     service/georef_tile_test.cpp
     service/cache_key_test.cpp service/terrain_loads_test.cpp
     service/voids_test.cpp service/void_fill_service_test.cpp
-    service/change_feed_test.cpp)
+    service/change_feed_test.cpp service/embedded_server_test.cpp)
   target_link_libraries(service_tests PRIVATE terralux_service terralux_client GDAL::GDAL terralux_warnings
     GTest::gtest_main)
   target_include_directories(service_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

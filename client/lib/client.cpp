@@ -94,6 +94,11 @@ Client::Client(const std::string& target, const Connection& connection,
   stub_ = v1::Terralux::NewStub(channel_);
 }
 
+Client::Client(std::shared_ptr<grpc::Channel> channel, const Connection& connection,
+               std::chrono::seconds timeout)
+    : target_("in-process"), connection_(connection), timeout_(timeout),
+      channel_(std::move(channel)), stub_(v1::Terralux::NewStub(channel_)) {}
+
 void Client::connect() {
   const auto within = connection_.connectTimeout;
   auto until = std::chrono::system_clock::now() + within;

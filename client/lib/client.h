@@ -25,6 +25,11 @@ class Client {
   // The same over TLS when `connection` has a CA, with its token on mutating calls.
   Client(const std::string& target, const Connection& connection,
          std::chrono::seconds timeout = std::chrono::seconds(600));
+  // Over a channel made elsewhere: an embedded server's in-process channel
+  // (service/embedded_server.h), or one with the caller's own settings. `connection` gives
+  // the token for mutating calls.
+  explicit Client(std::shared_ptr<grpc::Channel> channel, const Connection& connection = {},
+                  std::chrono::seconds timeout = std::chrono::seconds(600));
 
   // Waits up to the connection's connect timeout for the server; throws std::runtime_error
   // "cannot reach TARGET within N s" (with what the port answers, when that says why) if it

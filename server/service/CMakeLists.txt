@@ -9,6 +9,7 @@ add_library(terralux_service
   redis_leases.cpp
   served_terrain.cpp
   filled_terrains.cpp
+  embedded_server.cpp
   tile_geometry.cpp
   geometry_cache.cpp
   coarse_levels.cpp

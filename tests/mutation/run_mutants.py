@@ -58,7 +58,7 @@ MUTANTS = [
            "the sun is a disc of the requested radius (soft shadows)",
            "^SunDisc\\.", "engine_tests"),
     Mutant("bands-in-radians", "server/tools/terralux_bake.cpp",
-           "p[i] = static_cast<float>(degrees(p[i]));", "p[i] = static_cast<float>(p[i]);",
+           ": static_cast<float>(degrees(p[i]));", ": static_cast<float>(p[i]);",
            "horizon bands are written in degrees", "Bake", "terralux-bake bake_tests"),
     Mutant("albedo-dropped", "server/service/request_translation.cpp",
            "p.albedo = {r.albedo(0), r.albedo(0), r.albedo(0)};", "(void)r;",
