@@ -1,6 +1,6 @@
 // horizon_tail: the sweep's horizon error, its tail included, against the exact reference
 // (referenceHorizon: every grid-line crossing plus quarter-cell steps, full distance, the
-// first sample one cell out along the major axis as DESIGN.md states) on every real DEM
+// first sample one cell out along the major axis as docs/design.md states) on every real DEM
 // (issue 16 item 3: target p95 <= 0.1 and p99 <= 0.25 degrees at 16 directions).
 //   horizon_tail DEM_DIR [--dem FILE]... [--size N] [--stride S] [--directions D]
 //                [--method NAME] [--check P95,P99]

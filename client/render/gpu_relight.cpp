@@ -101,7 +101,7 @@ void GpuRelight::setTile(const TileKey& key, const HorizonData& h) {
   glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
   glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
   // What depends on the terrain only, once per tile: the effective horizons and the sky
-  // view factor (DESIGN.md, "The lighting model"), which the shader would otherwise recompute
+  // view factor (docs/design.md, "The lighting model"), which the shader would otherwise recompute
   // every frame (an arctangent and three sines per direction and texel).
   std::vector<float> effective(n * h.directions), normalSvf(n * 4);
   std::vector<double> sinAz(h.directions), cosAz(h.directions);

@@ -2,7 +2,7 @@
 // layer per direction) and normals stay in textures, and a GLSL 3.3 pass per frame renders
 // the tile's irradiance into a float texture that the terrain renderer multiplies with the
 // colour, as it does the server's lightmap. The lighting model is the server's
-// (DESIGN.md, "The lighting model"): the sun's disc softly cut by the horizon interpolated to
+// (docs/design.md, "The lighting model"): the sun's disc softly cut by the horizon interpolated to
 // its azimuth, the sky from the service's per-sector table (GetSkyTable), the sky view
 // factor in closed form, and the interreflection form asked for.
 #pragma once

@@ -34,7 +34,7 @@ out vec4 result;
 const float PI = 3.14159265358979;
 const float HALF_PI = 1.57079632679490;
 
-// Area of the sun's disc above a straight horizon edge (DESIGN.md, "Sun").
+// Area of the sun's disc above a straight horizon edge (docs/design.md, "Sun").
 float visibleFraction(float e, float h, float r) {
   float x = clamp((e - h) / r, -1.0, 1.0);
   return 0.5 + (x * sqrt(1.0 - x * x) + asin(x)) / PI;

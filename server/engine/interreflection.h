@@ -1,5 +1,5 @@
 // Approximate interreflection: light that reaches a texel after one bounce off the terrain it
-// sees below its horizon (DESIGN.md, "Interreflection").
+// sees below its horizon (docs/design.md, "Interreflection").
 #pragma once
 
 #include <functional>

@@ -112,7 +112,7 @@ TEST(HorizonScenes, CurvedEarthWall) {
 }
 
 // Curvature and refraction against a closed form computed here (R_eff = R / (1 - k), drop
-// d^2 / 2 R_eff; DESIGN.md), not from HorizonOptions: from 60 to 100 km north the slope of
+// d^2 / 2 R_eff; docs/design.md), not from HorizonOptions: from 60 to 100 km north the slope of
 // curvedEarthSlope lies at atan(0.01) exactly. Without curvature its far end shows,
 // atan(0.01 + farD / 2 R_eff) (+6.8e-3 rad at k = 0). Wrong drops: none or doubled or with
 // the wrong sign move the angle by >= 4.7e-3 rad; refraction ignored (R_eff = R) by

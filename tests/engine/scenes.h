@@ -1,4 +1,4 @@
-// Analytic test scenes with closed-form answers (DESIGN.md, "How we know it is right").
+// Analytic test scenes with closed-form answers (docs/design.md, "How we know it is right").
 #pragma once
 
 #include <cmath>

@@ -10,7 +10,7 @@
 namespace terralux {
 namespace {
 
-// DESIGN.md: lit, half lit and shadowed at e = h + r, h, h - r.
+// docs/design.md: lit, half lit and shadowed at e = h + r, h, h - r.
 TEST(SunDisc, LitHalfAndShadowedAtTheEdges) {
   const double r = kSunAngularRadius;
   for (double h : {-0.1, 0.0, 0.3}) {
@@ -35,7 +35,7 @@ TEST(SunDisc, MonotoneInElevationAndSymmetric) {
   }
 }
 
-// The disc's visible fraction, written out here (DESIGN.md, "Sun"): the area of a disc of
+// The disc's visible fraction, written out here (docs/design.md, "Sun"): the area of a disc of
 // radius 1 above a chord at height -x, over pi.
 double discFraction(double x) {
   x = std::clamp(x, -1.0, 1.0);

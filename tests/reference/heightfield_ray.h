@@ -29,7 +29,7 @@ class HeightfieldRay {
   explicit HeightfieldRay(const Heightfield& field);
 
   // First intersection of the ray origin + t dir (dir a unit vector) with t in [tMin, inf).
-  // tMin lets a receiver skip its own cell (DESIGN.md: terrain is seen from the first grid
+  // tMin lets a receiver skip its own cell (docs/design.md: terrain is seen from the first grid
   // line the ray crosses).
   RayHit trace(const Point3& origin, const Point3& dir, double tMin) const;
 

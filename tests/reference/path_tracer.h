@@ -13,7 +13,7 @@
 // - Lambertian interreflection with the albedo: a ray that meets the terrain brings
 //   albedo / pi times the irradiance there, estimated by the same means (one sun point and one
 //   further ray), to `bounces` reflections.
-// Conventions as DESIGN.md: x east, y north, z up, azimuth clockwise from the grid's north;
+// Conventions as docs/design.md: x east, y north, z up, azimuth clockwise from the grid's north;
 // the receiver sees terrain from the first grid line its ray crosses (its own cell stands for
 // its tangent plane); the sky ends at the horizontal, and a ray that leaves the grid below it
 // sees distant open flat ground (lit by the sun and the whole sky, no further bounce). No earth

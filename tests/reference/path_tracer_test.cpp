@@ -1,4 +1,4 @@
-// The reference renderer against closed forms (DESIGN.md, "How we know it is right"), before
+// The reference renderer against closed forms (docs/design.md, "How we know it is right"), before
 // bench/speed_accuracy uses it as the truth. Noise bounds: a fraction p estimated from N
 // stratified samples is within 3 sqrt(p (1 - p) / N) of its expectation with 99.7 % odds even
 // unstratified; stratification only tightens that. Every texel's samples are deterministic.

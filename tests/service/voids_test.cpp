@@ -1,4 +1,4 @@
-// Voids through every path of the service (DESIGN.md: "Voids stay nodata in every output;
+// Voids through every path of the service (docs/design.md: "Voids stay nodata in every output;
 // they never spread NaN into their neighbours"): a terrain with discs and single samples of
 // nodata, served in memory and windowed, at three levels. A level's sample is a void exactly
 // where the finer level's sample under it is (the pyramid keeps sample positions, so the base

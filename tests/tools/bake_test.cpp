@@ -308,7 +308,7 @@ TEST(Bake, RealDemKeepsItsGrid) {
   EXPECT_TRUE(src->GetSpatialRef()->IsSame(dst->GetSpatialRef()));
 }
 
-// terralux-bake sun prints one JSON object (DESIGN.md's contract), here for SPA's example.
+// terralux-bake sun prints one JSON object (docs/design.md's contract), here for SPA's example.
 TEST(Bake, SunPrintsJson) {
   const fs::path out = scratch() / "sun.json";
   const std::string cmd = std::string(TERRALUX_BAKE) +
@@ -324,7 +324,7 @@ TEST(Bake, SunPrintsJson) {
 }
 
 // --time is the sun at the raster's centre at that instant: on a geographic DEM centred on
-// NREL SPA's published example (DESIGN.md: 2003-10-17 12:30:30 UTC-7 at 39.742476 N,
+// NREL SPA's published example (docs/design.md: 2003-10-17 12:30:30 UTC-7 at 39.742476 N,
 // 105.1786 W; topocentric azimuth 194.34024, zenith 50.11162 degrees, SPA's stated
 // uncertainty 0.0003 degrees) the shadow map of `--time` is that of `--sun` with SPA's angles.
 // The tool observes at sea level and standard pressure where SPA has 1830 m and 820 mbar:
