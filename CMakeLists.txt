@@ -56,6 +56,41 @@ if(TERRALUX_BUILD_TOOLS)
   add_subdirectory(client)
 endif()
 
+# Installed for other projects: the libraries (static), their headers under include/terralux/,
+# the proto, the programs, and a CMake package (find_package(terralux CONFIG), targets
+# terralux::engine, ::geo, ::service, ::proto, ::client, ::common).
+if(TERRALUX_BUILD_TOOLS)
+  include(GNUInstallDirs)
+  include(CMakePackageConfigHelpers)
+  configure_file(deploy/cmake/version.h.in ${PROJECT_BINARY_DIR}/terralux/version.h @ONLY)
+  foreach(part engine geo service proto client common warnings)
+    set_target_properties(terralux_${part} PROPERTIES EXPORT_NAME ${part})
+  endforeach()
+  install(TARGETS terralux_engine terralux_geo terralux_service terralux_proto terralux_client
+                  terralux_common terralux_warnings
+          EXPORT terraluxTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+          LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  set(headers ${CMAKE_INSTALL_INCLUDEDIR}/terralux)
+  install(DIRECTORY server/engine server/geo server/service DESTINATION ${headers}
+          FILES_MATCHING PATTERN "*.h" PATTERN "gdal_util.h" EXCLUDE)
+  install(DIRECTORY common/ client/lib/ DESTINATION ${headers} FILES_MATCHING PATTERN "*.h")
+  install(FILES ${PROJECT_BINARY_DIR}/terralux/version.h DESTINATION ${headers})
+  install(DIRECTORY ${PROJECT_BINARY_DIR}/proto/terralux/v1/ DESTINATION ${headers}/v1
+          FILES_MATCHING PATTERN "*.pb.h")
+  install(FILES proto/terralux/v1/defaults.h proto/terralux/v1/terralux.proto
+          DESTINATION ${headers}/v1)
+  install(EXPORT terraluxTargets NAMESPACE terralux::
+          DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/terralux)
+  configure_package_config_file(deploy/cmake/terraluxConfig.cmake.in
+    ${PROJECT_BINARY_DIR}/terraluxConfig.cmake
+    INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/terralux)
+  write_basic_package_version_file(${PROJECT_BINARY_DIR}/terraluxConfigVersion.cmake
+    COMPATIBILITY SameMinorVersion)
+  install(FILES ${PROJECT_BINARY_DIR}/terraluxConfig.cmake
+          ${PROJECT_BINARY_DIR}/terraluxConfigVersion.cmake
+          DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/terralux)
+endif()
+
 # The reference renderer (tests/reference), shared by the tests and the benchmarks.
 if(TERRALUX_BUILD_TESTS OR TERRALUX_BUILD_BENCH)
   add_subdirectory(tests/reference)

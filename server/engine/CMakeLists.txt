@@ -29,7 +29,8 @@ add_library(terralux_engine
   window_lighting.cpp
   terrain_generator.cpp
 )
-target_include_directories(terralux_engine PUBLIC ${PROJECT_SOURCE_DIR}/server)
+target_include_directories(terralux_engine PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/server>
+  $<INSTALL_INTERFACE:include/terralux>)
 target_link_libraries(terralux_engine PUBLIC Threads::Threads PRIVATE terralux_warnings)
 # The near field's parabola tops vectorise only with sqrt free of errno and floating-point
 # exceptions not kept precise (what the selects would raise); neither changes a result: sqrt

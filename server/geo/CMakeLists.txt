@@ -14,7 +14,8 @@ add_library(terralux_geo
   regular_file.cpp
   void_fill.cpp
 )
-target_include_directories(terralux_geo PUBLIC ${PROJECT_SOURCE_DIR}/server
+target_include_directories(terralux_geo PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/server>
+  $<INSTALL_INTERFACE:include/terralux>
   PRIVATE ${GeographicLib_INCLUDE_DIRS})
 target_link_libraries(terralux_geo PUBLIC terralux_engine
   PRIVATE terralux_common erfa GDAL::GDAL OpenEXR::OpenEXR ${GeographicLib_LIBRARIES}

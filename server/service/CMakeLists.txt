@@ -32,6 +32,7 @@ add_library(terralux_service
   terrain_loads.cpp
   unparseable_requests.cpp
 )
-target_include_directories(terralux_service PUBLIC ${PROJECT_SOURCE_DIR}/server)
+target_include_directories(terralux_service PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/server>
+  $<INSTALL_INTERFACE:include/terralux>)
 target_link_libraries(terralux_service PUBLIC terralux_geo terralux_proto
   PRIVATE OpenEXR::OpenEXR PkgConfig::HIREDIS terralux_warnings)

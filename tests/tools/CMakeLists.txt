@@ -133,3 +133,12 @@ if(TARGET terralux-view)
             $<TARGET_FILE:terralux> $<TARGET_FILE:terralux-view>)
   set_tests_properties(client_failures PROPERTIES LABELS tools TIMEOUT 90)
 endif()
+
+# The installed package, used by a project outside the tree (examples/integration-test). Not
+# under sanitizers or the fuzzer: the installed libraries would need their flags.
+if(NOT TERRALUX_SANITIZE AND NOT TERRALUX_FUZZ)
+  add_test(NAME installed_package
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/installed_package_test.sh ${PROJECT_BINARY_DIR}
+            ${PROJECT_SOURCE_DIR})
+  set_tests_properties(installed_package PROPERTIES LABELS tools TIMEOUT 300)
+endif()
