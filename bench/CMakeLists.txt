@@ -95,7 +95,7 @@ if(TERRALUX_BUILD_TOOLS AND TERRALUX_BUILD_TESTS AND NOT TERRALUX_SANITIZE)
     SKIP_REGULAR_EXPRESSION "skipped:")
 endif()
 
-# The sweep's horizon tail within issue 16's targets (p95 <= 0.1, p99 <= 0.25 degrees at 16
+# The sweep's horizon tail within its targets (p95 <= 0.1, p99 <= 0.25 degrees at 16
 # directions against the exact reference) on the two steepest DEMs, the only ones that missed
 # them with an 8-step march (docs/accuracy-and-speed.md has all six): 512^2 crops, every 6th
 # interior texel and every border texel. Too slow for the sanitizer build; skipped without

@@ -117,7 +117,7 @@ const LightingGeometry& relightGeometry(int size, int directions, Executor& pool
 
 // A full lightmap from cached horizons: sun with soft shadows, Preetham sky, neighbourhood
 // interreflection. args: size, threads, normal table (0/1), directions; reference (0/1):
-// relight, or relightReference (the computation before issue 17's one-pass relight), so
+// relight, or relightReference (the computation before the one-pass relight), so
 // that before and after are timed in one run of one binary.
 void BM_Relight(benchmark::State& state) {
   ThreadPool pool(static_cast<int>(state.range(1)));

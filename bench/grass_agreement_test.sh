@@ -15,7 +15,7 @@ trap 'rm -rf "$work"' EXIT
 dirs=16 step=22.5 dist=10000
 
 # r.horizon's angles are grid angles: on this UTM raster they are off true north by the
-# meridian convergence (-0.76 to -0.54 degrees), and our bands name true azimuths (issue 16).
+# meridian convergence (-0.76 to -0.54 degrees), and our bands name true azimuths.
 # Compare like with like: our horizons of the same grid read as a local grid (its CRS dropped
 # from a VRT), whose azimuths are the grid's.
 gdal_translate -q -of VRT "$dem" "$work/grid.vrt"

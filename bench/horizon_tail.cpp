@@ -1,7 +1,7 @@
 // horizon_tail: the sweep's horizon error, its tail included, against the exact reference
 // (referenceHorizon: every grid-line crossing plus quarter-cell steps, full distance, the
 // first sample one cell out along the major axis as docs/design.md states) on every real DEM
-// (issue 16 item 3: target p95 <= 0.1 and p99 <= 0.25 degrees at 16 directions).
+// (target p95 <= 0.1 and p99 <= 0.25 degrees at 16 directions).
 //   horizon_tail DEM_DIR [--dem FILE]... [--size N] [--stride S] [--directions D]
 //                [--method NAME] [--check P95,P99]
 // Each DEM: its central N x N samples (default 512, the whole raster where smaller), horizons
@@ -11,7 +11,7 @@
 // p99 and max |error| in degrees per DEM, and the method's wall time on 2 threads; on stderr,
 // where each maximum lies.
 // --check P95,P99: exits 1 unless every DEM's interior and border are within both (the
-// ctest horizon_tail_target; issue 16's targets are 0.1,0.25).
+// ctest horizon_tail_target; the targets are 0.1,0.25).
 #include <algorithm>
 #include <chrono>
 #include <cmath>

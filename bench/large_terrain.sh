@@ -8,7 +8,7 @@
 # and warm tile latencies, and the server's peak RSS (/usr/bin/time -v).
 #   bench/large_terrain.sh [COPIES]     (default 10: 40000 x 40000)
 #   SERVER_ARGS="--whole-read-mb 1000000" bench/large_terrain.sh   (every sample read first,
-#                                                                  as before issue 18)
+#                                                                  before serving)
 # Needs a build (BUILD=build by default), /usr/bin/time and python3-grpcio.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)

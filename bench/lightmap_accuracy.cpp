@@ -1,5 +1,5 @@
 // lightmap_accuracy: the engine's lightmap against the path tracer on every real DEM, per
-// interreflection form and direction count (issue 16: the default configuration's target is
+// interreflection form and direction count (the default configuration's target is
 // relative RMS <= 2 %).
 //   lightmap_accuracy DEM_DIR [--dem FILE]... [--size N] [--stride S] [--samples K]
 //                     [--directions D]... [--bounces B] [--per-state] [--check RMS]

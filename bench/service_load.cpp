@@ -1,4 +1,4 @@
-// A load generator for terralux-server (issues 14 and 15, "Measure"): it holds open streams,
+// A load generator for terralux-server: it holds open streams,
 // floods the server with unary calls from one client, times another client's calls meanwhile,
 // and samples the server's threads and memory from /proc. Driven by bench/service_load.sh,
 // which starts the server and writes the figures down (docs/service.md, "Measured under

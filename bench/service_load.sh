@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The server under load (issues 14 and 15, "Measure"), with bench/service_load as the clients:
+# The server under load, with bench/service_load as the clients:
 #  1. threads and RSS of the server with 1, 50 and 200 StreamLightmaps streams held open;
 #  2. another client's GetLightmap latency under 3000 unary calls from one client plus 200
 #     held streams (a: started at once, deadline 120 s; b: kept in flight by starting another

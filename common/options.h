@@ -119,7 +119,7 @@ class Options {
 };
 
 // The most worker threads any program starts: 4 per hardware thread (at least 4). More only
-// costs memory and scheduling (issue 15: --workers 100000 made 32,312 threads).
+// costs memory and scheduling (--workers 100000 once made 32,312 threads).
 long long maxThreads();
 
 // A descriptor of `path` opened for reading without blocking (O_NONBLOCK, then fstat), or -1:

@@ -75,7 +75,7 @@ if(TERRALUX_BUILD_TOOLS)
     GTest::gtest_main)
   target_include_directories(service_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   gtest_discover_tests(service_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS service)
-  # Issue 18: a large raster serves at once (real DEMs, so an executable of its own).
+  # A large raster serves at once (real DEMs, so an executable of its own).
   add_executable(serve_at_once_tests service/serve_at_once_test.cpp)
   target_link_libraries(serve_at_once_tests PRIVATE terralux_service GDAL::GDAL terralux_warnings
     GTest::gtest_main)

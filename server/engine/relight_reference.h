@@ -1,4 +1,4 @@
-// The relight as it was before the one-pass fast path (issue 17): sun and sky per texel with
+// The relight as it was before the one-pass fast path: sun and sky per texel with
 // SkySectorTable's weighted sums, then interreflection in passes of its own. Kept as the
 // ground truth that relight() is tested against (relight_test.cpp); not for production use.
 #pragma once

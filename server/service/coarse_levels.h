@@ -1,7 +1,7 @@
 // The first held coarse level of a windowed terrain, read before it serves. Rasters up to a
 // size read every base sample (halved exactly, as the levels read per tile are); larger ones
 // are sampled, from their overviews or one base sample in 2^L, so that a terrain of any size
-// serves within seconds of start (issue 18) instead of after reading the whole raster.
+// serves within seconds of start instead of after reading the whole raster.
 #pragma once
 
 #include <cstdint>

@@ -6,7 +6,7 @@ matches its pod labels, its containers have an image, a named gRPC port, gRPC re
 liveness probes on that port, CPU and memory requests and limits, and run as non-root; every
 volume it mounts is declared and every claim it names exists; the Service is headless, selects
 the Deployment's pods and targets its port; the HPA scales the Deployment; kustomization lists
-every manifest. Redis (issue 18): the servers' --redis HOST:PORT names a Service that selects a
+every manifest. Redis: the servers' --redis HOST:PORT names a Service that selects a
 Redis Deployment's pods on that port; that Deployment passes the same pod checks (non-root,
 resources, probes) and persists nothing. Compose: three replicas of the server sharing the
 terrain and cache volumes, and a redis service their --redis names.

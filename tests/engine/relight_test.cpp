@@ -1,4 +1,4 @@
-// The one-pass relight against the reference relight (the computation before issue 17) on the
+// The one-pass relight against the reference relight (the computation before the one-pass relight) on the
 // demo terrain, and on small and odd-sized geometries where the bands and the window meet the
 // edges.
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// The one-pass relight against the reference relight (the computation before issue 17) on
+// The one-pass relight against the reference relight (the computation before the one-pass relight) on
 // real DEMs: a projected one with curvature, and SRTM with voids on steep slopes.
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-// Bounded cost (issue 15): tolerances below what the directions can give are clamped, so they
+// Bounded cost: tolerances below what the directions can give are clamped, so they
 // share one plan and one geometry however many arrive; the disk cache keeps within its byte
 // budget, least recently used files out first.
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// The service under hostile input (issue 15): log lines a client cannot forge, messages
+// The service under hostile input: log lines a client cannot forge, messages
 // without server paths, replies over the message limit refused as what they are.
 #include <gdal.h>
 #include <grpcpp/grpcpp.h>

@@ -1,4 +1,4 @@
-// Serving at once (issue 18): a windowed raster too large to read before serving takes its
+// Serving at once: a windowed raster too large to read before serving takes its
 // coarse levels from one base sample in 2^L (it has no overviews), within seconds, and its
 // tiles stay within the windowed tolerance of those whose coarse levels halve every sample.
 #include <gdal_priv.h>

@@ -64,7 +64,7 @@ TEST(TrueAzimuthTile, HorizonTileDirectionsAreTrueAzimuths) {
   std::printf("tile (1, 1), %d directions: median error at true azimuths %.4f, read as grid "
               "azimuths %.4f degrees\n", d, median(atTrue), median(atGrid));
   EXPECT_LE(median(atTrue), 0.04);  // measured 0.029: the sweep off the axes, half floats
-  EXPECT_GT(median(atGrid), 0.1);  // the control: what the planes held before issue 16
+  EXPECT_GT(median(atGrid), 0.1);  // the control: what grid-azimuth planes hold
 }
 
 }  // namespace

@@ -102,7 +102,7 @@ add_test(NAME vsicurl_terrain
           $<TARGET_FILE:terralux> ${TERRALUX_DEM_DIR})
 set_tests_properties(vsicurl_terrain PROPERTIES LABELS tools TIMEOUT 180 SKIP_RETURN_CODE 77)
 
-# Issue 18: replicas share work through Redis (skipped where redis-server is not installed).
+# Replicas share work through Redis (skipped where redis-server is not installed).
 add_test(NAME replicas_redis
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/replicas_redis_test.sh $<TARGET_FILE:terralux-server>
           $<TARGET_FILE:terralux> $<TARGET_FILE:terralux-bake>)

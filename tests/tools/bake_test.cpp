@@ -120,8 +120,8 @@ TEST(Bake, HorizonBandsOfAPlaneAreItsSlopeInDegrees) {
 // The same plane on a projected grid near a UTM zone edge (zone 11 at 120.1 W, 64 N, where
 // grid north lies 2.8 degrees west of true north): band "azimuth=A" is the horizon at TRUE
 // azimuth A, that is at grid azimuth A - gamma, atan(s sin(A - gamma)) with gamma from
-// GeographicLib; the file says its azimuths are true. Read at grid azimuths (the bands before
-// issue 16) the values would be off by up to 1.7 degrees.
+// GeographicLib; the file says its azimuths are true. Read at grid azimuths (bands that ignored
+// the convergence) the values would be off by up to 1.7 degrees.
 TEST(Bake, HorizonBandsOfAProjectedRasterAreForTrueAzimuths) {
   const fs::path dem = scratch() / "utm_plane.tif", out = scratch() / "utm_plane_horizon.tif";
   int zone;
@@ -197,7 +197,7 @@ TEST(Bake, HorizonBandsFollowEachTexelsOwnConvergence) {
 // A geographic raster (WGS 84, 0.25 degree cells from 60 N to 50 N) rising eastwards by a
 // fixed height per column: each row's east-west cell is its own geodesic length dx(lat), so
 // the horizon looking east is atan(rise / dx(lat)), steeper in the north, where cells are
-// narrower (closed form, no curvature). With the central latitude's dx (before issue 16) the
+// narrower (closed form, no curvature). With the central latitude's dx for every row the
 // northern and southern rows would be off by up to 2 degrees.
 TEST(Bake, HorizonOfAGeographicRasterTakesEachRowsCellSize) {
   const fs::path dem = scratch() / "geo_ramp.tif", out = scratch() / "geo_ramp_horizon.tif";

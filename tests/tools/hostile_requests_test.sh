@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Requests an adversary would send, against a running terralux-server (issue 15): names that
+# Requests an adversary would send, against a running terralux-server: names that
 # try to forge or flood the JSON log, NaN and unknown enum values, a terrain whose heights
 # overflow. Each must get the right status with a
 # message that names the problem and no server path, and every line of the log must parse as

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Issue 18 item 4: replicas share work through Redis. Three replicas over one --cache-dir and
+# Replicas share work through Redis. Three replicas over one --cache-dir and
 # one redis-server of the test's own; the same 64 cold tiles are fetched from all three at
 # once. Each tile's horizons are computed once in all (summed from the replicas' stats lines),
 # every replica delivers every tile, each equal to a single server's. Then a replica

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Issue 18: terralux-server serves a 20000 x 20000 raster without overviews (a VRT of one
+# terralux-server serves a 20000 x 20000 raster without overviews (a VRT of one
 # real DEM repeated, 1.6 GB as heights) within 10 s of start (CPU time), and its first
 # level-0 tile.
 # Reading every sample first took half a minute (7 minutes for 40000 x 40000).

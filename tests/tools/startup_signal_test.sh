@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# SIGTERM and SIGINT while terralux-server is still loading its terrains (issue 15): a sparse
+# SIGTERM and SIGINT while terralux-server is still loading its terrains: a sparse
 # 200000 x 200000 GeoTIFF (7 MB on disk) takes minutes to read its coarse levels, and the
 # signals used to be ignored until serving began. Each must end the server within 2 s.
 #   startup_signal_test.sh TERRALUX_SERVER
