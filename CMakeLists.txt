@@ -89,6 +89,24 @@ if(TERRALUX_BUILD_TOOLS)
   install(FILES ${PROJECT_BINARY_DIR}/terraluxConfig.cmake
           ${PROJECT_BINARY_DIR}/terraluxConfigVersion.cmake
           DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/terralux)
+  # pkg-config, relocatable (its prefix is found from where the .pc file lies).
+  configure_file(deploy/cmake/terralux.pc.in ${PROJECT_BINARY_DIR}/terralux.pc @ONLY)
+  install(FILES ${PROJECT_BINARY_DIR}/terralux.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
+
+  # cpack -G DEB: one package with the programs and the development files, under /usr.
+  set(CPACK_GENERATOR DEB)
+  set(CPACK_PACKAGE_NAME terralux)
+  set(CPACK_PACKAGE_CONTACT "terralux developers")
+  set(CPACK_PACKAGE_DESCRIPTION_SUMMARY
+      "terrain lighting service: horizons, sun, sky and interreflection over gRPC")
+  set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
+  set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+  # Debian 12's runtime libraries of every program; the -dev packages for building against it.
+  set(CPACK_DEBIAN_PACKAGE_DEPENDS "libgrpc++1.51, libprotobuf32, libgdal32, libopenexr-3-1-30, \
+libgeographiclib23, liberfa1, libhiredis0.14, libglfw3, libepoxy0, libegl1, libpng16-16")
+  set(CPACK_DEBIAN_PACKAGE_RECOMMENDS "libgrpc++-dev, libprotobuf-dev, libgdal-dev, \
+libopenexr-dev, libgeographiclib-dev, liberfa-dev, libhiredis-dev")
+  include(CPack)
 endif()
 
 # The reference renderer (tests/reference), shared by the tests and the benchmarks.

@@ -141,4 +141,8 @@ if(NOT TERRALUX_SANITIZE AND NOT TERRALUX_FUZZ)
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/installed_package_test.sh ${PROJECT_BINARY_DIR}
             ${PROJECT_SOURCE_DIR})
   set_tests_properties(installed_package PROPERTIES LABELS tools TIMEOUT 300)
+  add_test(NAME debian_package
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/debian_package_test.sh ${PROJECT_BINARY_DIR}
+            ${PROJECT_SOURCE_DIR})
+  set_tests_properties(debian_package PROPERTIES LABELS tools TIMEOUT 300)
 endif()
