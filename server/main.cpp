@@ -22,7 +22,7 @@
 #include "service/terrain_loads.h"
 #include "service/tile_service.h"
 #include "service/unparseable_requests.h"
-#include "options.h"
+#include "common/options.h"
 
 namespace {
 

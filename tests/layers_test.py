@@ -11,7 +11,7 @@ root = pathlib.Path(sys.argv[1]).resolve()
 include = re.compile(r'^\s*#\s*include\s*([<"])([^">]+)[">]')
 folders = {  # the include folders a layer's targets see, in order
     "common": ["common"],
-    "server": ["server", "common", "proto"],
+    "server": ["server", ".", "common", "proto"],
 }
 bad = []
 counted = 0

@@ -4,7 +4,7 @@
 
 #include <cerrno>
 
-#include "options.h"
+#include "common/options.h"
 
 namespace terralux::geo {
 

@@ -1,6 +1,6 @@
 #include "geo/sun_position.h"
 
-#include "iso8601.h"
+#include "common/iso8601.h"
 
 #include <erfa.h>
 #include <erfam.h>

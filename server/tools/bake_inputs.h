@@ -11,7 +11,7 @@
 #include "engine/lightmap.h"
 #include "geo/raster_io.h"
 #include "geo/sun_position.h"
-#include "options.h"
+#include "common/options.h"
 
 namespace terralux::tools {
 

@@ -3,7 +3,7 @@
 
 #include <vector>
 
-#include "options.h"
+#include "common/options.h"
 
 namespace terralux::tools {
 

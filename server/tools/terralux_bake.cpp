@@ -23,7 +23,7 @@
 #include "geo/exr_io.h"
 #include "geo/raster_io.h"
 #include "geo/sun_position.h"
-#include "options.h"
+#include "common/options.h"
 
 namespace terralux::tools {
 namespace {
